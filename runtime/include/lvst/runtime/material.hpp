@@ -1,0 +1,89 @@
+#pragma once
+// The LVST material: a stack of layers, each a set of per-texel parameter planes stored as
+// structure-of-arrays (one float plane per parameter, row-major, width*height values), so that
+// loops over texels vectorise and every plane exports straight to an image channel (SPEC §3, §6).
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lvst {
+
+enum class BrdfModel { Diffuse, Lafortune };
+
+// Parameter planes of a layer. The first kDiffuseChannelCount exist for every model; the
+// Lafortune lobe adds the rest. Names are the OpenEXR channel names of the `.lvst` format.
+enum class Channel : int {
+    KdR, KdG, KdB,   // diffuse albedo (linear RGB)
+    A,               // attenuation = transmittance: 1 transparent, 0 opaque
+    Ld,              // diffuse radiance term (higher-order scattering), scalar
+    Nx, Ny,          // unit normal; N.z = sqrt(1 - Nx^2 - Ny^2) > 0
+    KsR, KsG, KsB,   // Lafortune specular albedo
+    Cx, Cy, Cz,      // Lafortune diagonal lobe coefficients
+    K,               // Lafortune exponent
+};
+inline constexpr int kChannelCount = 14;
+inline constexpr int kDiffuseChannelCount = 7;
+
+// Number of channels a layer of `model` stores.
+constexpr int channel_count(BrdfModel model) {
+    return model == BrdfModel::Lafortune ? kChannelCount : kDiffuseChannelCount;
+}
+// OpenEXR channel name, e.g. "Kd.R".
+std::string_view channel_name(Channel c);
+std::optional<Channel> channel_from_name(std::string_view name);
+std::string_view brdf_model_name(BrdfModel model);  // "diffuse" | "lafortune"
+std::optional<BrdfModel> brdf_model_from_name(std::string_view name);
+
+// Default value of a channel in a freshly created layer: a fully transparent, grey, flat layer
+// (Kd 0.5, a 1, Ld 0, N = +Z, Ks 0, C = (-1,-1,1) i.e. a mirror lobe, k 1).
+float channel_default(Channel c);
+
+struct Layer {
+    float height = 0.f;  // in texel units along +Z; the reference plane is 0
+    std::array<std::vector<float>, kChannelCount> planes;  // unused channels are empty
+
+    std::span<float> plane(Channel c) { return planes[static_cast<int>(c)]; }
+    std::span<const float> plane(Channel c) const { return planes[static_cast<int>(c)]; }
+    bool has(Channel c) const { return !planes[static_cast<int>(c)].empty(); }
+};
+
+// How a material was made; stored in material.json, informational only.
+struct FitInfo {
+    std::string source;        // data set or tool that produced it
+    double rmse = -1.0;        // linear RGB RMSE over the fit's samples (-1: unknown)
+    double psnr_srgb = -1.0;   // PSNR in dB on 8-bit sRGB (-1: unknown)
+    double seconds = -1.0;     // wall-clock time of the fit (-1: unknown)
+    std::size_t samples = 0;   // BTF samples used
+};
+
+struct Material {
+    int width = 0;
+    int height = 0;
+    bool tileable = false;      // sampling wraps; otherwise out-of-image footprints are invalid
+    BrdfModel brdf = BrdfModel::Diffuse;
+    std::vector<Layer> layers;  // layers[0] is the top layer (n = 1); heights strictly decrease
+    FitInfo fit;
+
+    std::size_t texel_count() const { return static_cast<std::size_t>(width) * height; }
+    int layer_count() const { return static_cast<int>(layers.size()); }
+    int channels() const { return channel_count(brdf); }
+
+    // A material with `heights.size()` layers (top first), every plane filled with
+    // channel_default() except the bottom layer, which is made opaque (a = 0).
+    static Material create(int width, int height, BrdfModel brdf, std::span<const float> heights,
+                           bool tileable);
+};
+
+// Throws InputError (naming `what`) when the material breaks the model's invariants: sizes,
+// plane lengths, heights not strictly decreasing, a out of [0,1], bottom layer not opaque,
+// non-finite values, |N.xy| > 1.
+void validate(const Material& m, const std::string& what);
+
+// Rounds every parameter to the nearest half float, as stored in `.lvst` files.
+void quantize_to_half(Material& m);
+
+}  // namespace lvst

@@ -1,0 +1,82 @@
+#include <lvst/runtime/evaluate.hpp>
+
+#include <array>
+#include <cassert>
+
+#include <lvst/runtime/brdf.hpp>
+#include <lvst/runtime/parallel.hpp>
+#include <lvst/runtime/sampling.hpp>
+
+namespace lvst {
+
+RayGeometry make_ray_geometry(const DirectionPair& dirs, const EvalOptions& options) {
+    RayGeometry g;
+    g.dirs = dirs;
+    g.view_shift = parallax_per_height(dirs.wo, options.theta_cap_deg);
+    g.light_shift = parallax_per_height(dirs.wi, options.theta_cap_deg);
+    return g;
+}
+
+RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOptions& options,
+                       glm::vec2 p, std::span<LayerTerms> terms) {
+    assert(terms.empty() || terms.size() == m.layers.size());
+    RayResult result;
+    const bool wrap = m.tileable;
+    const int layer_count = m.layer_count();
+    float transmittance = 1.f;  // prod_{m<n} a_m along the view ray
+    for (int n = 0; n < layer_count; ++n) {
+        const Layer& layer = m.layers[n];
+        const glm::vec2 q = p + layer.height * g.view_shift;
+        const BilinearFootprint f = bilinear_footprint(m.width, m.height, wrap, q);
+        bool valid = f.valid;
+        const TexelParams params = sample_layer(layer, m.brdf, f);
+
+        // Shadowing: the light reaching q on layer n crosses every layer above at
+        // q + (h_m - h_n) t(wi).
+        float light = options.incident_radiance;
+        if (options.shadows) {
+            for (int above = 0; above < n; ++above) {
+                const Layer& occluder = m.layers[above];
+                const glm::vec2 s = q + (occluder.height - layer.height) * g.light_shift;
+                const BilinearFootprint fs = bilinear_footprint(m.width, m.height, wrap, s);
+                valid = valid && fs.valid;
+                light *= sample_plane(occluder.planes[static_cast<int>(Channel::A)].data(), fs);
+            }
+        }
+        const glm::vec3 reflected = layer_radiance(m.brdf, params, g.dirs.wi, g.dirs.wo, light);
+        if (!terms.empty())
+            terms[n] = {reflected, params.a, transmittance, light, q, valid};
+        result.radiance += reflected * transmittance;
+        // Only layers that are visible along the ray decide whether the pixel is valid.
+        if (transmittance > 0.f) result.valid = result.valid && valid;
+        transmittance *= params.a;
+        // Below an (almost) opaque point nothing is visible; stop early. The bottom layer is
+        // opaque by construction, so this also ends every ray there.
+        if (transmittance <= 0.f && terms.empty()) break;
+    }
+    return result;
+}
+
+RgbImage render_rectified(const Material& m, const DirectionPair& dirs, const EvalOptions& options,
+                          int threads, ValidityMask* valid) {
+    RgbImage image(m.width, m.height);
+    if (valid) valid->assign(image.pixel_count(), 0);
+    const RayGeometry g = make_ray_geometry(dirs, options);
+    parallel_for(static_cast<std::size_t>(m.height), threads, 4,
+                 [&](std::size_t y0, std::size_t y1) {
+                     for (std::size_t y = y0; y < y1; ++y)
+                         for (int x = 0; x < m.width; ++x) {
+                             const RayResult r = evaluate_ray(
+                                 m, g, options, {static_cast<float>(x), static_cast<float>(y)});
+                             float* px = image.pixel(x, static_cast<int>(y));
+                             px[0] = r.radiance.r;
+                             px[1] = r.radiance.g;
+                             px[2] = r.radiance.b;
+                             if (valid)
+                                 (*valid)[y * static_cast<std::size_t>(m.width) + x] = r.valid;
+                         }
+                 });
+    return image;
+}
+
+}  // namespace lvst

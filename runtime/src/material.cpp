@@ -1,0 +1,123 @@
+#include <lvst/runtime/material.hpp>
+
+#include <array>
+#include <cmath>
+#include <string>
+
+#include <Imath/half.h>
+
+#include <lvst/runtime/error.hpp>
+
+namespace lvst {
+
+namespace {
+constexpr std::array<std::string_view, kChannelCount> kChannelNames = {
+    "Kd.R", "Kd.G", "Kd.B", "a", "Ld", "N.x", "N.y",
+    "Ks.R", "Ks.G", "Ks.B", "C.x", "C.y", "C.z", "k"};
+}
+
+std::string_view channel_name(Channel c) { return kChannelNames[static_cast<int>(c)]; }
+
+std::optional<Channel> channel_from_name(std::string_view name) {
+    for (int i = 0; i < kChannelCount; ++i)
+        if (kChannelNames[i] == name) return static_cast<Channel>(i);
+    return std::nullopt;
+}
+
+std::string_view brdf_model_name(BrdfModel model) {
+    return model == BrdfModel::Lafortune ? "lafortune" : "diffuse";
+}
+
+std::optional<BrdfModel> brdf_model_from_name(std::string_view name) {
+    if (name == "diffuse") return BrdfModel::Diffuse;
+    if (name == "lafortune") return BrdfModel::Lafortune;
+    return std::nullopt;
+}
+
+float channel_default(Channel c) {
+    switch (c) {
+        case Channel::KdR: case Channel::KdG: case Channel::KdB: return 0.5f;
+        case Channel::A: return 1.f;
+        case Channel::Ld: case Channel::Nx: case Channel::Ny: return 0.f;
+        case Channel::KsR: case Channel::KsG: case Channel::KsB: return 0.f;
+        case Channel::Cx: case Channel::Cy: return -1.f;
+        case Channel::Cz: case Channel::K: return 1.f;
+    }
+    return 0.f;
+}
+
+Material Material::create(int width, int height, BrdfModel brdf, std::span<const float> heights,
+                          bool tileable) {
+    Material m;
+    m.width = width;
+    m.height = height;
+    m.brdf = brdf;
+    m.tileable = tileable;
+    m.layers.resize(heights.size());
+    const std::size_t n = m.texel_count();
+    for (std::size_t l = 0; l < heights.size(); ++l) {
+        Layer& layer = m.layers[l];
+        layer.height = heights[l];
+        for (int c = 0; c < channel_count(brdf); ++c)
+            layer.planes[c].assign(n, channel_default(static_cast<Channel>(c)));
+    }
+    if (!m.layers.empty()) {
+        auto a = m.layers.back().plane(Channel::A);
+        std::fill(a.begin(), a.end(), 0.f);
+    }
+    return m;
+}
+
+void validate(const Material& m, const std::string& what) {
+    if (m.width <= 0 || m.height <= 0 || m.width > 65536 || m.height > 65536)
+        throw InputError(what + ": invalid size " + std::to_string(m.width) + "x" +
+                         std::to_string(m.height));
+    if (m.layers.empty()) throw InputError(what + ": material has no layers");
+    const std::size_t n = m.texel_count();
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        const Layer& layer = m.layers[l];
+        const std::string where = what + ": layer " + std::to_string(l);
+        if (!std::isfinite(layer.height)) throw InputError(where + ": height is not finite");
+        if (l > 0 && !(layer.height < m.layers[l - 1].height))
+            throw InputError(where + ": heights must strictly decrease from the top layer down");
+        for (int c = 0; c < kChannelCount; ++c) {
+            const auto& plane = layer.planes[c];
+            const auto name = std::string(channel_name(static_cast<Channel>(c)));
+            if (c < m.channels()) {
+                if (plane.size() != n)
+                    throw InputError(where + ": channel " + name + " has " +
+                                     std::to_string(plane.size()) + " values, expected " +
+                                     std::to_string(n));
+            } else if (!plane.empty()) {
+                throw InputError(where + ": channel " + name + " is not used by the " +
+                                 std::string(brdf_model_name(m.brdf)) + " model");
+            }
+            for (float v : plane)
+                if (!std::isfinite(v))
+                    throw InputError(where + ": channel " + name + " holds a non-finite value");
+        }
+        const auto a = layer.plane(Channel::A);
+        const auto nx = layer.plane(Channel::Nx), ny = layer.plane(Channel::Ny);
+        // Tolerance: half-float rounding of values that were exactly in range.
+        constexpr float kSlack = 1e-3f;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (a[i] < -kSlack || a[i] > 1.f + kSlack)
+                throw InputError(where + ": attenuation outside [0, 1] at texel " +
+                                 std::to_string(i));
+            if (nx[i] * nx[i] + ny[i] * ny[i] > 1.f + kSlack)
+                throw InputError(where + ": normal with |N.xy| > 1 at texel " + std::to_string(i));
+        }
+        if (l + 1 == m.layers.size())
+            for (std::size_t i = 0; i < n; ++i)
+                if (a[i] > kSlack)
+                    throw InputError(where + ": the bottom layer must be opaque (a = 0)");
+    }
+}
+
+void quantize_to_half(Material& m) {
+    for (auto& layer : m.layers)
+        for (auto& plane : layer.planes)
+            for (float& v : plane) v = static_cast<float>(Imath::half(v));
+}
+
+}  // namespace lvst

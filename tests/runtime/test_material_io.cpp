@@ -1,0 +1,153 @@
+// The .lvst folder format (SPEC §6).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/material.hpp>
+#include <lvst/runtime/material_io.hpp>
+
+using namespace lvst;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+    const fs::path dir = fs::path(LVST_TEST_TMP) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+Material sample_material(BrdfModel brdf) {
+    const std::vector<float> heights{2.5f, 0.75f, -1.f};
+    Material m = Material::create(13, 7, brdf, heights, true);
+    float v = 0.f;
+    for (auto& layer : m.layers)
+        for (int c = 0; c < m.channels(); ++c)
+            for (auto& x : layer.planes[c]) {
+                v += 0.618034f;
+                const float u = v - std::floor(v);
+                const auto ch = static_cast<Channel>(c);
+                x = (ch == Channel::Nx || ch == Channel::Ny) ? 0.6f * (u - 0.5f)
+                    : ch == Channel::K                      ? 1.f + 50.f * u
+                                                            : u;
+            }
+    auto a = m.layers.back().plane(Channel::A);
+    std::fill(a.begin(), a.end(), 0.f);
+    m.fit.source = "unit test";
+    m.fit.rmse = 0.01;
+    return m;
+}
+
+bool same_bits(const Material& a, const Material& b) {
+    if (a.width != b.width || a.height != b.height || a.tileable != b.tileable ||
+        a.brdf != b.brdf || a.layers.size() != b.layers.size())
+        return false;
+    for (std::size_t l = 0; l < a.layers.size(); ++l) {
+        if (a.layers[l].height != b.layers[l].height) return false;
+        if (a.layers[l].planes != b.layers[l].planes) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+TEST_CASE("lvst files round-trip bit-exactly", "[io]") {
+    for (auto brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        const fs::path dir = scratch("roundtrip");
+        Material m = sample_material(brdf);
+        quantize_to_half(m);  // what the file stores
+        write_material(m, dir / "m.lvst");
+        const Material back = read_material(dir / "m.lvst");
+        REQUIRE(same_bits(m, back));
+        REQUIRE(back.fit.source == "unit test");
+        // And a second generation is identical again.
+        write_material(back, dir / "m2.lvst");
+        REQUIRE(same_bits(back, read_material(dir / "m2.lvst")));
+    }
+}
+
+TEST_CASE("writing stores half floats: values differ by at most half precision", "[io]") {
+    const fs::path dir = scratch("half");
+    const Material m = sample_material(BrdfModel::Lafortune);
+    write_material(m, dir / "m.lvst");
+    const Material back = read_material(dir / "m.lvst");
+    for (std::size_t l = 0; l < m.layers.size(); ++l)
+        for (int c = 0; c < m.channels(); ++c)
+            for (std::size_t t = 0; t < m.texel_count(); ++t) {
+                const float x = m.layers[l].planes[c][t];
+                // Half has an 11-bit significand: relative error <= 2^-11.
+                REQUIRE(std::abs(back.layers[l].planes[c][t] - x) <=
+                        std::abs(x) * (1.f / 2048.f) + 1e-7f);
+            }
+}
+
+TEST_CASE("a failed write leaves the existing material untouched", "[io]") {
+    const fs::path dir = scratch("atomic");
+    Material good = sample_material(BrdfModel::Diffuse);
+    quantize_to_half(good);
+    write_material(good, dir / "m.lvst");
+    Material bad = good;
+    bad.layers[0].plane(Channel::KdR)[3] = std::nanf("");
+    REQUIRE_THROWS_AS(write_material(bad, dir / "m.lvst"), InputError);
+    REQUIRE(same_bits(good, read_material(dir / "m.lvst")));
+    // No temporary folders are left behind.
+    int entries = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+    REQUIRE(entries == 1);
+}
+
+TEST_CASE("writing refuses to replace a folder that is not a material", "[io]") {
+    const fs::path dir = scratch("refuse");
+    fs::create_directories(dir / "photos");
+    std::ofstream(dir / "photos" / "keep.txt") << "precious";
+    REQUIRE_THROWS_AS(write_material(sample_material(BrdfModel::Diffuse), dir / "photos"),
+                      InputError);
+    REQUIRE(fs::exists(dir / "photos" / "keep.txt"));
+}
+
+TEST_CASE("reading rejects broken material folders with a message naming the file", "[io]") {
+    const fs::path dir = scratch("broken");
+    Material m = sample_material(BrdfModel::Diffuse);
+    write_material(m, dir / "m.lvst");
+    SECTION("missing folder") {
+        REQUIRE_THROWS_WITH(read_material(dir / "nope.lvst"), Catch::Contains("nope.lvst"));
+    }
+    SECTION("invalid json") {
+        std::ofstream(dir / "m.lvst" / "material.json") << "{ not json";
+        REQUIRE_THROWS_WITH(read_material(dir / "m.lvst"),
+                            Catch::Contains("material.json") && Catch::Contains("invalid JSON"));
+    }
+    SECTION("missing layer file") {
+        fs::remove(dir / "m.lvst" / "layer_01.exr");
+        REQUIRE_THROWS_WITH(read_material(dir / "m.lvst"), Catch::Contains("layer_01.exr"));
+    }
+    SECTION("truncated layer file") {
+        const fs::path f = dir / "m.lvst" / "layer_00.exr";
+        fs::resize_file(f, fs::file_size(f) / 2);
+        REQUIRE_THROWS_WITH(read_material(dir / "m.lvst"), Catch::Contains("layer_00.exr"));
+    }
+}
+
+TEST_CASE("validation rejects materials that break the model's invariants", "[io]") {
+    Material m = sample_material(BrdfModel::Diffuse);
+    SECTION("heights must decrease") {
+        m.layers[1].height = 5.f;
+        REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("strictly decrease"));
+    }
+    SECTION("bottom opaque") {
+        m.layers.back().plane(Channel::A)[0] = 0.5f;
+        REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("opaque"));
+    }
+    SECTION("attenuation range") {
+        m.layers[0].plane(Channel::A)[0] = 1.5f;
+        REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("attenuation"));
+    }
+    SECTION("plane length") {
+        m.layers[0].planes[0].pop_back();
+        REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("Kd.R"));
+    }
+}

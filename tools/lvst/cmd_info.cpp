@@ -1,0 +1,65 @@
+// `lvst info M.lvst|DIR`: what a material or a BTF data set holds.
+#include <cstdio>
+#include <filesystem>
+
+#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/runtime/material_io.hpp>
+
+#include "commands.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void print_material(const fs::path& path) {
+    const lvst::Material m = lvst::read_material(path);
+    std::printf("material   %s\n", path.string().c_str());
+    std::printf("size       %d x %d texels%s\n", m.width, m.height, m.tileable ? ", tileable" : "");
+    std::printf("brdf       %s (%d channels per layer)\n",
+                std::string(lvst::brdf_model_name(m.brdf)).c_str(), m.channels());
+    std::printf("layers     %d\n", m.layer_count());
+    for (int n = 0; n < m.layer_count(); ++n) {
+        const auto a = m.layers[n].plane(lvst::Channel::A);
+        double mean_a = 0;
+        for (float v : a) mean_a += v;
+        mean_a /= static_cast<double>(a.size());
+        std::printf("  layer %d  height %+.3f  mean transmittance %.3f\n", n + 1,
+                    m.layers[n].height, mean_a);
+    }
+    std::printf("storage    %.1f KiB of half-float parameters\n",
+                static_cast<double>(lvst::material_parameter_bytes(m)) / 1024.0);
+    if (!m.fit.source.empty()) std::printf("source     %s\n", m.fit.source.c_str());
+    if (m.fit.rmse >= 0)
+        std::printf("fit        rmse %.5f, psnr %.2f dB (sRGB), %.1f s, %zu samples\n", m.fit.rmse,
+                    m.fit.psnr_srgb, m.fit.seconds, m.fit.samples);
+}
+
+void print_dataset(const fs::path& path) {
+    const lvst::fit::BtfDataset set = lvst::fit::open_dataset(path);
+    std::printf("data set   %s\n", path.string().c_str());
+    std::printf("size       %d x %d texels%s\n", set.width, set.height,
+                set.tileable ? ", tileable" : "");
+    std::printf("colour     %s\n", set.color_space == lvst::fit::ColorSpace::Srgb ? "srgb" : "linear");
+    std::printf("samples    %zu\n", set.samples.size());
+    float max_view = 0, max_light = 0;
+    for (const auto& s : set.samples) {
+        max_view = std::max(max_view, s.view_theta);
+        max_light = std::max(max_light, s.light_theta);
+    }
+    std::printf("theta max  view %.1f deg, light %.1f deg\n", max_view, max_light);
+}
+
+}  // namespace
+
+LVST_COMMAND(50, [](CLI::App& app) {
+    auto* sub = app.add_subcommand("info", "describe a material (.lvst) or a BTF data set");
+    auto path = std::make_shared<std::string>();
+    sub->add_option("path", *path, "an .lvst folder or a data set folder")->required();
+    sub->callback([path] {
+        const fs::path p(*path);
+        if (fs::exists(p / "material.json"))
+            print_material(p);
+        else
+            print_dataset(p);
+    });
+});

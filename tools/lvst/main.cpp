@@ -1,0 +1,54 @@
+// The `lvst` command line (SPEC §7). Untrusted input errors arrive as lvst::InputError and are
+// printed as one line; the exit status is non-zero for every failure.
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include <lvst/runtime/error.hpp>
+
+#include "commands.hpp"
+
+namespace lvst::tool {
+
+GlobalOptions& global_options() {
+    static GlobalOptions options;
+    return options;
+}
+
+std::vector<CommandEntry>& command_registry() {
+    static std::vector<CommandEntry> registry;
+    return registry;
+}
+
+}  // namespace lvst::tool
+
+int main(int argc, char** argv) {
+    using namespace lvst::tool;
+    CLI::App app{"lvst: fit, synthesize and render Layered Volumetric Surface Textures", "lvst"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "lvst 0.1.0");
+    auto& g = global_options();
+    app.add_option("--threads", g.threads, "worker threads (0: all hardware threads)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+
+    auto& registry = command_registry();
+    std::sort(registry.begin(), registry.end(),
+              [](const CommandEntry& a, const CommandEntry& b) { return a.order < b.order; });
+    for (const auto& entry : registry) entry.add(app);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const lvst::InputError& e) {
+        std::fprintf(stderr, "lvst: error: %s\n", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "lvst: error: %s\n", e.what());
+        return 2;
+    }
+    return 0;
+}
