@@ -23,6 +23,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 include(cmake/LvstWarnings.cmake)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Threads REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

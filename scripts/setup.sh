@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages lvst needs and builds it into ./build (or $LVST_BUILD_DIR).
+# Usage: scripts/setup.sh            (as root, or with sudo available)
+#        LVST_SKIP_INSTALL=1 scripts/setup.sh   to only build
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config ccache git
+  libopencv-dev libflann-dev liblz4-dev libopenimageio-dev openimageio-tools
+  libglm-dev libglfw3-dev libosmesa6-dev libgl-dev
+  catch2 libeigen3-dev nlohmann-json3-dev libcli11-dev libtbb-dev libtinyobjloader-dev
+  glslang-tools python3-glad xvfb xauth
+)
+
+if [ "${LVST_SKIP_INSTALL:-0}" != "1" ]; then
+  missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    echo "setup: installing ${#missing[@]} packages: ${missing[*]}" >&2
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+  else
+    echo "setup: all ${#PACKAGES[@]} packages present" >&2
+  fi
+fi
+
+BUILD_DIR="${LVST_BUILD_DIR:-build}"
+WERROR=OFF
+[ "${CI:-}" = "true" ] && WERROR=ON
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DLVST_WARNINGS_AS_ERRORS="$WERROR" >&2
+cmake --build "$BUILD_DIR" -j"$(nproc)" >&2
+echo "setup: built $BUILD_DIR/bin/lvst" >&2
