@@ -5,8 +5,10 @@ if(LVST_SYNTH_SOURCES)
   add_library(lvst::synth ALIAS lvst_synth)
   target_include_directories(lvst_synth PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  # OpenImageIO writes the exemplar-coordinate map (coord_map.cpp).
   target_link_libraries(lvst_synth
     PUBLIC lvst::runtime
-    PRIVATE flann::flann_cpp Eigen3::Eigen TBB::tbb Threads::Threads nlohmann_json::nlohmann_json)
+    PRIVATE flann::flann_cpp Eigen3::Eigen TBB::tbb Threads::Threads nlohmann_json::nlohmann_json
+            OpenImageIO::OpenImageIO)
   lvst_target_defaults(lvst_synth)
 endif()

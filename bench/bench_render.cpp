@@ -1,0 +1,133 @@
+// Frame time of the three LVST draws against a plain diffuse textured shader on the same mesh,
+// at 1280x720 through OSMesa (llvmpipe: the figures measure the software rasteriser, whose
+// ratios, not absolute times, carry over). Each frame is cleared, drawn and finished with
+// glFinish plus a one-pixel glReadPixels, so no work is skipped or left queued.
+//
+//   lvst_bench_render [--size 1280x720] [--frames 8] [--texels 64] [--layers 4]
+//                     [--mesh sphere|plane|cylinder|torus]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <lvst/runtime/gl/framebuffer.hpp>
+#include <lvst/runtime/gl/offscreen_context.hpp>
+#include <lvst/runtime/gl/renderer.hpp>
+#include <lvst/runtime/direction.hpp>
+
+using namespace lvst;
+using namespace lvst::gl;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+Material bench_material(int size, int layers, BrdfModel brdf) {
+    std::vector<float> heights;
+    for (int n = 0; n < layers; ++n) heights.push_back(3.f * float(layers - 1 - n) / float(std::max(1, layers - 1)));
+    Material m = Material::create(size, size, brdf, heights, true);
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    for (int n = 0; n < layers; ++n) {
+        Layer& l = m.layers[n];
+        for (std::size_t t = 0; t < m.texel_count(); ++t) {
+            l.plane(Channel::KdR)[t] = 0.1f + 0.5f * u(rng);
+            l.plane(Channel::KdG)[t] = 0.1f + 0.5f * u(rng);
+            l.plane(Channel::KdB)[t] = 0.1f + 0.5f * u(rng);
+            if (n + 1 < layers) l.plane(Channel::A)[t] = u(rng);
+            l.plane(Channel::Nx)[t] = 0.3f * (u(rng) - 0.5f);
+            l.plane(Channel::Ny)[t] = 0.3f * (u(rng) - 0.5f);
+            if (brdf == BrdfModel::Lafortune) {
+                l.plane(Channel::KsR)[t] = l.plane(Channel::KsG)[t] = l.plane(Channel::KsB)[t] = 0.3f;
+                l.plane(Channel::K)[t] = 5.f + 20.f * u(rng);
+            }
+        }
+    }
+    return m;
+}
+
+double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Framebuffer& fb,
+                    int frames) {
+    float pixel[4];
+    const auto frame = [&] {
+        glClearColor(0.f, 0.f, 0.f, 1.f);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        r.draw(cam, light);
+        glFinish();
+        glReadPixels(fb.width() / 2, fb.height() / 2, 1, 1, GL_RGBA, GL_FLOAT, pixel);
+    };
+    frame();  // compiles the program and warms the caches
+    const auto t0 = Clock::now();
+    for (int i = 0; i < frames; ++i) frame();
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / frames;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int width = 1280, height = 720, frames = 8, texels = 64, layers = 4;
+    std::string mesh_name = "sphere";
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const std::string a = argv[i];
+        if (a == "--size") {
+            if (std::sscanf(argv[i + 1], "%dx%d", &width, &height) != 2) return 2;
+        } else if (a == "--frames") {
+            frames = std::atoi(argv[i + 1]);
+        } else if (a == "--texels") {
+            texels = std::atoi(argv[i + 1]);
+        } else if (a == "--layers") {
+            layers = std::atoi(argv[i + 1]);
+        } else if (a == "--mesh") {
+            mesh_name = argv[i + 1];
+        } else {
+            std::fprintf(stderr, "unknown option %s\n", argv[i]);
+            return 2;
+        }
+    }
+    if (width < 1 || height < 1 || frames < 1 || texels < 2 || layers < 1 || layers > kMaxShaderLayers) {
+        std::fprintf(stderr, "bad options\n");
+        return 2;
+    }
+    OffscreenContext context;
+    const MeshData mesh = make_named_mesh(mesh_name);
+    Framebuffer fb(width, height);
+    fb.bind();
+    // The mesh fills most of the frame; light from the upper right.
+    const Camera cam = orbit_camera(bounding_sphere(mesh), 65.f, -90.f, 2.6f, float(width) / float(height));
+    Light light;
+    light.direction = direction_from_degrees(45.f, 30.f);
+    const char* threads = std::getenv("LP_NUM_THREADS");
+    std::printf("bench_render: %dx%d, %s, %d frames per figure, %dx%d texels, %d layers\n", width,
+                height, mesh_name.c_str(), frames, texels, texels, layers);
+    std::printf("GL: %s, LP_NUM_THREADS=%s\n", gl_description().c_str(), threads ? threads : "(default)");
+    std::printf("%-10s %-18s %10s %8s\n", "brdf", "draw", "ms/frame", "ratio");
+    for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        const Material m = bench_material(texels, layers, brdf);
+        RendererOptions ro;
+        ro.format = TextureFormat::Half;
+        Renderer r(m, ro);
+        r.set_mesh(mesh);
+        struct Case {
+            const char* name;
+            DrawMode mode;
+            bool fins;
+        };
+        const Case cases[] = {{"plain diffuse", DrawMode::Diffuse, false},
+                              {"parallax", DrawMode::Parallax, false},
+                              {"shells", DrawMode::Shells, false},
+                              {"parallax + fins", DrawMode::Parallax, true}};
+        double baseline = 0.0;
+        for (const Case& c : cases) {
+            ro.mode = c.mode;
+            ro.fins = c.fins;
+            r.set_options(ro);
+            const double ms = ms_per_frame(r, cam, light, fb, frames);
+            if (c.mode == DrawMode::Diffuse) baseline = ms;
+            std::printf("%-10s %-18s %10.2f %8.2f\n", std::string(brdf_model_name(brdf)).c_str(),
+                        c.name, ms, ms / baseline);
+        }
+    }
+    return 0;
+}

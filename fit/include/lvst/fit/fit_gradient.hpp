@@ -1,0 +1,173 @@
+#pragma once
+// The fitter's parameter vector and the analytic Jacobian of the layer radiance
+// Ll = f(wi, wo) (Li_n + Ld) max(0, N.wi) with respect to it (the paper's Appendix A, with the
+// dependence of the Lafortune lobe on the normal's frame included, which Eq. 17 leaves out).
+//
+// The value itself always comes from the runtime's layer_radiance(), so the fitter's forward
+// model is the toolkit's one model evaluation; only the derivatives live here. A test checks
+// them against central finite differences of layer_radiance().
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <lvst/runtime/brdf.hpp>
+#include <lvst/runtime/material.hpp>
+
+namespace lvst::fit {
+
+// Parameter layout (the first five are shared by both models, so diffuse is a prefix):
+//   0..2 Kd.RGB, 3 N.x, 4 N.y, 5..7 Ks.RGB, 8 C.x, 9 C.y, 10 C.z, 11 k.
+// Attenuation and Ld are not in the vector: they are solved by their own linear least squares
+// (Eq. 13 and 14).
+inline constexpr int kDiffuseParamCount = 5;
+inline constexpr int kLafortuneParamCount = 12;
+inline constexpr int kMaxParamCount = kLafortuneParamCount;
+
+constexpr int param_count(BrdfModel model) {
+    return model == BrdfModel::Lafortune ? kLafortuneParamCount : kDiffuseParamCount;
+}
+
+inline void pack_params(BrdfModel model, const TexelParams& p, float* theta) {
+    theta[0] = p.kd.r;
+    theta[1] = p.kd.g;
+    theta[2] = p.kd.b;
+    theta[3] = p.nx;
+    theta[4] = p.ny;
+    if (model == BrdfModel::Lafortune) {
+        theta[5] = p.ks.r;
+        theta[6] = p.ks.g;
+        theta[7] = p.ks.b;
+        theta[8] = p.cx;
+        theta[9] = p.cy;
+        theta[10] = p.cz;
+        theta[11] = p.k;
+    }
+}
+
+// Writes the vector's parameters into `p`; a, Ld (and, for diffuse, the lobe) are left as they are.
+inline void unpack_params(BrdfModel model, const float* theta, TexelParams& p) {
+    p.kd = {theta[0], theta[1], theta[2]};
+    p.nx = theta[3];
+    p.ny = theta[4];
+    if (model == BrdfModel::Lafortune) {
+        p.ks = {theta[5], theta[6], theta[7]};
+        p.cx = theta[8];
+        p.cy = theta[9];
+        p.cz = theta[10];
+        p.k = theta[11];
+    }
+}
+
+// Bounds that keep the model evaluable and the solver out of its traps: a normal within ~64
+// degrees of +Z (N.z stays away from 0, where dN.z/dN.xy blows up), non-negative albedos, a
+// positive Cz and an exponent in [1, 100] (k < 1 makes the lobe's derivative unbounded at
+// base -> 0; a large k only under- or overflows).
+struct ParamBounds {
+    float max_normal_xy = 0.9f;
+    float max_albedo = 4.f;
+    float max_lobe_coefficient = 1.f;  // |C| <= 1 keeps the lobe base <= 1 (Cauchy-Schwarz)
+    float min_exponent = 1.f;
+    float max_exponent = 100.f;
+};
+
+inline void clamp_params(BrdfModel model, float* theta, const ParamBounds& b = {}) {
+    for (int c = 0; c < 3; ++c) theta[c] = std::clamp(theta[c], 0.f, b.max_albedo);
+    const float r = std::sqrt(theta[3] * theta[3] + theta[4] * theta[4]);
+    if (r > b.max_normal_xy) {
+        theta[3] *= b.max_normal_xy / r;
+        theta[4] *= b.max_normal_xy / r;
+    }
+    if (model == BrdfModel::Lafortune) {
+        for (int c = 5; c < 8; ++c) theta[c] = std::clamp(theta[c], 0.f, b.max_albedo);
+        theta[8] = std::clamp(theta[8], -b.max_lobe_coefficient, b.max_lobe_coefficient);
+        theta[9] = std::clamp(theta[9], -b.max_lobe_coefficient, b.max_lobe_coefficient);
+        theta[10] = std::clamp(theta[10], 0.01f, b.max_lobe_coefficient);
+        theta[11] = std::clamp(theta[11], b.min_exponent, b.max_exponent);
+    }
+}
+
+namespace detail {
+
+// A direction in the normal's frame (brdf.hpp's to_normal_frame) and its derivatives with
+// respect to N.x and N.y, where N = (nx, ny, sqrt(1 - nx^2 - ny^2)).
+struct LocalDirection {
+    glm::vec3 v, d_nx, d_ny;
+};
+
+inline LocalDirection local_direction(float nx, float ny, float nz, const glm::vec3& w) {
+    const float s = 1.f / (1.f + nz);
+    const float dnz_dx = -nx / nz, dnz_dy = -ny / nz;
+    const float ds_dx = -s * s * dnz_dx, ds_dy = -s * s * dnz_dy;
+    LocalDirection l;
+    l.v = {w.x * (1.f - nx * nx * s) - w.y * nx * ny * s - w.z * nx,
+           -w.x * nx * ny * s + w.y * (1.f - ny * ny * s) - w.z * ny,
+           nx * w.x + ny * w.y + nz * w.z};
+    l.d_nx = {w.x * (-2.f * nx * s - nx * nx * ds_dx) - w.y * (ny * s + nx * ny * ds_dx) - w.z,
+              -w.x * (ny * s + nx * ny * ds_dx) - w.y * ny * ny * ds_dx,
+              w.x + w.z * dnz_dx};
+    l.d_ny = {-w.x * nx * nx * ds_dy - w.y * (nx * s + nx * ny * ds_dy),
+              -w.x * (nx * s + nx * ny * ds_dy) + w.y * (-2.f * ny * s - ny * ny * ds_dy) - w.z,
+              w.y + w.z * dnz_dy};
+    return l;
+}
+
+}  // namespace detail
+
+// Ll (RGB) from the runtime's layer_radiance(), and jac[c][j] = d Ll_c / d theta_j for the
+// model's param_count() parameters. Where N.wi <= 0 the radiance is 0 and so is the Jacobian.
+// `p` must satisfy clamp_params() (|N.xy| < 1).
+inline glm::vec3 layer_radiance_jacobian(BrdfModel model, const TexelParams& p,
+                                         const glm::vec3& wi, const glm::vec3& wo,
+                                         float light_reaching,
+                                         std::array<std::array<float, kMaxParamCount>, 3>& jac) {
+    const int np = param_count(model);
+    for (auto& row : jac) std::fill(row.begin(), row.begin() + np, 0.f);
+    const glm::vec3 value = layer_radiance(model, p, wi, wo, light_reaching);
+
+    const float nz2 = 1.f - p.nx * p.nx - p.ny * p.ny;
+    const float nz = nz2 > 0.f ? std::sqrt(nz2) : 0.f;
+    const float cos_i = p.nx * wi.x + p.ny * wi.y + nz * wi.z;
+    if (cos_i <= 0.f || nz <= 0.f) return value;
+    const float e = light_reaching + p.ld;  // irradiance factor (Li_n + Ld)
+    const float dcos_dx = wi.x - wi.z * p.nx / nz;
+    const float dcos_dy = wi.y - wi.z * p.ny / nz;
+
+    glm::vec3 f = p.kd;
+    float lobe = 0.f, dlobe_dx = 0.f, dlobe_dy = 0.f;
+    if (model == BrdfModel::Lafortune) {
+        const detail::LocalDirection i = detail::local_direction(p.nx, p.ny, nz, wi);
+        const detail::LocalDirection o = detail::local_direction(p.nx, p.ny, nz, wo);
+        const glm::vec3 c{p.cx, p.cy, p.cz};
+        const float base = glm::dot(c, o.v * i.v);
+        lobe = lafortune_lobe_power(base, p.k);
+        f += p.ks * lobe;
+        if (lobe > 0.f) {
+            // d base^k = k base^(k-1) d base = k (lobe / base) d base; base > tiny here.
+            const float k_over = p.k * lobe / base;
+            dlobe_dx = k_over * glm::dot(c, o.d_nx * i.v + o.v * i.d_nx);
+            dlobe_dy = k_over * glm::dot(c, o.d_ny * i.v + o.v * i.d_ny);
+            const float ec = e * cos_i;
+            const float log_base = std::log(base);
+            for (int ch = 0; ch < 3; ++ch) {
+                const float ks = p.ks[ch];
+                jac[ch][5 + ch] = lobe * ec;
+                jac[ch][8] = ks * k_over * o.v.x * i.v.x * ec;
+                jac[ch][9] = ks * k_over * o.v.y * i.v.y * ec;
+                jac[ch][10] = ks * k_over * o.v.z * i.v.z * ec;
+                jac[ch][11] = ks * lobe * log_base * ec;
+            }
+        }
+    }
+    for (int ch = 0; ch < 3; ++ch) {
+        jac[ch][ch] = e * cos_i;
+        const float ks = model == BrdfModel::Lafortune ? p.ks[ch] : 0.f;
+        jac[ch][3] = e * (f[ch] * dcos_dx + ks * dlobe_dx * cos_i);
+        jac[ch][4] = e * (f[ch] * dcos_dy + ks * dlobe_dy * cos_i);
+    }
+    return value;
+}
+
+}  // namespace lvst::fit

@@ -1,0 +1,108 @@
+#pragma once
+// The LVST fitter (the paper's Section 4 and Appendix A; SPEC §4).
+//
+// Layers start transparent and black. Sweeping from the deepest layer up, each layer is
+//   1. made opaque and its BRDF and normal fitted (incremental Gauss-Newton / EKF, Eq. 11-12),
+//   2. given its attenuation by the 2-unknown linear least squares of Eq. 13,
+//   3. refitted (BRDF and normal) with that attenuation, which makes Eq. 13's alpha1 redundant.
+// Then shadows are turned on: every layer's BRDF is refitted once more under the shadows cast by
+// the layers above (optional, see FitOptions::shadowed_refit), and its diffuse radiance term
+// Ld solved by Eq. 14 over the shadowed samples only.
+//
+// For layer n and texel q, sample k is looked at on the rectified image at p = q - h_n t(wo_k),
+// so that layer n's own lookup lands exactly on texel q. The residual is formed in observed
+// units, r = T_n (Ll_n + a_n Lo_n+1) + Above_n - Lo_measured, from the runtime's evaluate_ray()
+// LayerTerms, so no transmittance is ever divided by; samples with T_n below a threshold get no
+// weight. Texels are independent and solved all at once in parallel; the samples are streamed
+// in a random order and decoded on demand, so memory is O(texels + samples).
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <lvst/fit/fit_samples.hpp>
+#include <lvst/runtime/material.hpp>
+#include <lvst/runtime/progress.hpp>
+
+namespace lvst::fit {
+
+// How a texel of layer n is paired with the measured images. Each pixel of a sample is itself
+// a ray through the bilinearly sampled layers, so resampling the images between pixels blurs
+// (bilinear: up to a [1/4 1/2 1/4] tent at half-pixel shifts; Catmull-Rom much less, but still
+// ~30 dB on textures with detail at a few texels, too coarse for a model to be recovered).
+enum class FitLookup {
+    // The pixel whose ray meets layer n nearest to the texel: measured values are used as they
+    // are, and the texel's share of the layer's bilinear lookup (>= 1/4) scales its gradient,
+    // its neighbours' current values making up the rest (a Jacobi-style coupling).
+    NearestPixel,
+    // The image resampled at p = q - h_n t(wo), where layer n's lookup lands on the texel
+    // exactly (the paper's shear-warp): texels fully independent, texture slightly blurred.
+    CatmullRom,
+    Bilinear,
+};
+
+struct FitOptions {
+    BrdfModel brdf = BrdfModel::Diffuse;
+    std::vector<float> heights;  // layer heights, top first, strictly decreasing (>= 1 layer)
+
+    // Warm start: refine this material (same size, model and heights) instead of starting from
+    // transparent layers. Not owned; may be null.
+    const Material* initial = nullptr;
+
+    int threads = 0;          // <= 0: all hardware threads
+    std::uint64_t seed = 1;   // sample order
+
+    int sweeps = 2;                // sweeps over the layer stack (deepest first)
+    int shadowed_from_sweep = 2;   // sweeps from this one (1-based) on fit under shadows;
+                                   // > sweeps gives the paper's unshadowed sweeps
+    // Eq. 13 blends the layer's radiance against what the layers below send. The first sweep
+    // takes that radiance from a fit with the layer made opaque (the paper's Sec. 4.3). Later
+    // sweeps take the current (non-opaque) fit instead, unless this is set: the blend of an
+    // opaque refit is biased wherever Lo_n+1 is not in the span of the layer's BRDF, so a
+    // correct model would not be a fixed point of the sweep.
+    bool opaque_every_sweep = false;
+    // After the first sweep, solve a_n inside the EKF together with the BRDF and normal
+    // (it is linear in the residual) instead of alternating with Eq. 13: the alternation
+    // converges slowly where a layer's radiance and its attenuation trade off.
+    bool joint_attenuation = true;
+    bool lafortune_diffuse_first = true;  // Lafortune: the first sweep solves Kd and N only
+    bool shadowed_refit = true;    // after unshadowed sweeps only: refit every BRDF with
+                                   // shadows on before Eq. 14
+    float theta_cap_deg = 80.f;  // parallax cap t(w) (SPEC §2); also drops samples beyond it
+    float min_visibility = 0.05f;  // samples with T_n below this get no weight (never divided by)
+    FitLookup lookup = FitLookup::NearestPixel;
+
+    // Incremental Gauss-Newton / EKF (Eq. 11-12).
+    int step_every = 8;              // M: parameter update every M valid samples
+    double lambda_initial = 0.95;    // forgetting factor at the start of each solve...
+    double lambda_time = 256.0;      // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time)
+    // Share of a layer's gathered curvature (C of Eq. 11) that the next solve of the same
+    // layer starts from; 0 restarts every solve from the prior.
+    double carry_information = 0.5;
+    double warm_prior_scale = 1.0;   // prior variance factor for solves after the first sweep
+    std::size_t min_samples = 768;   // per solve, before the convergence test may stop a texel
+    std::size_t max_samples = 3072;  // per solve (the stream wraps around if the set is smaller)
+    double tolerance = 2e-4;         // converged: every step below this (parameter units)...
+    int patience = 12;               // ...for this many consecutive steps
+    std::size_t attenuation_samples = 1024;  // samples for Eq. 13 and Eq. 14
+    std::size_t block = 32;                  // samples decoded per block of the stream
+};
+
+struct FitResult {
+    Material material;
+    double seconds = 0.0;
+    std::size_t samples_used = 0;  // distinct training samples that entered the solver
+    std::size_t updates = 0;       // texel-sample updates performed (work done)
+};
+
+// Fits a material to the samples of `source` listed in `train` (all of them when empty).
+// Throws InputError for inconsistent options (no layers, heights not decreasing, no samples).
+FitResult fit_material(const SampleSource& source, std::span<const std::size_t> train,
+                       const FitOptions& options, Progress* progress = nullptr);
+
+// Layer heights for `layers` layers spread evenly over [bottom, top], top first. One layer sits
+// at the middle of the range (the height that minimises the worst parallax error).
+std::vector<float> layer_heights(float bottom, float top, int layers);
+
+}  // namespace lvst::fit

@@ -1,0 +1,829 @@
+// The layer sweep of the paper's Section 4 (see fitter.hpp for the outline).
+//
+// This work is based on: S. Magda and D. Kriegman, Reconstruction of Volumetric Surface
+// Textures for Real-Time Rendering, EGSR 2006 (Eq. 6-14, Appendix A), and on the incremental
+// Gauss-Newton method of D. Bertsekas, Incremental least squares methods and the extended
+// Kalman filter, SIAM J. Optim. 1996.
+#include <lvst/fit/fitter.hpp>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <string>
+
+#include <Eigen/Core>
+
+#include <lvst/fit/evaluation.hpp>
+#include <lvst/fit/fit_gradient.hpp>
+#include <lvst/runtime/brdf.hpp>
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/evaluate.hpp>
+#include <lvst/runtime/parallel.hpp>
+#include <lvst/runtime/sampling.hpp>
+
+namespace lvst::fit {
+
+std::vector<float> layer_heights(float bottom, float top, int layers) {
+    std::vector<float> h;
+    if (layers <= 0) return h;
+    if (layers == 1) return {0.5f * (bottom + top)};
+    for (int n = 0; n < layers; ++n)
+        h.push_back(top - (top - bottom) * static_cast<float>(n) / static_cast<float>(layers - 1));
+    return h;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// ---------------------------------------------------------------------------------------------
+// The stream of training samples: one random permutation, consumed in blocks that are decoded
+// to linear floats on demand and wrap around when exhausted. Every solve continues where the
+// previous one stopped, so successive solves see fresh samples.
+class SampleStream {
+public:
+    SampleStream(const SampleSource& source, std::vector<std::size_t> train, std::uint64_t seed,
+                 const EvalOptions& eval, int threads)
+        : source_(source), order_(std::move(train)), eval_(eval), threads_(threads) {
+        std::mt19937_64 rng(seed ^ 0x9E3779B97F4A7C15ull);
+        for (std::size_t i = order_.size(); i > 1; --i)
+            std::swap(order_[i - 1], order_[static_cast<std::size_t>(rng() % i)]);
+        texels_ = static_cast<std::size_t>(source.width) * source.height;
+    }
+
+    struct Block {
+        std::vector<std::size_t> ids;
+        std::vector<RayGeometry> geometry;
+        std::vector<float> pixels;  // ids.size() images of texels*3 floats
+    };
+
+    // The next `count` samples of the stream.
+    const Block& next(std::size_t count) {
+        block_.ids.clear();
+        block_.geometry.clear();
+        for (std::size_t i = 0; i < count; ++i) {
+            const std::size_t k = order_[position_ % order_.size()];
+            ++position_;
+            block_.ids.push_back(k);
+            block_.geometry.push_back(make_ray_geometry(source_.directions[k], eval_));
+        }
+        used_ = std::max(used_, std::min(position_, order_.size()));
+        block_.pixels.resize(block_.ids.size() * texels_ * 3);
+        parallel_for(block_.ids.size(), threads_, 1, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i)
+                source_.decode(block_.ids[i],
+                               std::span<float>(block_.pixels.data() + i * texels_ * 3, texels_ * 3));
+        });
+        return block_;
+    }
+    std::size_t size() const { return order_.size(); }
+    std::size_t used() const { return used_; }
+
+private:
+    const SampleSource& source_;
+    std::vector<std::size_t> order_;
+    EvalOptions eval_;
+    int threads_;
+    std::size_t texels_ = 0;
+    std::size_t position_ = 0;
+    std::size_t used_ = 0;
+    Block block_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// What one sample says about texel q of layer n, from the current model (SPEC §4):
+//   measured   Lo at the rectified pixel p the texel is looked at from (see FitLookup)
+//   above      sum_{m<n} Ll_m prod_{j<m} a_j    (contributions of the layers above)
+//   T          prod_{m<n} a_m                   (visibility of layer n, Eq. 7)
+//   below      Lo_{n+1} = sum_{m>n} Ll_m prod_{n<j<m} a_j   (Eq. 9)
+//   light      Li_n (Eq. 10; = Li without shadows)
+//   at_lookup  layer n's parameters where the ray meets it (bilinear, current planes)
+//   own_weight the bilinear weight texel q has in that lookup (1 when it lands on q exactly)
+struct LayerContext {
+    glm::vec3 measured{0.f}, above{0.f}, below{0.f};
+    float visibility = 1.f;
+    float light = 1.f;
+    float own_weight = 1.f;
+    TexelParams at_lookup;
+};
+
+class ContextBuilder {
+public:
+    ContextBuilder(const Material& m, const SampleSource& source, int layer, const EvalOptions& eval,
+                   FitLookup lookup)
+        : m_(m), source_(source), layer_(layer), eval_(eval), lookup_(lookup),
+          terms_(m.layers.size()) {}
+
+    // False when the sample cannot be used for this texel: a footprint outside a non-tileable
+    // set, a masked pixel, or a visibility below `min_visibility` (never divided by: such
+    // samples simply carry no weight). `need_below`: the layers below matter (a_n > 0).
+    bool build(std::size_t texel, std::size_t sample, const RayGeometry& g, const float* image,
+               bool need_below, float min_visibility, LayerContext& c) {
+        const int n = layer_;
+        const int w = source_.width, h = source_.height;
+        const glm::vec2 q{static_cast<float>(texel % m_.width), static_cast<float>(texel / m_.width)};
+        const glm::vec2 shift = m_.layers[n].height * g.view_shift;
+        glm::vec2 p;
+        if (lookup_ == FitLookup::NearestPixel) {
+            // The whole pixel grid moves by the same rounded shift, so every texel is paired
+            // with the pixel whose ray meets layer n nearest to it (own weight >= 1/4, and
+            // the largest of the lookup's four).
+            int px = static_cast<int>(q.x) - static_cast<int>(std::lround(shift.x));
+            int py = static_cast<int>(q.y) - static_cast<int>(std::lround(shift.y));
+            if (source_.tileable) {
+                px = wrap_index(px, w);
+                py = wrap_index(py, h);
+            } else if (px < 0 || py < 0 || px >= w || py >= h) {
+                return false;
+            }
+            const std::size_t i = static_cast<std::size_t>(py) * w + px;
+            if (!source_.masks.empty() && !source_.masks[sample][i]) return false;
+            c.measured = {image[i * 3], image[i * 3 + 1], image[i * 3 + 2]};
+            p = {static_cast<float>(px), static_cast<float>(py)};
+        } else {
+            p = q - shift;
+            const BilinearFootprint f = bilinear_footprint(w, h, source_.tileable, p);
+            if (!f.valid) return false;
+            if (!source_.masks.empty()) {
+                const ValidityMask& mask = source_.masks[sample];
+                const bool x1 = f.fx > 0.f, y1 = f.fy > 0.f;  // the +1 neighbours carry weight
+                if (!mask[f.i00] || (x1 && !mask[f.i10]) || (y1 && !mask[f.i01]) ||
+                    (x1 && y1 && !mask[f.i11]))
+                    return false;
+            }
+            c.measured = lookup_ == FitLookup::CatmullRom ? sample_catmull_rom(image, p)
+                                                         : sample_bilinear(image, f);
+        }
+
+        evaluate_ray(m_, g, eval_, p, terms_);
+        c.above = glm::vec3{0.f};
+        for (int j = 0; j < n; ++j) {
+            const LayerTerms& t = terms_[j];
+            if (t.view_transmittance > 0.f) {
+                if (!t.valid) return false;
+                c.above += t.reflected * t.view_transmittance;
+            }
+        }
+        c.visibility = terms_[n].view_transmittance;
+        if (c.visibility < min_visibility) return false;
+        c.light = terms_[n].light_reaching;
+        // Where the ray meets layer n, and texel q's share of that bilinear lookup.
+        const glm::vec2 at = terms_[n].position;
+        glm::vec2 d = at - q;
+        if (m_.tileable) {
+            d.x -= float(m_.width) * std::round(d.x / float(m_.width));
+            d.y -= float(m_.height) * std::round(d.y / float(m_.height));
+        }
+        c.own_weight = (1.f - std::fmin(1.f, std::abs(d.x))) * (1.f - std::fmin(1.f, std::abs(d.y)));
+        if (c.own_weight <= 0.f) return false;
+        c.at_lookup = sample_layer(m_.layers[n], m_.brdf,
+                                   bilinear_footprint(m_.width, m_.height, m_.tileable, at));
+        c.below = glm::vec3{0.f};
+        if (need_below) {
+            float through = 1.f;  // prod_{n<j<m} a_j
+            for (int j = n + 1; j < m_.layer_count() && through > 0.f; ++j) {
+                const LayerTerms& t = terms_[j];
+                if (!t.valid) return false;
+                c.below += t.reflected * through;
+                through *= t.attenuation;
+            }
+        }
+        return true;
+    }
+
+private:
+    // The same nested lerps as the runtime's sample_plane(), on interleaved RGB.
+    static glm::vec3 sample_bilinear(const float* image, const BilinearFootprint& f) {
+        glm::vec3 v;
+        for (int ch = 0; ch < 3; ++ch) {
+            const float v00 = image[f.i00 * 3 + ch], v10 = image[f.i10 * 3 + ch];
+            const float v01 = image[f.i01 * 3 + ch], v11 = image[f.i11 * 3 + ch];
+            const float top = v00 + f.fx * (v10 - v00);
+            const float bottom = v01 + f.fx * (v11 - v01);
+            v[ch] = top + f.fy * (bottom - top);
+        }
+        return v;
+    }
+
+    // Catmull-Rom (cubic convolution, a = -1/2) reconstruction of the measured image at p.
+    // Each pixel of a sample is itself a ray through the (bilinearly sampled) layers, so a
+    // bilinear lookup of the image between pixels blurs by up to a [1/4 1/2 1/4] tent at half
+    // pixel shifts; the cubic keeps the fitted texture sharp. Taps beyond a non-tileable
+    // border are clamped (the footprint's validity is decided by the inner 2x2, as in SPEC §2).
+    glm::vec3 sample_catmull_rom(const float* image, glm::vec2 p) const {
+        const int w = source_.width, h = source_.height;
+        const float fx0 = std::floor(p.x), fy0 = std::floor(p.y);
+        const float tx = p.x - fx0, ty = p.y - fy0;
+        auto weights = [](float t, float out[4]) {
+            const float t2 = t * t, t3 = t2 * t;
+            out[0] = 0.5f * (-t3 + 2.f * t2 - t);
+            out[1] = 0.5f * (3.f * t3 - 5.f * t2 + 2.f);
+            out[2] = 0.5f * (-3.f * t3 + 4.f * t2 + t);
+            out[3] = 0.5f * (t3 - t2);
+        };
+        float wx[4], wy[4];
+        weights(tx, wx);
+        weights(ty, wy);
+        int xs[4], ys[4];
+        for (int i = 0; i < 4; ++i) {
+            const int x = static_cast<int>(fx0) - 1 + i, y = static_cast<int>(fy0) - 1 + i;
+            xs[i] = source_.tileable ? wrap_index(x, w) : std::clamp(x, 0, w - 1);
+            ys[i] = source_.tileable ? wrap_index(y, h) : std::clamp(y, 0, h - 1);
+        }
+        glm::vec3 v{0.f};
+        for (int j = 0; j < 4; ++j) {
+            glm::vec3 row{0.f};
+            const std::size_t base = static_cast<std::size_t>(ys[j]) * w;
+            for (int i = 0; i < 4; ++i) {
+                const float* px = image + (base + xs[i]) * 3;
+                row += wx[i] * glm::vec3{px[0], px[1], px[2]};
+            }
+            v += wy[j] * row;
+        }
+        return v;
+    }
+
+    const Material& m_;
+    const SampleSource& source_;
+    int layer_;
+    EvalOptions eval_;
+    FitLookup lookup_;
+    std::vector<LayerTerms> terms_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Per-texel solver state, structure of arrays over texels. The parameters themselves live in
+// the layer's planes (the layer being solved is never read by its own forward model: above,
+// below and the shadows on layer n come from other layers). P = C^-1 is kept per texel as one
+// contiguous NP x NP block because each Sherman-Morrison update touches all of it.
+struct SolverState {
+    std::vector<float> theta;          // texels * NP: each texel's running estimate
+    std::vector<double> inverse;       // texels * NP * NP
+    std::vector<double> gradient_sum;  // texels * NP: sum of g r since the last step (Eq. 12)
+    std::vector<std::uint32_t> count;  // valid samples seen in this solve
+    std::vector<std::uint16_t> quiet;  // consecutive steps below the tolerance
+    std::vector<std::uint8_t> converged;
+};
+
+// Prior variances (the initial P) and the scales the convergence test measures steps in.
+struct ParamScales {
+    std::array<double, kMaxParamCount> prior{};
+    std::array<double, kMaxParamCount> unit{};
+};
+
+constexpr double kAttenuationPrior = 0.05;  // prior variance of a in a joint solve (sd 0.22)
+
+ParamScales param_scales() {
+    ParamScales s;
+    // Kd: sd 0.5; N.xy: sd 0.3; Ks: sd 0.5; C: sd 0.3; k: sd 5.
+    const double prior[kMaxParamCount] = {0.25, 0.25, 0.25, 0.09, 0.09, 0.25,
+                                          0.25, 0.25, 0.09, 0.09, 0.09, 25.0};
+    const double unit[kMaxParamCount] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 20};
+    std::copy(std::begin(prior), std::end(prior), s.prior.begin());
+    std::copy(std::begin(unit), std::end(unit), s.unit.begin());
+    return s;
+}
+
+bool all_finite(const glm::vec3& v, const std::array<std::array<float, kMaxParamCount>, 3>& jac,
+                int count) {
+    bool ok = std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+    for (int c = 0; c < 3 && ok; ++c)
+        for (int j = 0; j < count; ++j) ok = ok && std::isfinite(jac[c][j]);
+    return ok;
+}
+
+struct SolveStats {
+    std::size_t drawn = 0;
+    std::size_t converged = 0;
+    std::size_t updates = 0;
+};
+
+class Fitter {
+public:
+    Fitter(const SampleSource& source, std::vector<std::size_t> train, const FitOptions& options,
+           Progress* progress)
+        : source_(source),
+          options_(options),
+          progress_(progress),
+          stream_(source, std::move(train), options.seed, eval_options(options, false),
+                  options.threads) {
+        texels_ = static_cast<std::size_t>(source.width) * source.height;
+        carried_.resize(options.heights.size());
+        m_ = Material::create(source.width, source.height, options.brdf, options.heights,
+                              source.tileable);
+        if (options.initial) {
+            m_ = *options.initial;
+            m_.fit = {};
+            return;
+        }
+        // All layers start transparent and black (they add nothing until they are fitted);
+        // the bottom layer is opaque by definition.
+        for (Layer& layer : m_.layers) {
+            for (Channel c : {Channel::KdR, Channel::KdG, Channel::KdB})
+                std::fill(layer.plane(c).begin(), layer.plane(c).end(), 0.f);
+            if (options.brdf == BrdfModel::Lafortune)
+                for (Channel c : {Channel::KsR, Channel::KsG, Channel::KsB})
+                    std::fill(layer.plane(c).begin(), layer.plane(c).end(), 0.f);
+        }
+    }
+
+    static EvalOptions eval_options(const FitOptions& o, bool shadows) {
+        EvalOptions e;
+        e.shadows = shadows;
+        e.theta_cap_deg = o.theta_cap_deg;
+        e.incident_radiance = 1.f;  // samples are decoded divided by Li
+        return e;
+    }
+
+    FitResult run() {
+        const auto start = Clock::now();
+        const int layers = m_.layer_count();
+        const std::size_t solve = options_.max_samples;
+        const std::size_t lls = options_.attenuation_samples;
+        // Planned work in samples drawn, for the overall progress and ETA.
+        const double per_sweep = double(layers) * double(solve) +
+                                 double(layers - 1) * double(solve + lls);
+        planned_ = double(options_.sweeps) * per_sweep +
+                   (options_.shadowed_refit && options_.shadowed_from_sweep > options_.sweeps
+                        ? double(layers) * double(solve)
+                        : 0.0) +
+                   double(layers - 1) * double(lls);
+        if (progress_) progress_->begin("fit", planned_);
+
+        bool shadowed = false;
+        for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
+            // The paper fits without shadows; once a first sweep has placed the attenuation,
+            // later sweeps may fit under the shadows it casts (FitOptions::shadowed_from_sweep).
+            shadowed = sweep + 1 >= options_.shadowed_from_sweep;
+            sweep_ = sweep;
+            // A Lafortune fit places its layers with the lobe off first: an opaque layer's
+            // lobe would otherwise absorb what the layers below send in a sweep that cannot
+            // take it back.
+            const bool diffuse_sweep = sweep == 0 && options_.lafortune_diffuse_first &&
+                                       options_.brdf == BrdfModel::Lafortune && !options_.initial;
+            for (int n = layers - 1; n >= 0; --n) {
+                std::string line = "sweep " + std::to_string(sweep + 1) + (shadowed ? " (shadows)" : "") +
+                                   ", layer " + std::to_string(n + 1) + "/" +
+                                   std::to_string(layers) + " (h " + format(m_.layers[n].height, 2) +
+                                   "):";
+                if (n == layers - 1) {
+                    const SolveStats s = solve_brdf(n, shadowed, sweep == 0 && !options_.initial, false,
+                                                    false, diffuse_sweep);
+                    line += " brdf " + describe(s);
+                } else {
+                    // Eq. 13: first make the layer opaque and fit its radiance (opaque in the
+                    // residual only: the shadows it casts keep its previous attenuation, or the
+                    // layers below would go dark and Eq. 13 would have nothing to blend)...
+                    const bool first = sweep == 0 && !options_.initial;
+                    const bool reopaque = first || options_.opaque_every_sweep;
+                    const bool joint = !first && options_.joint_attenuation;
+                    SolveStats s0;
+                    if (reopaque) s0 = solve_brdf(n, shadowed, first, true, false, diffuse_sweep);
+                    // ...then blend it against what the layers below send.
+                    double mean_a = -1.0;
+                    if (!joint) mean_a = solve_attenuation(n, shadowed);
+                    // The radiance fitted while opaque is then refitted with a_n fixed, which
+                    // makes Eq. 13's alpha1 redundant (or, once Eq. 13 has placed a_n, jointly
+                    // with it).
+                    const SolveStats s1 = solve_brdf(n, shadowed, false, false, joint, diffuse_sweep);
+                    if (joint) {
+                        const auto a = m_.layers[n].plane(Channel::A);
+                        mean_a = std::accumulate(a.begin(), a.end(), 0.0) / double(texels_);
+                    }
+                    line += (reopaque ? " opaque " + describe(s0) : std::string(joint ? " joint a" : " current Ll")) +
+                            ", mean a " + format(mean_a, 3) +
+                            ", brdf " + describe(s1);
+                }
+                note(line);
+            }
+        }
+        sweep_ = options_.sweeps;
+        if (options_.shadowed_refit && !shadowed) {
+            for (int n = layers - 1; n >= 0; --n) {
+                const SolveStats s = solve_brdf(n, true, false, false);
+                note("shadows, layer " + std::to_string(n + 1) + "/" + std::to_string(layers) +
+                     ": brdf " + describe(s));
+            }
+        }
+        // Eq. 14, top down, so that every layer sees the final Ld of the layers above it.
+        for (int n = 1; n < layers; ++n) solve_diffuse_radiance(n);
+        if (progress_) progress_->update(planned_);
+
+        FitResult result;
+        result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        result.samples_used = stream_.used();
+        result.updates = updates_;
+        result.material = std::move(m_);
+        if (progress_) progress_->end();
+        return result;
+    }
+
+private:
+    static std::string format(double v, int digits) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+        return buf;
+    }
+    std::string describe(const SolveStats& s) const {
+        return std::to_string(s.drawn) + " samples, " +
+               format(100.0 * double(s.converged) / double(std::max<std::size_t>(texels_, 1)), 1) +
+               "% converged";
+    }
+    void note(const std::string& line) {
+        if (progress_) progress_->note(line);
+    }
+    void advance(double samples) {
+        done_ += samples;
+        if (progress_) progress_->update(std::min(done_, planned_));
+    }
+
+    // ---- Eq. 11-12: incremental Gauss-Newton / EKF over the sample stream -------------------
+    // `joint`: the attenuation joins the EKF's vector (after Eq. 13 has placed it).
+    // `diffuse_part`: only Kd and N are solved (the Lafortune lobe stays as it is).
+    SolveStats solve_brdf(int n, bool shadows, bool initialise, bool opaque, bool joint = false,
+                          bool diffuse_part = false) {
+        // Once a layer has been through a sweep its estimate is close: a tighter prior keeps
+        // the first steps of a new solve from throwing it away.
+        prior_scale_ = sweep_ > 0 || options_.initial ? options_.warm_prior_scale : 1.0;
+        if (options_.brdf == BrdfModel::Lafortune && !diffuse_part)
+            return joint ? solve_brdf_impl<kLafortuneParamCount, true>(n, shadows, initialise, opaque)
+                         : solve_brdf_impl<kLafortuneParamCount, false>(n, shadows, initialise, opaque);
+        return joint ? solve_brdf_impl<kDiffuseParamCount, true>(n, shadows, initialise, opaque)
+                     : solve_brdf_impl<kDiffuseParamCount, false>(n, shadows, initialise, opaque);
+    }
+
+    template <int NB, bool JointA>
+    SolveStats solve_brdf_impl(int n, bool shadows, bool initialise, bool opaque) {
+        constexpr int NP = NB + (JointA ? 1 : 0);  // BRDF and normal, then a when joint
+        using Mat = Eigen::Matrix<double, NP, NP>;
+        using Vec = Eigen::Matrix<double, NP, 1>;
+        // NB may be a prefix of the model's vector (Kd and N only): the rest stays as it is.
+        const BrdfModel model = options_.brdf;
+        Layer& layer = m_.layers[n];
+        if (initialise) {
+            // A grey start (the layer was black while it took no part).
+            for (std::size_t t = 0; t < texels_; ++t) {
+                TexelParams p = texel_params(layer, model, t);
+                p.kd = glm::vec3{0.5f};
+                if (model == BrdfModel::Lafortune) {
+                    p.ks = glm::vec3{options_.lafortune_diffuse_first ? 0.f : 0.1f};
+                    p.cx = -1.f;
+                    p.cy = -1.f;
+                    p.cz = 1.f;
+                    p.k = 8.f;
+                }
+                set_texel_params(layer, model, t, p);
+            }
+        }
+        const ParamScales scales = param_scales();
+        SolverState st;
+        st.theta.resize(texels_ * NP);
+        // The curvature gathered by this layer's previous solve of the same shape carries
+        // over, discounted (other layers have moved since): later solves then take informed
+        // steps from their first sample instead of starting from the prior again.
+        CarriedInformation& carried = carried_[static_cast<std::size_t>(n)];
+        const bool carry = options_.carry_information > 0.0 && carried.size == NP &&
+                           carried.inverse.size() == texels_ * NP * NP;
+        if (carry) {
+            st.inverse = std::move(carried.inverse);
+            const double inflate = 1.0 / options_.carry_information;
+            for (double& v : st.inverse) v *= inflate;
+        } else {
+            st.inverse.assign(texels_ * NP * NP, 0.0);
+        }
+        st.gradient_sum.assign(texels_ * NP, 0.0);
+        st.count.assign(texels_, 0);
+        st.quiet.assign(texels_, 0);
+        st.converged.assign(texels_, 0);
+        for (std::size_t t = 0; t < texels_; ++t) {
+            const TexelParams p = texel_params(layer, model, t);
+            float full[kMaxParamCount] = {};
+            pack_params(model, p, full);
+            std::copy(full, full + NB, st.theta.data() + t * NP);
+            if constexpr (JointA) st.theta[t * NP + NB] = p.a;
+            if (carry) continue;
+            for (int j = 0; j < NB; ++j)
+                st.inverse[t * NP * NP + j * NP + j] = prior_scale_ * scales.prior[j];
+            if constexpr (JointA)
+                st.inverse[t * NP * NP + NB * NP + NB] = prior_scale_ * kAttenuationPrior;
+        }
+
+        const EvalOptions eval = eval_options(options_, shadows);
+        const double l0 = options_.lambda_initial, tau = options_.lambda_time;
+        const std::uint32_t every = static_cast<std::uint32_t>(std::max(1, options_.step_every));
+        SolveStats stats;
+        std::atomic<std::size_t> updates{0};
+        const std::size_t budget = options_.max_samples;
+        while (stats.drawn < budget) {
+            const std::size_t count = std::min(options_.block, budget - stats.drawn);
+            const SampleStream::Block& block = stream_.next(count);
+            const std::size_t image_size = texels_ * 3;
+            // The layer's planes hold the parameters as they were at the start of the block
+            // (what neighbours' lookups see); each texel's own running estimate is theta.
+            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
+                ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
+                LayerContext c;
+                std::array<std::array<float, kMaxParamCount>, 3> jac;
+                std::size_t local_updates = 0;
+                for (std::size_t t = b; t < e; ++t) {
+                    if (st.converged[t]) continue;
+                    float* theta = st.theta.data() + t * NP;
+                    float start[kMaxParamCount] = {};
+                    const TexelParams start_params = texel_params(layer, model, t);
+                    pack_params(model, start_params, start);
+                    const float start_a = start_params.a;
+                    Eigen::Map<Mat> P(st.inverse.data() + t * NP * NP);
+                    Eigen::Map<Vec> gsum(st.gradient_sum.data() + t * NP);
+                    for (std::size_t s = 0; s < block.ids.size(); ++s) {
+                        const RayGeometry& g = block.geometry[s];
+                        if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
+                                       !opaque, options_.min_visibility, c))
+                            continue;
+                        // Layer n where the ray meets it, with this texel's share moved to its
+                        // running estimate.
+                        const float wq = c.own_weight;
+                        TexelParams p = c.at_lookup;
+                        float v[kMaxParamCount] = {};
+                        pack_params(model, p, v);
+                        for (int j = 0; j < NB; ++j) v[j] += wq * (theta[j] - start[j]);
+                        unpack_params(model, v, p);
+                        float a = opaque ? 0.f : c.at_lookup.a;
+                        if constexpr (JointA) a += wq * (theta[NB] - start_a);
+                        const glm::vec3 ll = layer_radiance_jacobian(model, p, g.dirs.wi,
+                                                                     g.dirs.wo, c.light, jac);
+                        // A lobe base above 1 with a large exponent overflows: such a sample
+                        // says nothing usable about the parameters.
+                        if (!all_finite(ll, jac, NB)) continue;
+                        // Forgetting (Eq. 11), moved smoothly from l0 towards 1.
+                        const double lambda = 1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
+                        P /= lambda;
+                        const double scale = double(c.visibility) * double(wq);
+                        for (int ch = 0; ch < 3; ++ch) {
+                            Vec gv;
+                            for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
+                            if constexpr (JointA) gv[NB] = scale * c.below[ch];
+                            const double r = double(c.visibility) * (ll[ch] + a * c.below[ch]) +
+                                             c.above[ch] - c.measured[ch];
+                            // Sherman-Morrison: (C + g g^T)^-1 = P - (P g)(P g)^T / (1 + g^T P g).
+                            const Vec pg = P * gv;
+                            const double denom = 1.0 + gv.dot(pg);
+                            P.noalias() -= (pg / denom) * pg.transpose();
+                            gsum += gv * r;
+                        }
+                        ++local_updates;
+                        if (++st.count[t] % every == 0) {
+                            // Eq. 12: one Gauss-Newton step from the batch's gradient.
+                            const Vec step = P * gsum;
+                            gsum.setZero();
+                            if (!step.allFinite()) {
+                                // Numerical breakdown: restart this texel's curvature.
+                                P.setZero();
+                                for (int j = 0; j < NB; ++j) P(j, j) = prior_scale_ * scales.prior[j];
+                                if constexpr (JointA) P(NB, NB) = prior_scale_ * kAttenuationPrior;
+                                continue;
+                            }
+                            double largest = 0.0;
+                            for (int j = 0; j < NP; ++j) {
+                                theta[j] -= static_cast<float>(step[j]);
+                                largest = std::max(largest, std::abs(step[j]) /
+                                                                (j < NB ? scales.unit[j] : 1.0));
+                            }
+                            float full[kMaxParamCount];
+                            std::copy(start, start + kMaxParamCount, full);
+                            std::copy(theta, theta + NB, full);
+                            clamp_params(model, full);
+                            std::copy(full, full + NB, theta);
+                            if constexpr (JointA) theta[NB] = std::clamp(theta[NB], 0.f, 1.f);
+                            P = 0.5 * (P + P.transpose()).eval();  // keep symmetric in rounding
+                            st.quiet[t] = largest < options_.tolerance
+                                              ? static_cast<std::uint16_t>(st.quiet[t] + 1)
+                                              : std::uint16_t{0};
+                            if (st.count[t] >= options_.min_samples &&
+                                st.quiet[t] >= options_.patience) {
+                                st.converged[t] = 1;
+                                break;
+                            }
+                        }
+                    }
+                }
+                updates += local_updates;
+            });
+            // Publish the block's estimates (deterministic: every texel wrote only its own).
+            parallel_for(texels_, options_.threads, 1024, [&](std::size_t b, std::size_t e) {
+                for (std::size_t t = b; t < e; ++t) {
+                    TexelParams p = texel_params(layer, model, t);
+                    float full[kMaxParamCount] = {};
+                    pack_params(model, p, full);
+                    std::copy(st.theta.data() + t * NP, st.theta.data() + t * NP + NB, full);
+                    unpack_params(model, full, p);
+                    if constexpr (JointA) p.a = st.theta[t * NP + NB];
+                    set_texel_params(layer, model, t, p);
+                }
+            });
+            stats.drawn += block.ids.size();
+            advance(double(block.ids.size()));
+            stats.converged = static_cast<std::size_t>(
+                std::count(st.converged.begin(), st.converged.end(), std::uint8_t{1}));
+            if (stats.converged == texels_) break;
+        }
+        advance(double(budget - std::min(budget, stats.drawn)));
+        if (options_.carry_information > 0.0) {
+            carried.size = NP;
+            carried.inverse = std::move(st.inverse);
+        }
+        stats.updates = updates.load();
+        updates_ += stats.updates;
+        return stats;
+    }
+
+    // ---- Eq. 13: a_n from min over (alpha1, alpha2) of sum [alpha1 Ll + alpha2 Lo_n+1 - Lo_n]^2
+    double solve_attenuation(int n, bool shadows) {
+        const BrdfModel model = options_.brdf;
+        Layer& layer = m_.layers[n];
+        // Per texel normal equations of the 2-unknown problem (in observed units, i.e. every
+        // term multiplied by the visibility T). Where the lookup spans several texels, the
+        // neighbours' current attenuation makes up the rest of a at the lookup.
+        std::vector<std::array<double, 5>> normal(texels_, {0, 0, 0, 0, 0});
+        const EvalOptions eval = eval_options(options_, shadows);
+        const std::size_t budget = options_.attenuation_samples;
+        std::size_t drawn = 0;
+        const auto a_now = layer.plane(Channel::A);
+        while (drawn < budget) {
+            const SampleStream::Block& block = stream_.next(std::min(options_.block, budget - drawn));
+            const std::size_t image_size = texels_ * 3;
+            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
+                ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
+                LayerContext c;
+                for (std::size_t t = b; t < e; ++t) {
+                    auto& ne = normal[t];
+                    for (std::size_t s = 0; s < block.ids.size(); ++s) {
+                        const RayGeometry& g = block.geometry[s];
+                        if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
+                                       true, options_.min_visibility, c))
+                            continue;
+                        const glm::vec3 ll =
+                            layer_radiance(model, c.at_lookup, g.dirs.wi, g.dirs.wo, c.light);
+                        const double rest = double(c.at_lookup.a) - double(c.own_weight) * a_now[t];
+                        for (int ch = 0; ch < 3; ++ch) {
+                            const double u = double(c.visibility) * ll[ch];
+                            const double v = double(c.visibility) * c.own_weight * c.below[ch];
+                            const double y = double(c.measured[ch]) - c.above[ch] -
+                                             double(c.visibility) * rest * c.below[ch];
+                            ne[0] += u * u;
+                            ne[1] += u * v;
+                            ne[2] += v * v;
+                            ne[3] += u * y;
+                            ne[4] += v * y;
+                        }
+                    }
+                }
+            });
+            drawn += block.ids.size();
+            advance(double(block.ids.size()));
+        }
+        std::vector<float> solved(texels_);
+        double sum = 0.0;
+        for (std::size_t t = 0; t < texels_; ++t) {
+            const auto& ne = normal[t];
+            // Flat, featureless texels make Ll and Lo_n+1 (nearly) collinear and a_n ambiguous
+            // (the paper's Sec. 4.3): a small ridge pulls (alpha1, alpha2) towards (1, a_now),
+            // i.e. keeps the current estimate, whenever the data cannot tell them apart.
+            const double ridge = 1e-3 * (ne[0] + ne[2]) + 1e-12;
+            const double a11 = ne[0] + ridge, a12 = ne[1], a22 = ne[2] + ridge;
+            const double b1 = ne[3] + ridge * 1.0, b2 = ne[4] + ridge * a_now[t];
+            const double det = a11 * a22 - a12 * a12;
+            double alpha2 = det > 0.0 ? (a11 * b2 - a12 * b1) / det : a_now[t];
+            if (!std::isfinite(alpha2)) alpha2 = a_now[t];
+            solved[t] = static_cast<float>(std::clamp(alpha2, 0.0, 1.0));
+            sum += solved[t];
+        }
+        std::copy(solved.begin(), solved.end(), a_now.begin());
+        return sum / double(std::max<std::size_t>(texels_, 1));
+    }
+
+    // ---- Eq. 14: Ld_n from the shadowed samples (Li_n < Li) only ----------------------------
+    void solve_diffuse_radiance(int n) {
+        const BrdfModel model = options_.brdf;
+        Layer& layer = m_.layers[n];
+        std::vector<std::array<double, 2>> normal(texels_, {0, 0});
+        const EvalOptions eval = eval_options(options_, true);
+        const std::size_t budget = options_.attenuation_samples;
+        std::size_t drawn = 0;
+        constexpr float kShadowed = 1.f - 1e-4f;  // Li_n below this counts as shadowed
+        const auto ld_now = layer.plane(Channel::Ld);
+        while (drawn < budget) {
+            const SampleStream::Block& block = stream_.next(std::min(options_.block, budget - drawn));
+            const std::size_t image_size = texels_ * 3;
+            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
+                ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
+                LayerContext c;
+                for (std::size_t t = b; t < e; ++t) {
+                    auto& ne = normal[t];
+                    for (std::size_t s = 0; s < block.ids.size(); ++s) {
+                        const RayGeometry& g = block.geometry[s];
+                        if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
+                                       true, options_.min_visibility, c))
+                            continue;
+                        if (!(c.light < kShadowed)) continue;
+                        // f N.wi, from the runtime's model with unit light and no Ld.
+                        TexelParams p = c.at_lookup;
+                        const double ld_rest = double(p.ld) - double(c.own_weight) * ld_now[t];
+                        p.ld = 0.f;
+                        const glm::vec3 fcos = layer_radiance(model, p, g.dirs.wi, g.dirs.wo, 1.f);
+                        for (int ch = 0; ch < 3; ++ch) {
+                            const double u = double(c.visibility) * c.own_weight * fcos[ch];
+                            const double y =
+                                double(c.measured[ch]) - c.above[ch] -
+                                double(c.visibility) * (fcos[ch] * (c.light + ld_rest) +
+                                                        c.at_lookup.a * c.below[ch]);
+                            ne[0] += u * u;
+                            ne[1] += u * y;
+                        }
+                    }
+                }
+            });
+            drawn += block.ids.size();
+            advance(double(block.ids.size()));
+        }
+        std::vector<float> solved(texels_);
+        for (std::size_t t = 0; t < texels_; ++t) {
+            const double uu = normal[t][0], uy = normal[t][1];
+            const double v = uu > 1e-12 ? uy / uu : 0.0;
+            solved[t] = static_cast<float>(std::clamp(std::isfinite(v) ? v : 0.0, 0.0, 1.0));
+        }
+        std::copy(solved.begin(), solved.end(), ld_now.begin());
+    }
+
+    const SampleSource& source_;
+    FitOptions options_;
+    Progress* progress_;
+    SampleStream stream_;
+    Material m_;
+    std::size_t texels_ = 0;
+    std::size_t updates_ = 0;
+    struct CarriedInformation {
+        int size = 0;                 // NP of the solve that left it
+        std::vector<double> inverse;  // texels * NP * NP
+    };
+    std::vector<CarriedInformation> carried_;
+    double planned_ = 1.0;
+    int sweep_ = 0;
+    double prior_scale_ = 1.0;
+    double done_ = 0.0;
+};
+
+void check_options(const SampleSource& source, const FitOptions& o) {
+    if (o.heights.empty()) throw InputError("fit options", "no layers");
+    if (o.initial) {
+        const Material& m = *o.initial;
+        bool same = m.width == source.width && m.height == source.height && m.brdf == o.brdf &&
+                    m.layer_count() == static_cast<int>(o.heights.size());
+        for (int n = 0; same && n < m.layer_count(); ++n) same = m.layers[n].height == o.heights[n];
+        if (!same)
+            throw InputError("fit options", "initial material differs in size, model or heights");
+    }
+    for (std::size_t i = 0; i < o.heights.size(); ++i) {
+        if (!std::isfinite(o.heights[i])) throw InputError("fit options", "height is not finite");
+        if (i > 0 && !(o.heights[i] < o.heights[i - 1]))
+            throw InputError("fit options", "layer heights must strictly decrease (top first)");
+    }
+    if (source.width <= 0 || source.height <= 0) throw InputError(source.name, "no pixels");
+    if (!source.decode) throw InputError(source.name, "no decoder");
+    if (o.max_samples == 0 || o.block == 0 || o.sweeps < 0)
+        throw InputError("fit options", "max_samples and block must be positive, sweeps >= 0");
+    if (!(o.lambda_initial > 0.0 && o.lambda_initial <= 1.0))
+        throw InputError("fit options", "lambda_initial must be in (0, 1]");
+}
+
+}  // namespace
+
+FitResult fit_material(const SampleSource& source, std::span<const std::size_t> train,
+                       const FitOptions& options, Progress* progress) {
+    check_options(source, options);
+    std::vector<std::size_t> ids;
+    const float cos_cap = std::cos(options.theta_cap_deg * kDegToRad);
+    auto usable = [&](std::size_t k) {
+        // Directions beyond the parallax cap are left out: their shifts would be wrong.
+        const DirectionPair& d = source.directions[k];
+        return d.wi.z >= cos_cap && d.wo.z >= cos_cap;
+    };
+    if (train.empty()) {
+        for (std::size_t k = 0; k < source.size(); ++k)
+            if (usable(k)) ids.push_back(k);
+    } else {
+        for (std::size_t k : train) {
+            if (k >= source.size()) throw InputError(source.name, "training index out of range");
+            if (usable(k)) ids.push_back(k);
+        }
+    }
+    if (ids.empty()) throw InputError(source.name, "no usable samples to fit");
+    Fitter fitter(source, std::move(ids), options, progress);
+    return fitter.run();
+}
+
+}  // namespace lvst::fit

@@ -1,0 +1,396 @@
+// The ground-truth presets: procedural 3-D materials built from capsules, ellipsoids and planes
+// over one periodic tile, and the two test scenes the LVST model represents exactly.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <lvst/runtime/error.hpp>
+
+#include "groundtruth_scene.hpp"
+
+namespace lvst::fit {
+namespace {
+
+using namespace gt;
+constexpr float kPi = std::numbers::pi_v<float>;
+
+constexpr std::array<PresetInfo, 5> kPresets{{
+    {GroundTruthPreset::Carpet, "carpet",
+     "tufts of tilted, bent fibres on a woven backing; --height pile height (6), --thickness "
+     "fibre radius (0.45), --scale tuft spacing (5.5)",
+     false},
+    {GroundTruthPreset::Pebbles, "pebbles",
+     "stones of varied size and height on sand; --height tallest stone (5), --scale mean stone "
+     "radius (4)",
+     false},
+    {GroundTruthPreset::Weave, "weave",
+     "plain weave of round twisted threads with gaps down to a felt base; --height gap below the "
+     "threads (1), --thickness thread radius (0.3 x spacing), --scale thread spacing (8)",
+     false},
+    {GroundTruthPreset::Plane, "plane",
+     "test scene: one opaque plane with a random texel-grid texture; --height its height (2)",
+     true},
+    {GroundTruthPreset::Holes, "holes",
+     "test scene: a plane with square holes over a second plane; --height top plane (2), "
+     "--thickness gap between the planes (3), --scale hole size in texels (4)",
+     true},
+}};
+
+void check_positive(const std::optional<float>& v, const char* option, float max_value) {
+    if (v && !(std::isfinite(*v) && *v > 0.f && *v <= max_value))
+        throw InputError(std::string(option) + " " + std::to_string(*v) +
+                         ": expected a value in (0, " + std::to_string(max_value) + "]");
+}
+void reject(const std::optional<float>& v, const char* option, std::string_view preset) {
+    if (v) throw InputError(std::string(option) + ": not used by preset '" + std::string(preset) + "'");
+}
+
+std::uint16_t add_material(GroundTruthScene::Impl& s, SurfaceMaterial m) {
+    s.materials.push_back(std::move(m));
+    return std::uint16_t(s.materials.size() - 1);
+}
+
+Primitive capsule(glm::vec3 a, glm::vec3 b, float r, std::uint16_t mat) {
+    Primitive p;
+    p.shape = Shape::Capsule;
+    p.a = a;
+    p.b = b;
+    p.radius = r;
+    p.material = mat;
+    return p;
+}
+
+// Shortest periodic distance between two points of the tile.
+float periodic_distance(glm::vec2 a, glm::vec2 b, float w, float h) {
+    float dx = std::abs(a.x - b.x), dy = std::abs(a.y - b.y);
+    dx = std::min(dx, w - dx);
+    dy = std::min(dy, h - dy);
+    return std::sqrt(dx * dx + dy * dy);
+}
+
+// ----- carpet -----
+void build_carpet(GroundTruthScene::Impl& s, const SceneOptions& o) {
+    const float pile = o.relief.value_or(6.f);
+    const float radius = o.thickness.value_or(0.45f);
+    const float spacing = o.scale.value_or(5.5f);
+    Rng rng(o.seed * 0x1234567ull + 11);
+    s.ambient = 0.04f;
+
+    SurfaceMaterial backing;
+    backing.texture = TextureKind::Backing;
+    backing.color_a = {0.32f, 0.27f, 0.2f};
+    backing.color_b = {0.16f, 0.13f, 0.1f};
+    backing.ks = glm::vec3{0.02f};
+    backing.exponent = 4.f;
+    backing.frequency = 0.5f;
+    backing.seed = std::uint32_t(o.seed * 31 + 1);
+    const auto base_mat = add_material(s, backing);
+    s.planes.push_back({0.f, base_mat, {}});
+
+    // Wool: a broad, dim sheen.
+    SurfaceMaterial wool;
+    wool.texture = TextureKind::Fibre;
+    wool.color_a = glm::vec3{1.f};
+    wool.ks = glm::vec3{0.12f};
+    wool.exponent = 12.f;
+    wool.frequency = 1.f / pile;
+    wool.seed = std::uint32_t(o.seed * 31 + 2);
+    const auto fibre_mat = add_material(s, wool);
+
+    // A carpet pattern: tuft colours from a palette laid out as diamonds over the tuft grid.
+    const std::array<glm::vec3, 4> palette{{{0.5f, 0.07f, 0.06f},
+                                            {0.78f, 0.7f, 0.5f},
+                                            {0.09f, 0.12f, 0.35f},
+                                            {0.62f, 0.42f, 0.1f}}};
+    const int nx = std::max(1, int(std::lround(float(s.width) / spacing)));
+    const int ny = std::max(1, int(std::lround(float(s.height) / spacing)));
+    const float cw = float(s.width) / float(nx), ch = float(s.height) / float(ny);
+    for (int ty = 0; ty < ny; ++ty)
+        for (int tx = 0; tx < nx; ++tx) {
+            const glm::vec2 centre{(float(tx) + 0.5f + rng.uniform(-0.2f, 0.2f)) * cw,
+                                   (float(ty) + 0.5f + rng.uniform(-0.2f, 0.2f)) * ch};
+            const int dx = std::min(tx, nx - tx), dy = std::min(ty, ny - ty);  // periodic diamond
+            const glm::vec3 tuft_color = palette[std::size_t((dx + dy) / 2 % 4)];
+            const int fibres = rng.integer(8, 13);
+            const float splay = rng.uniform(0.15f, 0.35f);  // radians of outward tilt
+            for (int f = 0; f < fibres; ++f) {
+                const float ang = 2.f * kPi * (float(f) + rng.uniform()) / float(fibres);
+                const glm::vec2 dir{std::cos(ang), std::sin(ang)};
+                const float root_r = rng.uniform(0.f, 0.9f) * radius * 1.5f;
+                const float len = pile * rng.uniform(0.78f, 1.f);
+                const float tilt = splay * rng.uniform(0.6f, 1.4f);
+                const float bend = rng.uniform(0.1f, 0.35f);  // extra tilt of the upper half
+                const glm::vec3 root{centre + dir * root_r, 0.f};
+                const glm::vec3 mid = root + glm::vec3{dir * std::sin(tilt), std::cos(tilt)} * (0.5f * len);
+                const glm::vec3 tip = mid + glm::vec3{dir * std::sin(tilt + bend), std::cos(tilt + bend)} *
+                                                (0.5f * len - radius);
+                const glm::vec3 tint = tuft_color * rng.uniform(0.85f, 1.15f);
+                const float seed = rng.uniform();
+                for (const auto& [a, b] : {std::pair{root, mid}, std::pair{mid, tip}}) {
+                    Primitive p = capsule(a, b, radius, fibre_mat);
+                    p.tint = tint;
+                    p.tex_seed = seed;
+                    s.prims.push_back(p);
+                }
+            }
+        }
+}
+
+// ----- pebbles -----
+void build_pebbles(GroundTruthScene::Impl& s, const SceneOptions& o) {
+    reject(o.thickness, "--thickness", "pebbles");
+    const float tallest = o.relief.value_or(5.f);
+    const float mean_r = o.scale.value_or(4.f);
+    Rng rng(o.seed * 0x9876543ull + 23);
+    s.ambient = 0.04f;
+
+    SurfaceMaterial sand;
+    sand.texture = TextureKind::Sand;
+    sand.color_a = {0.42f, 0.36f, 0.27f};
+    sand.color_b = {0.66f, 0.58f, 0.45f};
+    sand.ks = glm::vec3{0.03f};
+    sand.exponent = 8.f;
+    sand.frequency = 0.25f;
+    sand.seed = std::uint32_t(o.seed * 31 + 3);
+    s.planes.push_back({0.f, add_material(s, sand), {}});
+
+    // Polished, slightly wet stones: a moderately sharp highlight.
+    SurfaceMaterial stone;
+    stone.texture = TextureKind::Stone;
+    stone.color_a = glm::vec3{1.f};
+    stone.color_b = {0.9f, 0.88f, 0.82f};
+    stone.ks = glm::vec3{0.25f};
+    stone.exponent = 35.f;
+    stone.frequency = 0.6f;
+    stone.seed = std::uint32_t(o.seed * 31 + 4);
+    const auto stone_mat = add_material(s, stone);
+
+    const std::array<glm::vec3, 5> colours{{{0.45f, 0.44f, 0.42f},
+                                            {0.52f, 0.38f, 0.26f},
+                                            {0.6f, 0.3f, 0.22f},
+                                            {0.7f, 0.66f, 0.58f},
+                                            {0.25f, 0.26f, 0.28f}}};
+    struct Placed {
+        glm::vec2 c;
+        float r;
+    };
+    std::vector<Placed> placed;
+    const int attempts = 4000;
+    for (int k = 0; k < attempts; ++k) {
+        const glm::vec2 c{rng.uniform() * float(s.width), rng.uniform() * float(s.height)};
+        const float a = mean_r * rng.uniform(0.55f, 1.4f);
+        const float b = a * rng.uniform(0.6f, 1.f);
+        const float rot = rng.uniform(0.f, kPi);
+        const float height = tallest * rng.uniform(0.35f, 1.f);
+        const float sink = rng.uniform(0.05f, 0.3f);  // fraction of the stone below the sand
+        const int colour = rng.integer(0, int(colours.size()) - 1);
+        const float tint_var = rng.uniform(0.85f, 1.15f);
+        const float seed = rng.uniform();
+        // Stones may touch but not overlap much (a stone on top of another would float).
+        bool free = true;
+        for (const Placed& p : placed)
+            if (periodic_distance(c, p.c, float(s.width), float(s.height)) < 0.85f * (a + p.r)) {
+                free = false;
+                break;
+            }
+        if (!free) continue;
+        placed.push_back({c, a});
+        Primitive p;
+        p.shape = Shape::Ellipsoid;
+        p.material = stone_mat;
+        const float c_axis = height / (1.f - sink);
+        p.a = {c.x, c.y, height - c_axis};
+        p.inv_axes = {1.f / a, 1.f / b, 1.f / c_axis};
+        p.cos_rot = std::cos(rot);
+        p.sin_rot = std::sin(rot);
+        p.tint = colours[std::size_t(colour)] * tint_var;
+        p.tex_seed = seed;
+        s.prims.push_back(p);
+    }
+}
+
+// ----- weave -----
+void build_weave(GroundTruthScene::Impl& s, const SceneOptions& o) {
+    const float gap = o.relief.value_or(1.f);
+    const float spacing = o.scale.value_or(8.f);
+    const float radius = o.thickness.value_or(0.3f * spacing);
+    if (radius >= 0.5f * spacing)
+        throw InputError("--thickness " + std::to_string(radius) +
+                         ": threads must be thinner than half the spacing (--scale) to leave gaps");
+    Rng rng(o.seed * 0x5555555ull + 37);
+    s.ambient = 0.04f;
+
+    SurfaceMaterial felt;
+    felt.texture = TextureKind::Felt;
+    felt.color_a = {0.25f, 0.07f, 0.05f};
+    felt.color_b = {0.45f, 0.16f, 0.1f};
+    felt.ks = glm::vec3{0.02f};
+    felt.exponent = 4.f;
+    felt.frequency = 0.125f;
+    felt.seed = std::uint32_t(o.seed * 31 + 5);
+    s.planes.push_back({0.f, add_material(s, felt), {}});
+
+    // Silk-like threads: a strong, fairly sharp sheen.
+    SurfaceMaterial warp;
+    warp.texture = TextureKind::Thread;
+    warp.color_a = {0.8f, 0.62f, 0.22f};
+    warp.color_b = {0.45f, 0.32f, 0.1f};
+    warp.ks = glm::vec3{0.35f};
+    warp.exponent = 25.f;
+    warp.frequency = 1.f / (1.5f * spacing);
+    warp.seed = std::uint32_t(o.seed * 31 + 6);
+    const auto warp_mat = add_material(s, warp);
+    SurfaceMaterial weft = warp;
+    weft.color_a = {0.2f, 0.36f, 0.62f};
+    weft.color_b = {0.08f, 0.14f, 0.3f};
+    const auto weft_mat = add_material(s, weft);
+
+    // Over/under alternation only tiles with an even number of threads each way.
+    auto even_count = [&](int size) { return std::max(2, 2 * int(std::lround(float(size) / (2.f * spacing)))); };
+    const int n_warp = even_count(s.height);  // threads along x, stacked in y
+    const int n_weft = even_count(s.width);   // threads along y, stacked in x
+    const float py = float(s.height) / float(n_warp), px = float(s.width) / float(n_weft);
+    // Threads just clear each other at a crossing: centre lines 2A apart with A a bit over r.
+    const float amp = 1.03f * radius;
+    const float zc = gap + radius + amp;
+
+    auto add_thread = [&](bool along_x, int index, std::uint16_t mat) {
+        const float length = along_x ? float(s.width) : float(s.height);
+        const float pos = (float(index) + 0.5f) * (along_x ? py : px);
+        const float pitch = along_x ? px : py;  // distance between crossings
+        const float sign = (index % 2 == 0 ? 1.f : -1.f) * (along_x ? 1.f : -1.f);
+        const int segments = std::max(8, int(std::ceil(length)));  // ~1 texel chords
+        const glm::vec3 tint{rng.uniform(0.9f, 1.1f)};
+        const float seed = rng.uniform();
+        auto centre = [&](float u) {
+            // Crossing k sits at u = (k + 0.5) pitch; over when (k + index) is even.
+            const float z = zc + sign * amp * std::cos(kPi * (u - 0.5f * pitch) / pitch);
+            return along_x ? glm::vec3{u, pos, z} : glm::vec3{pos, u, z};
+        };
+        float arc = 0.f;
+        for (int k = 0; k < segments; ++k) {
+            const glm::vec3 a = centre(length * float(k) / float(segments));
+            const glm::vec3 b = centre(length * float(k + 1) / float(segments));
+            Primitive p = capsule(a, b, radius, mat);
+            p.tint = tint;
+            p.tex_u0 = arc;
+            p.tex_seed = seed;
+            s.prims.push_back(p);
+            arc += glm::length(b - a);
+        }
+    };
+    for (int j = 0; j < n_warp; ++j) add_thread(true, j, warp_mat);
+    for (int i = 0; i < n_weft; ++i) add_thread(false, i, weft_mat);
+}
+
+// ----- test scenes -----
+std::vector<float> random_texels(int w, int h, Rng& rng, float lo, float hi) {
+    std::vector<float> t(std::size_t(w) * h * 3);
+    for (float& v : t) v = rng.uniform(lo, hi);
+    return t;
+}
+
+void check_size(int width, int height) {
+    if (width < 1 || height < 1 || width > 8192 || height > 8192)
+        throw InputError("--size " + std::to_string(width) + "x" + std::to_string(height) +
+                         ": expected sizes in [1, 8192]");
+}
+
+}  // namespace
+
+std::span<const PresetInfo> groundtruth_presets() { return kPresets; }
+
+std::optional<GroundTruthPreset> groundtruth_preset_from_name(std::string_view name) {
+    for (const PresetInfo& p : kPresets)
+        if (p.name == name) return p.preset;
+    return std::nullopt;
+}
+
+GroundTruthScene make_textured_plane(int width, int height, float z, std::span<const float> kd_rgb,
+                                     glm::vec3 ks, float exponent) {
+    check_size(width, height);
+    if (kd_rgb.size() != std::size_t(width) * height * 3)
+        throw InputError("textured plane: texel grid has " + std::to_string(kd_rgb.size()) +
+                         " values, expected width*height*3");
+    auto s = std::make_shared<GroundTruthScene::Impl>();
+    s->width = width;
+    s->height = height;
+    SurfaceMaterial m;
+    m.texture = TextureKind::TexelGrid;
+    m.texels.assign(kd_rgb.begin(), kd_rgb.end());
+    m.ks = ks;
+    m.exponent = exponent;
+    s->planes.push_back({z, add_material(*s, std::move(m)), {}});
+    s->finalize();
+    return GroundTruthScene(std::move(s));
+}
+
+GroundTruthScene make_holed_planes(int width, int height, float top_z,
+                                   std::span<const float> top_kd_rgb,
+                                   std::span<const std::uint8_t> hole, float bottom_z,
+                                   std::span<const float> bottom_kd_rgb) {
+    check_size(width, height);
+    const std::size_t n = std::size_t(width) * height;
+    if (top_kd_rgb.size() != n * 3 || bottom_kd_rgb.size() != n * 3 || hole.size() != n)
+        throw InputError("holed planes: texel grids must have width*height(*3) values");
+    if (!(bottom_z < top_z)) throw InputError("holed planes: the bottom plane must lie below the top one");
+    auto s = std::make_shared<GroundTruthScene::Impl>();
+    s->width = width;
+    s->height = height;
+    SurfaceMaterial top;
+    top.texture = TextureKind::TexelGrid;
+    top.texels.assign(top_kd_rgb.begin(), top_kd_rgb.end());
+    SurfaceMaterial bottom = top;
+    bottom.texels.assign(bottom_kd_rgb.begin(), bottom_kd_rgb.end());
+    const auto tm = add_material(*s, std::move(top));
+    const auto bm = add_material(*s, std::move(bottom));
+    s->planes.push_back({top_z, tm, std::vector<std::uint8_t>(hole.begin(), hole.end())});
+    s->planes.push_back({bottom_z, bm, {}});
+    s->finalize();
+    return GroundTruthScene(std::move(s));
+}
+
+GroundTruthScene make_groundtruth_scene(GroundTruthPreset preset, const SceneOptions& o) {
+    check_size(o.width, o.height);
+    check_positive(o.thickness, "--thickness", 1000.f);
+    check_positive(o.scale, "--scale", 1000.f);
+    if (o.relief && !(std::isfinite(*o.relief) && std::abs(*o.relief) <= 1000.f))
+        throw InputError("--height: expected a finite value in [-1000, 1000]");
+    if (preset == GroundTruthPreset::Plane) {
+        reject(o.thickness, "--thickness", "plane");
+        reject(o.scale, "--scale", "plane");
+        Rng rng(o.seed * 0x2468aceull + 5);
+        const auto kd = random_texels(o.width, o.height, rng, 0.05f, 0.9f);
+        return make_textured_plane(o.width, o.height, o.relief.value_or(2.f), kd);
+    }
+    if (preset == GroundTruthPreset::Holes) {
+        Rng rng(o.seed * 0x13579bdull + 7);
+        const float top_z = o.relief.value_or(2.f);
+        const float gap = o.thickness.value_or(3.f);
+        const int side = std::max(1, int(std::lround(o.scale.value_or(4.f))));
+        const auto top = random_texels(o.width, o.height, rng, 0.3f, 0.9f);
+        const auto bottom = random_texels(o.width, o.height, rng, 0.05f, 0.6f);
+        // Square holes of `side` texels, every 2*side texels in both directions.
+        std::vector<std::uint8_t> hole(std::size_t(o.width) * o.height, 0);
+        for (int y = 0; y < o.height; ++y)
+            for (int x = 0; x < o.width; ++x)
+                hole[std::size_t(y) * o.width + x] = (x % (2 * side) < side && y % (2 * side) < side) ? 1 : 0;
+        return make_holed_planes(o.width, o.height, top_z, top, hole, top_z - gap, bottom);
+    }
+    if (o.relief && !(*o.relief > 0.f)) throw InputError("--height: expected a positive value");
+    auto s = std::make_shared<GroundTruthScene::Impl>();
+    s->width = o.width;
+    s->height = o.height;
+    switch (preset) {
+        case GroundTruthPreset::Carpet: build_carpet(*s, o); break;
+        case GroundTruthPreset::Pebbles: build_pebbles(*s, o); break;
+        case GroundTruthPreset::Weave: build_weave(*s, o); break;
+        default: break;
+    }
+    s->finalize();
+    return GroundTruthScene(std::move(s));
+}
+
+}  // namespace lvst::fit

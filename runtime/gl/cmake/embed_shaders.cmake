@@ -1,0 +1,27 @@
+# Writes OUTPUT: a C++ source holding every file of SHADER_DIR (*.glsl, *.vert, *.frag) as a raw
+# string literal, so that the library carries its GLSL and needs no files at run time.
+# Usage: cmake -DSHADER_DIR=... -DOUTPUT=... -P embed_shaders.cmake
+file(GLOB files RELATIVE ${SHADER_DIR} ${SHADER_DIR}/*.glsl ${SHADER_DIR}/*.vert ${SHADER_DIR}/*.frag)
+list(SORT files)
+set(body "// Generated from runtime/shaders by embed_shaders.cmake; do not edit.\n")
+string(APPEND body "#include \"shader_sources.hpp\"\n\nnamespace lvst::gl::detail {\n\n")
+string(APPEND body "const std::vector<EmbeddedShader>& embedded_shaders() {\n")
+string(APPEND body "    static const std::vector<EmbeddedShader> shaders = {\n")
+foreach(f ${files})
+  file(READ ${SHADER_DIR}/${f} text)
+  string(FIND "${text}" ")lvst_glsl\"" clash)
+  if(NOT clash EQUAL -1)
+    message(FATAL_ERROR "${f} contains the raw-string delimiter")
+  endif()
+  string(APPEND body "        {\"${f}\", R\"lvst_glsl(${text})lvst_glsl\"},\n")
+endforeach()
+string(APPEND body "    };\n    return shaders;\n}\n\n}  // namespace lvst::gl::detail\n")
+# Only touch the file when it changes, so that editing nothing rebuilds nothing.
+if(EXISTS ${OUTPUT})
+  file(READ ${OUTPUT} old)
+  if(old STREQUAL body)
+    return()
+  endif()
+endif()
+file(WRITE ${OUTPUT}.tmp "${body}")
+file(RENAME ${OUTPUT}.tmp ${OUTPUT})

@@ -1,0 +1,23 @@
+#pragma once
+// A headless OpenGL 4.5 core context through OSMesa (llvmpipe), current on the creating thread
+// with the GL functions loaded. Render into a Framebuffer: the context's own buffer is tiny.
+#include <memory>
+
+namespace lvst::gl {
+
+class OffscreenContext {
+public:
+    // Throws std::runtime_error when OSMesa cannot create a 3.3+ core context.
+    OffscreenContext();
+    ~OffscreenContext();
+    OffscreenContext(const OffscreenContext&) = delete;
+    OffscreenContext& operator=(const OffscreenContext&) = delete;
+
+    void make_current();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lvst::gl

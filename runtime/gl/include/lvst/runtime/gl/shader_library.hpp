@@ -1,0 +1,72 @@
+#pragma once
+// The LVST GLSL library (runtime/shaders/, embedded into this library by the build) and the
+// assembly of a compilable shader from it. Needs no GL context: tools and tests can produce
+// the exact text that the renderer compiles.
+//
+// Files: include files (*.glsl) are guarded, have no #version and no main(); entry points
+// (*.vert, *.frag) have a main() and no #version. assemble_shader() prepends the dialect's
+// #version prologue and the feature #defines and resolves `#include "file"` lines (each file
+// at most once), emitting #line directives whose source-string number is the file's index in
+// shader_file_names() so that compiler messages can be mapped back to files.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <lvst/runtime/material.hpp>
+
+namespace lvst::gl {
+
+enum class GlslDialect {
+    Glsl330Core,  // desktop OpenGL 3.3+ core ("#version 330 core")
+    Essl300,      // OpenGL ES 3.0 / WebGL2 ("#version 300 es", highp defaults)
+};
+
+// The documented ways to draw (see docs/integration.md).
+enum class ShaderEntry {
+    Parallax,  // lvst_surface.vert + lvst_parallax.frag: one pass on the base mesh
+    Shells,    // lvst_shells.vert + lvst_shells.frag: N instanced offset copies of the mesh
+    Fins,      // lvst_fins.vert + lvst_fins.frag: edge-on slices at silhouettes
+    Diffuse,   // lvst_surface.vert + lvst_diffuse.frag: plain textured baseline
+};
+inline constexpr ShaderEntry kAllShaderEntries[] = {ShaderEntry::Parallax, ShaderEntry::Shells,
+                                                    ShaderEntry::Fins, ShaderEntry::Diffuse};
+std::string_view shader_entry_name(ShaderEntry e);  // "parallax" | "shells" | "fins" | "diffuse"
+
+struct ShaderStageFiles {
+    std::string_view vertex;
+    std::string_view fragment;
+};
+ShaderStageFiles shader_entry_files(ShaderEntry e);
+
+// The feature switches of lvst_common.glsl, as #defines.
+struct ShaderFeatures {
+    int layer_count = 2;                  // LVST_LAYER_COUNT, 1..kMaxShaderLayers
+    BrdfModel brdf = BrdfModel::Diffuse;  // LVST_BRDF_LAFORTUNE
+    bool shadows = true;                  // LVST_SHADOWS
+    bool fins = false;                    // LVST_FINS
+    bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
+
+    static ShaderFeatures of(const Material& m) {
+        ShaderFeatures f;
+        f.layer_count = m.layer_count();
+        f.brdf = m.brdf;
+        return f;
+    }
+};
+inline constexpr int kMaxShaderLayers = 16;
+
+// Names of the embedded files, sorted ("lvst_brdf.glsl", ..., "lvst_surface.vert").
+std::vector<std::string> shader_file_names();
+
+// Text of an embedded file as stored in runtime/shaders/. Throws std::out_of_range if unknown.
+std::string_view shader_file(std::string_view name);
+
+// "#version ..." plus precision statements (ES) plus the feature #defines, ending in '\n'.
+std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& features);
+
+// Prologue + `file` with its includes resolved. Throws std::out_of_range for an unknown file
+// or include, std::invalid_argument for layer_count outside 1..kMaxShaderLayers.
+std::string assemble_shader(std::string_view file, GlslDialect dialect,
+                            const ShaderFeatures& features);
+
+}  // namespace lvst::gl

@@ -1,0 +1,92 @@
+// lvst_common.glsl -- feature switches, the uniform block and the texture bindings of the LVST
+// GLSL library. Include it (through the other lvst_*.glsl files) after a #version line and the
+// feature #defines; it declares no main().
+//
+// Feature switches (define before including; defaults below):
+//   LVST_LAYER_COUNT     number of layers N of the material (1..16), top layer first
+//   LVST_BRDF_LAFORTUNE  0: diffuse BRDF (Kd only); 1: one-lobe diagonal Lafortune
+//   LVST_SHADOWS         1: layers above attenuate the light along wi (SPEC §3); 0: no shadows
+//   LVST_FINS            1: the fin slice array lvst_fin_slices is present (lvst_fins.* only)
+//
+// Uniform block LvstFrame (std140), bound by the application to uniform buffer binding 0:
+//   lvst_model          object -> world
+//   lvst_normal_matrix  inverse transpose of lvst_model (its upper 3x3 is used)
+//   lvst_view_proj      world -> clip
+//   lvst_camera         w = 1: camera position (perspective); w = 0: unit direction toward the
+//                       camera (orthographic; every fragment sees the same view direction)
+//   lvst_light_dir      xyz: unit world direction toward the directional light
+//   lvst_light_radiance rgb: incident radiance Li of the light
+//   lvst_size           (width, height, 1/width, 1/height) of the material in texels
+//   lvst_params         x: tan(theta cap) capping |t(w)| (SPEC §2), y: object units per texel
+//                       (turns texel heights into offsets along the normal), z, w: the range
+//                       of |N.V| over which fins fade out (z: fully visible below, w: gone above)
+//   lvst_layer_height   x: h_n in texel units, n = 0 is the top layer
+//
+// Textures (the application sets the sampler uniforms to these texture units):
+//   unit 0  lvst_layers      sampler2DArray, RGBA16F or RGBA32F, LINEAR, no mipmaps, REPEAT
+//                            for a tileable material else CLAMP_TO_EDGE. Layer n occupies the
+//                            slices n*LVST_SLICES_PER_LAYER + j:
+//                              j = 0: Kd.R Kd.G Kd.B a
+//                              j = 1: Ld   N.x  N.y  -
+//                              j = 2: Ks.R Ks.G Ks.B k    (Lafortune only)
+//                              j = 3: C.x  C.y  C.z  -    (Lafortune only)
+//   unit 1  lvst_fin_slices  sampler2DArray, RGBA (premultiplied colour, opacity) slices of the
+//                            volume seen edge-on: K slices across rows, then K across columns
+//   unit 2  lvst_base_color  sampler2D, the plain colour texture of the baseline shader
+#ifndef LVST_COMMON_GLSL
+#define LVST_COMMON_GLSL
+
+#ifndef LVST_LAYER_COUNT
+#define LVST_LAYER_COUNT 2
+#endif
+#ifndef LVST_BRDF_LAFORTUNE
+#define LVST_BRDF_LAFORTUNE 0
+#endif
+#ifndef LVST_SHADOWS
+#define LVST_SHADOWS 1
+#endif
+#ifndef LVST_FINS
+#define LVST_FINS 0
+#endif
+
+#if LVST_BRDF_LAFORTUNE
+#define LVST_SLICES_PER_LAYER 4
+#else
+#define LVST_SLICES_PER_LAYER 2
+#endif
+
+layout(std140) uniform LvstFrame {
+    mat4 lvst_model;
+    mat4 lvst_normal_matrix;
+    mat4 lvst_view_proj;
+    vec4 lvst_camera;
+    vec4 lvst_light_dir;
+    vec4 lvst_light_radiance;
+    vec4 lvst_size;
+    vec4 lvst_params;
+    vec4 lvst_layer_height[LVST_LAYER_COUNT];
+};
+
+uniform highp sampler2DArray lvst_layers;
+uniform highp sampler2DArray lvst_fin_slices;
+uniform highp sampler2D lvst_base_color;
+
+// Unit direction toward the camera from a world position.
+vec3 lvst_view_direction(vec3 world_pos) {
+    return lvst_camera.w > 0.5 ? normalize(lvst_camera.xyz - world_pos) : lvst_camera.xyz;
+}
+
+// World direction -> the tangent frame of SPEC §1 (X = +column = T, Y = +row = B, Z = N).
+vec3 lvst_to_tangent(vec3 w, vec3 t, vec3 b, vec3 n) {
+    return vec3(dot(w, t), dot(w, b), dot(w, n));
+}
+
+// The orthonormal tangent frame of a fragment from the interpolated vertex frame: T is made
+// orthogonal to N again (interpolation breaks it) and B = sign * cross(N, T).
+void lvst_tangent_frame(vec3 normal, vec4 tangent, out vec3 t, out vec3 b, out vec3 n) {
+    n = normalize(normal);
+    t = normalize(tangent.xyz - n * dot(n, tangent.xyz));
+    b = (tangent.w < 0.0 ? -1.0 : 1.0) * cross(n, t);
+}
+
+#endif  // LVST_COMMON_GLSL

@@ -1,0 +1,18 @@
+// lvst_diffuse.frag -- the baseline: a plain diffuse textured surface (one colour lookup,
+// Lambert). Not an LVST draw; benchmarks measure the three entry points against it. Pair with
+// lvst_surface.vert.
+#include "lvst_common.glsl"
+
+in vec3 lvst_v_world;
+in vec3 lvst_v_normal;
+in vec4 lvst_v_tangent;
+in vec2 lvst_v_uv;
+
+layout(location = 0) out vec4 lvst_out_color;
+
+void main() {
+    vec3 n = normalize(lvst_v_normal);
+    vec3 albedo = texture(lvst_base_color, lvst_v_uv).rgb;
+    float cos_i = max(dot(n, lvst_light_dir.xyz), 0.0);
+    lvst_out_color = vec4(albedo * lvst_light_radiance.rgb * cos_i, 0.0);  // alpha: transmittance
+}

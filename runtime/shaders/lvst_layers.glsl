@@ -1,0 +1,91 @@
+// lvst_layers.glsl -- lookups into the layer texture array, parallax, shadows and the
+// front-to-back compositing of SPEC §2-3 (the runtime's evaluate.hpp). No #version, no main().
+//
+// Positions p are continuous texel positions with texel centres at integers (sampling.hpp),
+// so the GL texture coordinate of p is (p + 0.5) / size; bilinear filtering and the wrap mode
+// of the texture then reproduce the CPU's bilinear footprint exactly.
+#ifndef LVST_LAYERS_GLSL
+#define LVST_LAYERS_GLSL
+
+#include "lvst_common.glsl"
+#include "lvst_brdf.glsl"
+
+// t(w) = w.xy / w.z with |t| capped at tan(theta cap) (lvst_params.x).
+vec2 lvst_parallax_per_height(vec3 w) {
+    float z = max(w.z, 1e-6);
+    vec2 t = vec2(w.x / z, w.y / z);
+    float len = sqrt(t.x * t.x + t.y * t.y);
+    if (len > lvst_params.x) t *= lvst_params.x / len;
+    return t;
+}
+
+// Texel position of a mesh texture coordinate (uv = 1 is one tile of the material).
+vec2 lvst_texel_position(vec2 uv) { return uv * lvst_size.xy - 0.5; }
+
+float lvst_layer_height_of(int n) { return lvst_layer_height[n].x; }
+
+// Slice j of layer n at texel position p. Level 0 explicitly: the parameters are not
+// mipmapped (the model is not linear in them), and this keeps lookups legal in loops.
+vec4 lvst_fetch(int n, int j, vec2 p) {
+    return textureLod(lvst_layers,
+                      vec3((p + 0.5) * lvst_size.zw, float(n * LVST_SLICES_PER_LAYER + j)), 0.0);
+}
+
+float lvst_attenuation(int n, vec2 p) { return lvst_fetch(n, 0, p).a; }
+
+LvstTexel lvst_sample_layer(int n, vec2 p) {
+    LvstTexel t;
+    vec4 s0 = lvst_fetch(n, 0, p);
+    vec4 s1 = lvst_fetch(n, 1, p);
+    t.kd = s0.rgb;
+    t.a = s0.a;
+    t.ld = s1.r;
+    t.nxy = s1.gb;
+#if LVST_BRDF_LAFORTUNE
+    vec4 s2 = lvst_fetch(n, 2, p);
+    vec4 s3 = lvst_fetch(n, 3, p);
+    t.ks = s2.rgb;
+    t.k = s2.a;
+    t.c = s3.rgb;
+#else
+    t.ks = vec3(0.0);
+    t.k = 1.0;
+    t.c = vec3(-1.0, -1.0, 1.0);
+#endif
+    return t;
+}
+
+// prod_{m<n} a_m(q + (h_m - h_n) t(wi)): the fraction of the light that reaches layer n at q
+// through the layers above it (1 without LVST_SHADOWS).
+float lvst_light_transmittance(int n, vec2 q, vec2 light_shift) {
+    float s = 1.0;
+#if LVST_SHADOWS
+    float hn = lvst_layer_height_of(n);
+    for (int m = 0; m < n; ++m) {
+        s *= lvst_attenuation(m, q + (lvst_layer_height_of(m) - hn) * light_shift);
+    }
+#endif
+    return s;
+}
+
+// Entry point 1 (parallax layers): the radiance leaving the material at texel position p
+// toward wo, lit from wi (both in the tangent frame) with radiance li. Layer n is looked up at
+// p + h_n t(wo), lit through the layers above along wi, and the layers are composited front
+// to back: Lo = sum_n Ll_n prod_{m<n} a_m. `coverage` receives 1 - prod_n a_n.
+vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
+    vec2 view_shift = lvst_parallax_per_height(wo);
+    vec2 light_shift = lvst_parallax_per_height(wi);
+    vec3 lo = vec3(0.0);
+    float transmittance = 1.0;
+    for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
+        vec2 q = p + lvst_layer_height_of(n) * view_shift;
+        LvstTexel t = lvst_sample_layer(n, q);
+        vec3 ll = lvst_layer_radiance(t, wi, wo, li * lvst_light_transmittance(n, q, light_shift));
+        lo += transmittance * ll;
+        transmittance *= t.a;
+    }
+    coverage = 1.0 - transmittance;
+    return lo;
+}
+
+#endif  // LVST_LAYERS_GLSL

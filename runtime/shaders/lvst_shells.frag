@@ -1,0 +1,48 @@
+// lvst_shells.frag -- entry point 2, shells: one layer of the material on its offset copy of
+// the mesh. The geometry supplies the parallax; the fragment evaluates the layer's BRDF with
+// the shadow of the layers above along the light direction (the same lookups as the parallax
+// draw) and hands the compositing to the blender. Two alpha modes (a #define):
+//   LVST_SHELL_COVERAGE 0 (default): ordered blending, glBlendFunc(GL_ONE, GL_SRC_ALPHA) with
+//     the colour Ll_n and alpha = a_n (transmittance): dst = Ll_n + a_n dst, exactly the
+//     recursion Lo_n = Ll_n + a_n Lo_{n+1} of SPEC §3, in instance order (bottom first), so no
+//     sorting is needed. Fragments with a_n >= LVST_SHELL_ALPHA_CUTOFF are discarded (alpha
+//     test), so empty parts of a shell never write depth and never hide what is behind them.
+//   LVST_SHELL_COVERAGE 1: alpha-to-coverage on a multisampled target
+//     (GL_SAMPLE_ALPHA_TO_COVERAGE, no blending, depth writes on): alpha = 1 - a_n is the
+//     fraction of samples covered and the colour is Ll_n / (1 - a_n), so the resolved pixel
+//     is Ll_n + a_n * below in expectation, independent of draw order.
+#include "lvst_layers.glsl"
+
+#ifndef LVST_SHELL_COVERAGE
+#define LVST_SHELL_COVERAGE 0
+#endif
+#ifndef LVST_SHELL_ALPHA_CUTOFF
+#define LVST_SHELL_ALPHA_CUTOFF 0.998
+#endif
+
+in vec3 lvst_v_world;
+in vec3 lvst_v_normal;
+in vec4 lvst_v_tangent;
+in vec2 lvst_v_uv;
+flat in int lvst_v_layer;
+
+layout(location = 0) out vec4 lvst_out_color;
+
+void main() {
+    vec3 t, b, n;
+    lvst_tangent_frame(lvst_v_normal, lvst_v_tangent, t, b, n);
+    vec3 wo = lvst_to_tangent(lvst_view_direction(lvst_v_world), t, b, n);
+    vec3 wi = lvst_to_tangent(lvst_light_dir.xyz, t, b, n);
+    vec2 p = lvst_texel_position(lvst_v_uv);
+    LvstTexel texel = lvst_sample_layer(lvst_v_layer, p);
+    float shadow = lvst_light_transmittance(lvst_v_layer, p, lvst_parallax_per_height(wi));
+    vec3 ll = lvst_layer_radiance(texel, wi, wo, lvst_light_radiance.rgb * shadow);
+#if LVST_SHELL_COVERAGE
+    float opacity = 1.0 - texel.a;
+    if (opacity <= 1.0 - LVST_SHELL_ALPHA_CUTOFF) discard;
+    lvst_out_color = vec4(ll / opacity, opacity);
+#else
+    if (texel.a >= LVST_SHELL_ALPHA_CUTOFF) discard;
+    lvst_out_color = vec4(ll, texel.a);
+#endif
+}

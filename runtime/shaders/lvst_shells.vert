@@ -1,0 +1,29 @@
+// lvst_shells.vert -- entry point 2, shells: the layers drawn as N offset copies of the mesh
+// along the normal, in ONE instanced draw of LVST_LAYER_COUNT instances. Instance i draws layer
+// N-1-i, i.e. the bottom layer first, so that GL's in-order instance rasterisation composites
+// the shells from back to front without sorting. Same attributes as lvst_surface.vert.
+#include "lvst_common.glsl"
+
+layout(location = 0) in vec3 lvst_in_position;
+layout(location = 1) in vec3 lvst_in_normal;
+layout(location = 2) in vec4 lvst_in_tangent;
+layout(location = 3) in vec2 lvst_in_uv;
+
+out vec3 lvst_v_world;
+out vec3 lvst_v_normal;
+out vec4 lvst_v_tangent;
+out vec2 lvst_v_uv;
+flat out int lvst_v_layer;
+
+void main() {
+    int layer = LVST_LAYER_COUNT - 1 - gl_InstanceID;
+    // Heights are in texel units; lvst_params.y converts them to object units.
+    vec3 offset = normalize(lvst_in_normal) * (lvst_layer_height[layer].x * lvst_params.y);
+    vec4 world = lvst_model * vec4(lvst_in_position + offset, 1.0);
+    lvst_v_world = world.xyz;
+    lvst_v_normal = mat3(lvst_normal_matrix) * lvst_in_normal;
+    lvst_v_tangent = vec4(mat3(lvst_model) * lvst_in_tangent.xyz, lvst_in_tangent.w);
+    lvst_v_uv = lvst_in_uv;
+    lvst_v_layer = layer;
+    gl_Position = lvst_view_proj * world;
+}

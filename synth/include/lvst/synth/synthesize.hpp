@@ -1,0 +1,91 @@
+#pragma once
+// Patch-based synthesis of LVST materials, in the spirit of Magda & Kriegman 2003 ("Fast
+// texture synthesis on arbitrary meshes") and Efros & Freeman 2001 (image quilting): square
+// patches of the exemplar are placed in raster order; each is chosen by nearest-neighbour
+// search over feature vectors of its overlap with what is already placed; the overlap is then
+// joined with a minimum-error boundary cut. Features are the concatenated per-layer attenuation
+// and Kd of every layer (the paper's Section 6 found Kd and a sufficient), optionally reduced
+// by PCA as appearance-space synthesis does. The result is an exemplar-coordinate map applied
+// to every channel of every layer.
+#include <cstdint>
+#include <vector>
+
+#include <lvst/runtime/material.hpp>
+#include <lvst/runtime/progress.hpp>
+#include <lvst/synth/coord_map.hpp>
+
+namespace lvst::synth {
+
+enum class CandidateSearch {
+    Flann,       // FLANN k-d tree over PCA-reduced overlap descriptors, exact re-ranking
+    BruteForce,  // exact overlap error of every candidate position (the baseline)
+};
+
+struct SynthOptions {
+    int width = 0;            // output size in texels: any, non-square and larger than the exemplar
+    int height = 0;
+    bool tileable = false;    // toroidal output: the right edge joins the left, bottom joins top
+    int patch = 0;            // patch side in texels; 0: half the exemplar's smaller side, 8..32
+    int overlap = 0;          // overlap width; 0: patch / 4 (at least 2); must be < patch / 2
+    std::uint64_t seed = 1;   // the whole result is a function of (exemplar, options)
+    int pca_dims = 8;         // per-texel feature dimensions kept by PCA; 0: no reduction
+    float attenuation_weight = 1.f;  // weight of a against Kd in the features
+    // Scale every feature (a, Kd.R, ... of each layer) to unit variance before PCA, so that a
+    // channel with little contrast still gets seams that match in it.
+    bool standardize_features = true;
+    CandidateSearch search = CandidateSearch::Flann;
+    int candidates = 24;      // FLANN neighbours re-ranked by the exact overlap error
+    int descriptor_dims = 16; // PCA dimensions of the overlap descriptors the k-d tree indexes
+    int cut_candidates = 8;   // best of those by overlap error whose boundary cuts are compared
+    float tolerance = 0.1f;   // choose uniformly among candidates within (1 + tolerance) x best cut
+    // Candidates that would continue a neighbour's source (within `overlap` texels of it) are
+    // skipped, so the output is a rearrangement and never the exemplar copied verbatim.
+    bool allow_verbatim = false;
+    bool measure_recall = false;  // Flann only: also run the brute-force search, for SynthStats
+    int threads = 0;          // <= 0: all hardware threads; the result does not depend on it
+};
+
+// Where patches were placed: patch column j starts at output column x[j] and overlaps the next
+// column (column 0 after the last one, when the output is tileable) over `overlap_x` columns
+// starting at x[j + 1]; rows likewise. So seams lie in the bands [x[j], x[j] + overlap_x).
+struct PatchGrid {
+    std::vector<int> x, y;
+    int overlap_x = 0, overlap_y = 0;
+};
+
+struct SynthStats {
+    int patches = 0;
+    int patch = 0;                 // patch and overlap actually used
+    int overlap = 0;
+    PatchGrid grid;
+    int feature_dims = 0;          // per-texel feature dimensions after PCA
+    double feature_variance_kept = 1.0;  // fraction of the feature variance PCA kept
+    double mean_overlap_error = 0.0;     // mean per-texel squared feature error of chosen patches
+    double mean_cut_error = 0.0;         // mean squared feature error along the boundary cuts
+    // measure_recall: patches whose exact best candidate was among FLANN's, and how many were
+    // checked; mean ratio of the best error FLANN found to the exact best error.
+    int recall_hits = 0;
+    int recall_queries = 0;
+    double recall_error_ratio = 1.0;
+    double seconds_index = 0.0;    // building features and search structures
+    double seconds_place = 0.0;    // placing patches
+    double seconds_apply = 0.0;    // gathering the material through the map
+};
+
+struct SynthResult {
+    Material material;  // exemplar parameters gathered through `map`, options.tileable
+    CoordMap map;
+    SynthStats stats;
+};
+
+// Synthesizes a material of options.width x options.height from `exemplar`. Patches never
+// straddle the exemplar's border unless exemplar.tileable. Throws InputError for options that
+// do not fit the exemplar (patch larger than the exemplar, overlap >= patch / 2, sizes <= 0).
+// Deterministic for given exemplar and options, whatever the thread count.
+SynthResult synthesize(const Material& exemplar, const SynthOptions& options, Progress& progress);
+
+// Only the map (no material gathered): for callers that apply it themselves or to many inputs.
+CoordMap synthesize_map(const Material& exemplar, const SynthOptions& options, Progress& progress,
+                        SynthStats* stats = nullptr);
+
+}  // namespace lvst::synth

@@ -1,0 +1,144 @@
+#include <lvst/synth/coord_map.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <string>
+#include <system_error>
+
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/parallel.hpp>
+
+namespace lvst::synth {
+
+namespace fs = std::filesystem;
+
+bool is_valid(const CoordMap& map) {
+    if (map.width <= 0 || map.height <= 0 || map.exemplar_width <= 0 || map.exemplar_height <= 0)
+        return false;
+    if (map.x.size() != map.texel_count() || map.y.size() != map.texel_count()) return false;
+    for (std::size_t i = 0; i < map.texel_count(); ++i)
+        if (map.x[i] < 0 || map.x[i] >= map.exemplar_width || map.y[i] < 0 ||
+            map.y[i] >= map.exemplar_height)
+            return false;
+    return true;
+}
+
+Material apply_coord_map(const Material& exemplar, const CoordMap& map, bool tileable,
+                         int threads, const std::string& what) {
+    if (map.exemplar_width != exemplar.width || map.exemplar_height != exemplar.height)
+        throw InputError(what + ": made for a " + std::to_string(map.exemplar_width) + "x" +
+                         std::to_string(map.exemplar_height) + " exemplar, the material is " +
+                         std::to_string(exemplar.width) + "x" + std::to_string(exemplar.height));
+    if (!is_valid(map)) throw InputError(what + ": sizes or coordinates out of range");
+    Material out;
+    out.width = map.width;
+    out.height = map.height;
+    out.tileable = tileable;
+    out.brdf = exemplar.brdf;
+    out.fit = exemplar.fit;
+    out.layers.resize(exemplar.layers.size());
+    const std::size_t n = map.texel_count();
+    for (std::size_t l = 0; l < exemplar.layers.size(); ++l) {
+        const Layer& src = exemplar.layers[l];
+        Layer& dst = out.layers[l];
+        dst.height = src.height;
+        for (int c = 0; c < kChannelCount; ++c)
+            if (!src.planes[static_cast<std::size_t>(c)].empty())
+                dst.planes[static_cast<std::size_t>(c)].resize(n);
+    }
+    // One pass over texels gathering every plane: the map is read once per texel.
+    parallel_for(n, threads, 1 << 14, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t l = 0; l < exemplar.layers.size(); ++l) {
+            const Layer& src = exemplar.layers[l];
+            Layer& dst = out.layers[l];
+            for (int c = 0; c < kChannelCount; ++c) {
+                const auto& sp = src.planes[static_cast<std::size_t>(c)];
+                if (sp.empty()) continue;
+                float* dp = dst.planes[static_cast<std::size_t>(c)].data();
+                for (std::size_t i = begin; i < end; ++i) dp[i] = sp[map.source(i)];
+            }
+        }
+    });
+    return out;
+}
+
+namespace {
+
+fs::path temp_sibling(const fs::path& target) {
+    static std::atomic<unsigned> counter{0};
+    const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    std::string name(1, '.');
+    name.append(target.stem().string()).append(".tmp-").append(std::to_string(::getpid()));
+    name.append("-").append(std::to_string(counter++)).append(target.extension().string());
+    return parent / name;
+}
+
+}  // namespace
+
+void write_coord_map(const CoordMap& map, const fs::path& file) {
+    if (!is_valid(map)) throw InputError(file, "refusing to write an invalid coordinate map");
+    OIIO::ImageSpec spec(map.width, map.height, 2, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"x", "y"};
+    spec.alpha_channel = -1;
+    spec.attribute("compression", "zip");
+    spec.attribute("lvst:exemplar_width", map.exemplar_width);
+    spec.attribute("lvst:exemplar_height", map.exemplar_height);
+    std::vector<float> pixels(map.texel_count() * 2);
+    for (std::size_t i = 0; i < map.texel_count(); ++i) {
+        pixels[2 * i] = static_cast<float>(map.x[i]);
+        pixels[2 * i + 1] = static_cast<float>(map.y[i]);
+    }
+    const fs::path temp = temp_sibling(file);
+    std::error_code ec;
+    auto out = OIIO::ImageOutput::create(file.string());  // format from the real extension
+    if (!out || !out->open(temp.string(), spec) ||
+        !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close()) {
+        const std::string why = out ? out->geterror() : OIIO::geterror();
+        fs::remove(temp, ec);
+        throw InputError(file, "cannot write coordinate map: " + why);
+    }
+    fs::rename(temp, file, ec);
+    if (ec) {
+        const std::string why = ec.message();
+        fs::remove(temp, ec);
+        throw InputError(file, "cannot write coordinate map: " + why);
+    }
+}
+
+CoordMap read_coord_map(const fs::path& file) {
+    auto in = OIIO::ImageInput::open(file.string());
+    if (!in) throw InputError(file, "cannot open coordinate map: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    const int cx = spec.channelindex("x"), cy = spec.channelindex("y");
+    if (cx < 0 || cy < 0) throw InputError(file, "coordinate map lacks channels 'x' and 'y'");
+    CoordMap map;
+    map.width = spec.width;
+    map.height = spec.height;
+    map.exemplar_width = spec.get_int_attribute("lvst:exemplar_width", 0);
+    map.exemplar_height = spec.get_int_attribute("lvst:exemplar_height", 0);
+    if (map.exemplar_width <= 0 || map.exemplar_height <= 0)
+        throw InputError(file, "coordinate map lacks the lvst:exemplar_width/height attributes");
+    std::vector<float> pixels(map.texel_count() * static_cast<std::size_t>(spec.nchannels));
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
+        throw InputError(file, "cannot read coordinate map: " + in->geterror());
+    map.x.resize(map.texel_count());
+    map.y.resize(map.texel_count());
+    for (std::size_t i = 0; i < map.texel_count(); ++i) {
+        const float fx = pixels[i * static_cast<std::size_t>(spec.nchannels) + cx];
+        const float fy = pixels[i * static_cast<std::size_t>(spec.nchannels) + cy];
+        if (!(fx >= 0.f && fy >= 0.f && fx < float(map.exemplar_width) &&
+              fy < float(map.exemplar_height)) ||
+            fx != std::floor(fx) || fy != std::floor(fy))
+            throw InputError(file, "coordinate map entry " + std::to_string(i) +
+                                       " is not an exemplar texel");
+        map.x[i] = static_cast<std::int32_t>(fx);
+        map.y[i] = static_cast<std::int32_t>(fy);
+    }
+    return map;
+}
+
+}  // namespace lvst::synth

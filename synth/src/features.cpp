@@ -1,0 +1,107 @@
+#include "features.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+#include <lvst/runtime/parallel.hpp>
+
+namespace lvst::synth::detail {
+
+std::vector<float> raw_features(const Material& m, float attenuation_weight) {
+    const int dims = raw_feature_dims(m);
+    const std::size_t n = m.texel_count();
+    std::vector<float> out(n * static_cast<std::size_t>(dims));
+    for (int l = 0; l < m.layer_count(); ++l) {
+        const Layer& layer = m.layers[static_cast<std::size_t>(l)];
+        const auto a = layer.plane(Channel::A);
+        const auto r = layer.plane(Channel::KdR);
+        const auto g = layer.plane(Channel::KdG);
+        const auto b = layer.plane(Channel::KdB);
+        for (std::size_t t = 0; t < n; ++t) {
+            float* f = out.data() + t * static_cast<std::size_t>(dims) + 4 * l;
+            f[0] = attenuation_weight * a[t];
+            f[1] = r[t];
+            f[2] = g[t];
+            f[3] = b[t];
+        }
+    }
+    return out;
+}
+
+void principal_components(const Eigen::MatrixXf& x, int keep, Eigen::VectorXf& mean,
+                          Eigen::MatrixXf& basis, double& variance_kept) {
+    const Eigen::Index d = x.cols();
+    mean = x.colwise().mean().transpose();
+    // Covariance in double: the sums run over thousands of rows.
+    const Eigen::MatrixXd centred = (x.rowwise() - mean.transpose()).cast<double>();
+    const Eigen::MatrixXd cov = (centred.transpose() * centred) / std::max<double>(1.0, double(x.rows()));
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(cov);
+    const Eigen::VectorXd values = solver.eigenvalues();   // ascending
+    const Eigen::MatrixXd vectors = solver.eigenvectors();
+    keep = static_cast<int>(std::clamp<Eigen::Index>(keep, 1, d));
+    basis.resize(d, keep);
+    double total = 0.0, kept = 0.0;
+    for (Eigen::Index i = 0; i < d; ++i) total += std::max(0.0, values(i));
+    for (int k = 0; k < keep; ++k) {
+        const Eigen::Index src = d - 1 - k;
+        Eigen::VectorXd v = vectors.col(src);
+        Eigen::Index arg = 0;
+        v.cwiseAbs().maxCoeff(&arg);
+        if (v(arg) < 0.0) v = -v;
+        basis.col(k) = v.cast<float>();
+        kept += std::max(0.0, values(src));
+    }
+    variance_kept = total > 0.0 ? kept / total : 1.0;
+}
+
+FeatureSpace fit_feature_space(const std::vector<float>& raw, int raw_dims, int dims,
+                               bool standardize) {
+    FeatureSpace space;
+    const Eigen::Index n = static_cast<Eigen::Index>(raw.size() / static_cast<std::size_t>(raw_dims));
+    const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(
+        raw.data(), n, raw_dims);
+    // Per-feature scale: 1, or 1 / standard deviation so that a plane with little contrast
+    // (a dim colour channel) weighs as much as a contrasty one; constant features keep 1.
+    Eigen::VectorXf scale = Eigen::VectorXf::Ones(raw_dims);
+    if (standardize) {
+        const Eigen::VectorXf mu = x.colwise().mean().transpose();
+        for (Eigen::Index k = 0; k < raw_dims; ++k) {
+            const double var = (x.col(k).array() - mu(k)).square().cast<double>().mean();
+            if (var > 1e-10) scale(k) = static_cast<float>(1.0 / std::sqrt(var));
+        }
+    }
+    const Eigen::MatrixXf scaled = x * scale.asDiagonal();
+    if (dims <= 0 || dims >= raw_dims) {
+        space.mean = x.colwise().mean().transpose();
+        space.basis = scale.asDiagonal();
+        space.variance_kept = 1.0;
+        return space;
+    }
+    Eigen::VectorXf scaled_mean;
+    Eigen::MatrixXf basis;
+    principal_components(scaled, dims, scaled_mean, basis, space.variance_kept);
+    // (x - mean) * S * B == ((x S) - mean S) * B
+    space.mean = x.colwise().mean().transpose();
+    space.basis = scale.asDiagonal() * basis;
+    return space;
+}
+
+std::vector<float> project(const FeatureSpace& space, const std::vector<float>& raw, int raw_dims,
+                           int threads) {
+    const std::size_t n = raw.size() / static_cast<std::size_t>(raw_dims);
+    const int d = space.dims();
+    std::vector<float> out(n * static_cast<std::size_t>(d));
+    parallel_for(n, threads, 4096, [&](std::size_t begin, std::size_t end) {
+        const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+            x(raw.data() + begin * static_cast<std::size_t>(raw_dims),
+              static_cast<Eigen::Index>(end - begin), raw_dims);
+        Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> y(
+            out.data() + begin * static_cast<std::size_t>(d), static_cast<Eigen::Index>(end - begin), d);
+        y.noalias() = (x.rowwise() - space.mean.transpose()) * space.basis;
+    });
+    return out;
+}
+
+}  // namespace lvst::synth::detail

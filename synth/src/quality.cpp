@@ -1,0 +1,94 @@
+#include <lvst/synth/quality.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/parallel.hpp>
+
+#include "features.hpp"
+
+namespace lvst::synth {
+
+namespace {
+
+using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Neighbourhood vectors centred on the given texels: (2r+1)^2 texels of `dims` raw features.
+RowMatrix neighbourhoods(const std::vector<float>& f, int dims, int width, int height, bool wrap,
+                         int r, const std::vector<std::pair<int, int>>& centres) {
+    const int side = 2 * r + 1;
+    RowMatrix m(static_cast<Eigen::Index>(centres.size()), side * side * dims);
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+        float* row = m.row(static_cast<Eigen::Index>(i)).data();
+        for (int dy = -r; dy <= r; ++dy)
+            for (int dx = -r; dx <= r; ++dx) {
+                int x = centres[i].first + dx, y = centres[i].second + dy;
+                if (wrap) {
+                    x = (x % width + width) % width;
+                    y = (y % height + height) % height;
+                }
+                const float* src = f.data() + (static_cast<std::size_t>(y) * width + x) * dims;
+                std::copy(src, src + dims, row);
+                row += dims;
+            }
+    }
+    return m;
+}
+
+std::vector<std::pair<int, int>> centres_of(int width, int height, bool wrap, int r,
+                                            std::size_t max_count) {
+    const int x0 = wrap ? 0 : r, y0 = wrap ? 0 : r;
+    const int x1 = wrap ? width : width - r, y1 = wrap ? height : height - r;
+    std::vector<std::pair<int, int>> c;
+    if (x1 <= x0 || y1 <= y0) return c;
+    const std::size_t total = static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
+    // A regular lattice with about max_count points (all of them when fewer).
+    const int stride = total <= max_count
+                           ? 1
+                           : static_cast<int>(std::ceil(std::sqrt(double(total) / double(max_count))));
+    for (int y = y0; y < y1; y += stride)
+        for (int x = x0; x < x1; x += stride) c.emplace_back(x, y);
+    return c;
+}
+
+}  // namespace
+
+double patch_energy(const Material& exemplar, const Material& output,
+                    const PatchEnergyOptions& options) {
+    if (exemplar.layer_count() != output.layer_count())
+        throw InputError("patch energy: exemplar and output have different layer counts");
+    const int r = std::max(0, options.radius);
+    const int dims = detail::raw_feature_dims(exemplar);
+    const auto fe = detail::raw_features(exemplar, options.attenuation_weight);
+    const auto fo = detail::raw_features(output, options.attenuation_weight);
+    const auto ce = centres_of(exemplar.width, exemplar.height, exemplar.tileable, r,
+                               std::numeric_limits<std::size_t>::max());
+    const auto co = centres_of(output.width, output.height, output.tileable, r,
+                               static_cast<std::size_t>(std::max(1, options.max_queries)));
+    if (ce.empty() || co.empty())
+        throw InputError("patch energy: materials smaller than one neighbourhood");
+    const RowMatrix e = neighbourhoods(fe, dims, exemplar.width, exemplar.height, exemplar.tileable, r, ce);
+    const RowMatrix q = neighbourhoods(fo, dims, output.width, output.height, output.tileable, r, co);
+    const Eigen::VectorXf e2 = e.rowwise().squaredNorm();
+    // Exact nearest neighbours by |q|^2 + |e|^2 - 2 q.e, a matrix product per block of queries.
+    std::vector<double> best(co.size());
+    parallel_for(co.size(), options.threads, 256, [&](std::size_t b, std::size_t en) {
+        const auto qb = q.middleRows(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(en - b));
+        const Eigen::MatrixXf dots = qb * e.transpose();
+        for (std::size_t i = b; i < en; ++i) {
+            const Eigen::Index row = static_cast<Eigen::Index>(i - b);
+            const float q2 = qb.row(row).squaredNorm();
+            const float d2 = (e2.transpose().array() - 2.f * dots.row(row).array()).minCoeff() + q2;
+            best[i] = std::sqrt(std::max(0.0, double(d2)) / double(q.cols()));
+        }
+    });
+    double sum = 0.0;
+    for (double v : best) sum += v;
+    return sum / double(best.size());
+}
+
+}  // namespace lvst::synth

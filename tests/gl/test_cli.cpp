@@ -1,0 +1,135 @@
+// `lvst render` and `lvst view` from the command line.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <OpenImageIO/imageio.h>
+
+#include <lvst/runtime/material_io.hpp>
+
+#include "gl/gl_test_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace lvst;
+
+namespace {
+
+fs::path test_dir() {
+    const fs::path d = fs::path(LVST_TEST_TMP) / "cli";
+    fs::create_directories(d);
+    return d;
+}
+
+// A small written material (shared by the cases; written once).
+fs::path material_file() {
+    static const fs::path p = [] {
+        const fs::path file = test_dir() / "layers.lvst";
+        Material m = gl::test::random_material(16, 16, BrdfModel::Lafortune, {2.f, 1.f, 0.f}, true, 21u);
+        quantize_to_half(m);
+        write_material(m, file);
+        return file;
+    }();
+    return p;
+}
+
+struct Run {
+    int status;
+    std::string err;
+};
+
+Run run(const std::string& args, const std::string& env = "") {
+    const fs::path err = test_dir() / "stderr.txt";
+    const std::string cmd = env + " \"" + std::string(LVST_EXE) + "\" " + args + " 2> \"" +
+                            err.string() + "\" > /dev/null";
+    const int rc = std::system(cmd.c_str());
+    std::ifstream f(err);
+    std::string text((std::istreambuf_iterator<char>(f)), {});
+    return {rc, text};
+}
+
+int count_lines(const std::string& s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("lvst render writes a PNG of the requested size for every mode", "[gl][cli]") {
+    const fs::path m = material_file();
+    const char* modes[] = {"parallax", "shells", "fins", "diffuse"};
+    for (const char* mode : modes) {
+        const fs::path out = test_dir() / (std::string("sphere_") + mode + ".png");
+        fs::remove(out);
+        const Run r = run("-q render \"" + m.string() + "\" -o \"" + out.string() +
+                          "\" --mesh sphere --size 40x30 --light 40,20 --camera 70,-90,4 --mode " + mode);
+        INFO(mode << ": " << r.err);
+        REQUIRE(r.status == 0);
+        auto in = OIIO::ImageInput::open(out.string());
+        REQUIRE(in);
+        const OIIO::ImageSpec& spec = in->spec();
+        CHECK(spec.width == 40);
+        CHECK(spec.height == 30);
+        std::vector<unsigned char> px(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+        REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
+        // The sphere is in the middle of the frame, lit from the front: not background.
+        const std::size_t centre = (static_cast<std::size_t>(15) * 40 + 20) * spec.nchannels;
+        CHECK(int(px[centre]) + px[centre + 1] + px[centre + 2] > 30);
+        // No temporary file is left next to the output.
+        int files = 0;
+        for (const auto& e : fs::directory_iterator(test_dir())) {
+            files += e.path().filename().string().rfind("sphere_" + std::string(mode), 0) == 0;
+        }
+        CHECK(files == 1);
+    }
+}
+
+TEST_CASE("lvst render rejects bad input with one line and keeps existing output", "[gl][cli]") {
+    const fs::path m = material_file();
+    const fs::path out = test_dir() / "keep.png";
+    {
+        std::ofstream f(out);
+        f << "existing";
+    }
+    const std::string cases[] = {
+        "render \"" + (test_dir() / "missing.lvst").string() + "\" -o \"" + out.string() + "\"",
+        "render \"" + m.string() + "\" -o \"" + out.string() + "\" --mesh cube",
+        "render \"" + m.string() + "\" -o \"" + out.string() + "\" --light 45",
+        "render \"" + m.string() + "\" -o \"" + out.string() + "\" --camera 200,0",
+        "render \"" + m.string() + "\" -o \"" + out.string() + "\" --mode wire",
+        "render \"" + m.string() + "\" -o \"" + out.string() + "\" --size 0x10",
+        "render \"" + m.string() + "\" -o \"" + (test_dir() / "x.bmp").string() + "\"",
+    };
+    for (const std::string& args : cases) {
+        const Run r = run(args);
+        INFO(args << " -> " << r.err);
+        CHECK(r.status != 0);
+        CHECK(count_lines(r.err) == 1);
+        CHECK(r.err.find("error") != std::string::npos);
+    }
+    std::ifstream f(out);
+    std::string kept((std::istreambuf_iterator<char>(f)), {});
+    CHECK(kept == "existing");
+}
+
+TEST_CASE("lvst view without a display fails with one clear line", "[gl][cli]") {
+    const Run r = run("view \"" + material_file().string() + "\"", "env -u DISPLAY -u WAYLAND_DISPLAY");
+    INFO(r.err);
+    CHECK(r.status != 0);
+    CHECK(count_lines(r.err) == 1);
+    CHECK(r.err.find("display") != std::string::npos);
+}
+
+TEST_CASE("lvst view opens a window and draws under Xvfb", "[gl][cli][xvfb]") {
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) {
+        WARN("xvfb-run not installed: the windowed path is not exercised");
+        return;
+    }
+    const Run r = run("-q view \"" + material_file().string() + "\" --size 64x48 --frames 3 --fins",
+                      "xvfb-run -a -s '-screen 0 320x240x24'");
+    INFO(r.err);
+    CHECK(r.status == 0);
+}

@@ -1,0 +1,127 @@
+// Rendering on curved meshes: tiling without seams, and fins adding silhouette coverage.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "gl/gl_test_support.hpp"
+
+using namespace lvst;
+using namespace lvst::gl;
+
+namespace {
+
+constexpr int kSize = 128;
+
+float luminance(const std::vector<float>& img, int x, int y) {
+    const float* p = img.data() + (static_cast<std::size_t>(y) * kSize + x) * 4;
+    return 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+}
+
+struct SeamRatios {
+    double across_u = 0.0;  // mean gradient across the u = 0 border / mean interior gradient
+    double across_v = 0.0;  // the same for the v = 1 border
+};
+
+// The cylinder of radius 1 around +Z seen orthographically from +X, 2.2 units across: screen x
+// is world +Y, screen y world +Z. The mesh's own uv seam (u = 0 = 6 at phi = 0) falls between
+// columns 63 and 64 and the tile border v = 1 (z = 0) between rows 63 and 64. Gradients are
+// measured in the middle of the cylinder (|y| < 0.5, |z| < 0.9) where foreshortening is mild.
+SeamRatios seam_ratios(const Material& m) {
+    test::context();
+    RendererOptions ro;
+    ro.mode = DrawMode::Parallax;
+    Renderer r(m, ro);
+    r.set_mesh(make_cylinder({6.f, 2.f}, 96, 8));
+    Light light;
+    light.direction = glm::normalize(glm::vec3{1.f, 0.3f, 0.5f});
+    const Camera cam = orthographic_camera({1.f, 0.f, 0.f}, {0.f, 0.f, 0.f}, {0.f, 0.f, 1.f},
+                                           1.1f, 1.f, 4.f);
+    const std::vector<float> img = test::render(r, cam, light, kSize, kSize);
+    const int c0 = 35, c1 = 92, r0 = 11, r1 = 116, border = 63;
+    double bu = 0, iu = 0, bv = 0, iv = 0;
+    int nbu = 0, niu = 0, nbv = 0, niv = 0;
+    for (int y = r0; y <= r1; ++y) {
+        for (int x = c0; x <= c1; ++x) {
+            const double gx = std::fabs(luminance(img, x + 1, y) - luminance(img, x, y));
+            const double gy = std::fabs(luminance(img, x, y + 1) - luminance(img, x, y));
+            (x == border ? bu : iu) += gx;
+            (x == border ? nbu : niu) += 1;
+            (y == border ? bv : iv) += gy;
+            (y == border ? nbv : niv) += 1;
+        }
+    }
+    return {(bu / nbu) / (iu / niu), (bv / nbv) / (iv / niv)};
+}
+
+}  // namespace
+
+TEST_CASE("a tiled material shows no seam at the tile borders of a cylinder", "[gl][render]") {
+    // Issue criterion: the gradient across a border within 1.25x of the interior's. The
+    // material is smooth across its own borders, so any excess comes from the renderer
+    // (wrap mode, texel centres, tangent frame at the mesh seam).
+    const Material m = test::smooth_tileable_material(16, 16);
+    const SeamRatios s = seam_ratios(m);
+    INFO("across u border " << s.across_u << ", across v border " << s.across_v);
+    CHECK(s.across_u <= 1.25);
+    CHECK(s.across_v <= 1.25);
+
+    // The measure does see a seam: the same material drawn without wrapping (clamped at its
+    // borders) must fail it.
+    Material clamped = m;
+    clamped.tileable = false;
+    const SeamRatios c = seam_ratios(clamped);
+    INFO("clamped: across u " << c.across_u << ", across v " << c.across_v);
+    CHECK(std::max(c.across_u, c.across_v) > 1.25);
+}
+
+TEST_CASE("fins add coverage outside the sphere's silhouette, and only with fins on",
+          "[gl][render]") {
+    test::context();
+    constexpr int n = 96;
+    const Material m = test::random_material(16, 16, BrdfModel::Diffuse, {3.f, 1.5f, 0.f}, true, 9u);
+    const MeshData sphere = make_sphere({4.f, 2.f}, 64, 32);
+    // Orthographic view from the side: every silhouette point is seen at grazing incidence.
+    const Camera cam = orthographic_camera({1.f, 0.f, 0.2f}, {0.f, 0.f, 0.f},
+                                           default_up({1.f, 0.f, 0.2f}), 1.5f, 1.f, 4.f);
+    Light light;
+    light.direction = glm::normalize(glm::vec3{1.f, 0.5f, 0.6f});
+    RendererOptions ro;
+    ro.mode = DrawMode::Diffuse;
+    Renderer r(m, ro);
+    r.set_mesh(sphere);
+    const std::vector<float> base = test::render(r, cam, light, n, n);
+    ro.mode = DrawMode::Parallax;
+    r.set_options(ro);
+    const std::vector<float> no_fins = test::render(r, cam, light, n, n);
+    ro.fins = true;
+    r.set_options(ro);
+    const std::vector<float> fins = test::render(r, cam, light, n, n);
+
+    // Outside = more than one pixel away from every pixel the bare sphere covers (alpha holds
+    // transmittance: 0 on the sphere, 1 on the background).
+    const auto covered = [&](const std::vector<float>& img, int x, int y, float min_coverage) {
+        return 1.f - img[(static_cast<std::size_t>(y) * n + x) * 4 + 3] > min_coverage;
+    };
+    int base_pixels = 0, outside_fins = 0, outside_no_fins = 0;
+    for (int y = 1; y + 1 < n; ++y) {
+        for (int x = 1; x + 1 < n; ++x) {
+            bool near_base = false;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) near_base |= covered(base, x + dx, y + dy, 0.5f);
+            base_pixels += covered(base, x, y, 0.5f);
+            if (near_base) continue;
+            // 2% coverage: well above float noise, well below what a fin texel leaves.
+            outside_fins += covered(fins, x, y, 0.02f);
+            outside_no_fins += covered(no_fins, x, y, 0.02f);
+        }
+    }
+    // The sphere (radius 1 in a 3-unit window) covers about pi (n/3)^2 pixels.
+    const double expected_base = 3.14159 * (n / 3.0) * (n / 3.0);
+    INFO("base " << base_pixels << " outside with fins " << outside_fins << " without "
+                 << outside_no_fins);
+    CHECK(std::fabs(base_pixels - expected_base) < 0.05 * expected_base);
+    CHECK(outside_no_fins == 0);
+    // The fins stand 3 texels (~0.23 units, ~7 pixels) above the surface; require at least a
+    // one-pixel ring around the silhouette's circumference (2 pi 32 ~ 200 pixels).
+    CHECK(outside_fins >= 200);
+}

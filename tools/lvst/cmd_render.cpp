@@ -1,0 +1,198 @@
+// `lvst render M.lvst -o IMG.png [--mesh plane|sphere|cylinder|torus|FILE.obj] [--light T,P]
+// [--camera T,P[,D]] [--size WxH] [--mode parallax|shells|fins|diffuse] [--fins]` (SPEC §7):
+// headless rendering through OSMesa with the GLSL library, PNG (or EXR) written atomically.
+#include "commands.hpp"
+
+#ifdef LVST_HAVE_GL
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/gl/framebuffer.hpp>
+#include <lvst/runtime/gl/offscreen_context.hpp>
+#include <lvst/runtime/gl/renderer.hpp>
+#include <lvst/runtime/material_io.hpp>
+
+#include "tool_common.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RenderArgs {
+    std::string material;
+    std::string output;
+    std::string mesh = "plane";
+    std::string light = "45,30";
+    std::string camera = "50,-90";
+    std::string size = "512x512";
+    std::string mode = "parallax";
+    std::string tiles;
+    std::string shell_alpha = "blend";
+    bool fins = false;
+    bool no_shadows = false;
+    float height_scale = 1.f;
+    float background = 0.02f;
+    float intensity = 1.f;
+    int samples = 0;
+};
+
+// "T,P" or "T,P,D" for --camera.
+void parse_camera(const std::string& text, float& theta, float& phi, float& distance) {
+    const auto second = text.find(',', text.find(',') + 1);
+    glm::vec2 tp;
+    distance = 0.f;
+    if (second == std::string::npos) {
+        tp = lvst::tool::parse_pair(text, "--camera");
+    } else {
+        tp = lvst::tool::parse_pair(text.substr(0, second), "--camera");
+        const glm::vec2 d = lvst::tool::parse_pair("0," + text.substr(second + 1), "--camera");
+        distance = d.y;
+        if (!(distance > 1.f)) {
+            throw lvst::InputError("--camera '" + text +
+                                   "': the distance D (in bounding radii) must be > 1");
+        }
+    }
+    theta = tp.x;
+    phi = tp.y;
+    if (theta < 0.f || theta > 180.f) {
+        throw lvst::InputError("--camera '" + text + "': theta must be in [0, 180] degrees");
+    }
+}
+
+void run_render(const RenderArgs& a) {
+    using namespace lvst;
+    using namespace lvst::gl;
+    const glm::ivec2 size = tool::parse_size(a.size, "--size");
+    if (size.x > 8192 || size.y > 8192) {
+        throw InputError("--size '" + a.size + "': at most 8192x8192");
+    }
+    const glm::vec2 light_tp = tool::parse_pair(a.light, "--light");
+    if (light_tp.x < 0.f || light_tp.x > 180.f) {
+        throw InputError("--light '" + a.light + "': theta must be in [0, 180] degrees");
+    }
+    float cam_theta = 0, cam_phi = 0, cam_distance = 0;
+    parse_camera(a.camera, cam_theta, cam_phi, cam_distance);
+    glm::vec2 tiles{0.f, 0.f};
+    if (!a.tiles.empty()) {
+        tiles = tool::parse_pair(a.tiles, "--tiles");
+        if (!(tiles.x > 0.f && tiles.y > 0.f)) {
+            throw InputError("--tiles '" + a.tiles + "': both counts must be positive");
+        }
+    }
+    if (!(a.height_scale >= 0.f) || !std::isfinite(a.height_scale)) {
+        throw InputError("--height-scale: must be a finite number >= 0");
+    }
+
+    RendererOptions ro;
+    ro.fins = a.fins;
+    if (a.mode == "parallax") {
+        ro.mode = DrawMode::Parallax;
+    } else if (a.mode == "shells") {
+        ro.mode = DrawMode::Shells;
+    } else if (a.mode == "fins") {
+        ro.mode = DrawMode::Parallax;  // fins stand on the parallax-layered surface
+        ro.fins = true;
+    } else if (a.mode == "diffuse") {
+        ro.mode = DrawMode::Diffuse;
+    } else {
+        throw InputError("--mode '" + a.mode + "': expected parallax, shells, fins or diffuse");
+    }
+    ro.shadows = !a.no_shadows;
+    ro.height_scale = a.height_scale;
+    ro.shell_coverage = a.shell_alpha == "coverage";
+    if (a.shell_alpha != "blend" && a.shell_alpha != "coverage") {
+        throw InputError("--shell-alpha '" + a.shell_alpha + "': expected blend or coverage");
+    }
+    if (ro.shell_coverage && a.samples < 2) {
+        throw InputError("--shell-alpha coverage: needs a multisampled target (--samples 4)");
+    }
+
+    // Output checks before the work: the extension decides the format.
+    const fs::path out{a.output};
+    std::string ext = out.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".png" && ext != ".exr") {
+        throw InputError(out, "output must be a .png (sRGB 8-bit) or .exr (linear) image");
+    }
+    if (!out.parent_path().empty() && !fs::is_directory(out.parent_path())) {
+        throw InputError(out, "the output folder does not exist");
+    }
+
+    const Material material = read_material(a.material);
+    const MeshData mesh = make_named_mesh(a.mesh, tiles);
+
+    const auto t0 = std::chrono::steady_clock::now();
+    OffscreenContext context;
+    Renderer renderer(material, ro);
+    renderer.set_mesh(mesh);
+    Framebuffer fb(size.x, size.y, a.samples);
+    fb.bind();
+    glClearColor(a.background, a.background, a.background, 1.f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    Light light;
+    light.direction = direction_from_degrees(light_tp.x, light_tp.y);
+    light.radiance = glm::vec3(a.intensity);
+    const Camera cam = orbit_camera(bounding_sphere(mesh), cam_theta, cam_phi, cam_distance,
+                                    float(size.x) / float(size.y));
+    renderer.draw(cam, light);
+    const std::vector<float> rgba = fb.read_rgba(true);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+    RgbImage img(size.x, size.y);
+    for (std::size_t i = 0; i < img.pixel_count(); ++i) {
+        for (int c = 0; c < 3; ++c) img.rgb[i * 3 + c] = rgba[i * 4 + c];
+    }
+    fit::write_sample_image(out, img,
+                            ext == ".exr" ? fit::ColorSpace::Linear : fit::ColorSpace::Srgb);
+    auto progress = tool::make_progress();
+    progress->note("rendered " + out.string() + ": " + std::to_string(size.x) + "x" +
+                   std::to_string(size.y) + ", " + a.mode +
+                   (ro.fins && a.mode != "fins" ? " + fins" : "") + " on " +
+                   a.mesh + ", " + std::to_string(static_cast<int>(std::lround(ms))) +
+                   " ms (" + gl_description() + ")");
+}
+
+}  // namespace
+
+LVST_COMMAND(70, [](CLI::App& app) {
+    auto args = std::make_shared<RenderArgs>();
+    auto* sub = app.add_subcommand("render", "render a material on a mesh, headless (OSMesa)");
+    sub->add_option("material", args->material, "the .lvst material")->required();
+    sub->add_option("-o,--output", args->output, "output image (.png sRGB 8-bit, .exr linear)")
+        ->required();
+    sub->add_option("--mesh", args->mesh, "plane | sphere | cylinder | torus | FILE.obj")
+        ->capture_default_str();
+    sub->add_option("--light", args->light, "light direction THETA,PHI in degrees (world frame)")
+        ->capture_default_str();
+    sub->add_option("--camera", args->camera,
+                    "camera direction THETA,PHI[,D] in degrees; D = distance in bounding radii "
+                    "(perspective), omitted: orthographic")
+        ->capture_default_str();
+    sub->add_option("--size", args->size, "image size WxH")->capture_default_str();
+    sub->add_option("--mode", args->mode, "parallax | shells | fins | diffuse (plain baseline)")
+        ->capture_default_str();
+    sub->add_flag("--fins", args->fins, "add fins at silhouettes");
+    sub->add_flag("--no-shadows", args->no_shadows, "no shadows from the layers above");
+    sub->add_option("--tiles", args->tiles, "texture repeats U,V over the mesh (default: per mesh)");
+    sub->add_option("--height-scale", args->height_scale,
+                    "scales the height of shells and fins")->capture_default_str();
+    sub->add_option("--intensity", args->intensity, "light radiance Li")->capture_default_str();
+    sub->add_option("--background", args->background, "background grey (linear)")
+        ->capture_default_str();
+    sub->add_option("--samples", args->samples, "MSAA samples (0: none)")
+        ->check(CLI::Range(0, 16))->capture_default_str();
+    sub->add_option("--shell-alpha", args->shell_alpha,
+                    "blend (ordered, exact) | coverage (alpha-to-coverage, needs --samples)")
+        ->capture_default_str();
+    sub->callback([args] { run_render(*args); });
+});
+
+#endif  // LVST_HAVE_GL
