@@ -1,10 +1,11 @@
 // Speed of `lvst gen`: the time to trace and write a full UBO2003 set (81 views x 81 lights) of
 // a preset, and, as the ratio this benchmark claims, the speed-up of the periodic uniform grid
 // over brute-force tracing (every primitive instance tested), measured in the same run on the
-// same subset of directions.
+// same small subset of directions (2 views x 9 lights).
 //
 //   lvst_bench_gen [--threads T (2)] [--size N (64)] [--spp S (4)] [--preset NAME|all (carpet)]
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -26,11 +27,11 @@ double seconds_since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Traces `views` x all 81 lights in memory (no files), returns seconds.
+// Traces `views` x `light_list` in memory (no files), returns seconds.
 double trace_subset(const GroundTruthScene& scene, const TraceOptions& t, const DirectionList& views,
-                    int threads) {
+                    const DirectionList& light_list, int threads) {
     std::vector<glm::vec3> lights;
-    for (const auto& [th, ph] : ubo2003_directions()) lights.push_back(direction_from_degrees(th, ph));
+    for (const auto& [th, ph] : light_list) lights.push_back(direction_from_degrees(th, ph));
     const auto t0 = Clock::now();
     double checksum = 0.0;
     for (const auto& [th, ph] : views) {
@@ -80,23 +81,29 @@ int main(int argc, char** argv) {
         GenerateOptions g;
         g.threads = threads;
         auto t0 = Clock::now();
+        const std::clock_t c0 = std::clock();
         const BtfDataset set = generate_groundtruth_dataset(scene, t, g, out);
         const double full = seconds_since(t0);
+        const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads
         std::filesystem::remove_all(out);
         const double rays = double(set.samples.size()) * size * size * spp;
-        std::printf("%-8s %zu primitives: full set %zu images in %.2f s (%.0f images/s, %.1f M "
-                    "shaded samples/s)\n",
-                    name.c_str(), scene.primitive_count(), set.samples.size(), full,
+        std::printf("%-8s %zu primitives: full set %zu images in %.2f s wall, %.2f s CPU (%.0f "
+                    "images/s, %.1f M shaded samples/s)\n",
+                    name.c_str(), scene.primitive_count(), set.samples.size(), full, cpu,
                     double(set.samples.size()) / full, rays / full * 1e-6);
+        std::fflush(stdout);
 
-        // Grid against brute force on the same 3 views (x 81 lights), in memory.
-        const DirectionList views{{0.f, 0.f}, {45.f, 60.f}, {75.f, 225.f}};
-        const double grid = trace_subset(scene, t, views, threads);
+        // Grid against brute force on the same 2 views x 9 lights, in memory (brute force tests
+        // every primitive instance: thousands per ray, so only a small subset is affordable).
+        const DirectionList views{{0.f, 0.f}, {75.f, 225.f}};
+        const DirectionList lights = parse_direction_list("9", "--lights");
+        const double grid = trace_subset(scene, t, views, lights, threads);
         TraceOptions brute = t;
         brute.accelerate = false;
-        const double all = trace_subset(scene, brute, views, threads);
-        std::printf("%-8s 3x81 subset: grid %.2f s, brute force %.2f s, speed-up x%.1f\n",
+        const double all = trace_subset(scene, brute, views, lights, threads);
+        std::printf("%-8s 2x9 subset: grid %.3f s, brute force %.2f s, speed-up x%.0f\n",
                     name.c_str(), grid, all, all / grid);
+        std::fflush(stdout);
     }
     return 0;
 }

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <unistd.h>
 
 #include <lvst/fit/btf_dataset.hpp>
 #include <lvst/runtime/parallel.hpp>
@@ -78,18 +78,27 @@ Args parse(int argc, char** argv) {
             }
             return argv[++i];
         };
-        if (s == "--size") a.size = std::stoi(next());
-        else if (s == "--views") a.views = std::stoi(next());
-        else if (s == "--lights") a.lights = std::stoi(next());
-        else if (s == "--threads") a.threads = std::stoi(next());
-        else if (s == "--repeat") a.repeat = std::max(1, std::stoi(next()));
-        else if (s == "--format") a.format = next();
-        else if (s == "--dir") a.dir = next();
-        else if (s == "--keep") a.keep = true;
+        if (s == "--size")
+            a.size = std::stoi(next());
+        else if (s == "--views")
+            a.views = std::stoi(next());
+        else if (s == "--lights")
+            a.lights = std::stoi(next());
+        else if (s == "--threads")
+            a.threads = std::stoi(next());
+        else if (s == "--repeat")
+            a.repeat = std::max(1, std::stoi(next()));
+        else if (s == "--format")
+            a.format = next();
+        else if (s == "--dir")
+            a.dir = next();
+        else if (s == "--keep")
+            a.keep = true;
         else {
-            std::fprintf(stderr,
-                         "usage: lvst_bench_load [--size 64] [--views 81] [--lights 81] [--threads T]"
-                         " [--format png|jpg|exr] [--repeat 3] [--dir DIR] [--keep]\n");
+            std::fprintf(
+                stderr,
+                "usage: lvst_bench_load [--size 64] [--views 81] [--lights 81] [--threads T]"
+                " [--format png|jpg|exr] [--repeat 3] [--dir DIR] [--keep]\n");
             std::exit(2);
         }
     }
@@ -110,9 +119,10 @@ Args parse(int argc, char** argv) {
 int main(int argc, char** argv) {
     const Args args = parse(argc, argv);
     const auto dirs = lvst::fit::ubo2003_directions();
-    std::printf("bench_load: %d views x %d lights = %d %s images of %dx%d, %d threads, best of %d\n",
-                args.views, args.lights, args.views * args.lights, args.format.c_str(), args.size,
-                args.size, args.threads, args.repeat);
+    std::printf(
+        "bench_load: %d views x %d lights = %d %s images of %dx%d, %d threads, best of %d\n",
+        args.views, args.lights, args.views * args.lights, args.format.c_str(), args.size,
+        args.size, args.threads, args.repeat);
     std::printf("OpenImageIO %s, OpenCV %s\n", OIIO_VERSION_STRING, CV_VERSION);
 
     // ----- generate -----
@@ -132,9 +142,9 @@ int main(int argc, char** argv) {
     auto t0 = Clock::now();
     lvst::parallel_for(samples.size(), args.threads, 16, [&](std::size_t b, std::size_t e) {
         for (std::size_t k = b; k < e; ++k)
-            lvst::fit::write_sample_image(args.dir / samples[k].file, make_image(args.size, k),
-                                          args.format == "exr" ? lvst::fit::ColorSpace::Linear
-                                                               : lvst::fit::ColorSpace::Srgb);
+            lvst::fit::write_sample_image(
+                args.dir / samples[k].file, make_image(args.size, k),
+                args.format == "exr" ? lvst::fit::ColorSpace::Linear : lvst::fit::ColorSpace::Srgb);
     });
     const double t_write = seconds_since(t0);
     std::uintmax_t file_bytes = 0;
@@ -150,7 +160,8 @@ int main(int argc, char** argv) {
     const lvst::fit::BtfDataset set =
         lvst::fit::open_dataset(args.dir, {.check_image_sizes = true, .threads = args.threads});
     const double t_open = seconds_since(t0);
-    std::printf("open_dataset (parse names, read %zu headers): %.3f s\n", set.samples.size(), t_open);
+    std::printf("open_dataset (parse names, read %zu headers): %.3f s\n", set.samples.size(),
+                t_open);
 
     // ----- timed loaders, best of `repeat`, interleaved so that cache state is shared -----
     const std::size_t per = static_cast<std::size_t>(set.width) * set.height * 3;
@@ -160,7 +171,8 @@ int main(int argc, char** argv) {
     const OIIO::TypeDesc oiio_type = exr ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8;
     // Every loader builds its resident buffer from scratch in each repeat, as the store does.
     std::atomic<int> oiio_failures{0}, cv_failures{0};
-    double best_store = 1e30, best_oiio = 1e30, best_cv = 1e30;
+    double best_store = 1e30, best_oiio = 1e30, best_cv = 1e30, best_expand = 1e30;
+    double expand_checksum = 0;
     std::size_t store_bytes = 0;
     double rss_before = 0, peak_before = 0, rss_after = 0, peak_after = 0;
     memory_mib(rss_before, peak_before);
@@ -170,6 +182,17 @@ int main(int argc, char** argv) {
         best_store = std::min(best_store, seconds_since(t));
         store_bytes = store.bytes();
         if (r == 0) memory_mib(rss_after, peak_after);
+        // On-demand expansion to linear floats (what a fitter pays per sample and sweep),
+        // single-threaded: every sample once.
+        std::vector<float> rgb(per);
+        double checksum = 0;
+        const auto td = Clock::now();
+        for (std::size_t k = 0; k < store.size(); ++k) {
+            store.decode_linear(k, rgb);
+            checksum += rgb[k % per];
+        }
+        best_expand = std::min(best_expand, seconds_since(td));
+        expand_checksum = checksum;
     };
     auto run_oiio = [&] {
         const auto t = Clock::now();
@@ -177,7 +200,8 @@ int main(int argc, char** argv) {
         lvst::parallel_for(set.samples.size(), args.threads, 8, [&](std::size_t b, std::size_t e) {
             for (std::size_t k = b; k < e; ++k) {
                 auto in = OIIO::ImageInput::open((set.root / set.samples[k].file).string());
-                if (!in || !in->read_image(0, 0, 0, 3, oiio_type, buf.data() + k * per * oiio_type.size())) {
+                if (!in || !in->read_image(0, 0, 0, 3, oiio_type,
+                                           buf.data() + k * per * oiio_type.size())) {
                     ++oiio_failures;
                     (void)OIIO::geterror();
                 }
@@ -205,9 +229,21 @@ int main(int argc, char** argv) {
     // ~25% on EXR), so the order rotates every repeat; each loader's best time is kept.
     for (int r = 0; r < args.repeat; ++r) {
         switch (r % 3) {
-            case 0: run_store(r); run_oiio(); run_cv(); break;
-            case 1: run_oiio(); run_cv(); run_store(r); break;
-            default: run_cv(); run_store(r); run_oiio(); break;
+            case 0:
+                run_store(r);
+                run_oiio();
+                run_cv();
+                break;
+            case 1:
+                run_oiio();
+                run_cv();
+                run_store(r);
+                break;
+            default:
+                run_cv();
+                run_store(r);
+                run_oiio();
+                break;
         }
     }
     if (oiio_failures || cv_failures)
@@ -215,31 +251,41 @@ int main(int argc, char** argv) {
                     cv_failures.load());
 
     auto line = [&](const char* name, double t) {
-        std::printf("%-44s %7.3f s  %8.0f images/s  %7.1f MB/s files  %7.1f MB/s decoded\n", name, t,
-                    n / t, file_mb / t, decoded_mb / t);
+        std::printf("%-44s %7.3f s  %8.0f images/s  %7.1f MB/s files  %7.1f MB/s decoded\n", name,
+                    t, n / t, file_mb / t, decoded_mb / t);
     };
     line(exr ? "SampleStore::load (OIIO half + finite check)"
-              : "SampleStore::load (cv::imdecode + checks)",
+             : "SampleStore::load (cv::imdecode + checks)",
          best_store);
     line("baseline: OIIO::ImageInput loop", best_oiio);
     if (!exr) line("reference: plain cv::imread loop", best_cv);
-    std::printf("ratio SampleStore / OIIO speed: %.2fx (>1: the store is faster)\n", best_oiio / best_store);
+    std::printf("ratio SampleStore / OIIO speed: %.2fx (>1: the store is faster)\n",
+                best_oiio / best_store);
     if (!exr)
-        std::printf("ratio SampleStore / plain cv::imread speed: %.2fx (cost of the structure checks)\n",
-                    best_cv / best_store);
-    std::printf("store memory: %.2f MiB for %zu images (%.3f bytes per texel channel); "
-                "RSS +%.1f MiB while held\n",
-                static_cast<double>(store_bytes) / (1024.0 * 1024.0), set.samples.size(),
-                static_cast<double>(store_bytes) / (n * static_cast<double>(per)),
-                rss_after - rss_before);
+        std::printf(
+            "ratio SampleStore / plain cv::imread speed: %.2fx (cost of the structure checks)\n",
+            best_cv / best_store);
+    std::printf(
+        "decode_linear (1 thread, all samples): %.3f s, %.0f images/s, %.2f GB/s of floats"
+        " (checksum %.3f)\n",
+        best_expand, n / best_expand, n * static_cast<double>(per) * 4 / best_expand / 1e9,
+        expand_checksum);
+    std::printf(
+        "store memory: %.2f MiB for %zu images (%.3f bytes per texel channel); "
+        "RSS +%.1f MiB while held\n",
+        static_cast<double>(store_bytes) / (1024.0 * 1024.0), set.samples.size(),
+        static_cast<double>(store_bytes) / (n * static_cast<double>(per)), rss_after - rss_before);
     // Bytes per texel channel measured here, scaled to the paper's set.
     const double paper = 192.0 * 192.0 * 3.0 * 10000.0;
-    std::printf("paper-scale set (192x192, 10,000 images) at this rate: %.2f GB resident "
-                "(float would be %.2f GB)\n",
-                paper * static_cast<double>(store_bytes) / (n * static_cast<double>(per)) / 1e9,
-                paper * 4 / 1e9);
+    std::printf(
+        "paper-scale set (192x192, 10,000 images) at this rate: %.2f GB resident "
+        "(float would be %.2f GB)\n",
+        paper * static_cast<double>(store_bytes) / (n * static_cast<double>(per)) / 1e9,
+        paper * 4 / 1e9);
 
-    if (!args.keep) fs::remove_all(args.dir);
-    else std::printf("kept %s\n", args.dir.string().c_str());
+    if (!args.keep)
+        fs::remove_all(args.dir);
+    else
+        std::printf("kept %s\n", args.dir.string().c_str());
     return 0;
 }

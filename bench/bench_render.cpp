@@ -3,8 +3,9 @@
 // ratios, not absolute times, carry over). Each frame is cleared, drawn and finished with
 // glFinish plus a one-pixel glReadPixels, so no work is skipped or left queued.
 //
-//   lvst_bench_render [--size 1280x720] [--frames 8] [--texels 64] [--layers 4]
+//   lvst_bench_render [--size 1280x720] [--frames 4] [--rounds 3] [--texels 64] [--layers 4]
 //                     [--mesh sphere|plane|cylinder|torus]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -67,7 +68,7 @@ double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Fr
 }  // namespace
 
 int main(int argc, char** argv) {
-    int width = 1280, height = 720, frames = 8, texels = 64, layers = 4;
+    int width = 1280, height = 720, frames = 4, rounds = 3, texels = 64, layers = 4;
     std::string mesh_name = "sphere";
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
@@ -75,6 +76,8 @@ int main(int argc, char** argv) {
             if (std::sscanf(argv[i + 1], "%dx%d", &width, &height) != 2) return 2;
         } else if (a == "--frames") {
             frames = std::atoi(argv[i + 1]);
+        } else if (a == "--rounds") {
+            rounds = std::atoi(argv[i + 1]);
         } else if (a == "--texels") {
             texels = std::atoi(argv[i + 1]);
         } else if (a == "--layers") {
@@ -86,7 +89,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (width < 1 || height < 1 || frames < 1 || texels < 2 || layers < 1 || layers > kMaxShaderLayers) {
+    if (width < 1 || height < 1 || frames < 1 || rounds < 1 || texels < 2 || layers < 1 || layers > kMaxShaderLayers) {
         std::fprintf(stderr, "bad options\n");
         return 2;
     }
@@ -99,10 +102,10 @@ int main(int argc, char** argv) {
     Light light;
     light.direction = direction_from_degrees(45.f, 30.f);
     const char* threads = std::getenv("LP_NUM_THREADS");
-    std::printf("bench_render: %dx%d, %s, %d frames per figure, %dx%d texels, %d layers\n", width,
-                height, mesh_name.c_str(), frames, texels, texels, layers);
+    std::printf("bench_render: %dx%d, %s, median of %d rounds of %d frames, %dx%d texels, %d layers\n",
+                width, height, mesh_name.c_str(), rounds, frames, texels, texels, layers);
     std::printf("GL: %s, LP_NUM_THREADS=%s\n", gl_description().c_str(), threads ? threads : "(default)");
-    std::printf("%-10s %-18s %10s %8s\n", "brdf", "draw", "ms/frame", "ratio");
+    std::printf("%-10s %-20s %10s %8s\n", "brdf", "draw", "ms/frame", "ratio");
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         const Material m = bench_material(texels, layers, brdf);
         RendererOptions ro;
@@ -113,20 +116,35 @@ int main(int argc, char** argv) {
             const char* name;
             DrawMode mode;
             bool fins;
+            bool shadows;
         };
-        const Case cases[] = {{"plain diffuse", DrawMode::Diffuse, false},
-                              {"parallax", DrawMode::Parallax, false},
-                              {"shells", DrawMode::Shells, false},
-                              {"parallax + fins", DrawMode::Parallax, true}};
-        double baseline = 0.0;
-        for (const Case& c : cases) {
-            ro.mode = c.mode;
-            ro.fins = c.fins;
-            r.set_options(ro);
-            const double ms = ms_per_frame(r, cam, light, fb, frames);
-            if (c.mode == DrawMode::Diffuse) baseline = ms;
-            std::printf("%-10s %-18s %10.2f %8.2f\n", std::string(brdf_model_name(brdf)).c_str(),
-                        c.name, ms, ms / baseline);
+        const Case cases[] = {{"plain diffuse", DrawMode::Diffuse, false, true},
+                              {"parallax", DrawMode::Parallax, false, true},
+                              {"parallax, no shadow", DrawMode::Parallax, false, false},
+                              {"shells", DrawMode::Shells, false, true},
+                              {"parallax + fins", DrawMode::Parallax, true, true}};
+        constexpr int kCases = sizeof(cases) / sizeof(cases[0]);
+        // Rounds interleave the cases so that load changes on a shared machine hit all of them
+        // alike; each figure is the median over the rounds.
+        std::vector<std::vector<double>> ms(kCases);
+        for (int round = 0; round < rounds; ++round) {
+            for (int c = 0; c < kCases; ++c) {
+                ro.mode = cases[c].mode;
+                ro.fins = cases[c].fins;
+                ro.shadows = cases[c].shadows;
+                r.set_options(ro);
+                ms[c].push_back(ms_per_frame(r, cam, light, fb, frames));
+            }
+        }
+        const auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        const double baseline = median(ms[0]);
+        for (int c = 0; c < kCases; ++c) {
+            const double med = median(ms[c]);
+            std::printf("%-10s %-20s %10.2f %8.2f\n", std::string(brdf_model_name(brdf)).c_str(),
+                        cases[c].name, med, med / baseline);
         }
     }
     return 0;

@@ -68,8 +68,8 @@ std::vector<unsigned char> read_whole_file(const fs::path& file) {
     std::ifstream in(file, std::ios::binary | std::ios::ate);
     if (!in) {
         std::error_code ec;
-        throw InputError(file, fs::exists(file, ec) ? "cannot open image file"
-                                                    : "missing image file");
+        throw InputError(file,
+                         fs::exists(file, ec) ? "cannot open image file" : "missing image file");
     }
     const std::streamsize size = in.tellg();
     if (size <= 0) throw InputError(file, "empty image file");
@@ -170,7 +170,8 @@ void decode_half(const fs::path& file, int width, int height, std::uint16_t* dst
     in->close();
     if (channels != 3) {  // grey (or two-channel) EXR: replicate the first channel
         for (std::size_t i = 0; i < pixels; ++i)
-            dst[3 * i] = dst[3 * i + 1] = dst[3 * i + 2] = tmp[i * static_cast<std::size_t>(channels)];
+            dst[3 * i] = dst[3 * i + 1] = dst[3 * i + 2] =
+                tmp[i * static_cast<std::size_t>(channels)];
     }
     for (std::size_t i = 0; i < pixels * 3; ++i) {
         Imath::half h;
@@ -180,13 +181,13 @@ void decode_half(const fs::path& file, int width, int height, std::uint16_t* dst
     }
 }
 
-void expand_bytes8(const std::uint8_t* src, std::size_t count, bool srgb, float scale,
-                   float* dst) {
+void expand_bytes8(const std::uint8_t* src, std::size_t count, bool srgb, float scale, float* dst) {
     if (srgb) {
         const float* table = srgb8_to_linear_table();
         for (std::size_t i = 0; i < count; ++i) dst[i] = table[src[i]] * scale;
     } else {
-        for (std::size_t i = 0; i < count; ++i) dst[i] = (static_cast<float>(src[i]) / 255.f) * scale;
+        for (std::size_t i = 0; i < count; ++i)
+            dst[i] = (static_cast<float>(src[i]) / 255.f) * scale;
     }
 }
 

@@ -34,8 +34,7 @@ void decode_bytes8(const std::filesystem::path& file, int width, int height, std
 void decode_half(const std::filesystem::path& file, int width, int height, std::uint16_t* dst);
 
 // Expands `count` compact values to linear floats multiplied by `scale` (= 1 / Li).
-void expand_bytes8(const std::uint8_t* src, std::size_t count, bool srgb, float scale,
-                   float* dst);
+void expand_bytes8(const std::uint8_t* src, std::size_t count, bool srgb, float scale, float* dst);
 void expand_half(const std::uint16_t* src, std::size_t count, float scale, float* dst);
 
 // 1 / Li, computed in one place so that every decoder multiplies by the same float.

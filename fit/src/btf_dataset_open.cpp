@@ -92,18 +92,21 @@ BtfDataset scan_ubo2003(const fs::path& root) {
                f.filename().string().starts_with(".");
     });
     if (files.empty())
-        throw InputError(root, "no btf.json and no .jpg/.png/.exr images in the folder or its "
-                               "subfolders (empty data set)");
+        throw InputError(root,
+                         "no btf.json and no .jpg/.png/.exr images in the folder or its "
+                         "subfolders (empty data set)");
     // Sorted by name: a deterministic order that follows the UBO2003 numbering.
-    std::sort(files.begin(), files.end(),
-              [](const fs::path& a, const fs::path& b) { return a.generic_string() < b.generic_string(); });
+    std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+        return a.generic_string() < b.generic_string();
+    });
     set.samples.reserve(files.size());
     for (const fs::path& f : files) {
         BtfSample s;
         s.file = f;
         if (!parse_ubo2003_name(f.stem().string(), s))
-            throw InputError(root / f, "cannot parse the name: expected the four angles "
-                                       "tlTTT plPPP tvTTT pvPPP (UBO2003 layout)");
+            throw InputError(root / f,
+                             "cannot parse the name: expected the four angles "
+                             "tlTTT plPPP tvTTT pvPPP (UBO2003 layout)");
         check_view_folder(root / f, s);
         set.samples.push_back(s);
     }
@@ -201,11 +204,11 @@ BtfDataset read_manifest(const fs::path& root, const fs::path& manifest) {
 void check_angles(const fs::path& file, const BtfSample& s) {
     auto check = [&](float theta, float phi, const char* which) {
         if (!std::isfinite(theta) || theta < 0.f || theta >= 90.f)
-            throw InputError(file, std::string(which) + " theta " + num(theta) +
-                                       " is outside [0, 90) degrees");
+            throw InputError(
+                file, std::string(which) + " theta " + num(theta) + " is outside [0, 90) degrees");
         if (!std::isfinite(phi) || phi < 0.f || phi > 360.f)
-            throw InputError(file, std::string(which) + " phi " + num(phi) +
-                                       " is outside [0, 360] degrees");
+            throw InputError(
+                file, std::string(which) + " phi " + num(phi) + " is outside [0, 360] degrees");
     };
     check(s.light_theta, s.light_phi, "light");
     check(s.view_theta, s.view_phi, "view");
@@ -228,9 +231,9 @@ void check_duplicates(const BtfDataset& set) {
         if (!inserted)
             throw InputError(set.root / s.file,
                              "same light and view directions as " +
-                                 (set.root / set.samples[it->second].file).string() +
-                                 " (light " + num(s.light_theta) + "," + num(s.light_phi) +
-                                 ", view " + num(s.view_theta) + "," + num(s.view_phi) + ")");
+                                 (set.root / set.samples[it->second].file).string() + " (light " +
+                                 num(s.light_theta) + "," + num(s.light_phi) + ", view " +
+                                 num(s.view_theta) + "," + num(s.view_phi) + ")");
     }
 }
 
@@ -308,8 +311,8 @@ BtfDataset open_dataset(const fs::path& root_in, const OpenOptions& options, Pro
         manifest = root;  // a manifest named directly
         root = root.parent_path().empty() ? fs::path(".") : root.parent_path();
     } else if (!fs::is_directory(root, ec)) {
-        throw InputError(root, fs::exists(root, ec) ? "not a folder or btf.json"
-                                                    : "no such data set folder");
+        throw InputError(
+            root, fs::exists(root, ec) ? "not a folder or btf.json" : "no such data set folder");
     } else if (fs::is_regular_file(root / "btf.json", ec)) {
         manifest = root / "btf.json";
     }

@@ -13,10 +13,10 @@
 
 #include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <unistd.h>
 
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
@@ -90,8 +90,8 @@ fs::path ubo2003_file_name(std::size_t index, const BtfSample& s, const std::str
     if (!ext.empty() && ext.front() != '.') ext.insert(ext.begin(), '.');
     char folder[64], name[96];
     std::snprintf(folder, sizeof folder, "tv%03d_pv%03d", deg(s.view_theta), deg(s.view_phi));
-    std::snprintf(name, sizeof name, "%05zu tl%03d pl%03d tv%03d pv%03d", index,
-                  deg(s.light_theta), deg(s.light_phi), deg(s.view_theta), deg(s.view_phi));
+    std::snprintf(name, sizeof name, "%05zu tl%03d pl%03d tv%03d pv%03d", index, deg(s.light_theta),
+                  deg(s.light_phi), deg(s.view_theta), deg(s.view_phi));
     return fs::path(folder) / (std::string(name) + ext);
 }
 

@@ -563,16 +563,22 @@ private:
                         const double lambda = 1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
                         P /= lambda;
                         const double scale = double(c.visibility) * double(wq);
+                        // The texel shares this residual with the neighbours in its lookup,
+                        // which all correct it at once. Counting the curvature as if the whole
+                        // lookup moved with the texel (g g^T / w_q) makes the simultaneous
+                        // steps add up to one correction instead of 1 / w_q of them.
+                        const double curvature = options_.coupled_curvature ? 1.0 / std::sqrt(double(wq)) : 1.0;
                         for (int ch = 0; ch < 3; ++ch) {
                             Vec gv;
                             for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
                             if constexpr (JointA) gv[NB] = scale * c.below[ch];
                             const double r = double(c.visibility) * (ll[ch] + a * c.below[ch]) +
                                              c.above[ch] - c.measured[ch];
-                            // Sherman-Morrison: (C + g g^T)^-1 = P - (P g)(P g)^T / (1 + g^T P g).
-                            const Vec pg = P * gv;
-                            const double denom = 1.0 + gv.dot(pg);
-                            P.noalias() -= (pg / denom) * pg.transpose();
+                            // Sherman-Morrison: (C + h h^T)^-1 = P - (P h)(P h)^T / (1 + h^T P h).
+                            const Vec h = gv * curvature;
+                            const Vec ph = P * h;
+                            const double denom = 1.0 + h.dot(ph);
+                            P.noalias() -= (ph / denom) * ph.transpose();
                             gsum += gv * r;
                         }
                         ++local_updates;

@@ -19,7 +19,7 @@ constexpr float kPi = std::numbers::pi_v<float>;
 constexpr std::array<PresetInfo, 5> kPresets{{
     {GroundTruthPreset::Carpet, "carpet",
      "tufts of tilted, bent fibres on a woven backing; --height pile height (6), --thickness "
-     "fibre radius (0.45), --scale tuft spacing (5.5)",
+     "fibre radius (0.5), --scale tuft spacing (5)",
      false},
     {GroundTruthPreset::Pebbles, "pebbles",
      "stones of varied size and height on sand; --height tallest stone (5), --scale mean stone "
@@ -73,8 +73,8 @@ float periodic_distance(glm::vec2 a, glm::vec2 b, float w, float h) {
 // ----- carpet -----
 void build_carpet(GroundTruthScene::Impl& s, const SceneOptions& o) {
     const float pile = o.relief.value_or(6.f);
-    const float radius = o.thickness.value_or(0.45f);
-    const float spacing = o.scale.value_or(5.5f);
+    const float radius = o.thickness.value_or(0.5f);
+    const float spacing = o.scale.value_or(5.f);
     Rng rng(o.seed * 0x1234567ull + 11);
     s.ambient = 0.04f;
 
@@ -113,7 +113,7 @@ void build_carpet(GroundTruthScene::Impl& s, const SceneOptions& o) {
                                    (float(ty) + 0.5f + rng.uniform(-0.2f, 0.2f)) * ch};
             const int dx = std::min(tx, nx - tx), dy = std::min(ty, ny - ty);  // periodic diamond
             const glm::vec3 tuft_color = palette[std::size_t((dx + dy) / 2 % 4)];
-            const int fibres = rng.integer(8, 13);
+            const int fibres = rng.integer(12, 17);
             const float splay = rng.uniform(0.15f, 0.35f);  // radians of outward tilt
             for (int f = 0; f < fibres; ++f) {
                 const float ang = 2.f * kPi * (float(f) + rng.uniform()) / float(fibres);

@@ -168,7 +168,13 @@ int main(int argc, char** argv) try {
         fb.bind();
         glClearColor(0.03f, 0.03f, 0.035f, 1.f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        renderer.draw(orbit_camera(bounding_sphere(mesh), s.theta, s.phi, s.distance, 1.f), light);
+        // The plane is seen from close above one edge so that the grazing far side fills the
+        // frame; the other shots frame the whole mesh.
+        const Camera cam = current_mesh == "plane"
+                               ? perspective_camera({0.f, -1.25f, 0.55f}, {0.f, 0.1f, 0.f},
+                                                    {0.f, 0.f, 1.f}, 60.f, 1.f, 0.05f, 10.f)
+                               : orbit_camera(bounding_sphere(mesh), s.theta, s.phi, s.distance, 1.f);
+        renderer.draw(cam, light);
         write_png(out_dir / s.file, fb.read_rgba(true), size, size);
     }
     return 0;

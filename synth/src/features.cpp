@@ -9,24 +9,29 @@
 
 namespace lvst::synth::detail {
 
-std::vector<float> raw_features(const Material& m, float attenuation_weight) {
-    const int dims = raw_feature_dims(m);
+std::vector<float> raw_features(const Material& m, const FeatureWeights& w) {
+    const int per = features_per_layer(w);
+    const int dims = raw_feature_dims(m, w);
     const std::size_t n = m.texel_count();
     std::vector<float> out(n * static_cast<std::size_t>(dims));
     for (int l = 0; l < m.layer_count(); ++l) {
         const Layer& layer = m.layers[static_cast<std::size_t>(l)];
-        const auto a = layer.plane(Channel::A);
-        const auto r = layer.plane(Channel::KdR);
-        const auto g = layer.plane(Channel::KdG);
-        const auto b = layer.plane(Channel::KdB);
-        for (std::size_t t = 0; t < n; ++t) {
-            float* f = out.data() + t * static_cast<std::size_t>(dims) + 4 * l;
-            f[0] = attenuation_weight * a[t];
-            f[1] = r[t];
-            f[2] = g[t];
-            f[3] = b[t];
+        const Channel channels[] = {Channel::A, Channel::KdR, Channel::KdG, Channel::KdB, Channel::Nx, Channel::Ny};
+        for (int k = 0; k < per; ++k) {
+            const auto plane = layer.plane(channels[k]);
+            for (std::size_t t = 0; t < n; ++t)
+                out[t * static_cast<std::size_t>(dims) + static_cast<std::size_t>(per * l + k)] = plane[t];
         }
     }
+    return out;
+}
+
+std::vector<float> feature_weight_vector(const Material& m, const FeatureWeights& w) {
+    const int per = features_per_layer(w);
+    std::vector<float> out;
+    for (int l = 0; l < m.layer_count(); ++l)
+        for (int k = 0; k < per; ++k)
+            out.push_back(k == 0 ? w.attenuation : (k < 4 ? w.kd : w.normal));
     return out;
 }
 
@@ -57,7 +62,7 @@ void principal_components(const Eigen::MatrixXf& x, int keep, Eigen::VectorXf& m
 }
 
 FeatureSpace fit_feature_space(const std::vector<float>& raw, int raw_dims, int dims,
-                               bool standardize) {
+                               bool standardize, const std::vector<float>& weights) {
     FeatureSpace space;
     const Eigen::Index n = static_cast<Eigen::Index>(raw.size() / static_cast<std::size_t>(raw_dims));
     const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(
@@ -72,6 +77,7 @@ FeatureSpace fit_feature_space(const std::vector<float>& raw, int raw_dims, int 
             if (var > 1e-10) scale(k) = static_cast<float>(1.0 / std::sqrt(var));
         }
     }
+    for (Eigen::Index k = 0; k < raw_dims; ++k) scale(k) *= weights[static_cast<std::size_t>(k)];
     const Eigen::MatrixXf scaled = x * scale.asDiagonal();
     if (dims <= 0 || dims >= raw_dims) {
         space.mean = x.colwise().mean().transpose();

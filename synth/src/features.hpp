@@ -11,10 +11,22 @@
 
 namespace lvst::synth::detail {
 
-// Raw features, texel-major: texel t has 4 * layer_count() values (a, Kd.R, Kd.G, Kd.B of each
-// layer, top first), a scaled by `attenuation_weight`.
-std::vector<float> raw_features(const Material& m, float attenuation_weight);
-inline int raw_feature_dims(const Material& m) { return 4 * m.layer_count(); }
+// What goes into the per-texel features and with what weight (applied after standardization).
+struct FeatureWeights {
+    float attenuation = 1.f;
+    float kd = 1.f;
+    float normal = 0.f;  // 0: normals are not features
+};
+
+// Raw features, texel-major: for every layer (top first) a, Kd.R, Kd.G, Kd.B and, when the
+// normal weight is non-zero, N.x, N.y.
+std::vector<float> raw_features(const Material& m, const FeatureWeights& w);
+inline int features_per_layer(const FeatureWeights& w) { return w.normal != 0.f ? 6 : 4; }
+inline int raw_feature_dims(const Material& m, const FeatureWeights& w) {
+    return features_per_layer(w) * m.layer_count();
+}
+// The weight of every raw feature, in raw_features() order.
+std::vector<float> feature_weight_vector(const Material& m, const FeatureWeights& w);
 
 // A linear map raw -> reduced features: subtract `mean`, multiply by `basis` (raw x dims).
 struct FeatureSpace {
@@ -25,10 +37,11 @@ struct FeatureSpace {
 };
 
 // PCA of the exemplar's raw features keeping `dims` components (dims <= 0 or >= the raw
-// dimension: no reduction), after scaling every feature to unit variance when `standardize`.
+// dimension: no reduction), after scaling every feature to unit variance when `standardize`
+// and then by its weight.
 // Deterministic: a fixed-order covariance sum and a sign convention on each eigenvector.
 FeatureSpace fit_feature_space(const std::vector<float>& raw, int raw_dims, int dims,
-                               bool standardize);
+                               bool standardize, const std::vector<float>& weights);
 
 // Projects texel-major raw features into the space (texel-major result, space.dims() each).
 std::vector<float> project(const FeatureSpace& space, const std::vector<float>& raw, int raw_dims,

@@ -62,9 +62,13 @@ double patch_energy(const Material& exemplar, const Material& output,
     if (exemplar.layer_count() != output.layer_count())
         throw InputError("patch energy: exemplar and output have different layer counts");
     const int r = std::max(0, options.radius);
-    const int dims = detail::raw_feature_dims(exemplar);
-    const auto fe = detail::raw_features(exemplar, options.attenuation_weight);
-    const auto fo = detail::raw_features(output, options.attenuation_weight);
+    const detail::FeatureWeights fw{1.f, 1.f, 0.f};
+    const int dims = detail::raw_feature_dims(exemplar, fw);
+    auto fe = detail::raw_features(exemplar, fw);
+    auto fo = detail::raw_features(output, fw);
+    // a weighted as asked; Kd as it is (patch energy is in the units of a and Kd).
+    for (std::size_t i = 0; i < fe.size(); i += 4) fe[i] *= options.attenuation_weight;
+    for (std::size_t i = 0; i < fo.size(); i += 4) fo[i] *= options.attenuation_weight;
     const auto ce = centres_of(exemplar.width, exemplar.height, exemplar.tileable, r,
                                std::numeric_limits<std::size_t>::max());
     const auto co = centres_of(output.width, output.height, output.tileable, r,
@@ -81,9 +85,11 @@ double patch_energy(const Material& exemplar, const Material& output,
         const Eigen::MatrixXf dots = qb * e.transpose();
         for (std::size_t i = b; i < en; ++i) {
             const Eigen::Index row = static_cast<Eigen::Index>(i - b);
-            const float q2 = qb.row(row).squaredNorm();
-            const float d2 = (e2.transpose().array() - 2.f * dots.row(row).array()).minCoeff() + q2;
-            best[i] = std::sqrt(std::max(0.0, double(d2)) / double(q.cols()));
+            Eigen::Index arg = 0;
+            (e2.transpose().array() - 2.f * dots.row(row).array()).minCoeff(&arg);
+            // The expansion cancels badly near 0; the distance itself is recomputed directly.
+            const double d2 = (qb.row(row) - e.row(arg)).cast<double>().squaredNorm();
+            best[i] = std::sqrt(d2 / double(q.cols()));
         }
     });
     double sum = 0.0;

@@ -265,9 +265,11 @@ public:
         ex_.width = exemplar.width;
         ex_.height = exemplar.height;
         ex_.wraps = exemplar.tileable;
-        const int raw_dims = detail::raw_feature_dims(exemplar);
-        const auto raw = detail::raw_features(exemplar, o.attenuation_weight);
-        const auto space = detail::fit_feature_space(raw, raw_dims, o.pca_dims, o.standardize_features);
+        const detail::FeatureWeights fw{o.attenuation_weight, 1.f, o.normal_weight};
+        const int raw_dims = detail::raw_feature_dims(exemplar, fw);
+        const auto raw = detail::raw_features(exemplar, fw);
+        const auto space = detail::fit_feature_space(raw, raw_dims, o.pca_dims, o.standardize_features,
+                                                     detail::feature_weight_vector(exemplar, fw));
         ex_.features = detail::project(space, raw, raw_dims, o.threads);
         ex_.dims = space.dims();
         stats_.feature_dims = ex_.dims;
@@ -715,8 +717,8 @@ void check_options(const Material& exemplar, const SynthOptions& o) {
                          std::to_string(o.height) + " must be positive");
     if (o.patch < 0 || o.overlap < 0)
         throw InputError("synthesis: patch and overlap must be positive (0: automatic)");
-    if (!(o.tolerance >= 0.f) || !(o.attenuation_weight >= 0.f))
-        throw InputError("synthesis: tolerance and attenuation weight must be >= 0");
+    if (!(o.tolerance >= 0.f) || !(o.attenuation_weight >= 0.f) || !(o.normal_weight >= 0.f))
+        throw InputError("synthesis: tolerance and feature weights must be >= 0");
     if (o.candidates < 1) throw InputError("synthesis: at least one candidate is needed");
 }
 

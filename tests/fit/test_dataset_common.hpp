@@ -38,7 +38,8 @@ inline void write_code_png(const fs::path& file, int w, int h, int k) {
     std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h * 3);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            for (int c = 0; c < 3; ++c) px[(static_cast<std::size_t>(y) * w + x) * 3 + c] = code(k, x, y, c);
+            for (int c = 0; c < 3; ++c)
+                px[(static_cast<std::size_t>(y) * w + x) * 3 + c] = code(k, x, y, c);
     auto out = OIIO::ImageOutput::create(file.string());
     REQUIRE(out);
     REQUIRE(out->open(file.string(), OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)));
@@ -71,7 +72,8 @@ inline RgbImage ramp(int w, int h, int k) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c)
-                img.pixel(x, y)[c] = 0.02f + 0.96f * static_cast<float>((x + 2 * y + 3 * c + k) % 17) / 16.f;
+                img.pixel(x, y)[c] =
+                    0.02f + 0.96f * static_cast<float>((x + 2 * y + 3 * c + k) % 17) / 16.f;
     return img;
 }
 

@@ -23,7 +23,8 @@ TEST_CASE("ubo2003_directions are the 81 published directions in six rings", "[d
         CHECK(phi < 360.f);
     }
     CHECK(unique.size() == 81);
-    CHECK(per_ring == std::map<float, int>{{0.f, 1}, {15.f, 6}, {30.f, 12}, {45.f, 18}, {60.f, 20}, {75.f, 24}});
+    CHECK(per_ring == std::map<float, int>{
+                          {0.f, 1}, {15.f, 6}, {30.f, 12}, {45.f, 18}, {60.f, 20}, {75.f, 24}});
     // phi evenly spaced within a ring: 360/24 = 15 degrees at theta 75
     CHECK(std::count(dirs.begin(), dirs.end(), std::pair<float, float>{75.f, 345.f}) == 1);
     CHECK(std::count(dirs.begin(), dirs.end(), std::pair<float, float>{60.f, 18.f}) == 1);
@@ -76,7 +77,8 @@ void check_same_samples(const BtfDataset& set, const std::vector<BtfSample>& exp
 
 }  // namespace
 
-TEST_CASE("open_dataset reads angles and paths of the UBO2003 folder-per-view layout", "[dataset]") {
+TEST_CASE("open_dataset reads angles and paths of the UBO2003 folder-per-view layout",
+          "[dataset]") {
     const fs::path root = scratch("ubo_folders");
     const auto written = write_ubo_set(root, false);
     const BtfDataset set = open_dataset(root, {.check_image_sizes = true, .threads = 2});
@@ -109,7 +111,8 @@ TEST_CASE("write_manifest and open_dataset round-trip a btf.json data set", "[da
     out.color_space = ColorSpace::Linear;
     out.tileable = true;
     // Arbitrary names (the manifest, not the names, carries the angles) and non-integer angles.
-    const std::vector<BtfSample> samples = {sample(0.f, 0.f, 0.f, 0.f), sample(37.5f, 12.25f, 60.f, 359.5f),
+    const std::vector<BtfSample> samples = {sample(0.f, 0.f, 0.f, 0.f),
+                                            sample(37.5f, 12.25f, 60.f, 359.5f),
                                             sample(89.f, 360.f, 10.f, 5.f)};
     for (std::size_t i = 0; i < samples.size(); ++i) {
         BtfSample s = samples[i];
@@ -168,8 +171,10 @@ TEST_CASE("open_dataset accepts a manifest file named directly", "[dataset]") {
 
 TEST_CASE("an EXR UBO2003 set opens as linear", "[dataset]") {
     const fs::path root = scratch("ubo_exr");
-    write_sample_image(root / "tv000_pv000/00000 tl000 pl000 tv000 pv000.exr", ramp(4, 3, 0), ColorSpace::Linear);
-    write_sample_image(root / "tv000_pv000/00001 tl015 pl060 tv000 pv000.exr", ramp(4, 3, 1), ColorSpace::Linear);
+    write_sample_image(root / "tv000_pv000/00000 tl000 pl000 tv000 pv000.exr", ramp(4, 3, 0),
+                       ColorSpace::Linear);
+    write_sample_image(root / "tv000_pv000/00001 tl015 pl060 tv000 pv000.exr", ramp(4, 3, 1),
+                       ColorSpace::Linear);
     const BtfDataset set = open_dataset(root);
     CHECK(set.color_space == ColorSpace::Linear);
     CHECK(set.width == 4);

@@ -26,7 +26,8 @@ BtfDataset write_code_set(const fs::path& root, int w, int h, int n, ColorSpace 
     set.height = h;
     set.color_space = space;
     for (int k = 0; k < n; ++k) {
-        BtfSample s = sample(15.f + static_cast<float>(k % 5) * 15.f, static_cast<float>(k) * 7.f, 30.f, 90.f);
+        BtfSample s = sample(15.f + static_cast<float>(k % 5) * 15.f, static_cast<float>(k) * 7.f,
+                             30.f, 90.f);
         s.file = numbered("s", static_cast<std::size_t>(k), ".png");
         s.incident_radiance = static_cast<float>(k + 1);
         write_code_png(root / s.file, w, h, k);
@@ -113,7 +114,8 @@ TEST_CASE("SampleStore decodes exactly what load_sample_linear returns", "[datas
     SECTION("JPEG UBO2003 set") {
         const fs::path root = scratch("store_jpg");
         for (int k = 0; k < 3; ++k)
-            write_sample_image(root / ubo2003_file_name(static_cast<std::size_t>(k), sample(15.f * k, 0.f, 30.f, 60.f), ".jpg"),
+            write_sample_image(root / ubo2003_file_name(static_cast<std::size_t>(k),
+                                                        sample(15.f * k, 0.f, 30.f, 60.f), ".jpg"),
                                ramp(16, 8, k), ColorSpace::Srgb);
         const BtfDataset set = open_dataset(root);
         const SampleStore store = SampleStore::load(set, 1);
@@ -149,7 +151,8 @@ TEST_CASE("SampleStore decodes exactly what load_sample_linear returns", "[datas
             // half rounding (2^-11 relative) plus the float rounding of the division.
             const RgbImage written = ramp(5, 4, static_cast<int>(k));
             for (std::size_t i = 0; i < buf.size(); ++i)
-                REQUIRE(buf[i] == Approx(written.rgb[i] / in.samples[k].incident_radiance).epsilon(5e-4));
+                REQUIRE(buf[i] ==
+                        Approx(written.rgb[i] / in.samples[k].incident_radiance).epsilon(5e-4));
         }
     }
 }
@@ -178,7 +181,8 @@ TEST_CASE("SampleStore keeps 8-bit data at one byte per channel", "[dataset][sto
     CHECK(store.bytes() <= pixels + 4 * static_cast<std::size_t>(n) + 1024);
 }
 
-TEST_CASE("the first corrupt image is the one reported, whatever the thread count", "[dataset][store]") {
+TEST_CASE("the first corrupt image is the one reported, whatever the thread count",
+          "[dataset][store]") {
     const fs::path root = scratch("store_first_bad");
     BtfDataset set = write_code_set(root, 8, 8, 30, ColorSpace::Srgb);
     for (int k : {7, 19, 26}) {
@@ -265,14 +269,16 @@ TEST_CASE("write_sample_image round-trips PNG, JPEG and EXR", "[dataset][write]"
         CHECK(e.path().filename().string().find(".tmp-") == std::string::npos);
 }
 
-TEST_CASE("write_sample_image replaces an existing file and creates view folders", "[dataset][write]") {
+TEST_CASE("write_sample_image replaces an existing file and creates view folders",
+          "[dataset][write]") {
     const fs::path root = scratch("write_replace");
     const fs::path file = root / "tv030_pv060" / "00001 tl000 pl000 tv030 pv060.png";
     write_sample_image(file, ramp(4, 4, 0), ColorSpace::Srgb);
     write_sample_image(file, ramp(4, 4, 5), ColorSpace::Srgb);
     const BtfDataset set = open_dataset(root);
     const RgbImage back = load_sample_linear(set, 0);
-    CHECK(back.pixel(0, 0)[0] == srgb8_to_linear_table()[linear_to_srgb8(ramp(4, 4, 5).pixel(0, 0)[0])]);
+    CHECK(back.pixel(0, 0)[0] ==
+          srgb8_to_linear_table()[linear_to_srgb8(ramp(4, 4, 5).pixel(0, 0)[0])]);
     std::size_t files = 0;
     for ([[maybe_unused]] const auto& e : fs::directory_iterator(file.parent_path())) ++files;
     CHECK(files == 1);
@@ -310,7 +316,8 @@ TEST_CASE("opening and loading report progress over all images", "[dataset][stor
     CHECK(p.ends == 2);
 }
 
-TEST_CASE("without the header pass a wrong-sized image is still caught when decoded", "[dataset][store]") {
+TEST_CASE("without the header pass a wrong-sized image is still caught when decoded",
+          "[dataset][store]") {
     const fs::path root = scratch("store_no_header_check");
     write_code_png(root / "00000 tl000 pl000 tv000 pv000.png", 8, 8, 0);
     const fs::path bad = root / "00001 tl015 pl000 tv000 pv000.png";

@@ -24,9 +24,11 @@ void write_text(const fs::path& file, const std::string& text) { std::ofstream(f
 
 }  // namespace
 
-TEST_CASE("a truncated JPEG is rejected naming the file, never decoded as grey", "[dataset][validation]") {
+TEST_CASE("a truncated JPEG is rejected naming the file, never decoded as grey",
+          "[dataset][validation]") {
     const fs::path root = scratch("bad_jpeg");
-    write_sample_image(root / "tv000_pv000/00000 tl000 pl000 tv000 pv000.jpg", ramp(32, 32, 0), ColorSpace::Srgb);
+    write_sample_image(root / "tv000_pv000/00000 tl000 pl000 tv000 pv000.jpg", ramp(32, 32, 0),
+                       ColorSpace::Srgb);
     const fs::path bad = root / "tv000_pv000/00001 tl015 pl000 tv000 pv000.jpg";
     write_sample_image(bad, ramp(32, 32, 1), ColorSpace::Srgb);
     truncate_file(bad, 0.6);
@@ -63,13 +65,15 @@ TEST_CASE("a file that is not an image is rejected naming the file", "[dataset][
     CHECK(contains(m, bad.string()));
 }
 
-TEST_CASE("images of different sizes are rejected naming the file and both sizes", "[dataset][validation]") {
+TEST_CASE("images of different sizes are rejected naming the file and both sizes",
+          "[dataset][validation]") {
     const fs::path root = scratch("mixed_sizes");
     write_code_png(root / "00000 tl000 pl000 tv000 pv000.png", 8, 8, 0);
     write_code_png(root / "00001 tl015 pl000 tv000 pv000.png", 8, 8, 1);
     const fs::path bad = root / "00002 tl030 pl000 tv000 pv000.png";
     write_code_png(bad, 8, 6, 2);
-    const std::string m = input_error_of([&] { open_dataset(root, {.check_image_sizes = true, .threads = 2}); });
+    const std::string m =
+        input_error_of([&] { open_dataset(root, {.check_image_sizes = true, .threads = 2}); });
     CHECK(contains(m, bad.string()));
     CHECK(contains(m, "8x6"));
     CHECK(contains(m, "8x8"));
@@ -78,8 +82,9 @@ TEST_CASE("images of different sizes are rejected naming the file and both sizes
 TEST_CASE("a manifest whose size disagrees with the images is rejected", "[dataset][validation]") {
     const fs::path root = scratch("manifest_size");
     write_code_png(root / "a.png", 8, 8, 0);
-    write_text(root / "btf.json",
-               R"({"width": 16, "height": 8, "samples": [{"file": "a.png", "light": [0, 0], "view": [0, 0]}]})");
+    write_text(
+        root / "btf.json",
+        R"({"width": 16, "height": 8, "samples": [{"file": "a.png", "light": [0, 0], "view": [0, 0]}]})");
     const std::string m = input_error_of([&] { open_dataset(root); });
     CHECK(contains(m, (root / "a.png").string()));
     CHECK(contains(m, "16x8"));
@@ -131,8 +136,9 @@ TEST_CASE("angles out of range are rejected naming the file", "[dataset][validat
     SECTION("phi beyond 360 in a manifest") {
         const fs::path root = scratch("angle_manifest");
         write_code_png(root / "a.png", 4, 4, 0);
-        write_text(root / "btf.json",
-                   R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [10, 0], "view": [20, 400]}]})");
+        write_text(
+            root / "btf.json",
+            R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [10, 0], "view": [20, 400]}]})");
         const std::string m = input_error_of([&] { open_dataset(root); });
         CHECK(contains(m, (root / "a.png").string()));
         CHECK(contains(m, "view phi 400"));
@@ -140,8 +146,9 @@ TEST_CASE("angles out of range are rejected naming the file", "[dataset][validat
     SECTION("negative theta in a manifest") {
         const fs::path root = scratch("angle_negative");
         write_code_png(root / "a.png", 4, 4, 0);
-        write_text(root / "btf.json",
-                   R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [-5, 0], "view": [20, 0]}]})");
+        write_text(
+            root / "btf.json",
+            R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [-5, 0], "view": [20, 0]}]})");
         const std::string m = input_error_of([&] { open_dataset(root); });
         CHECK(contains(m, "light theta -5"));
     }
@@ -167,10 +174,12 @@ TEST_CASE("a malformed manifest is rejected naming the field", "[dataset][valida
          "'color_space'"},
         {R"({"width": 4, "height": 4, "tileable": 1, "samples": [{"file": "a.png", "light": [0, 0], "view": [0, 0]}]})",
          "'tileable'"},
-        {R"({"width": 4, "height": 4, "samples": [{"light": [0, 0], "view": [0, 0]}]})", "'samples[0].file' is missing"},
+        {R"({"width": 4, "height": 4, "samples": [{"light": [0, 0], "view": [0, 0]}]})",
+         "'samples[0].file' is missing"},
         {R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [0], "view": [0, 0]}]})",
          "'samples[0].light' must be [theta, phi]"},
-        {R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [0, 0]}]})", "'samples[0].view' is missing"},
+        {R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [0, 0]}]})",
+         "'samples[0].view' is missing"},
         {R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [0, 0], "view": [0, 0], "Li": 0}]})",
          "'samples[0].Li' must be a positive finite number"},
         {R"({"width": 4, "height": 4, "samples": [{"file": "a.png", "light": [0, 0], "view": [0, 0], "Li": 1e-45}]})",
@@ -189,7 +198,8 @@ TEST_CASE("a malformed manifest is rejected naming the field", "[dataset][valida
     }
 }
 
-TEST_CASE("a file listed in the manifest but missing is rejected naming it", "[dataset][validation]") {
+TEST_CASE("a file listed in the manifest but missing is rejected naming it",
+          "[dataset][validation]") {
     const fs::path root = scratch("missing_file");
     write_code_png(root / "a.png", 4, 4, 0);
     write_text(root / "btf.json", R"({"width": 4, "height": 4, "samples": [
@@ -204,18 +214,21 @@ TEST_CASE("an empty folder or a missing folder is rejected", "[dataset][validati
     const fs::path root = scratch("empty");
     std::ofstream(root / "notes.txt") << "no images here";
     CHECK(contains(input_error_of([&] { open_dataset(root); }), "empty data set"));
-    CHECK(contains(input_error_of([&] { open_dataset(root / "nope"); }), "no such data set folder"));
+    CHECK(
+        contains(input_error_of([&] { open_dataset(root / "nope"); }), "no such data set folder"));
 }
 
 TEST_CASE("mixing EXR and 8-bit images in one data set is rejected", "[dataset][validation]") {
     const fs::path root = scratch("mixed_formats");
     write_code_png(root / "00000 tl000 pl000 tv000 pv000.png", 4, 4, 0);
-    write_sample_image(root / "00001 tl015 pl000 tv000 pv000.exr", ramp(4, 4, 0), ColorSpace::Linear);
+    write_sample_image(root / "00001 tl015 pl000 tv000 pv000.exr", ramp(4, 4, 0),
+                       ColorSpace::Linear);
     const std::string m = input_error_of([&] { open_dataset(root); });
     CHECK(contains(m, "00001 tl015 pl000 tv000 pv000.exr"));
 }
 
-TEST_CASE("a view folder that disagrees with the names inside it is rejected", "[dataset][validation]") {
+TEST_CASE("a view folder that disagrees with the names inside it is rejected",
+          "[dataset][validation]") {
     const fs::path root = scratch("folder_mismatch");
     const fs::path bad = root / "tv030_pv000/00000 tl000 pl000 tv045 pv000.png";
     write_code_png(bad, 4, 4, 0);

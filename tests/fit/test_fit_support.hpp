@@ -65,11 +65,11 @@ inline Material known_material(int size, std::vector<float> heights, BrdfModel b
             p.ny = 0.3f * (ny[t] - 0.5f);
             p.ld = 0.f;
             if (brdf == BrdfModel::Lafortune) {
-                p.ks = glm::vec3{0.25f + 0.2f * g[t]} * (bottom ? 1.f : presence);
+                p.ks = glm::vec3{0.15f + 0.1f * g[t]} * (bottom ? 1.f : presence);
                 p.cx = -1.f;
                 p.cy = -1.f;
                 p.cz = 1.f;
-                p.k = 6.f + 10.f * r[t];
+                p.k = 3.f + 4.f * r[t];
             }
             set_texel_params(layer, brdf, t, p);
         }

@@ -67,7 +67,7 @@ TEST_CASE("object units per tile follow the tiling", "[gl][geometry]") {
           Approx(std::sqrt(4.f * 3.14159265f / 12.f)).epsilon(1e-3));
 }
 
-TEST_CASE("an OBJ file loads with its uvs and gets tangents; bad files are InputError",
+TEST_CASE("an OBJ file loads with its uvs and gets tangents, bad files are InputError",
           "[gl][geometry]") {
     const std::filesystem::path dir = std::filesystem::path(LVST_TEST_TMP) / "obj";
     std::filesystem::create_directories(dir);

@@ -107,7 +107,8 @@ LVST_COMMAND(10, [](CLI::App& app) {
                "with --from) in the UBO2003 layout with a btf.json manifest");
     sub->add_option("preset", args->preset, "carpet | pebbles | weave | plane | holes (--list)");
     sub->add_option("-o,--output", args->output, "output data set folder");
-    sub->add_option("--from", args->from, "render this .lvst with the model instead of a preset");
+    auto* from = sub->add_option("--from", args->from,
+                                 "render this .lvst with the model instead of a preset");
     sub->add_flag("--list", args->list, "list the presets and their parameters");
     sub->add_option("--size", args->size, "tile size WxH or N (the scene's period)")
         ->capture_default_str();
@@ -130,6 +131,9 @@ LVST_COMMAND(10, [](CLI::App& app) {
     sub->add_option("--format", args->format, "png | jpg (8-bit sRGB) | exr (half linear)")
         ->capture_default_str();
     sub->add_flag("--no-shadows", args->no_shadows, "no cast shadows");
+    // Scene and tracer options mean nothing for a material rendered by the model.
+    for (const char* name : {"--size", "--seed", "--height", "--thickness", "--scale", "--ambient", "--spp"})
+        from->excludes(sub->get_option(name));
     sub->callback([args] { run_gen(*args); });
 });
 

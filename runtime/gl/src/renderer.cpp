@@ -164,6 +164,7 @@ Renderer::~Renderer() {
 
 void Renderer::set_mesh(const MeshData& mesh) {
     mesh_ = std::make_unique<GpuGeometry>(mesh.vertices, mesh.indices, false);
+    mesh_data_ = mesh;
     const FinGeometry fins = build_fins(mesh, material_.width, material_.height,
                                         fin_slices_per_axis_);
     fins_ = std::make_unique<GpuGeometry>(fins.vertices, fins.indices, true);
@@ -178,11 +179,11 @@ void Renderer::set_options(const RendererOptions& options) {
     options_ = options;
     if (reload) {
         const FinSlices fins = compute_fin_slices(material_, options_.fin_slices);
-        if (fins.slices_per_axis != fin_slices_per_axis_ && mesh_) {
-            throw std::invalid_argument("changing the fin slice count needs set_mesh() again");
-        }
+        const bool new_slices = fins.slices_per_axis != fin_slices_per_axis_;
         fin_slices_per_axis_ = fins.slices_per_axis;
         textures_ = MaterialTextures(material_, options_.format, &fins);
+        // The fin geometry names slices by index: rebuild it for the new count.
+        if (new_slices && mesh_) set_mesh(mesh_data_);
     }
 }
 

@@ -25,7 +25,7 @@ struct BtfSample {
     std::filesystem::path file;  // relative to the data set root (generic '/' separators)
     float light_theta = 0.f, light_phi = 0.f;  // degrees
     float view_theta = 0.f, view_phi = 0.f;    // degrees
-    float incident_radiance = 1.f;              // Li; images are divided by it when decoded
+    float incident_radiance = 1.f;             // Li; images are divided by it when decoded
 
     DirectionPair directions() const {
         return DirectionPair::from_degrees(light_theta, light_phi, view_theta, view_phi);
@@ -90,7 +90,7 @@ public:
 private:
     int width_ = 0, height_ = 0;
     std::size_t count_ = 0;
-    bool half_ = false;          // true: stored as half floats (EXR input), else sRGB/linear 8-bit
+    bool half_ = false;  // true: stored as half floats (EXR input), else sRGB/linear 8-bit
     bool srgb_ = true;
     std::vector<float> inv_li_;  // 1 / Li per sample
     std::vector<std::uint8_t> bytes8_;

@@ -53,7 +53,7 @@ struct FitOptions {
     int threads = 0;          // <= 0: all hardware threads
     std::uint64_t seed = 1;   // sample order
 
-    int sweeps = 2;                // sweeps over the layer stack (deepest first)
+    int sweeps = 6;                // sweeps over the layer stack (deepest first)
     int shadowed_from_sweep = 2;   // sweeps from this one (1-based) on fit under shadows;
                                    // > sweeps gives the paper's unshadowed sweeps
     // Eq. 13 blends the layer's radiance against what the layers below send. The first sweep
@@ -72,6 +72,7 @@ struct FitOptions {
     float theta_cap_deg = 80.f;  // parallax cap t(w) (SPEC §2); also drops samples beyond it
     float min_visibility = 0.05f;  // samples with T_n below this get no weight (never divided by)
     FitLookup lookup = FitLookup::NearestPixel;
+    bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
     int step_every = 8;              // M: parameter update every M valid samples
@@ -79,13 +80,13 @@ struct FitOptions {
     double lambda_time = 256.0;      // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time)
     // Share of a layer's gathered curvature (C of Eq. 11) that the next solve of the same
     // layer starts from; 0 restarts every solve from the prior.
-    double carry_information = 0.5;
+    double carry_information = 0.0;
     double warm_prior_scale = 1.0;   // prior variance factor for solves after the first sweep
-    std::size_t min_samples = 768;   // per solve, before the convergence test may stop a texel
-    std::size_t max_samples = 3072;  // per solve (the stream wraps around if the set is smaller)
+    std::size_t min_samples = 256;   // per solve, before the convergence test may stop a texel
+    std::size_t max_samples = 512;   // per solve (the stream wraps around if the set is smaller)
     double tolerance = 2e-4;         // converged: every step below this (parameter units)...
     int patience = 12;               // ...for this many consecutive steps
-    std::size_t attenuation_samples = 1024;  // samples for Eq. 13 and Eq. 14
+    std::size_t attenuation_samples = 512;   // samples for Eq. 13 and Eq. 14
     std::size_t block = 32;                  // samples decoded per block of the stream
 };
 

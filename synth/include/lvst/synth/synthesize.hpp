@@ -30,6 +30,9 @@ struct SynthOptions {
     std::uint64_t seed = 1;   // the whole result is a function of (exemplar, options)
     int pca_dims = 8;         // per-texel feature dimensions kept by PCA; 0: no reduction
     float attenuation_weight = 1.f;  // weight of a against Kd in the features
+    // Weight of the normals (N.x, N.y of every layer) as extra features; 0 leaves them out.
+    // The paper found a and Kd sufficient; normals make seams match in shading as well.
+    float normal_weight = 0.f;
     // Scale every feature (a, Kd.R, ... of each layer) to unit variance before PCA, so that a
     // channel with little contrast still gets seams that match in it.
     bool standardize_features = true;

@@ -59,7 +59,8 @@ public:
 
     // Uploads the mesh (and its fins) and derives object units per texel from it.
     void set_mesh(const MeshData& mesh);
-    // Changes mode/fins/shadows/...; programs are compiled on first use and cached.
+    // Changes mode/fins/shadows/...; programs are compiled on first use and cached. A new
+    // texture format or fin slice size re-uploads the textures (and rebuilds the fins).
     void set_options(const RendererOptions& options);
     const RendererOptions& options() const { return options_; }
 
@@ -78,6 +79,7 @@ private:
     RendererOptions options_;
     MaterialTextures textures_;
     std::unique_ptr<GpuGeometry> mesh_;
+    MeshData mesh_data_;  // kept to rebuild the fins when their slice count changes
     std::unique_ptr<GpuGeometry> fins_;
     float units_per_texel_ = 1.f;
     int fin_slices_per_axis_ = 1;

@@ -1,0 +1,188 @@
+// `lvst fit DIR -o M.lvst [--layers N] [--heights B:T] [--brdf diffuse|lafortune] [--threads T]
+//  [--holdout F --seed S]`: fits an LVST to a BTF data set (SPEC §4, §7). With no options it
+// estimates the height range from the data's parallax and picks a layer count to match, and
+// says what it picked and why. Progress goes to stderr, a one-line summary to stdout.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/fit/evaluation.hpp>
+#include <lvst/fit/fitter.hpp>
+#include <lvst/fit/height_estimate.hpp>
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/material_io.hpp>
+
+#include "commands.hpp"
+#include "tool_common.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FitArgs {
+    std::string dataset;
+    std::string output;
+    int layers = 0;  // 0: choose
+    std::string heights;
+    std::string brdf = "diffuse";
+    int threads = -1;  // -1: the global --threads
+    double holdout = 0.0;
+    std::uint64_t seed = 1;
+    int sweeps = 0;             // 0: the fitter's default
+    std::size_t max_samples = 0;  // 0: the fitter's default
+};
+
+// The training samples only, as a source of their own (so that nothing the fit decides, the
+// height range included, ever looks at held-out directions).
+lvst::fit::SampleSource subset_source(const lvst::fit::SampleSource& all,
+                                      const std::vector<std::size_t>& ids) {
+    lvst::fit::SampleSource s;
+    s.width = all.width;
+    s.height = all.height;
+    s.tileable = all.tileable;
+    s.name = all.name;
+    for (std::size_t k : ids) {
+        s.directions.push_back(all.directions[k]);
+        s.view_theta_deg.push_back(all.view_theta_deg[k]);
+        if (!all.masks.empty()) s.masks.push_back(all.masks[k]);
+    }
+    auto decode = all.decode;
+    s.decode = [decode, ids](std::size_t k, std::span<float> rgb) { decode(ids[k], rgb); };
+    return s;
+}
+
+std::string format(const char* f, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+void run(const FitArgs& a) {
+    using namespace lvst;
+    const int threads = a.threads >= 0 ? a.threads : tool::global_options().threads;
+    const auto brdf = brdf_model_from_name(a.brdf);
+    if (!brdf) throw InputError("--brdf '" + a.brdf + "': expected diffuse or lafortune");
+    if (a.layers < 0 || a.layers > 16) throw InputError("--layers: expected 1..16");
+    const fs::path out(a.output);
+    if (out.empty()) throw InputError("fit: -o M.lvst is required");
+    if (fs::exists(out) && !fs::is_directory(out)) throw InputError(out, "exists and is not a folder");
+
+    auto progress = tool::make_progress();
+    fit::OpenOptions open_options;
+    open_options.threads = threads;
+    const fit::BtfDataset set = fit::open_dataset(a.dataset, open_options, progress.get());
+    const fit::SampleStore store = fit::SampleStore::load(set, threads, progress.get());
+    const fit::SampleSource source = fit::make_sample_source(set, store);
+    const fit::SampleSplit split = fit::split_samples(source.size(), a.holdout, a.seed);
+    if (split.train.empty()) throw InputError(a.dataset, "no samples left to fit after the holdout");
+    if (a.holdout > 0.0)
+        progress->note("holdout: " + std::to_string(split.holdout.size()) + " of " +
+                       std::to_string(source.size()) + " (light, view) pairs kept out of the fit (seed " +
+                       std::to_string(a.seed) + ")");
+    const fit::SampleSource train = subset_source(source, split.train);
+
+    // Height range and layer count: given, or chosen from the data.
+    float bottom = 0.f, top = 0.f;
+    if (!a.heights.empty()) {
+        const glm::vec2 r = tool::parse_range(a.heights, "--heights");
+        bottom = r.x;
+        top = r.y;
+    } else {
+        fit::HeightEstimateOptions ho;
+        ho.threads = threads;
+        const fit::HeightEstimate est = fit::estimate_height_range(train, ho);
+        if (est.found) {
+            bottom = est.bottom;
+            top = est.top;
+            progress->note("heights: " + format("%.2f", bottom) + ":" + format("%.2f", top) +
+                           " estimated (" + est.explanation + ")");
+        } else {
+            progress->note("heights: 0:0, no height range could be measured (" + est.explanation +
+                           "); fitting a flat texture at the reference plane");
+        }
+    }
+    int layers = a.layers;
+    if (layers == 0) {
+        const fit::LayerChoice choice = fit::choose_layer_count(bottom, top);
+        layers = choice.layers;
+        progress->note("layers: " + choice.explanation);
+    }
+    if (layers > 1 && !(top > bottom))
+        throw InputError("--layers " + std::to_string(layers) +
+                         ": several layers need a height range (--heights BOTTOM:TOP)");
+
+    fit::FitOptions options;
+    options.brdf = *brdf;
+    options.heights = fit::layer_heights(bottom, top, layers);
+    options.threads = threads;
+    options.seed = a.seed;
+    if (a.sweeps > 0) options.sweeps = a.sweeps;
+    if (a.max_samples > 0) {
+        options.max_samples = a.max_samples;
+        options.min_samples = std::min(options.min_samples, a.max_samples);
+    }
+    std::string heights_text;
+    for (float h : options.heights) heights_text += (heights_text.empty() ? "" : " ") + format("%.2f", h);
+    progress->note("fitting " + std::to_string(layers) + " " + std::string(brdf_model_name(*brdf)) +
+                   " layer(s) at heights " + heights_text + " to " + std::to_string(split.train.size()) +
+                   " samples of " + std::to_string(set.width) + "x" + std::to_string(set.height));
+
+    fit::FitResult result = fit::fit_material(source, split.train, options, progress.get());
+    Material& m = result.material;
+
+    // Training error on an even subset of the training samples (a full render of every sample
+    // would cost as much as the fit).
+    std::vector<std::size_t> probe;
+    const std::size_t probes = std::min<std::size_t>(split.train.size(), 256);
+    for (std::size_t i = 0; i < probes; ++i) probe.push_back(split.train[i * split.train.size() / probes]);
+    const fit::EvaluationReport train_error =
+        fit::evaluate_material(m, source, probe, {}, threads, nullptr);
+    m.fit.source = fs::absolute(set.root).lexically_normal().string();
+    m.fit.rmse = train_error.overall.rmse();
+    m.fit.psnr_srgb = train_error.overall.psnr_srgb();
+    m.fit.seconds = result.seconds;
+    m.fit.samples = result.samples_used;
+
+    std::string held;
+    if (!split.holdout.empty()) {
+        const fit::EvaluationReport h =
+            fit::evaluate_material(m, source, split.holdout, {}, threads, progress.get());
+        held = ", held-out RMSE " + format("%.5f", h.overall.rmse()) + " PSNR " +
+               format("%.2f", h.overall.psnr_srgb()) + " dB (" + std::to_string(split.holdout.size()) +
+               " samples)";
+    }
+    quantize_to_half(m);
+    write_material(m, out);
+    std::printf("fit: %s, %d %s layer(s), %.1f s, %zu samples used (%zu texel updates), train RMSE "
+                "%.5f PSNR %.2f dB%s\n",
+                out.string().c_str(), layers, std::string(brdf_model_name(*brdf)).c_str(),
+                result.seconds, result.samples_used, result.updates, m.fit.rmse, m.fit.psnr_srgb,
+                held.c_str());
+    std::fflush(stdout);
+}
+
+}  // namespace
+
+LVST_COMMAND(20, [](CLI::App& app) {
+    auto args = std::make_shared<FitArgs>();
+    auto* sub = app.add_subcommand("fit", "fit an LVST material to a BTF data set");
+    sub->add_option("dataset", args->dataset, "BTF data set folder (btf.json or UBO2003 layout)")
+        ->required();
+    sub->add_option("-o,--output", args->output, "output material folder (M.lvst)")->required();
+    sub->add_option("--layers", args->layers, "number of layers (default: chosen from the heights)");
+    sub->add_option("--heights", args->heights,
+                    "BOTTOM:TOP height range in texels (default: estimated from parallax)");
+    sub->add_option("--brdf", args->brdf, "diffuse | lafortune")->capture_default_str();
+    sub->add_option("--threads", args->threads, "worker threads (0: all hardware threads)");
+    sub->add_option("--holdout", args->holdout,
+                    "fraction of the (light, view) pairs kept out of the fit, for evaluation");
+    sub->add_option("--seed", args->seed, "seed of the holdout and the sample order")
+        ->capture_default_str();
+    sub->add_option("--sweeps", args->sweeps, "sweeps over the layers (default: the fitter's)");
+    sub->add_option("--max-samples", args->max_samples,
+                    "samples per layer solve (default: the fitter's)");
+    sub->callback([args] { run(*args); });
+});
