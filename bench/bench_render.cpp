@@ -3,7 +3,7 @@
 // ratios, not absolute times, carry over). Each frame is cleared, drawn and finished with
 // glFinish plus a one-pixel glReadPixels, so no work is skipped or left queued.
 //
-//   lvst_bench_render [--size 1280x720] [--frames 4] [--rounds 3] [--texels 64] [--layers 4]
+//   lvst_bench_render [--size 1280x720] [--frames 3] [--rounds 5] [--texels 64] [--layers 4]
 //                     [--mesh sphere|plane|cylinder|torus]
 #include <algorithm>
 #include <chrono>
@@ -68,7 +68,7 @@ double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Fr
 }  // namespace
 
 int main(int argc, char** argv) {
-    int width = 1280, height = 720, frames = 4, rounds = 3, texels = 64, layers = 4;
+    int width = 1280, height = 720, frames = 3, rounds = 5, texels = 64, layers = 4;
     std::string mesh_name = "sphere";
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
@@ -124,27 +124,34 @@ int main(int argc, char** argv) {
                               {"shells", DrawMode::Shells, false, true},
                               {"parallax + fins", DrawMode::Parallax, true, true}};
         constexpr int kCases = sizeof(cases) / sizeof(cases[0]);
-        // Rounds interleave the cases so that load changes on a shared machine hit all of them
-        // alike; each figure is the median over the rounds.
-        std::vector<std::vector<double>> ms(kCases);
+        // On a shared machine the load drifts: every measurement of a draw is paired with a
+        // measurement of the baseline right before it, and the figures are the medians over
+        // the rounds of the times and of the per-pair ratios.
+        const auto set = [&](const Case& c) {
+            ro.mode = c.mode;
+            ro.fins = c.fins;
+            ro.shadows = c.shadows;
+            r.set_options(ro);
+        };
+        std::vector<std::vector<double>> ms(kCases), ratio(kCases);
         for (int round = 0; round < rounds; ++round) {
-            for (int c = 0; c < kCases; ++c) {
-                ro.mode = cases[c].mode;
-                ro.fins = cases[c].fins;
-                ro.shadows = cases[c].shadows;
-                r.set_options(ro);
-                ms[c].push_back(ms_per_frame(r, cam, light, fb, frames));
+            for (int c = 1; c < kCases; ++c) {
+                set(cases[0]);
+                const double base = ms_per_frame(r, cam, light, fb, frames);
+                set(cases[c]);
+                const double t = ms_per_frame(r, cam, light, fb, frames);
+                ms[0].push_back(base);
+                ms[c].push_back(t);
+                ratio[c].push_back(t / base);
             }
         }
         const auto median = [](std::vector<double> v) {
             std::sort(v.begin(), v.end());
             return v[v.size() / 2];
         };
-        const double baseline = median(ms[0]);
         for (int c = 0; c < kCases; ++c) {
-            const double med = median(ms[c]);
             std::printf("%-10s %-20s %10.2f %8.2f\n", std::string(brdf_model_name(brdf)).c_str(),
-                        cases[c].name, med, med / baseline);
+                        cases[c].name, median(ms[c]), c == 0 ? 1.0 : median(ratio[c]));
         }
     }
     return 0;

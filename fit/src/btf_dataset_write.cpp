@@ -2,8 +2,10 @@
 // goes to a temporary sibling first and is renamed into place, so a killed run never leaves a
 // half-written file under a real name.
 #include <atomic>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <stdexcept>
@@ -159,31 +161,49 @@ void write_sample_image(const fs::path& file, const RgbImage& linear, ColorSpace
     commit(tmp, file);
 }
 
+namespace {
+
+// The shortest decimal that reads back as the same float (37.5f -> 37.5, 0.1f -> 0.1, not
+// 0.10000000149011612), held as a double so that the JSON writer prints it that way.
+double shortest(float v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
+}
+
+}  // namespace
+
 void write_manifest(const BtfDataset& set) {
-    nlohmann::ordered_json j;
-    j["width"] = set.width;
-    j["height"] = set.height;
-    j["color_space"] = set.color_space == ColorSpace::Srgb ? "srgb" : "linear";
-    j["tileable"] = set.tileable;
-    nlohmann::ordered_json samples = nlohmann::ordered_json::array();
-    for (const BtfSample& s : set.samples) {
+    // One sample per line: a 6561-sample manifest stays readable and diffable.
+    nlohmann::ordered_json head;
+    head["width"] = set.width;
+    head["height"] = set.height;
+    head["color_space"] = set.color_space == ColorSpace::Srgb ? "srgb" : "linear";
+    head["tileable"] = set.tileable;
+    std::string text = "{\n";
+    for (const auto& [key, value] : head.items())
+        text += "  " + nlohmann::json(key).dump() + ": " + value.dump() + ",\n";
+    text += "  \"samples\": [";
+    for (std::size_t i = 0; i < set.samples.size(); ++i) {
+        const BtfSample& s = set.samples[i];
         fs::path rel = s.file;
         if (rel.is_absolute()) rel = rel.lexically_relative(set.root);
         nlohmann::ordered_json e;
         e["file"] = rel.generic_string();
-        e["light"] = {s.light_theta, s.light_phi};
-        e["view"] = {s.view_theta, s.view_phi};
-        e["Li"] = s.incident_radiance;
-        samples.push_back(std::move(e));
+        e["light"] = {shortest(s.light_theta), shortest(s.light_phi)};
+        e["view"] = {shortest(s.view_theta), shortest(s.view_phi)};
+        e["Li"] = shortest(s.incident_radiance);
+        text += i == 0 ? "\n    " : ",\n    ";
+        text += e.dump();
     }
-    j["samples"] = std::move(samples);
+    text += "\n  ]\n}\n";
 
     const fs::path file = set.root / "btf.json";
     ensure_parent(file);
     const fs::path tmp = detail::temporary_sibling(file);
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << j.dump(1) << '\n';
+        out << text;
         out.flush();
         if (!out) {
             out.close();

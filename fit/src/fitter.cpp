@@ -828,7 +828,13 @@ FitResult fit_material(const SampleSource& source, std::span<const std::size_t> 
         }
     }
     if (ids.empty()) throw InputError(source.name, "no usable samples to fit");
-    Fitter fitter(source, std::move(ids), options, progress);
+    FitOptions o = options;
+    if (o.heights.size() == 1 && o.sweeps > 1) {
+        // One layer has nothing to sweep against: a single, longer solve does the same work.
+        o.max_samples *= 2;
+        o.sweeps = 1;
+    }
+    Fitter fitter(source, std::move(ids), o, progress);
     return fitter.run();
 }
 

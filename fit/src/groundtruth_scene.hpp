@@ -108,6 +108,7 @@ struct Plane {
 struct CellEntry {
     std::uint32_t prim;
     float shift_x, shift_y;
+    float zmin, zmax;  // the primitive's z extent
 };
 
 struct Grid {

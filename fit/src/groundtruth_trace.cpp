@@ -218,8 +218,11 @@ void traverse_grid(const GroundTruthScene::Impl& s, const Ray& r, float t0, floa
         const bool skip = std::min(za, zb) > g.cell_top[cell] || std::max(za, zb) < g.cell_bottom[cell];
         cell_enter = cell_exit;
         bool stop = false;
+        const float zlo = std::min(za, zb), zhi = std::max(za, zb);
         for (std::uint32_t e = skip ? g.start[cell + 1] : g.start[cell]; e < g.start[cell + 1] && !stop; ++e) {
             const CellEntry& ce = g.entries[e];
+            // The entry's own z range, kept in the cell so most rejections touch no primitive.
+            if (ce.zmax < zlo || ce.zmin > zhi) continue;
             const glm::vec3 off{tile_x + ce.shift_x, tile_y + ce.shift_y, 0.f};
             stop = visit(ce.prim, off);
         }
@@ -407,13 +410,13 @@ void GroundTruthScene::Impl::finalize() {
         for_each_cell(p, [&](std::size_t c, float, float) { ++counts[c + 1]; });
     for (std::size_t c = 1; c < counts.size(); ++c) counts[c] += counts[c - 1];
     grid.start = counts;
-    grid.entries.assign(counts.back(), CellEntry{0, 0.f, 0.f});
+    grid.entries.assign(counts.back(), CellEntry{0, 0.f, 0.f, 0.f, 0.f});
     std::vector<std::uint32_t> fill(counts.begin(), counts.end() - 1);
     grid.cell_top.assign(counts.size() - 1, -kInf);
     grid.cell_bottom.assign(counts.size() - 1, kInf);
     for (std::uint32_t i = 0; i < prims.size(); ++i)
         for_each_cell(prims[i], [&](std::size_t c, float shx, float shy) {
-            grid.entries[fill[c]++] = CellEntry{i, shx, shy};
+            grid.entries[fill[c]++] = CellEntry{i, shx, shy, prims[i].bmin.z, prims[i].bmax.z};
             grid.cell_top[c] = std::max(grid.cell_top[c], prims[i].bmax.z);
             grid.cell_bottom[c] = std::min(grid.cell_bottom[c], prims[i].bmin.z);
         });

@@ -99,9 +99,12 @@ HeightEstimate estimate_height_range(const SampleSource& source,
         largest_shift = std::max(largest_shift, std::sqrt(p.relative_shift.x * p.relative_shift.x +
                                                           p.relative_shift.y * p.relative_shift.y));
     est.pairs = pairs.size();
-    // Candidates: the shifts must stay well inside the image.
-    const float limit = std::min(o.max_abs_height,
-                                 0.25f * float(std::min(w, h)) / std::max(largest_shift, 1e-3f));
+    // Candidates: a tileable set wraps, so any shift can be compared; otherwise the shifts
+    // must stay well inside the image.
+    const float limit =
+        source.tileable ? o.max_abs_height
+                        : std::min(o.max_abs_height,
+                                   0.25f * float(std::min(w, h)) / std::max(largest_shift, 1e-3f));
     const int steps = std::max(1, static_cast<int>(std::floor(limit / o.step)));
     const int count = 2 * steps + 1;
     std::vector<cv::Mat> score(static_cast<std::size_t>(count));
@@ -153,7 +156,7 @@ HeightEstimate estimate_height_range(const SampleSource& source,
                 const float s = score[static_cast<std::size_t>(c)].at<float>(y, x);
                 if (s > best_score) best_score = s, best = c;
             }
-            if (best_score < 0.6f) continue;
+            if (best_score < o.min_score) continue;
             if (best == 0 || best == count - 1) continue;  // at the edge of the search: unreliable
             votes.push_back((best - steps) * o.step);
         }
@@ -171,15 +174,26 @@ HeightEstimate estimate_height_range(const SampleSource& source,
         return votes[i];
     };
     est.found = true;
-    // Pad by one candidate step: the per-pixel heights are quantised to it.
-    est.bottom = at(o.percentile) - o.step;
-    est.top = at(1.f - o.percentile) + o.step;
+    // Pad by half a candidate step: the per-pixel heights are quantised to it.
+    const float low = at(o.percentile) - 0.5f * o.step;
+    const float high = at(1.f - o.percentile) + 0.5f * o.step;
     est.explanation = fmt("parallax between %.0f view pairs under shared lights: per-pixel best "
                           "shifts on %.0f%% of the pixels",
                           double(est.pairs), 100.0 * est.textured_fraction) +
-                      fmt(" put the surface between %.2f and %.2f texels", est.bottom, est.top) +
-                      fmt(" (%.0f%%-%.0f%% percentiles, padded by a step)",
-                          100.0 * o.percentile, 100.0 * (1.0 - o.percentile));
+                      fmt(" put the visible surface between %.2f and %.2f texels", low, high) +
+                      fmt(" (%.0f%%-%.0f%% percentiles)", 100.0 * o.percentile,
+                          100.0 * (1.0 - o.percentile));
+    est.bottom = low;
+    est.top = high;
+    if (o.include_reference_plane && (low > 0.f || high < 0.f)) {
+        // What parallax sees is the visible surface, mostly the top of a volume; its base is
+        // seen only through gaps. Captures are rectified to the plane the sample lies on, so
+        // the volume is taken to reach down (or up) to that plane.
+        est.bottom = std::min(low, 0.f);
+        est.top = std::max(high, 0.f);
+        est.explanation += "; the range is extended to the reference plane h = 0, where the "
+                           "sample's base is taken to lie";
+    }
     return est;
 }
 

@@ -16,8 +16,15 @@ out vec3 lvst_v_fin;
 void main() {
     float bottom = lvst_layer_height[LVST_LAYER_COUNT - 1].x;
     float top = lvst_layer_height[0].x;
-    float h = mix(bottom, top, lvst_in_fin.y);
-    vec3 offset = normalize(lvst_in_normal) * (h * lvst_params.y);
+    vec3 n = normalize(lvst_in_normal);
+    vec3 base = (lvst_model * vec4(lvst_in_position, 1.0)).xyz;
+    vec3 world_n = normalize(mat3(lvst_normal_matrix) * n);
+    // Where the fin is faded out entirely (the surface faces the viewer) its top collapses
+    // onto its bottom: a quad faded at both ends has no area and costs no fragments. Where
+    // only one end is faded the quad loses a corner whose fragments would be invisible.
+    bool hidden = abs(dot(world_n, lvst_view_direction(base))) >= lvst_params.w;
+    float h = mix(bottom, top, hidden ? 0.0 : lvst_in_fin.y);
+    vec3 offset = n * (h * lvst_params.y);
     vec4 world = lvst_model * vec4(lvst_in_position + offset, 1.0);
     lvst_v_world = world.xyz;
     lvst_v_normal = mat3(lvst_normal_matrix) * lvst_in_normal;

@@ -80,8 +80,15 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
     for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
         vec2 q = p + lvst_layer_height_of(n) * view_shift;
         LvstTexel t = lvst_sample_layer(n, q);
-        vec3 ll = lvst_layer_radiance(t, wi, wo, li * lvst_light_transmittance(n, q, light_shift));
-        lo += transmittance * ll;
+        // lvst_layer_radiance() inlined so that the shadow lookups are skipped where they
+        // cannot matter: a layer lit from behind its normal reflects nothing, and below a
+        // fully opaque layer nothing is seen (the CPU adds exact zeros there).
+        vec3 nn = lvst_normal(t.nxy);
+        float cos_i = dot(nn, wi);
+        if (cos_i > 0.0 && transmittance > 0.0) {
+            vec3 light = li * lvst_light_transmittance(n, q, light_shift);
+            lo += transmittance * (lvst_brdf(t, nn, wi, wo) * ((light + vec3(t.ld)) * cos_i));
+        }
         transmittance *= t.a;
     }
     coverage = 1.0 - transmittance;

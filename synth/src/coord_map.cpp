@@ -51,15 +51,19 @@ Material apply_coord_map(const Material& exemplar, const CoordMap& map, bool til
                 dst.planes[static_cast<std::size_t>(c)].resize(n);
     }
     // One pass over texels gathering every plane: the map is read once per texel.
-    parallel_for(n, threads, 1 << 14, [&](std::size_t begin, std::size_t end) {
+    parallel_for(n, threads, 1 << 13, [&](std::size_t begin, std::size_t end) {
+        // The chunk's source indices once, then a gather per plane.
+        std::vector<std::uint32_t> idx(end - begin);
+        for (std::size_t i = begin; i < end; ++i) idx[i - begin] = static_cast<std::uint32_t>(map.source(i));
         for (std::size_t l = 0; l < exemplar.layers.size(); ++l) {
             const Layer& src = exemplar.layers[l];
             Layer& dst = out.layers[l];
             for (int c = 0; c < kChannelCount; ++c) {
                 const auto& sp = src.planes[static_cast<std::size_t>(c)];
                 if (sp.empty()) continue;
-                float* dp = dst.planes[static_cast<std::size_t>(c)].data();
-                for (std::size_t i = begin; i < end; ++i) dp[i] = sp[map.source(i)];
+                const float* s = sp.data();
+                float* dp = dst.planes[static_cast<std::size_t>(c)].data() + begin;
+                for (std::size_t i = 0; i < idx.size(); ++i) dp[i] = s[idx[i]];
             }
         }
     });

@@ -509,9 +509,10 @@ private:
                 choices.size(), static_cast<std::size_t>(std::max(1, opt_.cut_candidates)));
             if (n_cut == 0) throw std::logic_error("synthesis: no candidate patch");
             std::vector<Cut> cuts(n_cut);
+            const auto placed_here = placed_features(x0, y0, pw, ph);
             parallel_for(n_cut, opt_.threads, 1, [&](std::size_t b, std::size_t en) {
                 for (std::size_t c = b; c < en; ++c)
-                    cuts[c] = boundary_cut(key, x0, y0, pu[choices[c].candidate], pv[choices[c].candidate]);
+                    cuts[c] = boundary_cut(key, placed_here, pu[choices[c].candidate], pv[choices[c].candidate]);
             });
             std::vector<Choice> by_cut(n_cut);
             for (std::size_t c = 0; c < n_cut; ++c) by_cut[c] = {cuts[c].cost, static_cast<std::uint32_t>(c)};
@@ -550,7 +551,27 @@ private:
         int texels = 0;                  // path length
     };
 
-    Cut boundary_cut(const ShapeKey& key, int x0, int y0, int u, int v) const {
+    // Features of the placed texels under a footprint and one texel around it (null where
+    // nothing is placed or outside a non-tileable output), looked up once per patch.
+    std::vector<const float*> placed_features(int x0, int y0, int pw, int ph) const {
+        std::vector<const float*> g(static_cast<std::size_t>(pw + 2) * (ph + 2), nullptr);
+        for (int y = -1; y <= ph; ++y)
+            for (int x = -1; x <= pw; ++x) {
+                if (!opt_.tileable &&
+                    (x0 + x < 0 || y0 + y < 0 || x0 + x >= opt_.width || y0 + y >= opt_.height))
+                    continue;
+                const int ox = ((x0 + x) % opt_.width + opt_.width) % opt_.width;
+                const int oy = ((y0 + y) % opt_.height + opt_.height) % opt_.height;
+                const std::int32_t src = src_[static_cast<std::size_t>(oy) * opt_.width + ox];
+                if (src >= 0)
+                    g[static_cast<std::size_t>(y + 1) * (pw + 2) + (x + 1)] =
+                        ex_.features.data() + static_cast<std::size_t>(src) * ex_.dims;
+            }
+        return g;
+    }
+
+    Cut boundary_cut(const ShapeKey& key, const std::vector<const float*>& placed, int u,
+                     int v) const {
         const int pw = key.pw, ph = key.ph;
         Cut cut;
         // One cut per placed side. The cut's cost is what the seam will show: the squared
@@ -558,13 +579,8 @@ private:
         // on one side, the new one on the other), the objective of graph-cut textures (Kwatra
         // et al. 2003) restricted to the monotone paths dynamic programming can find.
         const int d = ex_.dims;
-        auto old_at = [&](int x, int y) -> const float* {  // placed texel, patch-local, or null
-            if (!opt_.tileable && (x0 + x < 0 || y0 + y < 0 || x0 + x >= opt_.width || y0 + y >= opt_.height))
-                return nullptr;
-            const int ox = ((x0 + x) % opt_.width + opt_.width) % opt_.width;
-            const int oy = ((y0 + y) % opt_.height + opt_.height) % opt_.height;
-            const std::int32_t src = src_[static_cast<std::size_t>(oy) * opt_.width + ox];
-            return src < 0 ? nullptr : ex_.features.data() + static_cast<std::size_t>(src) * d;
+        auto old_at = [&](int x, int y) {  // placed texel, patch-local, or null
+            return placed[static_cast<std::size_t>(y + 1) * (pw + 2) + (x + 1)];
         };
         auto new_at = [&](int x, int y) { return ex_.at(ex_.wrap_x(u + x), ex_.wrap_y(v + y)); };
         auto diff = [&](const float* a, const float* b) {
@@ -685,16 +701,16 @@ private:
                            (opt_.allow_verbatim ? 1 : 2));
         std::vector<std::size_t> idx;
         s.index->knn(q.data(), want, idx);
-        std::vector<Choice> all, kept;
-        for (std::size_t k = 0; k < idx.size(); ++k) {
-            const std::size_t c = idx[k];
-            if (c >= s.count()) continue;
-            all.push_back({exact_cost(cons, s.cu[c], s.cv[c]), static_cast<std::uint32_t>(c)});
-            if (!excluded(s.cu[c], s.cv[c]) &&
-                kept.size() < static_cast<std::size_t>(std::max(1, opt_.candidates) * widen))
-                kept.push_back(all.back());
-        }
-        auto& out = kept.empty() ? all : kept;
+        // Exact error of the first `candidates` that are not excluded (of all, if none is left).
+        const std::size_t keep = static_cast<std::size_t>(std::max(1, opt_.candidates) * widen);
+        std::vector<Choice> out;
+        for (std::size_t k = 0; k < idx.size() && out.size() < keep; ++k)
+            if (idx[k] < s.count() && !excluded(s.cu[idx[k]], s.cv[idx[k]]))
+                out.push_back({exact_cost(cons, s.cu[idx[k]], s.cv[idx[k]]), static_cast<std::uint32_t>(idx[k])});
+        if (out.empty())
+            for (std::size_t k = 0; k < idx.size() && out.size() < keep; ++k)
+                if (idx[k] < s.count())
+                    out.push_back({exact_cost(cons, s.cu[idx[k]], s.cv[idx[k]]), static_cast<std::uint32_t>(idx[k])});
         std::sort(out.begin(), out.end());
         return out;
     }

@@ -110,14 +110,15 @@ TEST_CASE("write_manifest and open_dataset round-trip a btf.json data set", "[da
     out.height = 5;
     out.color_space = ColorSpace::Linear;
     out.tileable = true;
-    // Arbitrary names (the manifest, not the names, carries the angles) and non-integer angles.
+    // Arbitrary names (the manifest, not the names, carries the angles) and non-integer angles,
+    // some not exact in binary (89.9, 10.1, 0.3): they must read back as the same floats.
     const std::vector<BtfSample> samples = {sample(0.f, 0.f, 0.f, 0.f),
                                             sample(37.5f, 12.25f, 60.f, 359.5f),
-                                            sample(89.f, 360.f, 10.f, 5.f)};
+                                            sample(89.9f, 360.f, 10.1f, 0.3f)};
     for (std::size_t i = 0; i < samples.size(); ++i) {
         BtfSample s = samples[i];
         s.file = fs::path("imgs") / numbered("s", i, ".png");
-        s.incident_radiance = 0.5f + static_cast<float>(i);
+        s.incident_radiance = 0.7f * static_cast<float>(i + 1);
         write_code_png(root / s.file, 6, 5, static_cast<int>(i));
         out.samples.push_back(s);
     }

@@ -2,6 +2,9 @@
 // Shared by the GL tests: one OSMesa context per test process, small procedural materials and
 // an offscreen render helper.
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -12,6 +15,20 @@
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::gl::test {
+
+// The whole content of a text file (C stdio: GCC 12 reports false null dereferences in
+// istreambuf_iterator under -Wnull-dereference).
+inline std::string read_text_file(const std::filesystem::path& file) {
+    std::string text;
+    if (std::FILE* f = std::fopen(file.string().c_str(), "rb")) {
+        char buf[4096];
+        std::size_t n;
+        while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+        std::fclose(f);
+    }
+    return text;
+}
+
 
 inline OffscreenContext& context() {
     static OffscreenContext ctx;

@@ -45,9 +45,7 @@ Run run(const std::string& args, const std::string& env = "") {
     const std::string cmd = env + " \"" + std::string(LVST_EXE) + "\" " + args + " 2> \"" +
                             err.string() + "\" > /dev/null";
     const int rc = std::system(cmd.c_str());
-    std::ifstream f(err);
-    std::string text((std::istreambuf_iterator<char>(f)), {});
-    return {rc, text};
+    return {rc, gl::test::read_text_file(err)};
 }
 
 int count_lines(const std::string& s) {
@@ -110,9 +108,7 @@ TEST_CASE("lvst render rejects bad input with one line and keeps existing output
         CHECK(count_lines(r.err) == 1);
         CHECK(r.err.find("error") != std::string::npos);
     }
-    std::ifstream f(out);
-    std::string kept((std::istreambuf_iterator<char>(f)), {});
-    CHECK(kept == "existing");
+    CHECK(gl::test::read_text_file(out) == "existing");
 }
 
 TEST_CASE("lvst view without a display fails with one clear line", "[gl][cli]") {

@@ -57,12 +57,14 @@ Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dir
 }
 
 // Light and view pairs (theta, phi in degrees) from overhead to 65 degrees, chosen so that
-// every layer's lookup moves by several texels and the shadows fall on other texels.
+// every layer's lookup moves by several texels and the shadows fall on other texels, and one
+// view at 88 degrees, beyond the 85-degree cap on |t(wo)|.
 const DirectionPair kPairs[] = {
     DirectionPair::from_degrees(0.f, 0.f, 0.f, 0.f),
     DirectionPair::from_degrees(35.f, 20.f, 50.f, 200.f),
     DirectionPair::from_degrees(60.f, 300.f, 25.f, 45.f),
     DirectionPair::from_degrees(15.f, 135.f, 65.f, 270.f),
+    DirectionPair::from_degrees(40.f, 10.f, 88.f, 30.f),
 };
 
 }  // namespace

@@ -11,6 +11,8 @@
 
 #include <lvst/runtime/gl/shader_library.hpp>
 
+#include "gl/gl_test_support.hpp"
+
 namespace fs = std::filesystem;
 using namespace lvst;
 using namespace lvst::gl;
@@ -51,8 +53,7 @@ int run_validator(const std::string& files, std::string& log) {
     const fs::path out = fs::path(LVST_TEST_TMP) / "glslang" / "validator.log";
     const std::string cmd = "glslangValidator" + files + " > \"" + out.string() + "\" 2>&1";
     const int rc = std::system(cmd.c_str());
-    std::ifstream l(out);
-    log.assign(std::istreambuf_iterator<char>(l), {});
+    log = gl::test::read_text_file(out);
     return rc;
 }
 

@@ -44,10 +44,10 @@ void run_gen(const GenArgs& a) {
         print_presets();
         return;
     }
-    if (a.output.empty()) throw InputError("gen: -o DIR is required");
     const bool from_model = !a.from.empty();
     if (from_model == !a.preset.empty())
         throw InputError("gen: give either a PRESET or --from M.lvst (see lvst gen --list)");
+    if (a.output.empty()) throw InputError("gen: -o DIR is required");
 
     fit::GenerateOptions g;
     g.threads = global_options().threads;

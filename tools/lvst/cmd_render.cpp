@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -126,9 +127,18 @@ void run_render(const RenderArgs& a) {
     }
 
     const Material material = read_material(a.material);
+    if (material.layer_count() > kMaxShaderLayers) {
+        throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
+                                         " layers; the GLSL library draws at most " +
+                                         std::to_string(kMaxShaderLayers));
+    }
     const MeshData mesh = make_named_mesh(a.mesh, tiles);
 
     const auto t0 = std::chrono::steady_clock::now();
+    // llvmpipe takes its thread count from the environment, read when the context is made.
+    if (tool::global_options().threads > 0) {
+        setenv("LP_NUM_THREADS", std::to_string(tool::global_options().threads).c_str(), 1);
+    }
     OffscreenContext context;
     Renderer renderer(material, ro);
     renderer.set_mesh(mesh);

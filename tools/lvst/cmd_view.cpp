@@ -49,6 +49,11 @@ void run_view(const ViewArgs& a) {
         throw InputError(problem);
     }
     const Material material = read_material(a.material);
+    if (material.layer_count() > kMaxShaderLayers) {
+        throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
+                                         " layers; the GLSL library draws at most " +
+                                         std::to_string(kMaxShaderLayers));
+    }
     const MeshData mesh = make_named_mesh(a.mesh);
     vo.title = "lvst view: " + a.material;
     run_viewer(material, mesh, vo);

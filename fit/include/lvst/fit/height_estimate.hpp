@@ -21,6 +21,10 @@ struct HeightEstimateOptions {
     int max_pairs = 24;            // (reference, view) pairs compared, spread over the set
     int window = 7;                // NCC window side in pixels
     float percentile = 0.03f;      // the range is [p, 1 - p] of the per-pixel heights
+    float min_score = 0.3f;        // mean NCC a pixel's best height needs to vote
+    // Extend the range to h = 0: a capture is rectified to the plane the sample lies on, and
+    // parallax mostly sees the top of a volume, not its base.
+    bool include_reference_plane = true;
 };
 
 struct HeightEstimate {
@@ -43,6 +47,6 @@ struct LayerChoice {
 // Layers for a height range: one per texel of thickness plus one (adjacent layers then differ
 // by at least a texel of parallax at 45 degrees, enough to tell them apart), at most
 // `max_layers`; a range thinner than half a texel gets one layer (no volume to resolve).
-LayerChoice choose_layer_count(float bottom, float top, int max_layers = 5);
+LayerChoice choose_layer_count(float bottom, float top, int max_layers = 4);
 
 }  // namespace lvst::fit

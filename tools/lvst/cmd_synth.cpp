@@ -1,0 +1,100 @@
+// `lvst synth M.lvst -o BIG.lvst --size WxH [--tileable] [--seed S] [--patch P] [--overlap O]
+// [--map FILE]`: patch-based synthesis of a larger (or smaller, or non-square) material from an
+// exemplar material. Writes the material and the exemplar-coordinate map, both atomically.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/material_io.hpp>
+#include <lvst/synth/coord_map.hpp>
+#include <lvst/synth/synthesize.hpp>
+
+#include "commands.hpp"
+#include "tool_common.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct SynthArgs {
+    std::string input;
+    std::string output;
+    std::string size;
+    std::string map;  // empty: <output>/synth_map.exr
+    bool tileable = false;
+    std::uint64_t seed = 1;
+    int patch = 0;
+    int overlap = 0;
+    bool brute_force = false;
+    float normal_weight = 0.f;
+};
+
+void run(const SynthArgs& a) {
+    const glm::ivec2 size = lvst::tool::parse_size(a.size, "--size");
+    const fs::path in(a.input), out(a.output);
+    if (fs::weakly_canonical(in) == fs::weakly_canonical(out))
+        throw lvst::InputError(out, "output would replace the exemplar; choose another name");
+    const lvst::Material exemplar = lvst::read_material(in);
+
+    lvst::synth::SynthOptions o;
+    o.width = size.x;
+    o.height = size.y;
+    o.tileable = a.tileable;
+    o.seed = a.seed;
+    o.patch = a.patch;
+    o.overlap = a.overlap;
+    o.normal_weight = a.normal_weight;
+    o.search = a.brute_force ? lvst::synth::CandidateSearch::BruteForce
+                             : lvst::synth::CandidateSearch::Flann;
+    o.threads = lvst::tool::global_options().threads;
+    auto progress = lvst::tool::make_progress();
+    lvst::synth::SynthResult r = lvst::synth::synthesize(exemplar, o, *progress);
+    r.material.fit = exemplar.fit;
+    r.material.fit.source = "lvst synth " + in.filename().string() + " --size " +
+                            std::to_string(o.width) + "x" + std::to_string(o.height) +
+                            (o.tileable ? " --tileable" : "") + " --seed " + std::to_string(o.seed) +
+                            (exemplar.fit.source.empty() ? "" : " (exemplar from " + exemplar.fit.source + ")");
+
+    lvst::write_material(r.material, out);
+    const fs::path map = a.map.empty() ? out / "synth_map.exr" : fs::path(a.map);
+    lvst::synth::write_coord_map(r.map, map);
+
+    const auto& s = r.stats;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "synth: %dx%d%s from %dx%d, %d patches of %d (overlap %d), %.2f s "
+                  "(index %.2f, place %.2f, gather %.2f), mean overlap error %.4g; map %s",
+                  o.width, o.height, o.tileable ? " tileable" : "", exemplar.width, exemplar.height,
+                  s.patches, s.patch, s.overlap, s.seconds_index + s.seconds_place + s.seconds_apply,
+                  s.seconds_index, s.seconds_place, s.seconds_apply, s.mean_overlap_error,
+                  map.string().c_str());
+    progress->note(line);
+}
+
+}  // namespace
+
+LVST_COMMAND(60, [](CLI::App& app) {
+    auto* sub = app.add_subcommand(
+        "synth", "synthesize a material of any size from an exemplar material (patch-based)");
+    auto a = std::make_shared<SynthArgs>();
+    sub->add_option("material", a->input, "the exemplar (.lvst folder)")->required();
+    sub->add_option("-o,--output", a->output, "the synthesized material (.lvst folder)")->required();
+    sub->add_option("--size", a->size, "output size WxH in texels (or N for NxN)")->required();
+    sub->add_flag("--tileable", a->tileable, "make the output wrap seamlessly (toroidal)");
+    sub->add_option("--seed", a->seed, "random seed (the result is a function of it)");
+    sub->add_option("--patch", a->patch, "patch side in texels (default: half the exemplar, 8..32)")
+        ->check(CLI::NonNegativeNumber);
+    sub->add_option("--overlap", a->overlap, "overlap of neighbouring patches (default: patch/4)")
+        ->check(CLI::NonNegativeNumber);
+    sub->add_option("--map", a->map,
+                    "where to write the exemplar-coordinate map, a float OpenEXR with channels x, y "
+                    "(default: OUTPUT/synth_map.exr)");
+    sub->add_option("--normal-weight", a->normal_weight,
+                    "also match normals, with this weight (default 0: a and Kd only)")
+        ->check(CLI::NonNegativeNumber);
+    sub->add_flag("--brute-force", a->brute_force,
+                  "exact search over every candidate instead of FLANN (slow; for comparison)");
+    sub->callback([a] { run(*a); });
+});
