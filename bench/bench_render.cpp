@@ -5,6 +5,9 @@
 //
 //   lvst_bench_render [--size 1280x720] [--frames 3] [--rounds 5] [--texels 64] [--layers 4]
 //                     [--mesh sphere|plane|cylinder|torus]
+// The benchmark needs lvst::runtime_gl (LVST_BUILD_GL=ON); without it, it only says so.
+#if __has_include(<lvst/runtime/gl/renderer.hpp>)
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,10 +17,10 @@
 #include <string>
 #include <vector>
 
+#include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
 #include <lvst/runtime/gl/offscreen_context.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
-#include <lvst/runtime/direction.hpp>
 
 using namespace lvst;
 using namespace lvst::gl;
@@ -27,7 +30,8 @@ namespace {
 
 Material bench_material(int size, int layers, BrdfModel brdf) {
     std::vector<float> heights;
-    for (int n = 0; n < layers; ++n) heights.push_back(3.f * float(layers - 1 - n) / float(std::max(1, layers - 1)));
+    for (int n = 0; n < layers; ++n)
+        heights.push_back(3.f * float(layers - 1 - n) / float(std::max(1, layers - 1)));
     Material m = Material::create(size, size, brdf, heights, true);
     std::mt19937 rng(1);
     std::uniform_real_distribution<float> u(0.f, 1.f);
@@ -41,7 +45,8 @@ Material bench_material(int size, int layers, BrdfModel brdf) {
             l.plane(Channel::Nx)[t] = 0.3f * (u(rng) - 0.5f);
             l.plane(Channel::Ny)[t] = 0.3f * (u(rng) - 0.5f);
             if (brdf == BrdfModel::Lafortune) {
-                l.plane(Channel::KsR)[t] = l.plane(Channel::KsG)[t] = l.plane(Channel::KsB)[t] = 0.3f;
+                l.plane(Channel::KsR)[t] = l.plane(Channel::KsG)[t] = l.plane(Channel::KsB)[t] =
+                    0.3f;
                 l.plane(Channel::K)[t] = 5.f + 20.f * u(rng);
             }
         }
@@ -89,7 +94,8 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (width < 1 || height < 1 || frames < 1 || rounds < 1 || texels < 2 || layers < 1 || layers > kMaxShaderLayers) {
+    if (width < 1 || height < 1 || frames < 1 || rounds < 1 || texels < 2 || layers < 1 ||
+        layers > kMaxShaderLayers) {
         std::fprintf(stderr, "bad options\n");
         return 2;
     }
@@ -98,13 +104,16 @@ int main(int argc, char** argv) {
     Framebuffer fb(width, height);
     fb.bind();
     // The mesh fills most of the frame; light from the upper right.
-    const Camera cam = orbit_camera(bounding_sphere(mesh), 65.f, -90.f, 2.6f, float(width) / float(height));
+    const Camera cam =
+        orbit_camera(bounding_sphere(mesh), 65.f, -90.f, 2.6f, float(width) / float(height));
     Light light;
     light.direction = direction_from_degrees(45.f, 30.f);
     const char* threads = std::getenv("LP_NUM_THREADS");
-    std::printf("bench_render: %dx%d, %s, median of %d rounds of %d frames, %dx%d texels, %d layers\n",
-                width, height, mesh_name.c_str(), rounds, frames, texels, texels, layers);
-    std::printf("GL: %s, LP_NUM_THREADS=%s\n", gl_description().c_str(), threads ? threads : "(default)");
+    std::printf(
+        "bench_render: %dx%d, %s, median of %d rounds of %d frames, %dx%d texels, %d layers\n",
+        width, height, mesh_name.c_str(), rounds, frames, texels, texels, layers);
+    std::printf("GL: %s, LP_NUM_THREADS=%s\n", gl_description().c_str(),
+                threads ? threads : "(default)");
     std::printf("%-10s %-20s %10s %8s\n", "brdf", "draw", "ms/frame", "ratio");
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         const Material m = bench_material(texels, layers, brdf);
@@ -156,3 +165,14 @@ int main(int argc, char** argv) {
     }
     return 0;
 }
+
+#else  // no lvst::runtime_gl
+
+#include <cstdio>
+
+int main() {
+    std::printf("bench_render: built without the GL runtime (LVST_BUILD_GL=OFF)\n");
+    return 0;
+}
+
+#endif

@@ -173,25 +173,24 @@ int figure(const fs::path& out, const fs::path& exemplar_path, int size, std::ui
     o.threads = threads;
     StderrProgress progress;
     const SynthResult r = synthesize(ex, o, progress);
-    // Two lightings, one oblique view: rows; exemplar (scaled to the output's height), output.
+    // Two direction pairs (rows); exemplar left, synthesized output right.
     const DirectionPair dirs[] = {DirectionPair::from_degrees(45, 30, 0, 0),
                                   DirectionPair::from_degrees(60, 200, 30, 90)};
-    const int scale = std::max(1, size / std::max(ex.width, ex.height));
-    const int gap = 8;
-    const int w = ex.width * scale + gap + size, row_h = std::max(ex.height * scale, size);
+    // Both at the same magnification, so that a texel is as large on either side.
+    const int scale = 2, gap = 8;
+    const int w = (ex.width + size) * scale + gap, row_h = std::max(ex.height, size) * scale;
     RgbImage canvas(w, 2 * row_h + gap);
     std::fill(canvas.rgb.begin(), canvas.rgb.end(), 1.f);
     for (int i = 0; i < 2; ++i) {
         const RgbImage a = render_rectified(ex, dirs[i], {}, threads);
         const RgbImage b = render_rectified(r.material, dirs[i], {}, threads);
         blit(canvas, a, 0, i * (row_h + gap), scale);
-        blit(canvas, b, ex.width * scale + gap, i * (row_h + gap), 1);
+        blit(canvas, b, ex.width * scale + gap, i * (row_h + gap), scale);
     }
     write_png(canvas, out);
-    std::printf("figure %s: exemplar %s (%dx%d, shown x%d) and a %dx%d tileable synthesis, seed %llu, "
+    std::printf("figure %s: exemplar %s (%dx%d) and a %dx%d tileable synthesis, seed %llu, "
                 "rendered with the model under two lightings; patch energy %.5f\n",
-                out.string().c_str(), exemplar_path.string().c_str(), ex.width, ex.height, scale,
-                size, size, static_cast<unsigned long long>(seed), patch_energy(ex, r.material));
+                out.string().c_str(), exemplar_path.string().c_str(), ex.width, ex.height, size, size, static_cast<unsigned long long>(seed), patch_energy(ex, r.material));
     return 0;
 }
 

@@ -48,8 +48,9 @@ void check_unique(const DirectionList& list, std::string_view option) {
         auto key = name_key(d);
         if (key.first == 0) key.second = 0;  // at the pole phi does not matter
         if (!seen.insert(key).second)
-            throw InputError(std::string(option) + ": direction " + std::to_string(d.first) + "," +
-                             std::to_string(d.second) + " appears twice (after rounding to degrees)");
+            throw InputError(std::string(option) + ": direction " + std::to_string(key.first) +
+                             "," + std::to_string(key.second) +
+                             " appears twice (after rounding to integer degrees)");
     }
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -38,10 +39,16 @@ constexpr std::array<PresetInfo, 5> kPresets{{
      true},
 }};
 
+std::string num(float v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", double(v));
+    return buf;
+}
+
 void check_positive(const std::optional<float>& v, const char* option, float max_value) {
     if (v && !(std::isfinite(*v) && *v > 0.f && *v <= max_value))
-        throw InputError(std::string(option) + " " + std::to_string(*v) +
-                         ": expected a value in (0, " + std::to_string(max_value) + "]");
+        throw InputError(std::string(option) + " " + num(*v) + ": expected a value in (0, " +
+                         num(max_value) + "]");
 }
 void reject(const std::optional<float>& v, const char* option, std::string_view preset) {
     if (v) throw InputError(std::string(option) + ": not used by preset '" + std::string(preset) + "'");
@@ -217,7 +224,7 @@ void build_weave(GroundTruthScene::Impl& s, const SceneOptions& o) {
     const float spacing = o.scale.value_or(8.f);
     const float radius = o.thickness.value_or(0.3f * spacing);
     if (radius >= 0.5f * spacing)
-        throw InputError("--thickness " + std::to_string(radius) +
+        throw InputError("--thickness " + num(radius) +
                          ": threads must be thinner than half the spacing (--scale) to leave gaps");
     Rng rng(o.seed * 0x5555555ull + 37);
     s.ambient = 0.04f;

@@ -108,29 +108,30 @@ inline float sphere_entry(const glm::vec3& o, const glm::vec3& d, const glm::vec
     return t > tmin ? t : kInf;
 }
 
-// The capsule is the union of its cylinder body and two end spheres, so its first entry is the
-// nearest of their first entries (each test only reports its own surface, the union's boundary
-// is where the first of them is entered). A ray along the axis skips the degenerate body.
+// The capsule is the union of its cylinder body and two end spheres. Every end sphere lies
+// inside the infinite cylinder, so (after Inigo Quilez's capsule intersector) a ray that misses
+// the infinite cylinder misses the capsule, a cylinder entry within the segment is the capsule
+// entry, and an entry beyond an end can only continue into that end's sphere. A ray starting
+// inside the infinite cylinder (or running along the axis) enters through one of the spheres.
 inline float capsule_entry(const glm::vec3& o, const glm::vec3& d, const Primitive& p, float tmin) {
     const glm::vec3 ba = p.b - p.a;
     const glm::vec3 oa = o - p.a;
     const float baba = glm::dot(ba, ba), bard = glm::dot(ba, d), baoa = glm::dot(ba, oa);
     const float rdoa = glm::dot(d, oa), oaoa = glm::dot(oa, oa);
-    float best = kInf;
     const float a = baba - bard * bard;
     if (a > 1e-7f * baba) {
         const float b = baba * rdoa - baoa * bard;
         const float c = baba * oaoa - baoa * baoa - p.radius * p.radius * baba;
         const float h = b * b - a * c;
-        if (h >= 0.f) {
-            const float t = (-b - std::sqrt(h)) / a;
+        if (h < 0.f) return kInf;
+        const float t = (-b - std::sqrt(h)) / a;
+        if (t > tmin) {
             const float y = baoa + t * bard;
-            if (t > tmin && y > 0.f && y < baba) best = t;
+            if (y > 0.f && y < baba) return t;
+            return sphere_entry(o, d, y <= 0.f ? p.a : p.b, p.radius, tmin);
         }
     }
-    best = std::min(best, sphere_entry(o, d, p.a, p.radius, tmin));
-    best = std::min(best, sphere_entry(o, d, p.b, p.radius, tmin));
-    return best;
+    return std::min(sphere_entry(o, d, p.a, p.radius, tmin), sphere_entry(o, d, p.b, p.radius, tmin));
 }
 
 inline glm::vec3 rotate_to_local(const Primitive& p, const glm::vec3& v) {

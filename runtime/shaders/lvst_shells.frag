@@ -10,7 +10,8 @@
 //   LVST_SHELL_COVERAGE 1: alpha-to-coverage on a multisampled target
 //     (GL_SAMPLE_ALPHA_TO_COVERAGE, no blending, depth writes on): alpha = 1 - a_n is the
 //     fraction of samples covered and the colour is Ll_n / (1 - a_n), so the resolved pixel
-//     is Ll_n + a_n * below in expectation, independent of draw order.
+//     would be Ll_n + a_n * below if the shells' sample masks were independent; drivers give
+//     similar alphas the same samples, so it is an order-independent approximation only.
 #include "lvst_layers.glsl"
 
 #ifndef LVST_SHELL_COVERAGE

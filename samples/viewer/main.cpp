@@ -62,11 +62,12 @@ Material tufts_material(int size) {
                     l.plane(Channel::KdR)[t] = 0.20f * grain;
                     l.plane(Channel::KdG)[t] = 0.12f * grain;
                     l.plane(Channel::KdB)[t] = 0.06f * grain;
-                    l.plane(Channel::KsR)[t] = l.plane(Channel::KsG)[t] = l.plane(Channel::KsB)[t] = 0.02f;
+                    l.plane(Channel::KsR)[t] = l.plane(Channel::KsG)[t] = l.plane(Channel::KsB)[t] =
+                        0.02f;
                     l.plane(Channel::Ld)[t] = 0.02f;
                     continue;
                 }
-                const float inside = std::clamp(1.3f - best, 0.f, 1.f);  // soft edge
+                const float inside = std::clamp(1.3f - best, 0.f, 1.f);     // soft edge
                 const float depth = float(n) / float(m.layer_count() - 1);  // 0 top .. 1
                 // The model adds every layer's reflection whatever its transmittance, so the
                 // empty parts of a layer must reflect nothing: albedos scale with opacity.
@@ -121,7 +122,8 @@ int main(int argc, char** argv) try {
             material_path = a;
         }
     }
-    const Material material = material_path.empty() ? tufts_material(64) : read_material(material_path);
+    const Material material =
+        material_path.empty() ? tufts_material(64) : read_material(material_path);
     if (!write_to.empty()) write_material(material, write_to);
     fs::create_directories(out_dir);
 
@@ -156,8 +158,8 @@ int main(int argc, char** argv) try {
         if (current_mesh != s.mesh) {
             current_mesh = s.mesh;
             // 3. Geometry: tangent frames come with the mesh; shells reuse it, fins are built.
-            mesh = make_named_mesh(s.mesh, std::string(s.mesh) == "plane" ? glm::vec2{3.f, 3.f}
-                                                                         : glm::vec2{0.f, 0.f});
+            mesh = make_named_mesh(
+                s.mesh, std::string(s.mesh) == "plane" ? glm::vec2{3.f, 3.f} : glm::vec2{0.f, 0.f});
             renderer.set_mesh(mesh);
         }
         RendererOptions o = renderer.options();
@@ -170,10 +172,11 @@ int main(int argc, char** argv) try {
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         // The plane is seen from close above one edge so that the grazing far side fills the
         // frame; the other shots frame the whole mesh.
-        const Camera cam = current_mesh == "plane"
-                               ? perspective_camera({0.f, -1.25f, 0.55f}, {0.f, 0.1f, 0.f},
-                                                    {0.f, 0.f, 1.f}, 60.f, 1.f, 0.05f, 10.f)
-                               : orbit_camera(bounding_sphere(mesh), s.theta, s.phi, s.distance, 1.f);
+        const Camera cam =
+            current_mesh == "plane"
+                ? perspective_camera({0.f, -1.25f, 0.55f}, {0.f, 0.1f, 0.f}, {0.f, 0.f, 1.f}, 60.f,
+                                     1.f, 0.05f, 10.f)
+                : orbit_camera(bounding_sphere(mesh), s.theta, s.phi, s.distance, 1.f);
         renderer.draw(cam, light);
         write_png(out_dir / s.file, fb.read_rgba(true), size, size);
     }

@@ -306,13 +306,10 @@ public:
         progress.begin("synth: placing patches", double(nx) * ny);
         double sum_overlap = 0.0, sum_cut = 0.0, sum_ratio = 0.0;
         int n_overlap = 0, n_cut = 0, n_ratio = 0;
-        std::vector<std::pair<int, int>> order;
-        for (int i = 0; i < ny; ++i)
-            for (int j = 0; j < nx; ++j) order.emplace_back(i, j);
         int done = 0;
-        for (const auto& [i, j] : order) {
-            {
-                PatchOutcome r = place(i, j, nx, ny);
+        for (int i = 0; i < ny; ++i)
+            for (int j = 0; j < nx; ++j) {
+                const PatchOutcome r = place(i, j, nx, ny);
                 if (r.constrained) {
                     sum_overlap += r.overlap_error;
                     ++n_overlap;
@@ -329,12 +326,11 @@ public:
                 }
                 progress.update(double(++done));
             }
-        }
         stats_.patches = nx * ny;
         stats_.mean_overlap_error = n_overlap ? sum_overlap / n_overlap : 0.0;
         stats_.mean_cut_error = n_cut ? sum_cut / n_cut : 0.0;
         stats_.recall_error_ratio = n_ratio ? sum_ratio / n_ratio : 1.0;
-        progress.end("synth: " + std::to_string(nx * ny) + " patches of " + std::to_string(patch_) +
+        progress.end(std::to_string(nx * ny) + " patches of " + std::to_string(patch_) +
                      " (overlap " + std::to_string(stats_.overlap) + ")");
 
         CoordMap map;
@@ -460,10 +456,13 @@ private:
                 }
         const int jump = std::max(1, std::min(xs_.overlap, ys_.overlap) / 2);
         auto excluded = [&](int u, int v) {
-            for (const auto& [cu, cv] : continuations)
-                if (position_distance(u, v, ((cu % ex_.width) + ex_.width) % ex_.width,
-                                      ((cv % ex_.height) + ex_.height) % ex_.height) <= jump)
-                    return true;
+            for (auto [cu, cv] : continuations) {
+                if (ex_.wraps) {
+                    cu = (cu % ex_.width + ex_.width) % ex_.width;
+                    cv = (cv % ex_.height + ex_.height) % ex_.height;
+                }
+                if (position_distance(u, v, cu, cv) <= jump) return true;
+            }
             return false;
         };
 

@@ -187,6 +187,30 @@ TEST_CASE("presets cast shadows: grazing light leaves pixels darker than cos pre
     }
 }
 
+TEST_CASE("presets tile: the image continues across its border like inside it", "[groundtruth]") {
+    TraceOptions t;
+    t.spp = 4;
+    const DirectionPair pair = DirectionPair::from_degrees(45.f, 120.f, 30.f, 20.f);
+    for (GroundTruthPreset p : kMaterials) {
+        const RgbImage img = render_groundtruth(make_groundtruth_scene(p, small(32)), pair, t, 2);
+        // Mean difference between horizontally adjacent columns x and x+1 (mod width).
+        auto column_step = [&](int x) {
+            double sum = 0.0;
+            for (int y = 0; y < img.height; ++y)
+                for (int c = 0; c < 3; ++c)
+                    sum += std::abs(img.pixel((x + 1) % img.width, y)[c] - img.pixel(x, y)[c]);
+            return sum / (3.0 * img.height);
+        };
+        double inside = 0.0;
+        for (int x = 0; x + 1 < img.width; ++x) inside += column_step(x) / (img.width - 1);
+        const double seam = column_step(img.width - 1);
+        INFO("preset " << int(p) << ": step across the border " << seam << ", inside " << inside);
+        // A seam (geometry or texture cut at the border) would stand out from the typical step;
+        // 2x leaves room for the natural variation of one column pair around the mean.
+        CHECK(seam < 2.0 * inside);
+    }
+}
+
 TEST_CASE("bad tracer and scene options are rejected as input errors", "[groundtruth]") {
     TraceOptions t;
     t.spp = 3;

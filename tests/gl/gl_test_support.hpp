@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <string>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <lvst/runtime/gl/framebuffer.hpp>
@@ -28,7 +28,6 @@ inline std::string read_text_file(const std::filesystem::path& file) {
     }
     return text;
 }
-
 
 inline OffscreenContext& context() {
     static OffscreenContext ctx;

@@ -27,7 +27,8 @@ fs::path test_dir() {
 fs::path material_file() {
     static const fs::path p = [] {
         const fs::path file = test_dir() / "layers.lvst";
-        Material m = gl::test::random_material(16, 16, BrdfModel::Lafortune, {2.f, 1.f, 0.f}, true, 21u);
+        Material m =
+            gl::test::random_material(16, 16, BrdfModel::Lafortune, {2.f, 1.f, 0.f}, true, 21u);
         quantize_to_half(m);
         write_material(m, file);
         return file;
@@ -62,8 +63,9 @@ TEST_CASE("lvst render writes a PNG of the requested size for every mode", "[gl]
     for (const char* mode : modes) {
         const fs::path out = test_dir() / (std::string("sphere_") + mode + ".png");
         fs::remove(out);
-        const Run r = run("-q render \"" + m.string() + "\" -o \"" + out.string() +
-                          "\" --mesh sphere --size 40x30 --light 40,20 --camera 70,-90,4 --mode " + mode);
+        const Run r =
+            run("-q render \"" + m.string() + "\" -o \"" + out.string() +
+                "\" --mesh sphere --size 40x30 --light 40,20 --camera 70,-90,4 --mode " + mode);
         INFO(mode << ": " << r.err);
         REQUIRE(r.status == 0);
         auto in = OIIO::ImageInput::open(out.string());
@@ -71,7 +73,8 @@ TEST_CASE("lvst render writes a PNG of the requested size for every mode", "[gl]
         const OIIO::ImageSpec& spec = in->spec();
         CHECK(spec.width == 40);
         CHECK(spec.height == 30);
-        std::vector<unsigned char> px(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+        std::vector<unsigned char> px(static_cast<std::size_t>(spec.width) * spec.height *
+                                      spec.nchannels);
         REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
         // The sphere is in the middle of the frame, lit from the front: not background.
         const std::size_t centre = (static_cast<std::size_t>(15) * 40 + 20) * spec.nchannels;
@@ -83,6 +86,27 @@ TEST_CASE("lvst render writes a PNG of the requested size for every mode", "[gl]
         }
         CHECK(files == 1);
     }
+}
+
+TEST_CASE("lvst render draws an OBJ mesh", "[gl][cli]") {
+    const fs::path obj = test_dir() / "quad.obj";
+    {
+        std::ofstream f(obj);
+        f << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
+             "vt 0 1\nvt 1 1\nvt 1 0\nvt 0 0\nf 1/1 2/2 3/3 4/4\n";
+    }
+    const fs::path out = test_dir() / "quad_obj.png";
+    const Run r = run("-q render \"" + material_file().string() + "\" -o \"" + out.string() +
+                      "\" --mesh \"" + obj.string() + "\" --size 24x24 --camera 0,0 --light 0,0");
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    auto in = OIIO::ImageInput::open(out.string());
+    REQUIRE(in);
+    std::vector<unsigned char> px(24 * 24 * in->spec().nchannels);
+    REQUIRE(in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, px.data()));
+    // Seen from straight above the quad fills the middle of the frame.
+    const std::size_t centre = (12 * 24 + 12) * in->spec().nchannels;
+    CHECK(int(px[centre]) + px[centre + 1] + px[centre + 2] > 30);
 }
 
 TEST_CASE("lvst render rejects bad input with one line and keeps existing output", "[gl][cli]") {
@@ -112,7 +136,8 @@ TEST_CASE("lvst render rejects bad input with one line and keeps existing output
 }
 
 TEST_CASE("lvst view without a display fails with one clear line", "[gl][cli]") {
-    const Run r = run("view \"" + material_file().string() + "\"", "env -u DISPLAY -u WAYLAND_DISPLAY");
+    const Run r =
+        run("view \"" + material_file().string() + "\"", "env -u DISPLAY -u WAYLAND_DISPLAY");
     INFO(r.err);
     CHECK(r.status != 0);
     CHECK(count_lines(r.err) == 1);

@@ -121,14 +121,16 @@ TEST_CASE("fins: one quad per distinct edge, slices chosen by the edge's texture
 
 TEST_CASE("fin slices: transparent layers leave them empty, opaque ones fill their slab",
           "[gl][geometry]") {
-    Material m = Material::create(8, 8, BrdfModel::Diffuse, std::vector<float>{2.f, 1.f, 0.f}, true);
+    Material m =
+        Material::create(8, 8, BrdfModel::Diffuse, std::vector<float>{2.f, 1.f, 0.f}, true);
     FinSliceOptions o;
     o.slices_per_axis = 2;
     o.depth = 8;
     {
         const FinSlices s = compute_fin_slices(m, o);  // layers 1, 2 fully transparent
         float max_alpha = 0.f;
-        for (std::size_t i = 3; i < s.rgba.size(); i += 4) max_alpha = std::max(max_alpha, s.rgba[i]);
+        for (std::size_t i = 3; i < s.rgba.size(); i += 4)
+            max_alpha = std::max(max_alpha, s.rgba[i]);
         CHECK(max_alpha == 0.f);
     }
     // Layer 1 (slab 1.5..2, the top quarter of the 0..2 range) opaque and red.

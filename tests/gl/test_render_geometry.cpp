@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include <lvst/runtime/direction.hpp>
+
 #include "gl/gl_test_support.hpp"
 
 using namespace lvst;
@@ -34,8 +36,8 @@ SeamRatios seam_ratios(const Material& m) {
     r.set_mesh(make_cylinder({6.f, 2.f}, 96, 8));
     Light light;
     light.direction = glm::normalize(glm::vec3{1.f, 0.3f, 0.5f});
-    const Camera cam = orthographic_camera({1.f, 0.f, 0.f}, {0.f, 0.f, 0.f}, {0.f, 0.f, 1.f},
-                                           1.1f, 1.f, 4.f);
+    const Camera cam =
+        orthographic_camera({1.f, 0.f, 0.f}, {0.f, 0.f, 0.f}, {0.f, 0.f, 1.f}, 1.1f, 1.f, 4.f);
     const std::vector<float> img = test::render(r, cam, light, kSize, kSize);
     const int c0 = 35, c1 = 92, r0 = 11, r1 = 116, border = 63;
     double bu = 0, iu = 0, bv = 0, iv = 0;
@@ -78,7 +80,8 @@ TEST_CASE("fins add coverage outside the sphere's silhouette, and only with fins
           "[gl][render]") {
     test::context();
     constexpr int n = 96;
-    const Material m = test::random_material(16, 16, BrdfModel::Diffuse, {3.f, 1.5f, 0.f}, true, 9u);
+    const Material m =
+        test::random_material(16, 16, BrdfModel::Diffuse, {3.f, 1.5f, 0.f}, true, 9u);
     const MeshData sphere = make_sphere({4.f, 2.f}, 64, 32);
     // Orthographic view from the side: every silhouette point is seen at grazing incidence.
     const Camera cam = orthographic_camera({1.f, 0.f, 0.2f}, {0.f, 0.f, 0.f},
@@ -124,4 +127,37 @@ TEST_CASE("fins add coverage outside the sphere's silhouette, and only with fins
     // The fins stand 3 texels (~0.23 units, ~7 pixels) above the surface; require at least a
     // one-pixel ring around the silhouette's circumference (2 pi 32 ~ 200 pixels).
     CHECK(outside_fins >= 200);
+}
+
+TEST_CASE("shells by alpha-to-coverage approximate the ordered blend", "[gl][render]") {
+    // Alpha-to-coverage quantises each shell's opacity to the sample count, and the driver's
+    // sample masks for similar alphas are the same samples on every shell (not independent),
+    // so lower shells are under-represented: it matches the exact ordered blend only roughly.
+    // Bound: mean absolute difference below 25% of the mean radiance with 4x MSAA (measured
+    // 16% on llvmpipe); a broken path (nothing drawn, wrong premultiplication) is far above.
+    test::context();
+    const Material m =
+        test::random_material(16, 16, BrdfModel::Diffuse, {2.f, 1.f, 0.f}, true, 13u);
+    const DirectionPair d = DirectionPair::from_degrees(30.f, 40.f, 35.f, 250.f);
+    Light light;
+    light.direction = d.wi;
+    RendererOptions ro;
+    ro.mode = DrawMode::Shells;
+    Renderer r(m, ro);
+    r.set_mesh(make_plane());
+    const Camera cam = rectified_camera(d.wo);
+    const std::vector<float> blend = test::render(r, cam, light, 64, 64, 4);
+    ro.shell_coverage = true;
+    r.set_options(ro);
+    const std::vector<float> coverage = test::render(r, cam, light, 64, 64, 4);
+    double diff = 0.0, mean = 0.0;
+    for (std::size_t i = 0; i < blend.size(); i += 4) {
+        for (int c = 0; c < 3; ++c) {
+            diff += std::fabs(blend[i + c] - coverage[i + c]);
+            mean += blend[i + c];
+        }
+    }
+    INFO("mean |difference| / mean radiance = " << diff / mean);
+    CHECK(mean > 0.0);
+    CHECK(diff / mean < 0.25);
 }

@@ -32,7 +32,8 @@ Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dir
     r.set_mesh(make_plane());
     Light light;
     light.direction = dirs.wi;
-    const std::vector<float> gpu = test::render(r, rectified_camera(dirs.wo), light, m.width, m.height);
+    const std::vector<float> gpu =
+        test::render(r, rectified_camera(dirs.wo), light, m.width, m.height);
 
     EvalOptions eo;
     eo.shadows = cpu_shadows_differ ? !shadows : shadows;
@@ -46,7 +47,8 @@ Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dir
             const float* c = cpu.pixel(x, y);
             int worst = 0;
             for (int k = 0; k < 3; ++k) {
-                worst = std::max(worst, std::abs(int(linear_to_srgb8(g[k])) - int(linear_to_srgb8(c[k]))));
+                worst = std::max(worst,
+                                 std::abs(int(linear_to_srgb8(g[k])) - int(linear_to_srgb8(c[k]))));
             }
             good += worst <= 2;
             result.max_code_error = std::max(result.max_code_error, worst);
@@ -80,9 +82,9 @@ TEST_CASE("parallax layers on a flat quad match render_rectified", "[gl][render]
                                                      shadows ? 7u : 11u);
             for (const DirectionPair& d : kPairs) {
                 const Match r = compare_with_cpu(m, shadows, d, TextureFormat::Float);
-                INFO("brdf " << brdf_model_name(brdf) << " shadows " << shadows << " wi ("
-                             << d.wi.x << "," << d.wi.y << "," << d.wi.z << ") wo (" << d.wo.x
-                             << "," << d.wo.y << "," << d.wo.z << ") within " << r.fraction_within
+                INFO("brdf " << brdf_model_name(brdf) << " shadows " << shadows << " wi (" << d.wi.x
+                             << "," << d.wi.y << "," << d.wi.z << ") wo (" << d.wo.x << ","
+                             << d.wo.y << "," << d.wo.z << ") within " << r.fraction_within
                              << " max error " << r.max_code_error);
                 CHECK(r.fraction_within >= 0.99);
             }
@@ -114,9 +116,10 @@ TEST_CASE("shells at normal view composite like the parallax layers", "[gl][rend
 TEST_CASE("the quad comparison tells shadowed from unshadowed renders apart", "[gl][render]") {
     // Guards the test above against passing vacuously: with the GPU's shadows off and the
     // CPU's on, most pixels of a strongly attenuating material must differ by more than 2/255.
-    const Material m = test::random_material(24, 20, BrdfModel::Diffuse, {2.5f, 1.2f, 0.f}, true, 7u);
-    const Match r = compare_with_cpu(m, false, kPairs[1], TextureFormat::Float, DrawMode::Parallax,
-                                     true);
+    const Material m =
+        test::random_material(24, 20, BrdfModel::Diffuse, {2.5f, 1.2f, 0.f}, true, 7u);
+    const Match r =
+        compare_with_cpu(m, false, kPairs[1], TextureFormat::Float, DrawMode::Parallax, true);
     INFO("within " << r.fraction_within);
     CHECK(r.fraction_within < 0.5);
 }

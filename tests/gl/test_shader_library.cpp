@@ -20,7 +20,8 @@ using namespace lvst::gl;
 namespace {
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+    return s.size() >= suffix.size() &&
+           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 // The text without // comments (the files describe themselves in comments).
@@ -69,7 +70,8 @@ TEST_CASE("shader include files are guarded and have neither #version nor main",
             ++includes;
             CHECK(text.find("main(") == std::string::npos);
             std::string guard = name.substr(0, name.size() - 5);
-            for (char& c : guard) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+            for (char& c : guard)
+                c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
             guard += "_GLSL";
             CHECK(text.find("#ifndef " + guard) != std::string::npos);
             CHECK(text.find("#define " + guard) != std::string::npos);

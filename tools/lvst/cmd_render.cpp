@@ -163,11 +163,10 @@ void run_render(const RenderArgs& a) {
     fit::write_sample_image(out, img,
                             ext == ".exr" ? fit::ColorSpace::Linear : fit::ColorSpace::Srgb);
     auto progress = tool::make_progress();
-    progress->note("rendered " + out.string() + ": " + std::to_string(size.x) + "x" +
-                   std::to_string(size.y) + ", " + a.mode +
-                   (ro.fins && a.mode != "fins" ? " + fins" : "") + " on " +
-                   a.mesh + ", " + std::to_string(static_cast<int>(std::lround(ms))) +
-                   " ms (" + gl_description() + ")");
+    progress->note(
+        "rendered " + out.string() + ": " + std::to_string(size.x) + "x" + std::to_string(size.y) +
+        ", " + a.mode + (ro.fins && a.mode != "fins" ? " + fins" : "") + " on " + a.mesh + ", " +
+        std::to_string(static_cast<int>(std::lround(ms))) + " ms (" + gl_description() + ")");
 }
 
 }  // namespace
@@ -191,14 +190,16 @@ LVST_COMMAND(70, [](CLI::App& app) {
         ->capture_default_str();
     sub->add_flag("--fins", args->fins, "add fins at silhouettes");
     sub->add_flag("--no-shadows", args->no_shadows, "no shadows from the layers above");
-    sub->add_option("--tiles", args->tiles, "texture repeats U,V over the mesh (default: per mesh)");
-    sub->add_option("--height-scale", args->height_scale,
-                    "scales the height of shells and fins")->capture_default_str();
+    sub->add_option("--tiles", args->tiles,
+                    "texture repeats U,V over the mesh (default: per mesh)");
+    sub->add_option("--height-scale", args->height_scale, "scales the height of shells and fins")
+        ->capture_default_str();
     sub->add_option("--intensity", args->intensity, "light radiance Li")->capture_default_str();
     sub->add_option("--background", args->background, "background grey (linear)")
         ->capture_default_str();
     sub->add_option("--samples", args->samples, "MSAA samples (0: none)")
-        ->check(CLI::Range(0, 16))->capture_default_str();
+        ->check(CLI::Range(0, 16))
+        ->capture_default_str();
     sub->add_option("--shell-alpha", args->shell_alpha,
                     "blend (ordered, exact) | coverage (alpha-to-coverage, needs --samples)")
         ->capture_default_str();

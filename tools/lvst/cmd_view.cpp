@@ -64,9 +64,10 @@ void run_view(const ViewArgs& a) {
 LVST_COMMAND(80, [](CLI::App& app) {
     auto args = std::make_shared<ViewArgs>();
     auto* sub = app.add_subcommand(
-        "view", "show a material in an interactive window (GLFW). Keys: 1 parallax, 2 shells, "
-                "3 diffuse, F fins, S shadows, Esc quit; left drag: camera, right drag: light, "
-                "wheel: zoom");
+        "view",
+        "show a material in an interactive window (GLFW). Keys: 1 parallax, 2 shells, "
+        "3 diffuse, F fins, S shadows, Esc quit; left drag: camera, right drag: light, "
+        "wheel: zoom");
     sub->add_option("material", args->material, "the .lvst material")->required();
     sub->add_option("--mesh", args->mesh, "plane | sphere | cylinder | torus | FILE.obj")
         ->capture_default_str();

@@ -22,8 +22,8 @@ Camera orthographic_camera(glm::vec3 toward_camera, glm::vec3 target, glm::vec3 
     const glm::vec3 d = glm::normalize(toward_camera);
     const glm::vec3 eye = target + d * depth_range;
     Camera c;
-    c.view_proj = glm::ortho(-half_height * aspect, half_height * aspect, -half_height,
-                             half_height, 0.f, 2.f * depth_range) *
+    c.view_proj = glm::ortho(-half_height * aspect, half_height * aspect, -half_height, half_height,
+                             0.f, 2.f * depth_range) *
                   glm::lookAt(eye, target, up);
     c.eye = {d, 0.f};
     return c;
@@ -35,14 +35,15 @@ Camera rectified_camera(glm::vec3 wo, float depth_range) {
     Camera c;
     // A point at height z is seen where its ray along -wo meets z = 0: (x - z tx, y - z ty).
     // Depth grows away from the camera (higher z = nearer).
-    c.view_proj = glm::mat4(glm::vec4(1.f, 0.f, 0.f, 0.f), glm::vec4(0.f, 1.f, 0.f, 0.f),
-                            glm::vec4(-tx, -ty, -1.f / depth_range, 0.f),
-                            glm::vec4(0.f, 0.f, 0.f, 1.f));
+    c.view_proj =
+        glm::mat4(glm::vec4(1.f, 0.f, 0.f, 0.f), glm::vec4(0.f, 1.f, 0.f, 0.f),
+                  glm::vec4(-tx, -ty, -1.f / depth_range, 0.f), glm::vec4(0.f, 0.f, 0.f, 1.f));
     c.eye = {d, 0.f};
     return c;
 }
 
-Camera orbit_camera(glm::vec4 bounds, float theta_deg, float phi_deg, float distance, float aspect) {
+Camera orbit_camera(glm::vec4 bounds, float theta_deg, float phi_deg, float distance,
+                    float aspect) {
     const float t = glm::radians(theta_deg), p = glm::radians(phi_deg);
     const glm::vec3 dir{std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
     const glm::vec3 centre{bounds};

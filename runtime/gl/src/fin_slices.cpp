@@ -76,9 +76,8 @@ FinSlices compute_fin_slices(const Material& m, const FinSliceOptions& options) 
                     const int x = c * along / s.width;
                     float r = 0.f, g = 0.f, b = 0.f, transmittance = 1.f;
                     for (int y = b0; y < b1; ++y) {
-                        const std::size_t t = axis == 0
-                                                  ? static_cast<std::size_t>(y) * m.width + x
-                                                  : static_cast<std::size_t>(x) * m.width + y;
+                        const std::size_t t = axis == 0 ? static_cast<std::size_t>(y) * m.width + x
+                                                        : static_cast<std::size_t>(x) * m.width + y;
                         const float av = std::clamp(a[t], 0.f, 1.f);
                         const float opacity =
                             av <= 0.f ? 1.f : 1.f - std::pow(av, inv_thickness[j]);
@@ -87,9 +86,10 @@ FinSlices compute_fin_slices(const Material& m, const FinSliceOptions& options) 
                         b += transmittance * opacity * kd_b[t];
                         transmittance *= 1.f - opacity;
                     }
-                    float* out = s.rgba.data() +
-                                 ((static_cast<std::size_t>(axis * k + slice) * s.depth + j) *
-                                      s.width + c) * 4;
+                    float* out =
+                        s.rgba.data() +
+                        ((static_cast<std::size_t>(axis * k + slice) * s.depth + j) * s.width + c) *
+                            4;
                     out[0] = r;
                     out[1] = g;
                     out[2] = b;

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <tuple>
 
-#include <glm/geometric.hpp>
 #include <tiny_obj_loader.h>
+#include <glm/geometric.hpp>
 
 #include <lvst/runtime/error.hpp>
 
@@ -31,7 +31,9 @@ MeshData make_grid(int segments, int rows, glm::vec2 tiles, F&& vertex_at) {
             m.vertices.push_back(v);
         }
     }
-    const auto idx = [&](int i, int j) { return static_cast<std::uint32_t>(j * (segments + 1) + i); };
+    const auto idx = [&](int i, int j) {
+        return static_cast<std::uint32_t>(j * (segments + 1) + i);
+    };
     for (int j = 0; j < rows; ++j) {
         for (int i = 0; i < segments; ++i) {
             m.indices.insert(m.indices.end(), {idx(i, j), idx(i + 1, j), idx(i + 1, j + 1),
@@ -97,18 +99,18 @@ MeshData make_cylinder(glm::vec2 tiles, int segments, int stacks) {
 }
 
 MeshData make_torus(glm::vec2 tiles, int segments, int sides, float major, float minor) {
-    MeshData m = make_grid(std::max(3, segments), std::max(3, sides), tiles,
-                           [major, minor](float s, float t) {
-        const float phi = 2.f * kPi * s, psi = 2.f * kPi * t;
-        const glm::vec3 radial{std::cos(phi), std::sin(phi), 0.f};
-        Vertex v;
-        v.normal = std::cos(psi) * radial + glm::vec3{0.f, 0.f, std::sin(psi)};
-        v.position = major * radial + minor * v.normal;
-        const glm::vec3 tan{-std::sin(phi), std::cos(phi), 0.f};
-        const glm::vec3 dv = -std::sin(psi) * radial + glm::vec3{0.f, 0.f, std::cos(psi)};
-        v.tangent = {tan, glm::dot(glm::cross(v.normal, tan), dv) < 0.f ? -1.f : 1.f};
-        return v;
-    });
+    MeshData m = make_grid(
+        std::max(3, segments), std::max(3, sides), tiles, [major, minor](float s, float t) {
+            const float phi = 2.f * kPi * s, psi = 2.f * kPi * t;
+            const glm::vec3 radial{std::cos(phi), std::sin(phi), 0.f};
+            Vertex v;
+            v.normal = std::cos(psi) * radial + glm::vec3{0.f, 0.f, std::sin(psi)};
+            v.position = major * radial + minor * v.normal;
+            const glm::vec3 tan{-std::sin(phi), std::cos(phi), 0.f};
+            const glm::vec3 dv = -std::sin(psi) * radial + glm::vec3{0.f, 0.f, std::cos(psi)};
+            v.tangent = {tan, glm::dot(glm::cross(v.normal, tan), dv) < 0.f ? -1.f : 1.f};
+            return v;
+        });
     orient_triangles(m);
     return m;
 }
@@ -168,14 +170,18 @@ MeshData load_obj(const std::filesystem::path& file, glm::vec2 tiles) {
     std::map<std::tuple<int, int, int>, std::uint32_t> unique;
     for (const auto& shape : reader.GetShapes()) {
         for (const auto& idx : shape.mesh.indices) {
-            if (idx.texcoord_index < 0) throw InputError(file, "a face vertex has no texture coordinate");
+            if (idx.texcoord_index < 0)
+                throw InputError(file, "a face vertex has no texture coordinate");
             if (idx.normal_index < 0) has_normals = false;
-            const auto key = std::make_tuple(idx.vertex_index, idx.normal_index, idx.texcoord_index);
-            auto [it, inserted] = unique.emplace(key, static_cast<std::uint32_t>(m.vertices.size()));
+            const auto key =
+                std::make_tuple(idx.vertex_index, idx.normal_index, idx.texcoord_index);
+            auto [it, inserted] =
+                unique.emplace(key, static_cast<std::uint32_t>(m.vertices.size()));
             if (inserted) {
                 Vertex v;
                 const auto vi = static_cast<std::size_t>(idx.vertex_index) * 3;
-                v.position = {attrib.vertices[vi], attrib.vertices[vi + 1], attrib.vertices[vi + 2]};
+                v.position = {attrib.vertices[vi], attrib.vertices[vi + 1],
+                              attrib.vertices[vi + 2]};
                 if (idx.normal_index >= 0) {
                     const auto ni = static_cast<std::size_t>(idx.normal_index) * 3;
                     v.normal = {attrib.normals[ni], attrib.normals[ni + 1], attrib.normals[ni + 2]};
@@ -190,7 +196,8 @@ MeshData load_obj(const std::filesystem::path& file, glm::vec2 tiles) {
     }
     if (m.indices.size() < 3) throw InputError(file, "OBJ has no triangles");
     for (const Vertex& v : m.vertices) {
-        if (!std::isfinite(v.position.x) || !std::isfinite(v.position.y) || !std::isfinite(v.position.z)) {
+        if (!std::isfinite(v.position.x) || !std::isfinite(v.position.y) ||
+            !std::isfinite(v.position.z)) {
             throw InputError(file, "OBJ has a non-finite vertex position");
         }
     }
@@ -223,7 +230,8 @@ MeshData make_named_mesh(std::string_view name, glm::vec2 tiles) {
     if (name == "torus") return make_torus(pick({8.f, 2.f}));
     const std::filesystem::path p{std::string(name)};
     std::string ext = p.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     if (ext != ".obj") {
         throw InputError(p, "unknown mesh (use plane, sphere, cylinder, torus or an .obj file)");
     }

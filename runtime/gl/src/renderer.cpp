@@ -145,9 +145,9 @@ struct Renderer::GpuGeometry {
 Renderer::Renderer(const Material& material, const RendererOptions& options)
     : material_(material), options_(options) {
     if (material.layer_count() < 1 || material.layer_count() > kMaxShaderLayers) {
-        throw std::invalid_argument("the GLSL library draws 1.." +
-                                    std::to_string(kMaxShaderLayers) + " layers, the material has " +
-                                    std::to_string(material.layer_count()));
+        throw std::invalid_argument(
+            "the GLSL library draws 1.." + std::to_string(kMaxShaderLayers) +
+            " layers, the material has " + std::to_string(material.layer_count()));
     }
     // Fins are resampled once, when the material is loaded.
     const FinSlices fins = compute_fin_slices(material_, options_.fin_slices);
@@ -165,8 +165,8 @@ Renderer::~Renderer() {
 void Renderer::set_mesh(const MeshData& mesh) {
     mesh_ = std::make_unique<GpuGeometry>(mesh.vertices, mesh.indices, false);
     mesh_data_ = mesh;
-    const FinGeometry fins = build_fins(mesh, material_.width, material_.height,
-                                        fin_slices_per_axis_);
+    const FinGeometry fins =
+        build_fins(mesh, material_.width, material_.height, fin_slices_per_axis_);
     fins_ = std::make_unique<GpuGeometry>(fins.vertices, fins.indices, true);
     const float texels = std::sqrt(float(material_.width) * float(material_.height));
     units_per_texel_ = object_units_per_tile(mesh) / texels;

@@ -11,20 +11,28 @@ namespace lvst::gl {
 
 std::string_view shader_entry_name(ShaderEntry e) {
     switch (e) {
-        case ShaderEntry::Parallax: return "parallax";
-        case ShaderEntry::Shells: return "shells";
-        case ShaderEntry::Fins: return "fins";
-        case ShaderEntry::Diffuse: return "diffuse";
+        case ShaderEntry::Parallax:
+            return "parallax";
+        case ShaderEntry::Shells:
+            return "shells";
+        case ShaderEntry::Fins:
+            return "fins";
+        case ShaderEntry::Diffuse:
+            return "diffuse";
     }
     return "?";
 }
 
 ShaderStageFiles shader_entry_files(ShaderEntry e) {
     switch (e) {
-        case ShaderEntry::Parallax: return {"lvst_surface.vert", "lvst_parallax.frag"};
-        case ShaderEntry::Shells: return {"lvst_shells.vert", "lvst_shells.frag"};
-        case ShaderEntry::Fins: return {"lvst_fins.vert", "lvst_fins.frag"};
-        case ShaderEntry::Diffuse: return {"lvst_surface.vert", "lvst_diffuse.frag"};
+        case ShaderEntry::Parallax:
+            return {"lvst_surface.vert", "lvst_parallax.frag"};
+        case ShaderEntry::Shells:
+            return {"lvst_shells.vert", "lvst_shells.frag"};
+        case ShaderEntry::Fins:
+            return {"lvst_fins.vert", "lvst_fins.frag"};
+        case ShaderEntry::Diffuse:
+            return {"lvst_surface.vert", "lvst_diffuse.frag"};
     }
     throw std::invalid_argument("unknown shader entry");
 }

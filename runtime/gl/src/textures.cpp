@@ -60,8 +60,8 @@ MaterialTextures::MaterialTextures(const Material& m, TextureFormat format, cons
     const int depth = m.layer_count() * slices_per_layer(m.brdf);
     glGenTextures(1, &layers_);
     glBindTexture(GL_TEXTURE_2D_ARRAY, layers_);
-    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, static_cast<GLint>(internal), m.width, m.height, depth,
-                 0, GL_RGBA, GL_FLOAT, slices.data());
+    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, static_cast<GLint>(internal), m.width, m.height, depth, 0,
+                 GL_RGBA, GL_FLOAT, slices.data());
     // One level only: the model is not linear in its parameters, so averaged mip levels
     // would be a different material.
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
@@ -70,9 +70,8 @@ MaterialTextures::MaterialTextures(const Material& m, TextureFormat format, cons
     glGenTextures(1, &fin_slices_);
     glBindTexture(GL_TEXTURE_2D_ARRAY, fin_slices_);
     if (fins && !fins->rgba.empty()) {
-        glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, static_cast<GLint>(internal), fins->width,
-                     fins->depth, 2 * fins->slices_per_axis, 0, GL_RGBA, GL_FLOAT,
-                     fins->rgba.data());
+        glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, static_cast<GLint>(internal), fins->width, fins->depth,
+                     2 * fins->slices_per_axis, 0, GL_RGBA, GL_FLOAT, fins->rgba.data());
     } else {
         const float empty[4] = {0.f, 0.f, 0.f, 0.f};
         glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, static_cast<GLint>(internal), 1, 1, 1, 0, GL_RGBA,
@@ -91,8 +90,8 @@ MaterialTextures::MaterialTextures(const Material& m, TextureFormat format, cons
     }
     glGenTextures(1, &base_color_);
     glBindTexture(GL_TEXTURE_2D, base_color_);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, m.width, m.height, 0, GL_RGBA,
-                 GL_UNSIGNED_BYTE, rgba8.data());
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, m.width, m.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 rgba8.data());
     glGenerateMipmap(GL_TEXTURE_2D);
     params(GL_TEXTURE_2D, wrap, wrap, GL_LINEAR_MIPMAP_LINEAR);
     check_gl("MaterialTextures");

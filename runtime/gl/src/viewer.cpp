@@ -37,13 +37,26 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
     auto* s = static_cast<ViewState*>(glfwGetWindowUserPointer(w));
     RendererOptions o = s->renderer->options();
     switch (key) {
-        case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(w, GLFW_TRUE); return;
-        case GLFW_KEY_1: o.mode = DrawMode::Parallax; break;
-        case GLFW_KEY_2: o.mode = DrawMode::Shells; break;
-        case GLFW_KEY_3: o.mode = DrawMode::Diffuse; break;
-        case GLFW_KEY_F: o.fins = !o.fins; break;
-        case GLFW_KEY_S: o.shadows = !o.shadows; break;
-        default: return;
+        case GLFW_KEY_ESCAPE:
+            glfwSetWindowShouldClose(w, GLFW_TRUE);
+            return;
+        case GLFW_KEY_1:
+            o.mode = DrawMode::Parallax;
+            break;
+        case GLFW_KEY_2:
+            o.mode = DrawMode::Shells;
+            break;
+        case GLFW_KEY_3:
+            o.mode = DrawMode::Diffuse;
+            break;
+        case GLFW_KEY_F:
+            o.fins = !o.fins;
+            break;
+        case GLFW_KEY_S:
+            o.shadows = !o.shadows;
+            break;
+        default:
+            return;
     }
     s->renderer->set_options(o);
 }
@@ -115,8 +128,9 @@ void run_viewer(const Material& material, const MeshData& mesh, const ViewerOpti
         Renderer renderer(material, options.renderer);
         renderer.set_mesh(mesh);
         const glm::vec4 bounds = bounding_sphere(mesh);
-        ViewState state{&renderer, options.camera_theta, options.camera_phi,
-                        options.camera_distance, options.light_theta, options.light_phi};
+        ViewState state{&renderer,           options.camera_theta,
+                        options.camera_phi,  options.camera_distance,
+                        options.light_theta, options.light_phi};
         glfwSetWindowUserPointer(window, &state);
         glfwSetKeyCallback(window, on_key);
         glfwSetMouseButtonCallback(window, on_button);
@@ -132,8 +146,9 @@ void run_viewer(const Material& material, const MeshData& mesh, const ViewerOpti
             glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
             Light light;
             light.direction = direction_from_degrees(state.light_theta, state.light_phi);
-            const Camera cam = orbit_camera(bounds, state.cam_theta, state.cam_phi,
-                                            state.cam_distance, float(std::max(w, 1)) / float(std::max(h, 1)));
+            const Camera cam =
+                orbit_camera(bounds, state.cam_theta, state.cam_phi, state.cam_distance,
+                             float(std::max(w, 1)) / float(std::max(h, 1)));
             renderer.draw(cam, light);
             glfwSwapBuffers(window);
             glfwPollEvents();

@@ -1,20 +1,22 @@
 #pragma once
-// The LVST fitter (the paper's Section 4 and Appendix A; SPEC §4).
+// The LVST fitter (the paper's Section 4 and Appendix A; SPEC §4). docs/fitting.md explains
+// the choices below and where they depart from the paper.
 //
-// Layers start transparent and black. Sweeping from the deepest layer up, each layer is
-//   1. made opaque and its BRDF and normal fitted (incremental Gauss-Newton / EKF, Eq. 11-12),
-//   2. given its attenuation by the 2-unknown linear least squares of Eq. 13,
-//   3. refitted (BRDF and normal) with that attenuation, which makes Eq. 13's alpha1 redundant.
-// Then shadows are turned on: every layer's BRDF is refitted once more under the shadows cast by
-// the layers above (optional, see FitOptions::shadowed_refit), and its diffuse radiance term
-// Ld solved by Eq. 14 over the shadowed samples only.
+// Layers start transparent and black. Each sweep visits the layers from the deepest up:
+//   first sweep: the layer is made opaque and its BRDF and normal fitted (incremental
+//     Gauss-Newton / EKF, Eq. 11-12), its attenuation given by the 2-unknown linear least
+//     squares of Eq. 13, and the BRDF and normal refitted with it (alpha1 becomes redundant);
+//   later sweeps: BRDF, normal and attenuation in one EKF solve, under the shadows cast by the
+//     layers above (FitOptions::joint_attenuation, shadowed_from_sweep).
+// Last, the diffuse radiance term Ld of every layer by Eq. 14, over shadowed samples only.
 //
-// For layer n and texel q, sample k is looked at on the rectified image at p = q - h_n t(wo_k),
-// so that layer n's own lookup lands exactly on texel q. The residual is formed in observed
-// units, r = T_n (Ll_n + a_n Lo_n+1) + Above_n - Lo_measured, from the runtime's evaluate_ray()
-// LayerTerms, so no transmittance is ever divided by; samples with T_n below a threshold get no
-// weight. Texels are independent and solved all at once in parallel; the samples are streamed
-// in a random order and decoded on demand, so memory is O(texels + samples).
+// Each texel of layer n is paired, per sample, with the measured pixel whose ray meets layer n
+// nearest to it (FitLookup). The residual is formed in observed units,
+// r = T_n (Ll_n + a_n Lo_n+1) + Above_n - Lo_measured, from the runtime's evaluate_ray()
+// LayerTerms and layer_radiance(), so no transmittance is ever divided by; samples with T_n
+// below a threshold get no weight. All texels of a layer are solved at once, in parallel; the
+// samples are streamed in a random order and decoded a block at a time, so memory is
+// O(texels + samples) and time O(texels x samples used).
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -53,7 +55,7 @@ struct FitOptions {
     int threads = 0;          // <= 0: all hardware threads
     std::uint64_t seed = 1;   // sample order
 
-    int sweeps = 6;                // sweeps over the layer stack (deepest first)
+    int sweeps = 4;                // sweeps over the layer stack (deepest first)
     int shadowed_from_sweep = 2;   // sweeps from this one (1-based) on fit under shadows;
                                    // > sweeps gives the paper's unshadowed sweeps
     // Eq. 13 blends the layer's radiance against what the layers below send. The first sweep
@@ -82,11 +84,11 @@ struct FitOptions {
     // layer starts from; 0 restarts every solve from the prior.
     double carry_information = 0.0;
     double warm_prior_scale = 1.0;   // prior variance factor for solves after the first sweep
-    std::size_t min_samples = 256;   // per solve, before the convergence test may stop a texel
-    std::size_t max_samples = 512;   // per solve (the stream wraps around if the set is smaller)
+    std::size_t min_samples = 192;   // per solve, before the convergence test may stop a texel
+    std::size_t max_samples = 384;   // per solve (the stream wraps around if the set is smaller)
     double tolerance = 2e-4;         // converged: every step below this (parameter units)...
     int patience = 12;               // ...for this many consecutive steps
-    std::size_t attenuation_samples = 512;   // samples for Eq. 13 and Eq. 14
+    std::size_t attenuation_samples = 384;   // samples for Eq. 13 and Eq. 14
     std::size_t block = 32;                  // samples decoded per block of the stream
 };
 

@@ -32,13 +32,13 @@ enum class DrawMode {
 
 struct RendererOptions {
     DrawMode mode = DrawMode::Parallax;
-    bool fins = false;                 // entry point 3 drawn after the surface
-    bool shadows = true;               // LVST_SHADOWS
-    bool shell_coverage = false;       // shells by alpha-to-coverage (needs an MSAA target)
-    float theta_cap_deg = 85.f;        // SPEC §2 cap on |t(w)|
-    float height_scale = 1.f;          // multiplies the object-space offset of shells and fins
-    float fin_fade_full = 0.25f;       // fins fully visible for |N.V| below this ...
-    float fin_fade_none = 0.55f;       // ... and invisible above this
+    bool fins = false;            // entry point 3 drawn after the surface
+    bool shadows = true;          // LVST_SHADOWS
+    bool shell_coverage = false;  // shells by alpha-to-coverage (needs an MSAA target)
+    float theta_cap_deg = 85.f;   // SPEC §2 cap on |t(w)|
+    float height_scale = 1.f;     // multiplies the object-space offset of shells and fins
+    float fin_fade_full = 0.25f;  // fins fully visible for |N.V| below this ...
+    float fin_fade_none = 0.55f;  // ... and invisible above this
     TextureFormat format = TextureFormat::Float;
     FinSliceOptions fin_slices;
 };

@@ -1,0 +1,144 @@
+// Fit time against held-out error (SPEC §4). For a data set (made with `lvst gen` when the
+// folder does not exist yet) it runs, in the same process and on the same samples:
+//   - the baseline: a one-layer fit of the same BRDF over the same height range,
+//   - the default layered fit (height range estimated from the data, layer count chosen),
+//   - a longer layered fit (twice the sweeps), to show what more time buys.
+// and prints fit time, samples used, held-out RMSE / PSNR, the time ratio to the baseline and
+// the process's peak resident memory.
+//
+//   lvst_bench_fit [--size 64] [--preset pebbles] [--threads 2] [--data DIR] [--spp 4]
+//                  [--brdf diffuse|lafortune] [--holdout 0.1] [--no-long]
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/fit/evaluation.hpp>
+#include <lvst/fit/fitter.hpp>
+#include <lvst/fit/height_estimate.hpp>
+#include <lvst/runtime/progress.hpp>
+
+namespace fs = std::filesystem;
+using namespace lvst;
+using namespace lvst::fit;
+
+namespace {
+
+double peak_rss_mib() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
+struct Row {
+    std::string name;
+    int layers = 0;
+    double seconds = 0.0;
+    std::size_t samples = 0;
+    double rmse = 0.0, psnr = 0.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int size = 64, threads = 2, spp = 4;
+    std::string preset = "pebbles", data, brdf_name = "diffuse";
+    double holdout = 0.1;
+    bool run_long = true;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
+        if (a == "--size") size = std::atoi(next().c_str());
+        else if (a == "--preset") preset = next();
+        else if (a == "--threads") threads = std::atoi(next().c_str());
+        else if (a == "--data") data = next();
+        else if (a == "--spp") spp = std::atoi(next().c_str());
+        else if (a == "--brdf") brdf_name = next();
+        else if (a == "--holdout") holdout = std::atof(next().c_str());
+        else if (a == "--no-long") run_long = false;
+        else {
+            std::fprintf(stderr, "unknown argument %s\n", a.c_str());
+            return 2;
+        }
+    }
+    const auto brdf = brdf_model_from_name(brdf_name);
+    if (!brdf || size <= 0) {
+        std::fprintf(stderr, "bad --brdf or --size\n");
+        return 2;
+    }
+    if (data.empty())
+        data = (fs::temp_directory_path() / ("lvst_bench_fit_" + preset + "_" + std::to_string(size)))
+                   .string();
+    if (!fs::exists(fs::path(data) / "btf.json")) {
+        const std::string cmd = std::string("\"") + LVST_EXE + "\" -q gen " + preset + " --size " +
+                                std::to_string(size) + " --spp " + std::to_string(spp) + " -o \"" +
+                                data + "\"";
+        std::printf("generating %s (81 x 81 directions): %s\n", data.c_str(), cmd.c_str());
+        std::fflush(stdout);
+        if (std::system(cmd.c_str()) != 0) {
+            std::fprintf(stderr, "lvst gen failed\n");
+            return 1;
+        }
+    }
+
+    try {
+        NullProgress quiet;
+        const auto t0 = std::chrono::steady_clock::now();
+        const BtfDataset set = open_dataset(data, {true, threads});
+        const SampleStore store = SampleStore::load(set, threads);
+        const double load_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const SampleSource source = make_sample_source(set, store);
+        const SampleSplit split = split_samples(source.size(), holdout, 1);
+        std::printf("data set %s: %dx%d, %zu samples (%zu held out), %.1f MiB resident, loaded in "
+                    "%.1f s\n",
+                    data.c_str(), set.width, set.height, source.size(), split.holdout.size(),
+                    double(store.bytes()) / (1024.0 * 1024.0), load_s);
+
+        HeightEstimateOptions ho;
+        ho.threads = threads;
+        const auto t1 = std::chrono::steady_clock::now();
+        const HeightEstimate est = estimate_height_range(source, ho);
+        const double est_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        const float bottom = est.found ? est.bottom : 0.f, top = est.found ? est.top : 0.f;
+        const LayerChoice choice = choose_layer_count(bottom, top);
+        std::printf("heights %.2f:%.2f in %.2f s (%s)\n%s\n", bottom, top, est_s,
+                    est.explanation.c_str(), choice.explanation.c_str());
+
+        auto run = [&](const std::string& name, int layers, int sweeps) {
+            FitOptions o;
+            o.brdf = *brdf;
+            o.threads = threads;
+            o.heights = layer_heights(bottom, top, layers);
+            if (sweeps > 0) o.sweeps = sweeps;
+            const FitResult r = fit_material(source, split.train, o, &quiet);
+            const EvaluationReport e = evaluate_material(r.material, source, split.holdout, {}, threads);
+            Row row{name, layers, r.seconds, r.samples_used, e.overall.rmse(), e.overall.psnr_srgb()};
+            std::printf("  %-22s %d layer(s): %7.1f s, %5zu samples used, held-out RMSE %.5f, PSNR "
+                        "%.2f dB\n",
+                        name.c_str(), layers, row.seconds, row.samples, row.rmse, row.psnr);
+            std::fflush(stdout);
+            return row;
+        };
+        std::vector<Row> rows;
+        rows.push_back(run("baseline (one layer)", 1, 0));
+        rows.push_back(run("layered (default)", choice.layers, 0));
+        if (run_long) rows.push_back(run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps));
+
+        std::printf("\n%-22s %6s %9s %8s %10s %9s %12s\n", "fit", "layers", "time s", "samples",
+                    "RMSE", "PSNR dB", "time/baseline");
+        for (const Row& r : rows)
+            std::printf("%-22s %6d %9.1f %8zu %10.5f %9.2f %12.2f\n", r.name.c_str(), r.layers,
+                        r.seconds, r.samples, r.rmse, r.psnr, r.seconds / rows.front().seconds);
+        std::printf("threads %d, peak resident memory %.0f MiB\n", threads, peak_rss_mib());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,193 @@
+// `lvst fit` and `lvst eval` end to end, on data made by `lvst gen`: a model render of a known
+// material (`gen --from`), and ray-traced presets (not made by the model) of different
+// thicknesses, where the fit must find its own height range and layer count.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <lvst/runtime/material_io.hpp>
+
+#include "test_fit_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace lvst;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+    const fs::path dir = fs::path(LVST_TEST_TMP) / "fit_cli" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+struct Run {
+    int status = 0;
+    std::string output;  // stdout and stderr together
+};
+
+Run lvst_run(const std::string& args, const fs::path& log) {
+    const std::string cmd = std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
+    Run r;
+    r.status = std::system(cmd.c_str());
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    r.output = ss.str();
+    return r;
+}
+
+nlohmann::json read_json(const fs::path& file) {
+    std::ifstream in(file);
+    return nlohmann::json::parse(in);
+}
+
+double psnr_at(const nlohmann::json& j) { return j["overall"]["psnr_srgb"].get<double>(); }
+
+}  // namespace
+
+TEST_CASE("a gen --from render of three known layers is fitted back to 40 dB on held-out pairs",
+          "[fit][cli]") {
+    const fs::path dir = scratch("from_model");
+    const Material truth = fit::test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
+    write_material(truth, dir / "truth.lvst");
+    Run r = lvst_run("-q gen --from \"" + (dir / "truth.lvst").string() + "\" --lights 41 -o \"" +
+                         (dir / "btf").string() + "\"",
+                     dir / "gen.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "fit.lvst").string() +
+                     "\" --layers 3 --heights 0:2 --holdout 0.1 --seed 3 --sweeps 6 "
+                     "--max-samples 512 --threads 2",
+                 dir / "fit.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    CHECK(r.output.find("held-out") != std::string::npos);  // the summary line
+    r = lvst_run("-q eval \"" + (dir / "fit.lvst").string() + "\" \"" + (dir / "btf").string() +
+                     "\" --holdout 0.1 --seed 3 --json \"" + (dir / "eval.json").string() + "\"",
+                 dir / "eval.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const nlohmann::json j = read_json(dir / "eval.json");
+    CHECK(j["subset"] == "holdout");
+    CHECK(j["by_view_theta"].size() == 6);  // the six UBO2003 view rings
+    // 8-bit sRGB input caps an exact model at ~59 dB; 40 dB is the solver criterion.
+    CHECK(psnr_at(j) >= 40.0);
+    const Material fitted = read_material(dir / "fit.lvst");
+    CHECK(fitted.fit.seconds > 0.0);
+    CHECK(fitted.fit.samples > 0);
+    CHECK(fitted.fit.rmse >= 0.0);
+}
+
+TEST_CASE("fit with no options estimates the height range of gen presets of different "
+          "thicknesses and resolutions",
+          "[fit][cli]") {
+    struct Case {
+        std::string preset;
+        int size;
+        float height;   // the preset's relief (top of the volume) in texels
+        int min_layers;  // what a sensible choice gives at least
+    };
+    // A single plane at 1 texel (thin: few layers), and a 3 texel carpet pile on a 24 texel tile.
+    for (const Case& c : {Case{"plane", 16, 1.f, 1}, Case{"carpet", 24, 3.f, 3}}) {
+        DYNAMIC_SECTION(c.preset << " " << c.size) {
+            const fs::path dir = scratch("auto_" + c.preset);
+            const std::string h = std::to_string(c.height);
+            Run r = lvst_run("-q gen " + c.preset + " --size " + std::to_string(c.size) +
+                                 " --height " + h + " --lights 9 -o \"" + (dir / "btf").string() + "\"",
+                             dir / "gen.log");
+            INFO(r.output);
+            REQUIRE(r.status == 0);
+            r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "m.lvst").string() +
+                             "\" --sweeps 1 --max-samples 64 --threads 2",
+                         dir / "fit.log");
+            INFO(r.output);
+            REQUIRE(r.status == 0);
+            // It says what it picked and why.
+            REQUIRE(r.output.find("heights: ") != std::string::npos);
+            REQUIRE(r.output.find("layers: ") != std::string::npos);
+            const Material m = read_material(dir / "m.lvst");
+            // The top layer sits near the top of the relief: within a texel (the estimate sees
+            // the visible surface, which lies a little below a rounded top).
+            CHECK(m.layers.front().height == Approx(c.height).margin(1.0));
+            CHECK(m.layer_count() >= c.min_layers);
+            CHECK(m.layers.back().height == Approx(0.f).margin(0.01));
+        }
+    }
+}
+
+TEST_CASE("on a ray-traced preset the layered fit beats a one-layer fit, clearly at grazing views",
+          "[fit][cli]") {
+    const fs::path dir = scratch("layered_vs_flat");
+    const std::string gen = "-q gen pebbles --size 24 --height 4 --lights 27 ";
+    Run r = lvst_run(gen + "-o \"" + (dir / "btf").string() + "\"", dir / "gen.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    // The same scene seen at 76, 78 and 80 degrees, a test set of its own.
+    r = lvst_run(gen + "--grazing -o \"" + (dir / "grazing").string() + "\"", dir / "gen_g.log");
+    REQUIRE(r.status == 0);
+    const std::string common = " --holdout 0.15 --seed 5 --threads 2";
+    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "layered.lvst").string() +
+                     "\" --layers 4 --heights 0:4" + common,
+                 dir / "fit_layered.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    // The one-layer fit sits at the middle of the same range (its best single height).
+    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "flat.lvst").string() +
+                     "\" --layers 1 --heights 0:4" + common,
+                 dir / "fit_flat.log");
+    REQUIRE(r.status == 0);
+    auto eval = [&](const std::string& m, const std::string& set, const std::string& extra) {
+        const fs::path json = dir / (m + "_" + set + ".json");
+        const Run e = lvst_run("-q eval \"" + (dir / (m + ".lvst")).string() + "\" \"" +
+                                   (dir / set).string() + "\" " + extra + " --json \"" +
+                                   json.string() + "\"",
+                               dir / (m + "_" + set + ".log"));
+        REQUIRE(e.status == 0);
+        return psnr_at(read_json(json));
+    };
+    const double layered_held = eval("layered", "btf", "--holdout 0.15 --seed 5");
+    const double flat_held = eval("flat", "btf", "--holdout 0.15 --seed 5");
+    const double layered_grazing = eval("layered", "grazing", "");
+    const double flat_grazing = eval("flat", "grazing", "");
+    INFO("held-out: layered " << layered_held << " dB, one layer " << flat_held << " dB; grazing: "
+                              << layered_grazing << " vs " << flat_grazing << " dB");
+    CHECK(layered_held > flat_held);
+    // "Clearly": by more than 0.3 dB on the 76-80 degree views, where the flat texture's
+    // missing parallax shows most (measured: +0.5 dB here, +1.4 dB on the held-out views; both
+    // fits are far from the ray-traced truth, ~14-17 dB, so the margin is kept modest).
+    CHECK(layered_grazing > flat_grazing + 0.3);
+}
+
+TEST_CASE("fit and eval reject bad input with one line naming the problem", "[fit][cli]") {
+    const fs::path dir = scratch("bad_input");
+    Run r = lvst_run("fit \"" + (dir / "missing").string() + "\" -o \"" + (dir / "m.lvst").string() + "\"",
+                     dir / "missing.log");
+    CHECK(r.status != 0);
+    CHECK(r.output.find("lvst: error:") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "m.lvst"));
+    r = lvst_run("-q gen plane --size 8 --lights 2 --views 2 -o \"" + (dir / "btf").string() + "\"",
+                 dir / "gen.log");
+    REQUIRE(r.status == 0);
+    r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "m.lvst").string() +
+                     "\" --brdf phong",
+                 dir / "brdf.log");
+    CHECK(r.status != 0);
+    CHECK(r.output.find("--brdf") != std::string::npos);
+    r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "m.lvst").string() +
+                     "\" --holdout 1.5",
+                 dir / "holdout.log");
+    CHECK(r.status != 0);
+    CHECK(r.output.find("--holdout") != std::string::npos);
+    r = lvst_run("eval \"" + (dir / "nothing.lvst").string() + "\" \"" + (dir / "btf").string() + "\"",
+                 dir / "eval.log");
+    CHECK(r.status != 0);
+    CHECK(r.output.find("lvst: error:") != std::string::npos);
+}
