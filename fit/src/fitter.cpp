@@ -345,14 +345,21 @@ public:
         const int layers = m_.layer_count();
         const std::size_t solve = options_.max_samples;
         const std::size_t lls = options_.attenuation_samples;
-        // Planned work in samples drawn, for the overall progress and ETA.
-        const double per_sweep = double(layers) * double(solve) +
-                                 double(layers - 1) * double(solve + lls);
-        planned_ = double(options_.sweeps) * per_sweep +
+        // Planned work in samples drawn, for the overall progress and ETA: the first sweep
+        // solves each upper layer twice plus Eq. 13, later sweeps once (twice plus Eq. 13
+        // when the attenuation is not joint), then Eq. 14.
+        const bool warm = options_.initial != nullptr;
+        const double upper = double(layers - 1);
+        const double first = double(solve) + upper * double(2 * solve + lls);
+        const double later = options_.joint_attenuation && !options_.opaque_every_sweep
+                                 ? double(layers) * double(solve)
+                                 : first;
+        planned_ = (options_.sweeps > 0 ? (warm ? later : first) : 0.0) +
+                   double(std::max(0, options_.sweeps - 1)) * later +
                    (options_.shadowed_refit && options_.shadowed_from_sweep > options_.sweeps
                         ? double(layers) * double(solve)
                         : 0.0) +
-                   double(layers - 1) * double(lls);
+                   upper * double(lls);
         if (progress_) progress_->begin("fit", planned_);
 
         bool shadowed = false;

@@ -82,10 +82,12 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
         LvstTexel t = lvst_sample_layer(n, q);
         // lvst_layer_radiance() inlined so that the shadow lookups are skipped where they
         // cannot matter: a layer lit from behind its normal reflects nothing, and below a
-        // fully opaque layer nothing is seen (the CPU adds exact zeros there).
+        // fully opaque layer nothing is seen (the CPU adds exact zeros there). On a mesh the
+        // light can also sink below the base surface (wi.z <= 0), a case the model (fitted to
+        // directions above the surface) does not cover: the macro-surface shadows it.
         vec3 nn = lvst_normal(t.nxy);
         float cos_i = dot(nn, wi);
-        if (cos_i > 0.0 && transmittance > 0.0) {
+        if (cos_i > 0.0 && transmittance > 0.0 && wi.z > 0.0) {
             vec3 light = li * lvst_light_transmittance(n, q, light_shift);
             lo += transmittance * (lvst_brdf(t, nn, wi, wo) * ((light + vec3(t.ld)) * cos_i));
         }

@@ -37,7 +37,10 @@ void main() {
     vec2 p = lvst_texel_position(lvst_v_uv);
     LvstTexel texel = lvst_sample_layer(lvst_v_layer, p);
     float shadow = lvst_light_transmittance(lvst_v_layer, p, lvst_parallax_per_height(wi));
-    vec3 ll = lvst_layer_radiance(texel, wi, wo, lvst_light_radiance.rgb * shadow);
+    // Light below the base surface (wi.z <= 0) is shadowed by the macro-surface, as in
+    // lvst_shade_layers().
+    vec3 ll = wi.z > 0.0 ? lvst_layer_radiance(texel, wi, wo, lvst_light_radiance.rgb * shadow)
+                         : vec3(0.0);
 #if LVST_SHELL_COVERAGE
     float opacity = 1.0 - texel.a;
     if (opacity <= 1.0 - LVST_SHELL_ALPHA_CUTOFF) discard;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include <Eigen/Core>
 
@@ -45,13 +46,20 @@ std::vector<std::pair<int, int>> centres_of(int width, int height, bool wrap, in
     const int x1 = wrap ? width : width - r, y1 = wrap ? height : height - r;
     std::vector<std::pair<int, int>> c;
     if (x1 <= x0 || y1 <= y0) return c;
-    const std::size_t total = static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
-    // A regular lattice with about max_count points (all of them when fewer).
-    const int stride = total <= max_count
-                           ? 1
-                           : static_cast<int>(std::ceil(std::sqrt(double(total) / double(max_count))));
-    for (int y = y0; y < y1; y += stride)
-        for (int x = x0; x < x1; x += stride) c.emplace_back(x, y);
+    const std::size_t nx = static_cast<std::size_t>(x1 - x0);
+    const std::size_t total = nx * static_cast<std::size_t>(y1 - y0);
+    if (total <= max_count) {
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) c.emplace_back(x, y);
+        return c;
+    }
+    // A fixed pseudo-random subset: a regular lattice could line up with a patch grid and
+    // sample only seams (or never).
+    std::mt19937_64 rng(0x5eed);
+    for (std::size_t i = 0; i < max_count; ++i) {
+        const std::size_t t = rng() % total;
+        c.emplace_back(x0 + static_cast<int>(t % nx), y0 + static_cast<int>(t / nx));
+    }
     return c;
 }
 

@@ -18,7 +18,7 @@ struct HeightEstimateOptions {
     float step = 0.25f;            // candidate height spacing in texels
     float max_abs_height = 16.f;   // candidates lie in [-max, max] (also limited by image size)
     float min_view_theta = 30.f;   // views used against the reference (enough parallax)
-    int max_pairs = 24;            // (reference, view) pairs compared, spread over the set
+    int max_pairs = 16;            // (reference, view) pairs compared, spread over the set
     int window = 7;                // NCC window side in pixels
     float percentile = 0.03f;      // the range is [p, 1 - p] of the per-pixel heights
     float min_score = 0.3f;        // mean NCC a pixel's best height needs to vote

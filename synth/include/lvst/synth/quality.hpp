@@ -6,7 +6,7 @@ namespace lvst::synth {
 
 struct PatchEnergyOptions {
     int radius = 2;            // neighbourhoods are (2 radius + 1)^2 texels
-    int max_queries = 4096;    // output neighbourhoods evaluated (a regular subset beyond this)
+    int max_queries = 4096;    // output neighbourhoods evaluated (a fixed random subset beyond this)
     float attenuation_weight = 1.f;
     int threads = 0;
 };
