@@ -71,8 +71,15 @@ struct Run {
     double seconds = 0.0;
     double cpu = 0.0;
     SynthStats stats;
-    double energy = 0.0;
+    PatchEnergy energy;
 };
+
+std::string energy_text(const PatchEnergy& e) {
+    char b[160];
+    std::snprintf(b, sizeof b, "patch energy mean %.5f (p90 %.4f, p99 %.4f, max %.4f)", e.mean,
+                  e.p90, e.p99, e.max);
+    return b;
+}
 
 Run run_synthesis(const Material& ex, SynthOptions o, bool energy) {
     NullProgress quiet;
@@ -82,7 +89,7 @@ Run run_synthesis(const Material& ex, SynthOptions o, bool energy) {
     r.seconds = now_s() - t0;
     r.cpu = cpu_s() - c0;
     r.stats = res.stats;
-    if (energy) r.energy = patch_energy(ex, res.material, {.threads = o.threads});
+    if (energy) r.energy = patch_energy_summary(ex, res.material, {.threads = o.threads});
     return r;
 }
 
@@ -108,16 +115,16 @@ int bench(int threads, const std::vector<int>& sizes, bool brute, bool lafortune
         std::printf("\n== %dx%d, tileable\n", size, size);
         const Run f = run_synthesis(ex, o, true);
         std::printf("FLANN       %7.2f s wall, %7.2f s CPU  (wall: index %.2f, place %.2f, gather %.2f)  "
-                    "%d patches of %d, overlap %d, %d feature dims (%.1f%% variance)  patch energy %.5f\n",
+                    "%d patches of %d, overlap %d, %d feature dims (%.1f%% variance)\n            %s\n",
                     f.seconds, f.cpu, f.stats.seconds_index, f.stats.seconds_place, f.stats.seconds_apply,
                     f.stats.patches, f.stats.patch, f.stats.overlap, f.stats.feature_dims,
-                    100.0 * f.stats.feature_variance_kept, f.energy);
+                    100.0 * f.stats.feature_variance_kept, energy_text(f.energy).c_str());
         if (brute) {
             SynthOptions b = o;
             b.search = CandidateSearch::BruteForce;
             const Run r = run_synthesis(ex, b, true);
-            std::printf("brute force %7.2f s wall, %7.2f s CPU  (wall: place %.2f)  patch energy %.5f\n",
-                        r.seconds, r.cpu, r.stats.seconds_place, r.energy);
+            std::printf("brute force %7.2f s wall, %7.2f s CPU  (wall: place %.2f)\n            %s\n",
+                        r.seconds, r.cpu, r.stats.seconds_place, energy_text(r.energy).c_str());
             std::printf("speed-up    %7.1fx wall, %.1fx CPU, %.1fx search+placement wall (FLANN's "
                         "index build included)\n",
                         r.seconds / f.seconds, r.cpu / f.cpu,
@@ -133,8 +140,8 @@ int bench(int threads, const std::vector<int>& sizes, bool brute, bool lafortune
                     double(st.recall_hits) / std::max(1, st.recall_queries), st.recall_queries,
                     st.recall_error_ratio);
         const Material rnd = apply_coord_map(ex, random_patches(ex, size, size, f.stats.patch, 1), true, threads);
-        std::printf("random patches (no search, no cut): patch energy %.5f\n",
-                    patch_energy(ex, rnd, {.threads = threads}));
+        std::printf("random patches (no search, no cut): %s\n",
+                    energy_text(patch_energy_summary(ex, rnd, {.threads = threads})).c_str());
     }
     return 0;
 }

@@ -23,7 +23,7 @@ EvaluationReport evaluate_material(const Material& m, const SampleSource& source
                                           std::to_string(source.height));
     std::vector<std::size_t> all;
     if (subset.empty()) {
-        all.resize(source.size());
+        all.assign(source.size(), 0);
         std::iota(all.begin(), all.end(), std::size_t{0});
         subset = all;
     }

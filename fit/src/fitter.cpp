@@ -350,11 +350,11 @@ public:
         // when the attenuation is not joint), then Eq. 14.
         const bool warm = options_.initial != nullptr;
         const double upper = double(layers - 1);
-        const double first = double(solve) + upper * double(2 * solve + lls);
+        const double first_sweep = double(solve) + upper * double(2 * solve + lls);
         const double later = options_.joint_attenuation && !options_.opaque_every_sweep
                                  ? double(layers) * double(solve)
-                                 : first;
-        planned_ = (options_.sweeps > 0 ? (warm ? later : first) : 0.0) +
+                                 : first_sweep;
+        planned_ = (options_.sweeps > 0 ? (warm ? later : first_sweep) : 0.0) +
                    double(std::max(0, options_.sweeps - 1)) * later +
                    (options_.shadowed_refit && options_.shadowed_from_sweep > options_.sweeps
                         ? double(layers) * double(solve)
@@ -489,7 +489,7 @@ private:
         }
         const ParamScales scales = param_scales();
         SolverState st;
-        st.theta.resize(texels_ * NP);
+        st.theta.assign(texels_ * NP, 0.f);
         // The curvature gathered by this layer's previous solve of the same shape carries
         // over, discounted (other layers have moved since): later solves then take informed
         // steps from their first sample instead of starting from the prior again.

@@ -67,6 +67,11 @@ std::vector<std::pair<int, int>> centres_of(int width, int height, bool wrap, in
 
 double patch_energy(const Material& exemplar, const Material& output,
                     const PatchEnergyOptions& options) {
+    return patch_energy_summary(exemplar, output, options).mean;
+}
+
+PatchEnergy patch_energy_summary(const Material& exemplar, const Material& output,
+                                 const PatchEnergyOptions& options) {
     if (exemplar.layer_count() != output.layer_count())
         throw InputError("patch energy: exemplar and output have different layer counts");
     const int r = std::max(0, options.radius);
@@ -83,26 +88,36 @@ double patch_energy(const Material& exemplar, const Material& output,
                                static_cast<std::size_t>(std::max(1, options.max_queries)));
     if (ce.empty() || co.empty())
         throw InputError("patch energy: materials smaller than one neighbourhood");
-    const RowMatrix e = neighbourhoods(fe, dims, exemplar.width, exemplar.height, exemplar.tileable, r, ce);
+    const RowMatrix ex_n = neighbourhoods(fe, dims, exemplar.width, exemplar.height, exemplar.tileable, r, ce);
     const RowMatrix q = neighbourhoods(fo, dims, output.width, output.height, output.tileable, r, co);
-    const Eigen::VectorXf e2 = e.rowwise().squaredNorm();
+    const Eigen::VectorXf e2 = ex_n.rowwise().squaredNorm();
     // Exact nearest neighbours by |q|^2 + |e|^2 - 2 q.e, a matrix product per block of queries.
     std::vector<double> best(co.size());
     parallel_for(co.size(), options.threads, 256, [&](std::size_t b, std::size_t en) {
         const auto qb = q.middleRows(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(en - b));
-        const Eigen::MatrixXf dots = qb * e.transpose();
+        const Eigen::MatrixXf dots = qb * ex_n.transpose();
         for (std::size_t i = b; i < en; ++i) {
             const Eigen::Index row = static_cast<Eigen::Index>(i - b);
             Eigen::Index arg = 0;
             (e2.transpose().array() - 2.f * dots.row(row).array()).minCoeff(&arg);
             // The expansion cancels badly near 0; the distance itself is recomputed directly.
-            const double d2 = (qb.row(row) - e.row(arg)).cast<double>().squaredNorm();
+            const double d2 = (qb.row(row) - ex_n.row(arg)).cast<double>().squaredNorm();
             best[i] = std::sqrt(d2 / double(q.cols()));
         }
     });
+    PatchEnergy e;
+    e.neighbourhoods = best.size();
     double sum = 0.0;
     for (double v : best) sum += v;
-    return sum / double(best.size());
+    e.mean = sum / double(best.size());
+    std::sort(best.begin(), best.end());
+    auto quantile = [&](double fraction) {
+        return best[std::min(best.size() - 1, static_cast<std::size_t>(fraction * double(best.size())))];
+    };
+    e.p90 = quantile(0.90);
+    e.p99 = quantile(0.99);
+    e.max = best.back();
+    return e;
 }
 
 }  // namespace lvst::synth

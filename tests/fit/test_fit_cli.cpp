@@ -53,37 +53,54 @@ double psnr_at(const nlohmann::json& j) { return j["overall"]["psnr_srgb"].get<d
 
 }  // namespace
 
-TEST_CASE("a gen --from render of three known layers is fitted back to 40 dB on held-out pairs",
+TEST_CASE("gen --from renders of known materials are fitted back to 40 dB on held-out pairs",
           "[fit][cli]") {
-    const fs::path dir = scratch("from_model");
-    const Material truth = fit::test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
-    write_material(truth, dir / "truth.lvst");
-    Run r = lvst_run("-q gen --from \"" + (dir / "truth.lvst").string() + "\" --lights 41 -o \"" +
-                         (dir / "btf").string() + "\"",
-                     dir / "gen.log");
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "fit.lvst").string() +
-                     "\" --layers 3 --heights 0:2 --holdout 0.1 --seed 3 --sweeps 6 "
-                     "--max-samples 512 --threads 2",
-                 dir / "fit.log");
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    CHECK(r.output.find("held-out") != std::string::npos);  // the summary line
-    r = lvst_run("-q eval \"" + (dir / "fit.lvst").string() + "\" \"" + (dir / "btf").string() +
-                     "\" --holdout 0.1 --seed 3 --json \"" + (dir / "eval.json").string() + "\"",
-                 dir / "eval.log");
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    const nlohmann::json j = read_json(dir / "eval.json");
-    CHECK(j["subset"] == "holdout");
-    CHECK(j["by_view_theta"].size() == 6);  // the six UBO2003 view rings
-    // 8-bit sRGB input caps an exact model at ~59 dB; 40 dB is the solver criterion.
-    CHECK(psnr_at(j) >= 40.0);
-    const Material fitted = read_material(dir / "fit.lvst");
-    CHECK(fitted.fit.seconds > 0.0);
-    CHECK(fitted.fit.samples > 0);
-    CHECK(fitted.fit.rmse >= 0.0);
+    struct Case {
+        std::string name;
+        std::vector<float> heights;
+        BrdfModel brdf;
+        std::string fit_args;
+    };
+    const Case cases[] = {
+        {"three diffuse layers", {2.f, 1.f, 0.f}, BrdfModel::Diffuse,
+         "--layers 3 --heights 0:2 --sweeps 8 --max-samples 512"},
+        {"one lafortune layer", {0.5f}, BrdfModel::Lafortune, "--layers 1 --heights 0:1 --brdf lafortune"},
+    };
+    for (const Case& c : cases) {
+        DYNAMIC_SECTION(c.name) {
+            const fs::path dir = scratch("from_model_" + std::to_string(c.heights.size()));
+            const Material truth = fit::test::known_material(16, c.heights, c.brdf, 2);
+            write_material(truth, dir / "truth.lvst");
+            Run r = lvst_run("-q gen --from \"" + (dir / "truth.lvst").string() + "\" --lights 41 -o \"" +
+                                 (dir / "btf").string() + "\"",
+                             dir / "gen.log");
+            INFO(r.output);
+            REQUIRE(r.status == 0);
+            r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "fit.lvst").string() +
+                             "\" --holdout 0.1 --seed 3 --threads 2 " + c.fit_args,
+                         dir / "fit.log");
+            INFO(r.output);
+            REQUIRE(r.status == 0);
+            CHECK(r.output.find("held-out") != std::string::npos);  // the summary line
+            r = lvst_run("-q eval \"" + (dir / "fit.lvst").string() + "\" \"" + (dir / "btf").string() +
+                             "\" --holdout 0.1 --seed 3 --json \"" + (dir / "eval.json").string() + "\"",
+                         dir / "eval.log");
+            INFO(r.output);
+            REQUIRE(r.status == 0);
+            const nlohmann::json j = read_json(dir / "eval.json");
+            CHECK(j["subset"] == "holdout");
+            CHECK(j["by_view_theta"].size() == 6);  // the six UBO2003 view rings
+            // 8-bit sRGB input caps an exact model at ~59 dB; 40 dB is the solver criterion.
+            INFO("held-out PSNR " << psnr_at(j));
+            CHECK(psnr_at(j) >= 40.0);
+            const Material fitted = read_material(dir / "fit.lvst");
+            CHECK(fitted.brdf == c.brdf);
+            CHECK(fitted.layer_count() == static_cast<int>(c.heights.size()));
+            CHECK(fitted.fit.seconds > 0.0);
+            CHECK(fitted.fit.samples > 0);
+            CHECK(fitted.fit.rmse >= 0.0);
+        }
+    }
 }
 
 TEST_CASE("fit with no options estimates the height range of gen presets of different "

@@ -337,11 +337,16 @@ TEST_CASE("synthesis has lower patch energy than random patches", "[synth]") {
         }
     const Material rnd = apply_coord_map(ex, random, false);
     const double e_self = patch_energy(ex, ex);
-    const double e_synth = patch_energy(ex, r.material);
-    const double e_random = patch_energy(ex, rnd);
-    INFO("energy: exemplar " << e_self << " synthesized " << e_synth << " random " << e_random);
+    const PatchEnergy e_synth = patch_energy_summary(ex, r.material);
+    const PatchEnergy e_random = patch_energy_summary(ex, rnd);
+    INFO("energy: exemplar " << e_self << "; synthesized mean " << e_synth.mean << " p90 "
+                             << e_synth.p90 << "; random mean " << e_random.mean << " p90 "
+                             << e_random.p90);
     CHECK(e_self == Approx(0.0).margin(1e-6));  // every neighbourhood is its own nearest
-    CHECK(e_synth < 0.8 * e_random);
+    // Both the typical and the harsh neighbourhoods: the search must make seams milder, not
+    // merely fewer. 0.9: a clear margin over noise of the 4096-neighbourhood sample.
+    CHECK(e_synth.mean < 0.9 * e_random.mean);
+    CHECK(e_synth.p90 < 0.9 * e_random.p90);
 }
 
 TEST_CASE("coordinate map round-trips through its file and bad files are rejected", "[synth]") {

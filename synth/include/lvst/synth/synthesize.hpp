@@ -40,9 +40,12 @@ struct SynthOptions {
     int candidates = 24;      // FLANN neighbours re-ranked by the exact overlap error
     int descriptor_dims = 16; // PCA dimensions of the overlap descriptors the k-d tree indexes
     int cut_candidates = 8;   // best of those by overlap error whose boundary cuts are compared
-    float tolerance = 0.1f;   // choose uniformly among candidates within (1 + tolerance) x best cut
-    // Candidates that would continue a neighbour's source (within `overlap` texels of it) are
-    // skipped, so the output is a rearrangement and never the exemplar copied verbatim.
+    // Choose uniformly among the candidates whose cut costs within (1 + tolerance) x the best.
+    // Patches that close the torus (placed sides right or below) search 4x the candidates and
+    // take the best: they have three or four sides to match.
+    float tolerance = 0.1f;
+    // Candidates that would continue a placed neighbour's source (within overlap / 2 texels of
+    // it) are skipped, so the output is a rearrangement and never the exemplar copied verbatim.
     bool allow_verbatim = false;
     bool measure_recall = false;  // Flann only: also run the brute-force search, for SynthStats
     int threads = 0;          // <= 0: all hardware threads; the result does not depend on it
@@ -63,8 +66,9 @@ struct SynthStats {
     PatchGrid grid;
     int feature_dims = 0;          // per-texel feature dimensions after PCA
     double feature_variance_kept = 1.0;  // fraction of the feature variance PCA kept
-    double mean_overlap_error = 0.0;     // mean per-texel squared feature error of chosen patches
-    double mean_cut_error = 0.0;         // mean squared feature error along the boundary cuts
+    // In the (standardized, PCA-reduced) feature space, summed over its dimensions:
+    double mean_overlap_error = 0.0;     // mean per-texel squared error of the chosen patches
+    double mean_cut_error = 0.0;         // mean squared difference across the boundary cuts
     // measure_recall: patches whose exact best candidate was among FLANN's, and how many were
     // checked; mean ratio of the best error FLANN found to the exact best error.
     int recall_hits = 0;
