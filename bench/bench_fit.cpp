@@ -53,14 +53,22 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-        if (a == "--size") size = std::atoi(next().c_str());
-        else if (a == "--preset") preset = next();
-        else if (a == "--threads") threads = std::atoi(next().c_str());
-        else if (a == "--data") data = next();
-        else if (a == "--spp") spp = std::atoi(next().c_str());
-        else if (a == "--brdf") brdf_name = next();
-        else if (a == "--holdout") holdout = std::atof(next().c_str());
-        else if (a == "--no-long") run_long = false;
+        if (a == "--size")
+            size = std::atoi(next().c_str());
+        else if (a == "--preset")
+            preset = next();
+        else if (a == "--threads")
+            threads = std::atoi(next().c_str());
+        else if (a == "--data")
+            data = next();
+        else if (a == "--spp")
+            spp = std::atoi(next().c_str());
+        else if (a == "--brdf")
+            brdf_name = next();
+        else if (a == "--holdout")
+            holdout = std::atof(next().c_str());
+        else if (a == "--no-long")
+            run_long = false;
         else {
             std::fprintf(stderr, "unknown argument %s\n", a.c_str());
             return 2;
@@ -72,8 +80,9 @@ int main(int argc, char** argv) {
         return 2;
     }
     if (data.empty())
-        data = (fs::temp_directory_path() / ("lvst_bench_fit_" + preset + "_" + std::to_string(size)))
-                   .string();
+        data =
+            (fs::temp_directory_path() / ("lvst_bench_fit_" + preset + "_" + std::to_string(size)))
+                .string();
     if (!fs::exists(fs::path(data) / "btf.json")) {
         const std::string cmd = std::string("\"") + LVST_EXE + "\" -q gen " + preset + " --size " +
                                 std::to_string(size) + " --spp " + std::to_string(spp) + " -o \"" +
@@ -95,16 +104,18 @@ int main(int argc, char** argv) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const SampleSource source = make_sample_source(set, store);
         const SampleSplit split = split_samples(source.size(), holdout, 1);
-        std::printf("data set %s: %dx%d, %zu samples (%zu held out), %.1f MiB resident, loaded in "
-                    "%.1f s\n",
-                    data.c_str(), set.width, set.height, source.size(), split.holdout.size(),
-                    double(store.bytes()) / (1024.0 * 1024.0), load_s);
+        std::printf(
+            "data set %s: %dx%d, %zu samples (%zu held out), %.1f MiB resident, loaded in "
+            "%.1f s\n",
+            data.c_str(), set.width, set.height, source.size(), split.holdout.size(),
+            double(store.bytes()) / (1024.0 * 1024.0), load_s);
 
         HeightEstimateOptions ho;
         ho.threads = threads;
         const auto t1 = std::chrono::steady_clock::now();
         const HeightEstimate est = estimate_height_range(source, ho);
-        const double est_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        const double est_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
         const float bottom = est.found ? est.bottom : 0.f, top = est.found ? est.top : 0.f;
         const LayerChoice choice = choose_layer_count(bottom, top);
         std::printf("heights %.2f:%.2f in %.2f s (%s)\n%s\n", bottom, top, est_s,
@@ -117,18 +128,22 @@ int main(int argc, char** argv) {
             o.heights = layer_heights(bottom, top, layers);
             if (sweeps > 0) o.sweeps = sweeps;
             const FitResult r = fit_material(source, split.train, o, &quiet);
-            const EvaluationReport e = evaluate_material(r.material, source, split.holdout, {}, threads);
-            Row row{name, layers, r.seconds, r.samples_used, e.overall.rmse(), e.overall.psnr_srgb()};
-            std::printf("  %-22s %d layer(s): %7.1f s, %5zu samples used, held-out RMSE %.5f, PSNR "
-                        "%.2f dB\n",
-                        name.c_str(), layers, row.seconds, row.samples, row.rmse, row.psnr);
+            const EvaluationReport e =
+                evaluate_material(r.material, source, split.holdout, {}, threads);
+            Row row{name,           layers,           r.seconds,
+                    r.samples_used, e.overall.rmse(), e.overall.psnr_srgb()};
+            std::printf(
+                "  %-22s %d layer(s): %7.1f s, %5zu samples used, held-out RMSE %.5f, PSNR "
+                "%.2f dB\n",
+                name.c_str(), layers, row.seconds, row.samples, row.rmse, row.psnr);
             std::fflush(stdout);
             return row;
         };
         std::vector<Row> rows;
         rows.push_back(run("baseline (one layer)", 1, 0));
         rows.push_back(run("layered (default)", choice.layers, 0));
-        if (run_long) rows.push_back(run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps));
+        if (run_long)
+            rows.push_back(run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps));
 
         std::printf("\n%-22s %6s %9s %8s %10s %9s %12s\n", "fit", "layers", "time s", "samples",
                     "RMSE", "PSNR dB", "time/baseline");

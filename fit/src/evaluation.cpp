@@ -14,8 +14,8 @@
 namespace lvst::fit {
 
 EvaluationReport evaluate_material(const Material& m, const SampleSource& source,
-                                   std::span<const std::size_t> subset,
-                                   const EvalOptions& options, int threads, Progress* progress) {
+                                   std::span<const std::size_t> subset, const EvalOptions& options,
+                                   int threads, Progress* progress) {
     if (m.width != source.width || m.height != source.height)
         throw InputError(source.name, "material is " + std::to_string(m.width) + "x" +
                                           std::to_string(m.height) + " but the samples are " +

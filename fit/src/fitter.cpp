@@ -76,8 +76,9 @@ public:
         block_.pixels.resize(block_.ids.size() * texels_ * 3);
         parallel_for(block_.ids.size(), threads_, 1, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i)
-                source_.decode(block_.ids[i],
-                               std::span<float>(block_.pixels.data() + i * texels_ * 3, texels_ * 3));
+                source_.decode(
+                    block_.ids[i],
+                    std::span<float>(block_.pixels.data() + i * texels_ * 3, texels_ * 3));
         });
         return block_;
     }
@@ -114,9 +115,13 @@ struct LayerContext {
 
 class ContextBuilder {
 public:
-    ContextBuilder(const Material& m, const SampleSource& source, int layer, const EvalOptions& eval,
-                   FitLookup lookup)
-        : m_(m), source_(source), layer_(layer), eval_(eval), lookup_(lookup),
+    ContextBuilder(const Material& m, const SampleSource& source, int layer,
+                   const EvalOptions& eval, FitLookup lookup)
+        : m_(m),
+          source_(source),
+          layer_(layer),
+          eval_(eval),
+          lookup_(lookup),
           terms_(m.layers.size()) {}
 
     // False when the sample cannot be used for this texel: a footprint outside a non-tileable
@@ -126,7 +131,8 @@ public:
                bool need_below, float min_visibility, LayerContext& c) {
         const int n = layer_;
         const int w = source_.width, h = source_.height;
-        const glm::vec2 q{static_cast<float>(texel % m_.width), static_cast<float>(texel / m_.width)};
+        const glm::vec2 q{static_cast<float>(texel % m_.width),
+                          static_cast<float>(texel / m_.width)};
         const glm::vec2 shift = m_.layers[n].height * g.view_shift;
         glm::vec2 p;
         if (lookup_ == FitLookup::NearestPixel) {
@@ -157,7 +163,7 @@ public:
                     return false;
             }
             c.measured = lookup_ == FitLookup::CatmullRom ? sample_catmull_rom(image, p)
-                                                         : sample_bilinear(image, f);
+                                                          : sample_bilinear(image, f);
         }
 
         evaluate_ray(m_, g, eval_, p, terms_);
@@ -179,7 +185,8 @@ public:
             d.x -= float(m_.width) * std::round(d.x / float(m_.width));
             d.y -= float(m_.height) * std::round(d.y / float(m_.height));
         }
-        c.own_weight = (1.f - std::fmin(1.f, std::abs(d.x))) * (1.f - std::fmin(1.f, std::abs(d.y)));
+        c.own_weight =
+            (1.f - std::fmin(1.f, std::abs(d.x))) * (1.f - std::fmin(1.f, std::abs(d.y)));
         if (c.own_weight <= 0.f) return false;
         c.at_lookup = sample_layer(m_.layers[n], m_.brdf,
                                    bilinear_footprint(m_.width, m_.height, m_.tileable, at));
@@ -374,13 +381,13 @@ public:
             const bool diffuse_sweep = sweep == 0 && options_.lafortune_diffuse_first &&
                                        options_.brdf == BrdfModel::Lafortune && !options_.initial;
             for (int n = layers - 1; n >= 0; --n) {
-                std::string line = "sweep " + std::to_string(sweep + 1) + (shadowed ? " (shadows)" : "") +
-                                   ", layer " + std::to_string(n + 1) + "/" +
-                                   std::to_string(layers) + " (h " + format(m_.layers[n].height, 2) +
-                                   "):";
+                std::string line = "sweep " + std::to_string(sweep + 1) +
+                                   (shadowed ? " (shadows)" : "") + ", layer " +
+                                   std::to_string(n + 1) + "/" + std::to_string(layers) + " (h " +
+                                   format(m_.layers[n].height, 2) + "):";
                 if (n == layers - 1) {
-                    const SolveStats s = solve_brdf(n, shadowed, sweep == 0 && !options_.initial, false,
-                                                    false, diffuse_sweep);
+                    const SolveStats s = solve_brdf(n, shadowed, sweep == 0 && !options_.initial,
+                                                    false, false, diffuse_sweep);
                     line += " brdf " + describe(s);
                 } else {
                     // Eq. 13: first make the layer opaque and fit its radiance (opaque in the
@@ -397,14 +404,15 @@ public:
                     // The radiance fitted while opaque is then refitted with a_n fixed, which
                     // makes Eq. 13's alpha1 redundant (or, once Eq. 13 has placed a_n, jointly
                     // with it).
-                    const SolveStats s1 = solve_brdf(n, shadowed, false, false, joint, diffuse_sweep);
+                    const SolveStats s1 =
+                        solve_brdf(n, shadowed, false, false, joint, diffuse_sweep);
                     if (joint) {
                         const auto a = m_.layers[n].plane(Channel::A);
                         mean_a = std::accumulate(a.begin(), a.end(), 0.0) / double(texels_);
                     }
-                    line += (reopaque ? " opaque " + describe(s0) : std::string(joint ? " joint a" : " current Ll")) +
-                            ", mean a " + format(mean_a, 3) +
-                            ", brdf " + describe(s1);
+                    line += (reopaque ? " opaque " + describe(s0)
+                                      : std::string(joint ? " joint a" : " current Ll")) +
+                            ", mean a " + format(mean_a, 3) + ", brdf " + describe(s1);
                 }
                 note(line);
             }
@@ -458,8 +466,10 @@ private:
         // the first steps of a new solve from throwing it away.
         prior_scale_ = sweep_ > 0 || options_.initial ? options_.warm_prior_scale : 1.0;
         if (options_.brdf == BrdfModel::Lafortune && !diffuse_part)
-            return joint ? solve_brdf_impl<kLafortuneParamCount, true>(n, shadows, initialise, opaque)
-                         : solve_brdf_impl<kLafortuneParamCount, false>(n, shadows, initialise, opaque);
+            return joint
+                       ? solve_brdf_impl<kLafortuneParamCount, true>(n, shadows, initialise, opaque)
+                       : solve_brdf_impl<kLafortuneParamCount, false>(n, shadows, initialise,
+                                                                      opaque);
         return joint ? solve_brdf_impl<kDiffuseParamCount, true>(n, shadows, initialise, opaque)
                      : solve_brdf_impl<kDiffuseParamCount, false>(n, shadows, initialise, opaque);
     }
@@ -561,20 +571,22 @@ private:
                         unpack_params(model, v, p);
                         float a = opaque ? 0.f : c.at_lookup.a;
                         if constexpr (JointA) a += wq * (theta[NB] - start_a);
-                        const glm::vec3 ll = layer_radiance_jacobian(model, p, g.dirs.wi,
-                                                                     g.dirs.wo, c.light, jac);
+                        const glm::vec3 ll =
+                            layer_radiance_jacobian(model, p, g.dirs.wi, g.dirs.wo, c.light, jac);
                         // A lobe base above 1 with a large exponent overflows: such a sample
                         // says nothing usable about the parameters.
                         if (!all_finite(ll, jac, NB)) continue;
                         // Forgetting (Eq. 11), moved smoothly from l0 towards 1.
-                        const double lambda = 1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
+                        const double lambda =
+                            1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
                         P /= lambda;
                         const double scale = double(c.visibility) * double(wq);
                         // The texel shares this residual with the neighbours in its lookup,
                         // which all correct it at once. Counting the curvature as if the whole
                         // lookup moved with the texel (g g^T / w_q) makes the simultaneous
                         // steps add up to one correction instead of 1 / w_q of them.
-                        const double curvature = options_.coupled_curvature ? 1.0 / std::sqrt(double(wq)) : 1.0;
+                        const double curvature =
+                            options_.coupled_curvature ? 1.0 / std::sqrt(double(wq)) : 1.0;
                         for (int ch = 0; ch < 3; ++ch) {
                             Vec gv;
                             for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
@@ -596,15 +608,16 @@ private:
                             if (!step.allFinite()) {
                                 // Numerical breakdown: restart this texel's curvature.
                                 P.setZero();
-                                for (int j = 0; j < NB; ++j) P(j, j) = prior_scale_ * scales.prior[j];
+                                for (int j = 0; j < NB; ++j)
+                                    P(j, j) = prior_scale_ * scales.prior[j];
                                 if constexpr (JointA) P(NB, NB) = prior_scale_ * kAttenuationPrior;
                                 continue;
                             }
                             double largest = 0.0;
                             for (int j = 0; j < NP; ++j) {
                                 theta[j] -= static_cast<float>(step[j]);
-                                largest = std::max(largest, std::abs(step[j]) /
-                                                                (j < NB ? scales.unit[j] : 1.0));
+                                largest = std::max(
+                                    largest, std::abs(step[j]) / (j < NB ? scales.unit[j] : 1.0));
                             }
                             float full[kMaxParamCount];
                             std::copy(start, start + kMaxParamCount, full);
@@ -667,7 +680,8 @@ private:
         std::size_t drawn = 0;
         const auto a_now = layer.plane(Channel::A);
         while (drawn < budget) {
-            const SampleStream::Block& block = stream_.next(std::min(options_.block, budget - drawn));
+            const SampleStream::Block& block =
+                stream_.next(std::min(options_.block, budget - drawn));
             const std::size_t image_size = texels_ * 3;
             parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
                 ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
@@ -730,7 +744,8 @@ private:
         constexpr float kShadowed = 1.f - 1e-4f;  // Li_n below this counts as shadowed
         const auto ld_now = layer.plane(Channel::Ld);
         while (drawn < budget) {
-            const SampleStream::Block& block = stream_.next(std::min(options_.block, budget - drawn));
+            const SampleStream::Block& block =
+                stream_.next(std::min(options_.block, budget - drawn));
             const std::size_t image_size = texels_ * 3;
             parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
                 ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
@@ -752,8 +767,8 @@ private:
                             const double u = double(c.visibility) * c.own_weight * fcos[ch];
                             const double y =
                                 double(c.measured[ch]) - c.above[ch] -
-                                double(c.visibility) * (fcos[ch] * (c.light + ld_rest) +
-                                                        c.at_lookup.a * c.below[ch]);
+                                double(c.visibility) *
+                                    (fcos[ch] * (c.light + ld_rest) + c.at_lookup.a * c.below[ch]);
                             ne[0] += u * u;
                             ne[1] += u * y;
                         }
@@ -836,11 +851,13 @@ FitResult fit_material(const SampleSource& source, std::span<const std::size_t> 
     }
     if (ids.empty()) throw InputError(source.name, "no usable samples to fit");
     FitOptions o = options;
-    if (o.heights.size() == 1 && o.sweeps > 1) {
-        // One layer has nothing to sweep against: a single, longer solve does the same work.
+    if (o.heights.size() == 1 && o.sweeps > 2) {
+        // One layer has nothing to sweep against: two longer solves (the second restarting
+        // from the first's estimate with a fresh curvature) do the work of the sweeps.
         o.max_samples *= 2;
-        o.sweeps = 1;
+        o.sweeps = 2;
     }
+    if (o.heights.size() == 1) o.shadowed_refit = false;  // nothing above it casts shadows
     Fitter fitter(source, std::move(ids), o, progress);
     return fitter.run();
 }

@@ -45,8 +45,7 @@ struct Pair {
 
 }  // namespace
 
-HeightEstimate estimate_height_range(const SampleSource& source,
-                                     const HeightEstimateOptions& o) {
+HeightEstimate estimate_height_range(const SampleSource& source, const HeightEstimateOptions& o) {
     HeightEstimate est;
     const int w = source.width, h = source.height;
     // Reference per light: the sample of that light seen closest to the normal.
@@ -58,26 +57,30 @@ HeightEstimate estimate_height_range(const SampleSource& source,
     };
     for (std::size_t k = 0; k < source.size(); ++k) {
         auto [it, fresh] = reference.emplace(light_key(k), k);
-        if (!fresh && source.directions[k].wo.z > source.directions[it->second].wo.z) it->second = k;
+        if (!fresh && source.directions[k].wo.z > source.directions[it->second].wo.z)
+            it->second = k;
     }
     const float cos_min = std::cos(o.min_view_theta * kDegToRad);
     std::vector<std::pair<std::size_t, std::size_t>> candidates;  // (reference, view)
     for (std::size_t k = 0; k < source.size(); ++k) {
         const std::size_t r = reference[light_key(k)];
         if (r == k || source.directions[k].wo.z > cos_min) continue;
-        if (source.directions[r].wo.z < std::cos(20.f * kDegToRad)) continue;  // no near-normal view
+        if (source.directions[r].wo.z < std::cos(20.f * kDegToRad))
+            continue;  // no near-normal view
         candidates.emplace_back(r, k);
     }
     if (candidates.empty()) {
-        est.explanation = "no pair of views under the same light with enough parallax "
-                          "(a view within 20 deg of the normal and one beyond " +
-                          fmt("%.0f deg)", o.min_view_theta);
+        est.explanation =
+            "no pair of views under the same light with enough parallax "
+            "(a view within 20 deg of the normal and one beyond " +
+            fmt("%.0f deg)", o.min_view_theta);
         return est;
     }
     // Spread the pairs evenly over the set (deterministic).
     std::vector<std::pair<std::size_t, std::size_t>> chosen;
     const std::size_t want = std::min<std::size_t>(candidates.size(), std::size_t(o.max_pairs));
-    for (std::size_t i = 0; i < want; ++i) chosen.push_back(candidates[i * candidates.size() / want]);
+    for (std::size_t i = 0; i < want; ++i)
+        chosen.push_back(candidates[i * candidates.size() / want]);
 
     const cv::Size win(o.window, o.window);
     std::vector<Pair> pairs(chosen.size());
@@ -101,10 +104,10 @@ HeightEstimate estimate_height_range(const SampleSource& source,
     est.pairs = pairs.size();
     // Candidates: a tileable set wraps, so any shift can be compared; otherwise the shifts
     // must stay well inside the image.
-    const float limit =
-        source.tileable ? o.max_abs_height
-                        : std::min(o.max_abs_height,
-                                   0.25f * float(std::min(w, h)) / std::max(largest_shift, 1e-3f));
+    const float limit = source.tileable
+                            ? o.max_abs_height
+                            : std::min(o.max_abs_height, 0.25f * float(std::min(w, h)) /
+                                                             std::max(largest_shift, 1e-3f));
     const int steps = std::max(1, static_cast<int>(std::floor(limit / o.step)));
     const int count = 2 * steps + 1;
     std::vector<cv::Mat> score(static_cast<std::size_t>(count));
@@ -134,8 +137,8 @@ HeightEstimate estimate_height_range(const SampleSource& source,
     });
 
     // Per pixel: the best candidate, if the match is confident and the pixel textured.
-    const int margin = source.tileable ? o.window
-                                       : o.window + static_cast<int>(std::ceil(limit * largest_shift));
+    const int margin =
+        source.tileable ? o.window : o.window + static_cast<int>(std::ceil(limit * largest_shift));
     std::vector<float> votes;
     std::size_t considered = 0;
     cv::Mat contrast;
@@ -162,27 +165,28 @@ HeightEstimate estimate_height_range(const SampleSource& source,
         }
     est.textured_fraction = considered ? double(votes.size()) / double(considered) : 0.0;
     if (votes.size() < std::max<std::size_t>(16, considered / 50)) {
-        est.explanation = fmt("too little texture with a confident parallax match (%.1f%% of "
-                              "pixels over %.0f view pairs)",
-                              100.0 * est.textured_fraction, double(est.pairs));
+        est.explanation =
+            fmt("too little texture with a confident parallax match (%.1f%% of "
+                "pixels over %.0f view pairs)",
+                100.0 * est.textured_fraction, double(est.pairs));
         return est;
     }
     std::sort(votes.begin(), votes.end());
     auto at = [&](float q) {
-        const std::size_t i = std::min(votes.size() - 1,
-                                       static_cast<std::size_t>(q * float(votes.size() - 1) + 0.5f));
+        const std::size_t i = std::min(
+            votes.size() - 1, static_cast<std::size_t>(q * float(votes.size() - 1) + 0.5f));
         return votes[i];
     };
     est.found = true;
     // Pad by half a candidate step: the per-pixel heights are quantised to it.
     const float low = at(o.percentile) - 0.5f * o.step;
     const float high = at(1.f - o.percentile) + 0.5f * o.step;
-    est.explanation = fmt("parallax between %.0f view pairs under shared lights: per-pixel best "
-                          "shifts on %.0f%% of the pixels",
-                          double(est.pairs), 100.0 * est.textured_fraction) +
-                      fmt(" put the visible surface between %.2f and %.2f texels", low, high) +
-                      fmt(" (%.0f%%-%.0f%% percentiles)", 100.0 * o.percentile,
-                          100.0 * (1.0 - o.percentile));
+    est.explanation =
+        fmt("parallax between %.0f view pairs under shared lights: per-pixel best "
+            "shifts on %.0f%% of the pixels",
+            double(est.pairs), 100.0 * est.textured_fraction) +
+        fmt(" put the visible surface between %.2f and %.2f texels", low, high) +
+        fmt(" (%.0f%%-%.0f%% percentiles)", 100.0 * o.percentile, 100.0 * (1.0 - o.percentile));
     est.bottom = low;
     est.top = high;
     if (o.include_reference_plane && (low > 0.f || high < 0.f)) {
@@ -191,8 +195,9 @@ HeightEstimate estimate_height_range(const SampleSource& source,
         // the volume is taken to reach down (or up) to that plane.
         est.bottom = std::min(low, 0.f);
         est.top = std::max(high, 0.f);
-        est.explanation += "; the range is extended to the reference plane h = 0, where the "
-                           "sample's base is taken to lie";
+        est.explanation +=
+            "; the range is extended to the reference plane h = 0, where the "
+            "sample's base is taken to lie";
     }
     return est;
 }
@@ -202,14 +207,15 @@ LayerChoice choose_layer_count(float bottom, float top, int max_layers) {
     const float thickness = top - bottom;
     if (!(thickness >= 0.5f)) {
         c.layers = 1;
-        c.explanation = fmt("1 layer: the range is %.2f texels thick, less than the half texel a "
-                            "second layer needs to show parallax of its own",
-                            double(std::max(thickness, 0.f)));
+        c.explanation =
+            fmt("1 layer: the range is %.2f texels thick, less than the half texel a "
+                "second layer needs to show parallax of its own",
+                double(std::max(thickness, 0.f)));
         return c;
     }
     c.layers = std::clamp(1 + static_cast<int>(std::ceil(thickness - 1e-3f)), 2, max_layers);
-    c.explanation = fmt("%.0f layers: %.2f texels of thickness, a layer per texel plus one", double(c.layers),
-                        double(thickness)) +
+    c.explanation = fmt("%.0f layers: %.2f texels of thickness, a layer per texel plus one",
+                        double(c.layers), double(thickness)) +
                     fmt(" (spacing %.2f; adjacent layers then shift apart by >= %.2f texels at "
                         "45 degrees), at most %.0f",
                         double(thickness / float(c.layers - 1)),

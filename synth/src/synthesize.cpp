@@ -1,8 +1,9 @@
 // Patch-based synthesis (see synthesize.hpp). The placement follows image quilting (Efros &
 // Freeman 2001): patches on a regular grid in raster order, each overlapping its already-placed
-// neighbours; the candidate search follows Magda & Kriegman 2003, who index the overlap regions
-// of all exemplar patches in a nearest-neighbour structure so that each placement costs one
-// query instead of a scan of the exemplar.
+// neighbours. For speed, in the spirit of Magda & Kriegman 2003 (fast synthesis trading some
+// quality for speed), the overlap regions of all exemplar patches are indexed in a
+// nearest-neighbour structure, so that each placement costs one query instead of a scan of
+// the exemplar.
 //
 // Search. For every overlap shape (which sides of the patch are already placed, and the patch
 // size) the overlap region is cut into a few cells; the descriptor of a candidate is the mean
@@ -13,7 +14,9 @@
 // k nearest neighbours in descriptor space, hence a pure function of the data.
 //
 // Joining. The overlap is cut along minimum-error paths (dynamic programming, one path per
-// placed side, as in image quilting) computed on the same per-texel features.
+// placed side, as in image quilting) computed on the same per-texel features. The few best
+// candidates by overlap error each get their cut, and the patch is drawn among those whose cut
+// is nearly the cheapest: the cut's cost is what the seam shows.
 #include <lvst/synth/synthesize.hpp>
 
 #include <algorithm>

@@ -34,7 +34,8 @@ struct Run {
 };
 
 Run lvst_run(const std::string& args, const fs::path& log) {
-    const std::string cmd = std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
+    const std::string cmd =
+        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
     Run r;
     r.status = std::system(cmd.c_str());
     std::ifstream in(log);
@@ -62,28 +63,35 @@ TEST_CASE("gen --from renders of known materials are fitted back to 40 dB on hel
         std::string fit_args;
     };
     const Case cases[] = {
-        {"three diffuse layers", {2.f, 1.f, 0.f}, BrdfModel::Diffuse,
+        {"three diffuse layers",
+         {2.f, 1.f, 0.f},
+         BrdfModel::Diffuse,
          "--layers 3 --heights 0:2 --sweeps 8 --max-samples 512"},
-        {"one lafortune layer", {0.5f}, BrdfModel::Lafortune, "--layers 1 --heights 0:1 --brdf lafortune"},
+        {"one lafortune layer",
+         {0.5f},
+         BrdfModel::Lafortune,
+         "--layers 1 --heights 0:1 --brdf lafortune"},
     };
     for (const Case& c : cases) {
         DYNAMIC_SECTION(c.name) {
             const fs::path dir = scratch("from_model_" + std::to_string(c.heights.size()));
             const Material truth = fit::test::known_material(16, c.heights, c.brdf, 2);
             write_material(truth, dir / "truth.lvst");
-            Run r = lvst_run("-q gen --from \"" + (dir / "truth.lvst").string() + "\" --lights 41 -o \"" +
-                                 (dir / "btf").string() + "\"",
+            Run r = lvst_run("-q gen --from \"" + (dir / "truth.lvst").string() +
+                                 "\" --lights 41 -o \"" + (dir / "btf").string() + "\"",
                              dir / "gen.log");
             INFO(r.output);
             REQUIRE(r.status == 0);
-            r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "fit.lvst").string() +
+            r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" +
+                             (dir / "fit.lvst").string() +
                              "\" --holdout 0.1 --seed 3 --threads 2 " + c.fit_args,
                          dir / "fit.log");
             INFO(r.output);
             REQUIRE(r.status == 0);
             CHECK(r.output.find("held-out") != std::string::npos);  // the summary line
-            r = lvst_run("-q eval \"" + (dir / "fit.lvst").string() + "\" \"" + (dir / "btf").string() +
-                             "\" --holdout 0.1 --seed 3 --json \"" + (dir / "eval.json").string() + "\"",
+            r = lvst_run("-q eval \"" + (dir / "fit.lvst").string() + "\" \"" +
+                             (dir / "btf").string() + "\" --holdout 0.1 --seed 3 --json \"" +
+                             (dir / "eval.json").string() + "\"",
                          dir / "eval.log");
             INFO(r.output);
             REQUIRE(r.status == 0);
@@ -103,13 +111,14 @@ TEST_CASE("gen --from renders of known materials are fitted back to 40 dB on hel
     }
 }
 
-TEST_CASE("fit with no options estimates the height range of gen presets of different "
-          "thicknesses and resolutions",
-          "[fit][cli]") {
+TEST_CASE(
+    "fit with no options estimates the height range of gen presets of different "
+    "thicknesses and resolutions",
+    "[fit][cli]") {
     struct Case {
         std::string preset;
         int size;
-        float height;   // the preset's relief (top of the volume) in texels
+        float height;    // the preset's relief (top of the volume) in texels
         int min_layers;  // what a sensible choice gives at least
     };
     // A single plane at 1 texel (thin: few layers), and a 3 texel carpet pile on a 24 texel tile.
@@ -117,12 +126,14 @@ TEST_CASE("fit with no options estimates the height range of gen presets of diff
         DYNAMIC_SECTION(c.preset << " " << c.size) {
             const fs::path dir = scratch("auto_" + c.preset);
             const std::string h = std::to_string(c.height);
-            Run r = lvst_run("-q gen " + c.preset + " --size " + std::to_string(c.size) +
-                                 " --height " + h + " --lights 9 -o \"" + (dir / "btf").string() + "\"",
-                             dir / "gen.log");
+            Run r =
+                lvst_run("-q gen " + c.preset + " --size " + std::to_string(c.size) + " --height " +
+                             h + " --lights 9 -o \"" + (dir / "btf").string() + "\"",
+                         dir / "gen.log");
             INFO(r.output);
             REQUIRE(r.status == 0);
-            r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "m.lvst").string() +
+            r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" +
+                             (dir / "m.lvst").string() +
                              "\" --sweeps 1 --max-samples 64 --threads 2",
                          dir / "fit.log");
             INFO(r.output);
@@ -151,8 +162,8 @@ TEST_CASE("on a ray-traced preset the layered fit beats a one-layer fit, clearly
     r = lvst_run(gen + "--grazing -o \"" + (dir / "grazing").string() + "\"", dir / "gen_g.log");
     REQUIRE(r.status == 0);
     const std::string common = " --holdout 0.15 --seed 5 --threads 2";
-    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "layered.lvst").string() +
-                     "\" --layers 4 --heights 0:4" + common,
+    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" +
+                     (dir / "layered.lvst").string() + "\" --layers 4 --heights 0:4" + common,
                  dir / "fit_layered.log");
     INFO(r.output);
     REQUIRE(r.status == 0);
@@ -163,10 +174,10 @@ TEST_CASE("on a ray-traced preset the layered fit beats a one-layer fit, clearly
     REQUIRE(r.status == 0);
     auto eval = [&](const std::string& m, const std::string& set, const std::string& extra) {
         const fs::path json = dir / (m + "_" + set + ".json");
-        const Run e = lvst_run("-q eval \"" + (dir / (m + ".lvst")).string() + "\" \"" +
-                                   (dir / set).string() + "\" " + extra + " --json \"" +
-                                   json.string() + "\"",
-                               dir / (m + "_" + set + ".log"));
+        const Run e =
+            lvst_run("-q eval \"" + (dir / (m + ".lvst")).string() + "\" \"" +
+                         (dir / set).string() + "\" " + extra + " --json \"" + json.string() + "\"",
+                     dir / (m + "_" + set + ".log"));
         REQUIRE(e.status == 0);
         return psnr_at(read_json(json));
     };
@@ -185,8 +196,9 @@ TEST_CASE("on a ray-traced preset the layered fit beats a one-layer fit, clearly
 
 TEST_CASE("fit and eval reject bad input with one line naming the problem", "[fit][cli]") {
     const fs::path dir = scratch("bad_input");
-    Run r = lvst_run("fit \"" + (dir / "missing").string() + "\" -o \"" + (dir / "m.lvst").string() + "\"",
-                     dir / "missing.log");
+    Run r = lvst_run(
+        "fit \"" + (dir / "missing").string() + "\" -o \"" + (dir / "m.lvst").string() + "\"",
+        dir / "missing.log");
     CHECK(r.status != 0);
     CHECK(r.output.find("lvst: error:") != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "m.lvst"));
@@ -203,8 +215,9 @@ TEST_CASE("fit and eval reject bad input with one line naming the problem", "[fi
                  dir / "holdout.log");
     CHECK(r.status != 0);
     CHECK(r.output.find("--holdout") != std::string::npos);
-    r = lvst_run("eval \"" + (dir / "nothing.lvst").string() + "\" \"" + (dir / "btf").string() + "\"",
-                 dir / "eval.log");
+    r = lvst_run(
+        "eval \"" + (dir / "nothing.lvst").string() + "\" \"" + (dir / "btf").string() + "\"",
+        dir / "eval.log");
     CHECK(r.status != 0);
     CHECK(r.output.find("lvst: error:") != std::string::npos);
 }

@@ -45,14 +45,15 @@ int check_model(BrdfModel model) {
         // Half of the trials look near the mirror direction, where the lobe is large.
         if (trial % 2 == 0) {
             const glm::vec3 n = p.normal();
-            wo = glm::normalize(2.f * glm::dot(n, wi) * n - wi + 0.15f * glm::vec3(u(rng), u(rng), 0.f));
+            wo = glm::normalize(2.f * glm::dot(n, wi) * n - wi +
+                                0.15f * glm::vec3(u(rng), u(rng), 0.f));
             if (wo.z < 0.2f) continue;
         }
         const float light = 0.3f + 0.7f * u(rng);
         std::array<std::array<float, kMaxParamCount>, 3> jac;
         const glm::vec3 value = layer_radiance_jacobian(model, p, wi, wo, light, jac);
         const glm::vec3 reference = layer_radiance(model, p, wi, wo, light);
-        REQUIRE(value == reference);  // the value is the runtime's, bit for bit
+        REQUIRE(value == reference);                     // the value is the runtime's, bit for bit
         if (glm::dot(p.normal(), wi) < 0.05f) continue;  // next to the N.wi = 0 kink
         ++lit;
         float theta[kMaxParamCount];
@@ -106,7 +107,8 @@ TEST_CASE("jacobian is zero where the light is below the normal's horizon", "[fi
 }
 
 TEST_CASE("clamp_params keeps the normal inside the bounds", "[fit][gradient]") {
-    float theta[kMaxParamCount] = {-1.f, 0.5f, 9.f, 3.f, 4.f, 0.1f, 0.1f, 0.1f, 0.f, 0.f, -1.f, 0.f};
+    float theta[kMaxParamCount] = {-1.f, 0.5f, 9.f, 3.f, 4.f,  0.1f,
+                                   0.1f, 0.1f, 0.f, 0.f, -1.f, 0.f};
     clamp_params(BrdfModel::Lafortune, theta);
     CHECK(theta[0] == 0.f);
     CHECK(theta[2] == Approx(ParamBounds{}.max_albedo));

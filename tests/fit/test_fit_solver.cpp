@@ -25,7 +25,8 @@ struct Recovery {
 
 Recovery fit_known(const Material& truth, int light_stride, int view_stride,
                    FitOptions options = {}) {
-    const SampleSource source = test::render_source(truth, test::ubo_pairs(light_stride, view_stride));
+    const SampleSource source =
+        test::render_source(truth, test::ubo_pairs(light_stride, view_stride));
     const SampleSplit split = split_samples(source.size(), 0.1, 42);
     options.brdf = truth.brdf;
     options.threads = 2;
@@ -113,7 +114,7 @@ TEST_CASE("three lafortune layers are fitted back to 40 dB with attenuation and 
     const Recovery r = fit_known(truth, 2, 1, o);
     INFO("held-out PSNR " << r.holdout_psnr << " dB, a MAE " << r.a_mae << ", Kd MAE " << r.kd_mae);
     CHECK(r.holdout_psnr >= 40.0);
-    CHECK(r.a_mae < 0.1);    // as for three diffuse layers
+    CHECK(r.a_mae < 0.1);  // as for three diffuse layers
     CHECK(r.kd_mae < 0.1);
 }
 

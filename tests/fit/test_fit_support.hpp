@@ -26,7 +26,9 @@ inline std::vector<float> periodic_noise(int w, int h, std::uint64_t seed, int t
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
                 v[static_cast<std::size_t>(y) * w + x] +=
-                    amp * std::sin(6.2831853f * (float(fx * x) / float(w) + float(fy * y) / float(h)) + ph);
+                    amp *
+                    std::sin(6.2831853f * (float(fx * x) / float(w) + float(fy * y) / float(h)) +
+                             ph);
     }
     float lo = v[0], hi = v[0];
     for (float x : v) lo = std::fmin(lo, x), hi = std::fmax(hi, x);

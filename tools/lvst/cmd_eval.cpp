@@ -35,7 +35,9 @@ struct EvalArgs {
 };
 
 nlohmann::json stats_json(const lvst::fit::ErrorStats& s) {
-    return {{"rmse", s.rmse()}, {"psnr_srgb", s.psnr_srgb()}, {"samples", s.samples},
+    return {{"rmse", s.rmse()},
+            {"psnr_srgb", s.psnr_srgb()},
+            {"samples", s.samples},
             {"values", s.values}};
 }
 
@@ -69,7 +71,8 @@ void run(const EvalArgs& a) {
     std::string on = a.on.empty() ? (a.holdout > 0.0 ? "holdout" : "all") : a.on;
     std::vector<std::size_t> subset;
     if (on != "all") {
-        if (!(a.holdout > 0.0)) throw InputError("--on " + on + ": needs --holdout F (and --seed S)");
+        if (!(a.holdout > 0.0))
+            throw InputError("--on " + on + ": needs --holdout F (and --seed S)");
         const fit::SampleSplit split = fit::split_samples(source.size(), a.holdout, a.seed);
         if (on == "holdout")
             subset = split.holdout;

@@ -31,7 +31,7 @@ struct FitArgs {
     int threads = -1;  // -1: the global --threads
     double holdout = 0.0;
     std::uint64_t seed = 1;
-    int sweeps = 0;             // 0: the fitter's default
+    int sweeps = 0;               // 0: the fitter's default
     std::size_t max_samples = 0;  // 0: the fitter's default
 };
 
@@ -68,7 +68,8 @@ void run(const FitArgs& a) {
     if (a.layers < 0 || a.layers > 16) throw InputError("--layers: expected 1..16");
     const fs::path out(a.output);
     if (out.empty()) throw InputError("fit: -o M.lvst is required");
-    if (fs::exists(out) && !fs::is_directory(out)) throw InputError(out, "exists and is not a folder");
+    if (fs::exists(out) && !fs::is_directory(out))
+        throw InputError(out, "exists and is not a folder");
 
     auto progress = tool::make_progress();
     fit::OpenOptions open_options;
@@ -77,11 +78,13 @@ void run(const FitArgs& a) {
     const fit::SampleStore store = fit::SampleStore::load(set, threads, progress.get());
     const fit::SampleSource source = fit::make_sample_source(set, store);
     const fit::SampleSplit split = fit::split_samples(source.size(), a.holdout, a.seed);
-    if (split.train.empty()) throw InputError(a.dataset, "no samples left to fit after the holdout");
+    if (split.train.empty())
+        throw InputError(a.dataset, "no samples left to fit after the holdout");
     if (a.holdout > 0.0)
         progress->note("holdout: " + std::to_string(split.holdout.size()) + " of " +
-                       std::to_string(source.size()) + " (light, view) pairs kept out of the fit (seed " +
-                       std::to_string(a.seed) + ")");
+                       std::to_string(source.size()) +
+                       " (light, view) pairs kept out of the fit (seed " + std::to_string(a.seed) +
+                       ")");
     const fit::SampleSource train = subset_source(source, split.train);
 
     // Height range and layer count: given, or chosen from the data.
@@ -125,10 +128,12 @@ void run(const FitArgs& a) {
         options.min_samples = std::min(options.min_samples, a.max_samples);
     }
     std::string heights_text;
-    for (float h : options.heights) heights_text += (heights_text.empty() ? "" : " ") + format("%.2f", h);
+    for (float h : options.heights)
+        heights_text += (heights_text.empty() ? "" : " ") + format("%.2f", h);
     progress->note("fitting " + std::to_string(layers) + " " + std::string(brdf_model_name(*brdf)) +
-                   " layer(s) at heights " + heights_text + " to " + std::to_string(split.train.size()) +
-                   " samples of " + std::to_string(set.width) + "x" + std::to_string(set.height));
+                   " layer(s) at heights " + heights_text + " to " +
+                   std::to_string(split.train.size()) + " samples of " + std::to_string(set.width) +
+                   "x" + std::to_string(set.height));
 
     fit::FitResult result = fit::fit_material(source, split.train, options, progress.get());
     Material& m = result.material;
@@ -137,7 +142,8 @@ void run(const FitArgs& a) {
     // would cost as much as the fit).
     std::vector<std::size_t> probe;
     const std::size_t probes = std::min<std::size_t>(split.train.size(), 256);
-    for (std::size_t i = 0; i < probes; ++i) probe.push_back(split.train[i * split.train.size() / probes]);
+    for (std::size_t i = 0; i < probes; ++i)
+        probe.push_back(split.train[i * split.train.size() / probes]);
     const fit::EvaluationReport train_error =
         fit::evaluate_material(m, source, probe, {}, threads, nullptr);
     m.fit.source = fs::absolute(set.root).lexically_normal().string();
@@ -151,16 +157,16 @@ void run(const FitArgs& a) {
         const fit::EvaluationReport h =
             fit::evaluate_material(m, source, split.holdout, {}, threads, progress.get());
         held = ", held-out RMSE " + format("%.5f", h.overall.rmse()) + " PSNR " +
-               format("%.2f", h.overall.psnr_srgb()) + " dB (" + std::to_string(split.holdout.size()) +
-               " samples)";
+               format("%.2f", h.overall.psnr_srgb()) + " dB (" +
+               std::to_string(split.holdout.size()) + " samples)";
     }
     quantize_to_half(m);
     write_material(m, out);
-    std::printf("fit: %s, %d %s layer(s), %.1f s, %zu samples used (%zu texel updates), train RMSE "
-                "%.5f PSNR %.2f dB%s\n",
-                out.string().c_str(), layers, std::string(brdf_model_name(*brdf)).c_str(),
-                result.seconds, result.samples_used, result.updates, m.fit.rmse, m.fit.psnr_srgb,
-                held.c_str());
+    std::printf(
+        "fit: %s, %d %s layer(s), %.1f s, %zu samples used (%zu texel updates), train RMSE "
+        "%.5f PSNR %.2f dB%s\n",
+        out.string().c_str(), layers, std::string(brdf_model_name(*brdf)).c_str(), result.seconds,
+        result.samples_used, result.updates, m.fit.rmse, m.fit.psnr_srgb, held.c_str());
     std::fflush(stdout);
 }
 
@@ -172,7 +178,8 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("dataset", args->dataset, "BTF data set folder (btf.json or UBO2003 layout)")
         ->required();
     sub->add_option("-o,--output", args->output, "output material folder (M.lvst)")->required();
-    sub->add_option("--layers", args->layers, "number of layers (default: chosen from the heights)");
+    sub->add_option("--layers", args->layers,
+                    "number of layers (default: chosen from the heights)");
     sub->add_option("--heights", args->heights,
                     "BOTTOM:TOP height range in texels (default: estimated from parallax)");
     sub->add_option("--brdf", args->brdf, "diffuse | lafortune")->capture_default_str();

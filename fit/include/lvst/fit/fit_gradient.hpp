@@ -106,8 +106,7 @@ inline LocalDirection local_direction(float nx, float ny, float nz, const glm::v
            -w.x * nx * ny * s + w.y * (1.f - ny * ny * s) - w.z * ny,
            nx * w.x + ny * w.y + nz * w.z};
     l.d_nx = {w.x * (-2.f * nx * s - nx * nx * ds_dx) - w.y * (ny * s + nx * ny * ds_dx) - w.z,
-              -w.x * (ny * s + nx * ny * ds_dx) - w.y * ny * ny * ds_dx,
-              w.x + w.z * dnz_dx};
+              -w.x * (ny * s + nx * ny * ds_dx) - w.y * ny * ny * ds_dx, w.x + w.z * dnz_dx};
     l.d_ny = {-w.x * nx * nx * ds_dy - w.y * (nx * s + nx * ny * ds_dy),
               -w.x * (nx * s + nx * ny * ds_dy) + w.y * (-2.f * ny * s - ny * ny * ds_dy) - w.z,
               w.y + w.z * dnz_dy};
@@ -119,9 +118,8 @@ inline LocalDirection local_direction(float nx, float ny, float nz, const glm::v
 // Ll (RGB) from the runtime's layer_radiance(), and jac[c][j] = d Ll_c / d theta_j for the
 // model's param_count() parameters. Where N.wi <= 0 the radiance is 0 and so is the Jacobian.
 // `p` must satisfy clamp_params() (|N.xy| < 1).
-inline glm::vec3 layer_radiance_jacobian(BrdfModel model, const TexelParams& p,
-                                         const glm::vec3& wi, const glm::vec3& wo,
-                                         float light_reaching,
+inline glm::vec3 layer_radiance_jacobian(BrdfModel model, const TexelParams& p, const glm::vec3& wi,
+                                         const glm::vec3& wo, float light_reaching,
                                          std::array<std::array<float, kMaxParamCount>, 3>& jac) {
     const int np = param_count(model);
     for (auto& row : jac) std::fill(row.begin(), row.begin() + np, 0.f);

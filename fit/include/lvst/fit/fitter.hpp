@@ -31,8 +31,8 @@ namespace lvst::fit {
 
 // How a texel of layer n is paired with the measured images. Each pixel of a sample is itself
 // a ray through the bilinearly sampled layers, so resampling the images between pixels blurs
-// (bilinear: up to a [1/4 1/2 1/4] tent at half-pixel shifts; Catmull-Rom much less, but still
-// ~30 dB on textures with detail at a few texels, too coarse for a model to be recovered).
+// (bilinear: up to a [1/4 1/2 1/4] tent at half-pixel shifts; Catmull-Rom less, but a model
+// render of three layers with detail at a few texels still came back at ~30 dB, from the truth).
 enum class FitLookup {
     // The pixel whose ray meets layer n nearest to the texel: measured values are used as they
     // are, and the texel's share of the layer's bilinear lookup (>= 1/4) scales its gradient,
@@ -52,12 +52,12 @@ struct FitOptions {
     // transparent layers. Not owned; may be null.
     const Material* initial = nullptr;
 
-    int threads = 0;          // <= 0: all hardware threads
-    std::uint64_t seed = 1;   // sample order
+    int threads = 0;         // <= 0: all hardware threads
+    std::uint64_t seed = 1;  // sample order
 
-    int sweeps = 4;                // sweeps over the layer stack (deepest first)
-    int shadowed_from_sweep = 2;   // sweeps from this one (1-based) on fit under shadows;
-                                   // > sweeps gives the paper's unshadowed sweeps
+    int sweeps = 4;               // sweeps over the layer stack (deepest first)
+    int shadowed_from_sweep = 2;  // sweeps from this one (1-based) on fit under shadows;
+                                  // > sweeps gives the paper's unshadowed sweeps
     // Eq. 13 blends the layer's radiance against what the layers below send. The first sweep
     // takes that radiance from a fit with the layer made opaque (the paper's Sec. 4.3). Later
     // sweeps take the current (non-opaque) fit instead, unless this is set: the blend of an
@@ -69,27 +69,28 @@ struct FitOptions {
     // converges slowly where a layer's radiance and its attenuation trade off.
     bool joint_attenuation = true;
     bool lafortune_diffuse_first = true;  // Lafortune: the first sweep solves Kd and N only
-    bool shadowed_refit = true;    // after unshadowed sweeps only: refit every BRDF with
-                                   // shadows on before Eq. 14
-    float theta_cap_deg = 80.f;  // parallax cap t(w) (SPEC §2); also drops samples beyond it
+    bool shadowed_refit = true;           // after unshadowed sweeps only: refit every BRDF with
+                                          // shadows on before Eq. 14
+    float theta_cap_deg = 85.f;    // parallax cap t(w) (SPEC §2, the runtime's default); samples
+                                   // beyond it are left out
     float min_visibility = 0.05f;  // samples with T_n below this get no weight (never divided by)
     FitLookup lookup = FitLookup::NearestPixel;
     bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
-    int step_every = 8;              // M: parameter update every M valid samples
-    double lambda_initial = 0.95;    // forgetting factor at the start of each solve...
-    double lambda_time = 256.0;      // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time)
+    int step_every = 8;            // M: parameter update every M valid samples
+    double lambda_initial = 0.95;  // forgetting factor at the start of each solve...
+    double lambda_time = 256.0;    // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time)
     // Share of a layer's gathered curvature (C of Eq. 11) that the next solve of the same
     // layer starts from; 0 restarts every solve from the prior.
     double carry_information = 0.0;
-    double warm_prior_scale = 1.0;   // prior variance factor for solves after the first sweep
-    std::size_t min_samples = 192;   // per solve, before the convergence test may stop a texel
-    std::size_t max_samples = 384;   // per solve (the stream wraps around if the set is smaller)
-    double tolerance = 2e-4;         // converged: every step below this (parameter units)...
-    int patience = 12;               // ...for this many consecutive steps
-    std::size_t attenuation_samples = 384;   // samples for Eq. 13 and Eq. 14
-    std::size_t block = 32;                  // samples decoded per block of the stream
+    double warm_prior_scale = 1.0;  // prior variance factor for solves after the first sweep
+    std::size_t min_samples = 192;  // per solve, before the convergence test may stop a texel
+    std::size_t max_samples = 384;  // per solve (the stream wraps around if the set is smaller)
+    double tolerance = 2e-4;        // converged: every step below this (parameter units)...
+    int patience = 12;              // ...for this many consecutive steps
+    std::size_t attenuation_samples = 384;  // samples for Eq. 13 and Eq. 14
+    std::size_t block = 32;                 // samples decoded per block of the stream
 };
 
 struct FitResult {

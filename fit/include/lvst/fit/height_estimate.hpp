@@ -15,24 +15,24 @@ namespace lvst::fit {
 
 struct HeightEstimateOptions {
     int threads = 0;
-    float step = 0.25f;            // candidate height spacing in texels
-    float max_abs_height = 16.f;   // candidates lie in [-max, max] (also limited by image size)
-    float min_view_theta = 30.f;   // views used against the reference (enough parallax)
-    int max_pairs = 16;            // (reference, view) pairs compared, spread over the set
-    int window = 7;                // NCC window side in pixels
-    float percentile = 0.03f;      // the range is [p, 1 - p] of the per-pixel heights
-    float min_score = 0.3f;        // mean NCC a pixel's best height needs to vote
+    float step = 0.25f;           // candidate height spacing in texels
+    float max_abs_height = 16.f;  // candidates lie in [-max, max] (also limited by image size)
+    float min_view_theta = 30.f;  // views used against the reference (enough parallax)
+    int max_pairs = 16;           // (reference, view) pairs compared, spread over the set
+    int window = 7;               // NCC window side in pixels
+    float percentile = 0.03f;     // the range is [p, 1 - p] of the per-pixel heights
+    float min_score = 0.3f;       // mean NCC a pixel's best height needs to vote
     // Extend the range to h = 0: a capture is rectified to the plane the sample lies on, and
     // parallax mostly sees the top of a volume, not its base.
     bool include_reference_plane = true;
 };
 
 struct HeightEstimate {
-    bool found = false;          // false: not enough texture or parallax to measure
+    bool found = false;  // false: not enough texture or parallax to measure
     float bottom = 0.f, top = 0.f;
-    std::size_t pairs = 0;       // view pairs compared
+    std::size_t pairs = 0;           // view pairs compared
     double textured_fraction = 0.0;  // share of pixels confident enough to vote
-    std::string explanation;     // one line: what was measured and how the range follows
+    std::string explanation;         // one line: what was measured and how the range follows
 };
 
 // Estimates the height range of the material in `source` (reference plane h = 0).
