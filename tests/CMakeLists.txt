@@ -1,5 +1,6 @@
 # One Catch2 executable per part; every .cpp in tests/<part>/ belongs to it. Tests that need
-# generated data find the `lvst` executable through LVST_EXE and write under the build tree.
+# generated data find the `lvst` executable through LVST_EXE and write under LVST_TEST_TMP, a
+# per-process folder in the build tree (scratch_dir.hpp).
 include(Catch)
 
 function(lvst_add_test_suite part)
@@ -11,9 +12,10 @@ function(lvst_add_test_suite part)
   add_executable(${exe} ${sources})
   target_link_libraries(${exe} PRIVATE Catch2::Catch2WithMain ${ARGN})
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${exe} PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/scratch_dir.hpp)
   target_compile_definitions(${exe} PRIVATE
     LVST_EXE="$<TARGET_FILE:lvst>"
-    LVST_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp_${part}"
+    LVST_TEST_TMP_BASE="${CMAKE_CURRENT_BINARY_DIR}/tmp_${part}"
     LVST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${exe} lvst)
   lvst_target_defaults(${exe})
