@@ -4,9 +4,14 @@
 // results (mean distance of each output neighbourhood to its nearest exemplar neighbourhood)
 // next to two baselines: the exemplar itself (0) and randomly placed patches.
 //
-//   lvst_bench_synth [--threads T] [--sizes 512,2048] [--no-brute] [--lafortune]
+//   lvst_bench_synth [--threads T] [--sizes 512,2048] [--no-brute] [--lafortune] [--a-kd]
 //   lvst_bench_synth --figure OUT.png --exemplar M.lvst [--size 256] [--seed S]
 //       renders an exemplar and a tileable synthesis from it side by side (docs/images/).
+//   lvst_bench_synth --seam-survey [--outputs N] [--seed S] [--a-kd]
+//       the tileable-output seam figures per parameter plane (wrap / interior seams, interior
+//       seams / exemplar gradient) over exemplar seeds 21..28 (48x48, 3 Lafortune layers,
+//       120x104 outputs, patch 16, overlap 4), each pooled over N outputs from seed S on.
+//   --a-kd: the earlier defaults (a and Kd features, PCA 8, FLANN for torus-closing patches).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -29,6 +34,7 @@
 #include <lvst/synth/synthesize.hpp>
 
 #include "../tests/synth/procedural_exemplar.hpp"
+#include "../tests/synth/seam_measure.hpp"
 
 namespace fs = std::filesystem;
 using namespace lvst;
@@ -93,6 +99,18 @@ Run run_synthesis(const Material& ex, SynthOptions o, bool energy) {
     return r;
 }
 
+// --a-kd: the earlier defaults, for comparison in the same run conditions: a and Kd features
+// (unit variance, PCA 8), and torus-closing patches searched with FLANN (4x the candidates,
+// 8 cuts) instead of exhaustively.
+bool g_a_kd = false;
+void apply_variant(SynthOptions& o) {
+    if (!g_a_kd) return;
+    o.features = FeatureSet::AttenuationKd;
+    o.pca_dims = 8;
+    o.closing_exhaustive = false;
+    o.closing_cut_candidates = 8;
+}
+
 int bench(int threads, const std::vector<int>& sizes, bool brute, bool lafortune) {
     testing::ExemplarSpec spec;
     spec.width = spec.height = 64;
@@ -112,6 +130,7 @@ int bench(int threads, const std::vector<int>& sizes, bool brute, bool lafortune
         o.tileable = true;
         o.seed = 1;
         o.threads = threads;
+        apply_variant(o);
         std::printf("\n== %dx%d, tileable\n", size, size);
         const Run f = run_synthesis(ex, o, true);
         std::printf("FLANN       %7.2f s wall, %7.2f s CPU  (wall: index %.2f, place %.2f, gather %.2f)  "
@@ -201,6 +220,44 @@ int figure(const fs::path& out, const fs::path& exemplar_path, int size, std::ui
     return 0;
 }
 
+int seam_survey(int outputs, std::uint64_t seed, int threads) {
+    int planes = 0, over_wrap = 0, over_interior = 0;
+    double worst_wrap = 0.0, worst_interior = 0.0, sum_wrap = 0.0, sum_interior = 0.0;
+    std::printf("seam survey: %d outputs pooled per exemplar, seeds %llu..%llu; thresholds 1.25 and 1.5\n",
+                outputs, static_cast<unsigned long long>(seed),
+                static_cast<unsigned long long>(seed + static_cast<std::uint64_t>(outputs) - 1));
+    for (std::uint32_t es = 21; es <= 28; ++es) {
+        const Material ex = lvst::synth::testing::make_exemplar({48, 48, 3, false, BrdfModel::Lafortune, es});
+        SynthOptions o;
+        o.width = 120;
+        o.height = 104;
+        o.patch = 16;
+        o.overlap = 4;
+        o.seed = seed;
+        o.threads = threads;
+        apply_variant(o);
+        double ew = 0.0, ei = 0.0;
+        for (const auto& p : lvst::synth::testing::pooled_plane_seams(ex, o, outputs)) {
+            if (p.exemplar <= 0.0) continue;
+            const double rw = p.wrap / p.interior, ri = p.interior / p.exemplar;
+            ++planes;
+            sum_wrap += rw;
+            sum_interior += ri;
+            ew = std::max(ew, rw);
+            ei = std::max(ei, ri);
+            const std::string name(channel_name(p.channel));
+            if (rw > 1.25) ++over_wrap, std::printf("  exemplar %u layer %d %s: wrap / interior %.3f\n", es, p.layer, name.c_str(), rw);
+            if (ri > 1.5) ++over_interior, std::printf("  exemplar %u layer %d %s: interior / exemplar %.3f\n", es, p.layer, name.c_str(), ri);
+        }
+        std::printf("exemplar %u: worst wrap / interior %.3f, worst interior / exemplar %.3f\n", es, ew, ei);
+        worst_wrap = std::max(worst_wrap, ew);
+        worst_interior = std::max(worst_interior, ei);
+    }
+    std::printf("%d planes: wrap / interior mean %.3f worst %.3f (%d over 1.25); interior / exemplar mean %.3f worst %.3f (%d over 1.5)\n",
+                planes, sum_wrap / planes, worst_wrap, over_wrap, sum_interior / planes, worst_interior, over_interior);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -209,6 +266,8 @@ int main(int argc, char** argv) {
     bool brute = true, lafortune = false;
     std::vector<int> sizes{512, 2048};
     std::string fig, exemplar;
+    bool survey = false;
+    int outputs = 8;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -221,6 +280,9 @@ int main(int argc, char** argv) {
         if (a == "--threads") threads = std::atoi(next().c_str());
         else if (a == "--no-brute") brute = false;
         else if (a == "--lafortune") lafortune = true;
+        else if (a == "--seam-survey") survey = true;
+        else if (a == "--a-kd") g_a_kd = true;
+        else if (a == "--outputs") outputs = std::max(1, std::atoi(next().c_str()));
         else if (a == "--figure") fig = next();
         else if (a == "--exemplar") exemplar = next();
         else if (a == "--size") size = std::atoi(next().c_str());
@@ -239,6 +301,7 @@ int main(int argc, char** argv) {
         }
     }
     try {
+        if (survey) return seam_survey(outputs, seed, threads);
         if (!fig.empty()) {
             if (exemplar.empty()) {
                 std::fprintf(stderr, "--figure needs --exemplar M.lvst\n");

@@ -35,6 +35,43 @@ std::vector<float> feature_weight_vector(const Material& m, const FeatureWeights
     return out;
 }
 
+std::vector<float> gradient_scaled_planes(const Material& m, int& dims) {
+    const int w = m.width, h = m.height;
+    const std::size_t n = m.texel_count();
+    std::vector<std::pair<const float*, float>> kept;  // plane, scale
+    for (const Layer& layer : m.layers)
+        for (int c = 0; c < m.channels(); ++c) {
+            const auto plane = layer.plane(static_cast<Channel>(c));
+            const float* p = plane.data();
+            double sum = 0.0;
+            std::size_t pairs = 0;
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    const std::size_t t = static_cast<std::size_t>(y) * w + x;
+                    if (x + 1 < w || m.tileable) {
+                        const double d = double(p[t]) - p[static_cast<std::size_t>(y) * w + (x + 1) % w];
+                        sum += d * d;
+                        ++pairs;
+                    }
+                    if (y + 1 < h || m.tileable) {
+                        const double d = double(p[t]) - p[static_cast<std::size_t>((y + 1) % h) * w + x];
+                        sum += d * d;
+                        ++pairs;
+                    }
+                }
+            const double g = pairs ? sum / double(pairs) : 0.0;
+            // Planes without steps between neighbours are constant: nothing can show a seam.
+            if (g > 1e-12) kept.emplace_back(p, static_cast<float>(1.0 / std::sqrt(g)));
+        }
+    // A uniform material still needs one (constant) feature.
+    if (kept.empty()) kept.emplace_back(m.layers.front().plane(Channel::A).data(), 1.f);
+    dims = static_cast<int>(kept.size());
+    std::vector<float> out(n * kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k)
+        for (std::size_t t = 0; t < n; ++t) out[t * kept.size() + k] = kept[k].first[t] * kept[k].second;
+    return out;
+}
+
 void principal_components(const Eigen::MatrixXf& x, int keep, Eigen::VectorXf& mean,
                           Eigen::MatrixXf& basis, double& variance_kept) {
     const Eigen::Index d = x.cols();

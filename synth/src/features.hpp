@@ -1,8 +1,9 @@
 #pragma once
-// Per-texel synthesis features: the concatenated attenuation and Kd of every layer, optionally
-// projected onto their principal components (appearance-space synthesis, Lefebvre & Hoppe
-// 2006), so that distances between texels and between neighbourhoods are cheap and dominated
-// by the directions in which the exemplar actually varies.
+// Per-texel synthesis features: every plane scaled by its RMS neighbour difference, or the
+// concatenated attenuation and Kd of every layer; optionally projected onto their principal
+// components (appearance-space synthesis, Lefebvre & Hoppe 2006), so that distances between
+// texels and between neighbourhoods are cheap and dominated by the directions in which the
+// exemplar actually varies.
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,6 +28,15 @@ inline int raw_feature_dims(const Material& m, const FeatureWeights& w) {
 }
 // The weight of every raw feature, in raw_features() order.
 std::vector<float> feature_weight_vector(const Material& m, const FeatureWeights& w);
+
+// Every plane of every layer that is not constant, texel-major, each divided by its RMS
+// neighbour difference (the square root of its mean squared gradient over horizontal and
+// vertical neighbour pairs, wrapping where the exemplar tiles). A squared difference of 1 in a
+// plane is then a step as large as its typical step between neighbouring texels, whatever
+// the plane's range or sparsity: a seam through flat ground of a sparse plane (discs on a
+// background) or across a smooth one counts as much as in a busy one, which is what a seam
+// shows relative to the material. `dims` receives the number of planes kept.
+std::vector<float> gradient_scaled_planes(const Material& m, int& dims);
 
 // A linear map raw -> reduced features: subtract `mean`, multiply by `basis` (raw x dims).
 struct FeatureSpace {

@@ -268,11 +268,20 @@ public:
         ex_.width = exemplar.width;
         ex_.height = exemplar.height;
         ex_.wraps = exemplar.tileable;
-        const detail::FeatureWeights fw{o.attenuation_weight, 1.f, o.normal_weight};
-        const int raw_dims = detail::raw_feature_dims(exemplar, fw);
-        const auto raw = detail::raw_features(exemplar, fw);
-        const auto space = detail::fit_feature_space(raw, raw_dims, o.pca_dims, o.standardize_features,
-                                                     detail::feature_weight_vector(exemplar, fw));
+        int raw_dims = 0;
+        std::vector<float> raw, weights;
+        bool standardize = false;
+        if (o.features == FeatureSet::AllPlanes) {
+            raw = detail::gradient_scaled_planes(exemplar, raw_dims);
+            weights.assign(static_cast<std::size_t>(raw_dims), 1.f);
+        } else {
+            const detail::FeatureWeights fw{o.attenuation_weight, 1.f, o.normal_weight};
+            raw_dims = detail::raw_feature_dims(exemplar, fw);
+            raw = detail::raw_features(exemplar, fw);
+            weights = detail::feature_weight_vector(exemplar, fw);
+            standardize = o.standardize_features;
+        }
+        const auto space = detail::fit_feature_space(raw, raw_dims, o.pca_dims, standardize, weights);
         ex_.features = detail::project(space, raw, raw_dims, o.threads);
         ex_.dims = space.dims();
         stats_.feature_dims = ex_.dims;
@@ -482,12 +491,25 @@ private:
             r.constrained = true;
             std::vector<Choice> choices;
             const ShapeIndex* shape = nullptr;
-            if (opt_.search == CandidateSearch::BruteForce) {
+            const bool closing = key.right || key.bottom;
+            // A patch that closes the torus (placed sides on the right or below) must match three
+            // or four sides; its seams are the output's wrap seams. There are only about
+            // nx + ny of them, so they afford the exact error of every candidate position, up
+            // to a bound on the work (candidate positions x overlap texels; a 64x64 exemplar
+            // with 32x32 patches needs under 1 M): beyond it (large tileable exemplars) they
+            // take FLANN's 16x wider shortlist.
+            const std::size_t positions =
+                ex_.wraps ? std::size_t(ex_.width) * ex_.height
+                          : std::size_t(ex_.width - pw + 1) * std::size_t(ex_.height - ph + 1);
+            const bool exhaustive = closing && opt_.closing_exhaustive &&
+                                    positions * cons.size() <= kExhaustiveWork;
+            if (opt_.search == CandidateSearch::BruteForce || exhaustive) {
                 candidate_positions(ex_, pw, ph, cu, cv);
                 choices = brute_force(cons, cu, cv, excluded);
             } else {
                 shape = &shape_index(key);
-                choices = flann_candidates(*shape, cons, x0, y0, excluded, key.right || key.bottom ? 4 : 1);
+                choices = flann_candidates(*shape, cons, x0, y0, excluded,
+                                           closing ? (opt_.closing_exhaustive ? 16 : 4) : 1);
                 if (opt_.measure_recall) {
                     const auto exact = brute_force(cons, shape->cu, shape->cv, excluded);
                     if (!exact.empty() && !choices.empty()) {
@@ -501,14 +523,13 @@ private:
             const auto& pu = shape ? shape->cu : cu;
             const auto& pv = shape ? shape->cv : cv;
             std::sort(choices.begin(), choices.end());
-            // A patch that closes the torus (placed sides on the right or below) has the hardest
-            // match to make; it takes the best candidate rather than a near-best one.
-            const bool closing = key.right || key.bottom;
+            // A closing patch has the hardest match to make; it takes the best candidate rather
+            // than a near-best one, and compares the cuts of many more candidates.
             const double tol = closing ? 0.0 : double(opt_.tolerance);
             // The shortlist by overlap error is re-ranked by the cost of its best boundary cut:
             // what the seam will show, not the error the cut will hide.
             const std::size_t n_cut = std::min<std::size_t>(
-                choices.size(), static_cast<std::size_t>(std::max(1, opt_.cut_candidates)));
+                choices.size(), static_cast<std::size_t>(std::max(1, closing ? opt_.closing_cut_candidates : opt_.cut_candidates)));
             if (n_cut == 0) throw std::logic_error("synthesis: no candidate patch");
             std::vector<Cut> cuts(n_cut);
             const auto placed_here = placed_features(x0, y0, pw, ph);
@@ -726,6 +747,7 @@ private:
     std::vector<int> placed_u_, placed_v_;
     std::map<ShapeKey, std::unique_ptr<ShapeIndex>> indices_;
     double index_seconds_ = 0.0;
+    static constexpr std::size_t kExhaustiveWork = std::size_t(8) << 20;
 };
 
 void check_options(const Material& exemplar, const SynthOptions& o) {

@@ -16,12 +16,16 @@
 #include <lvst/synth/synthesize.hpp>
 
 #include "synth/procedural_exemplar.hpp"
+#include "synth/seam_measure.hpp"
 
 namespace fs = std::filesystem;
 using namespace lvst;
 using namespace lvst::synth;
 using lvst::synth::testing::ExemplarSpec;
 using lvst::synth::testing::make_exemplar;
+using lvst::synth::testing::mean_squared_gradient;
+using lvst::synth::testing::seam_gradients;
+using lvst::synth::testing::SeamGradients;
 
 namespace {
 
@@ -37,84 +41,6 @@ SynthResult run(const Material& ex, int w, int h, bool tileable, std::uint64_t s
     o.threads = threads;
     NullProgress quiet;
     return synthesize(ex, o, quiet);
-}
-
-// Whether the map jumps between two neighbouring output texels, i.e. they do not copy
-// neighbouring exemplar texels (a patch seam). (dx, dy) is the step from a to b.
-bool is_cut(const CoordMap& m, std::size_t a, std::size_t b, int dx, int dy) {
-    return !(m.x[b] == m.x[a] + dx && m.y[b] == m.y[a] + dy);
-}
-
-struct SeamGradients {
-    double wrap = 0.0;      // mean squared difference across the wrap seams
-    double interior = 0.0;  // ... across the interior patch seams
-    std::size_t wrap_h = 0, wrap_v = 0, interior_h = 0, interior_v = 0;  // pair counts
-};
-
-// Mean squared differences of a W x H image `v` (`components` values per texel, `stride`
-// apart) across the seam bands of the patch grid: for every band of overlap columns
-// [x_j, x_j + overlap), the horizontal pairs from x_j - 1 to x_j + overlap (every pair a cut
-// through that band can separate), and the same for rows. The band of x_0 = 0 straddles the
-// output's edge: it is the wrap seam. Pairs are counted in the direction across the seam, so
-// that anisotropic structure is compared like with like.
-SeamGradients seam_gradients(const PatchGrid& grid, int w, int h, const float* v, int stride,
-                             int components) {
-    SeamGradients g;
-    auto sq = [&](int xa, int ya, int xb, int yb) {
-        const std::size_t a = static_cast<std::size_t>((ya % h + h) % h) * w + (xa % w + w) % w;
-        const std::size_t b = static_cast<std::size_t>((yb % h + h) % h) * w + (xb % w + w) % w;
-        double s = 0.0;
-        for (int c = 0; c < components; ++c) {
-            const double d = double(v[a * stride + c]) - double(v[b * stride + c]);
-            s += d * d;
-        }
-        return s;
-    };
-    for (std::size_t j = 0; j < grid.x.size(); ++j)
-        for (int x = grid.x[j] - 1; x < grid.x[j] + grid.overlap_x; ++x)
-            for (int y = 0; y < h; ++y) {
-                if (j == 0) g.wrap += sq(x, y, x + 1, y), ++g.wrap_h;
-                else g.interior += sq(x, y, x + 1, y), ++g.interior_h;
-            }
-    for (std::size_t i = 0; i < grid.y.size(); ++i)
-        for (int y = grid.y[i] - 1; y < grid.y[i] + grid.overlap_y; ++y)
-            for (int x = 0; x < w; ++x) {
-                if (i == 0) g.wrap += sq(x, y, x, y + 1), ++g.wrap_v;
-                else g.interior += sq(x, y, x, y + 1), ++g.interior_v;
-            }
-    g.wrap /= double(std::max<std::size_t>(1, g.wrap_h + g.wrap_v));
-    g.interior /= double(std::max<std::size_t>(1, g.interior_h + g.interior_v));
-    return g;
-}
-
-// Mean squared difference across the map's actual cuts (neighbours that do not copy
-// neighbouring exemplar texels), for information.
-double cut_gradient(const CoordMap& map, const std::vector<float>& p) {
-    double s = 0.0;
-    std::size_t n = 0;
-    for (int y = 0; y + 1 < map.height; ++y)
-        for (int x = 0; x + 1 < map.width; ++x) {
-            const std::size_t a = map.index(x, y), r = map.index(x + 1, y), d = map.index(x, y + 1);
-            if (is_cut(map, a, r, 1, 0)) s += std::pow(double(p[a]) - p[r], 2.0), ++n;
-            if (is_cut(map, a, d, 0, 1)) s += std::pow(double(p[a]) - p[d], 2.0), ++n;
-        }
-    return n ? s / double(n) : 0.0;
-}
-
-// Mean squared gradient of an exemplar plane over its (non-wrapping) horizontal and vertical
-// neighbour pairs, mixed in the proportions `nh` : `nv` of the seam measure it is compared with.
-double mean_squared_gradient(const std::vector<float>& p, int w, int h, std::size_t nh,
-                             std::size_t nv) {
-    double sh = 0.0, sv = 0.0;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const std::size_t a = static_cast<std::size_t>(y) * w + x;
-            if (x + 1 < w) sh += std::pow(double(p[a + 1]) - p[a], 2.0);
-            if (y + 1 < h) sv += std::pow(double(p[a + w]) - p[a], 2.0);
-        }
-    sh /= double((w - 1) * h);
-    sv /= double(w * (h - 1));
-    return (double(nh) * sh + double(nv) * sv) / double(std::max<std::size_t>(1, nh + nv));
 }
 
 fs::path tmp_dir(const char* name) {
@@ -201,41 +127,36 @@ TEST_CASE("tileable output: wrap seams match interior seams, interior seams matc
     REQUIRE(r.material.tileable);
     REQUIRE(r.stats.grid.x.size() > 3);
     REQUIRE(r.stats.grid.y.size() > 3);
-    // The issue's acceptance figures (wrap <= 1.25x interior, interior <= 1.5x exemplar) are
-    // checked on the mean over the parameter planes. Per plane they do not hold everywhere:
-    // where the cuts find flat ground (sparse discs on a flat background) the interior seams
-    // get smoother than the material itself, and the torus-closing patches, which must match
-    // three or four sides, have less choice; the planes outside the features (normals) and
-    // the stripe layer match less closely. Per plane, the wrap seam is held to 1.6x the larger
-    // of interior seams and material gradient, and interior seams to 2.25x the material
-    // (worst seen over 16 exemplar/size configurations: 1.45 and 2.01).
-    int planes = 0;
-    double sum_wrap = 0.0, sum_interior = 0.0;
-    for (int l = 0; l < ex.layer_count(); ++l)
-        for (int c = 0; c < ex.channels(); ++c) {
-            const auto& out = r.material.layers[l].planes[c];
-            const auto& in = ex.layers[l].planes[c];
-            const SeamGradients g = seam_gradients(r.stats.grid, r.map.width, r.map.height, out.data(), 1, 1);
-            const double exemplar =
-                mean_squared_gradient(in, ex.width, ex.height, g.interior_h, g.interior_v);
-            INFO("layer " << l << " channel " << channel_name(static_cast<Channel>(c)) << ": wrap "
-                          << g.wrap << ", interior " << g.interior << ", exemplar " << exemplar
-                          << ", across cuts " << cut_gradient(r.map, out));
-            // The 1e-9 absolute slack only covers constant planes (bottom-layer a, lobe C),
-            // where all three are 0.
-            CHECK(g.wrap <= 1.6 * std::max(g.interior, exemplar) + 1e-9);
-            CHECK(g.interior <= 2.25 * exemplar + 1e-9);
-            if (exemplar > 0.0) {
-                sum_wrap += g.wrap / g.interior;
-                sum_interior += g.interior / exemplar;
-                ++planes;
-            }
+    // The issue's acceptance figures, per parameter plane: wrap seam <= 1.25 x interior seams,
+    // interior seams <= 1.5 x the exemplar's own mean squared gradient. Pooled over 8 outputs
+    // (seeds 1..8), because one output has a single wrap band per axis and what lies in that
+    // band varies (see pooled_plane_seams). Measured here: worst wrap / interior 1.12, worst
+    // interior / exemplar 1.37 (32 non-constant planes). Over exemplar seeds 21..28
+    // (`lvst_bench_synth --seam-survey --seed S`, S = 1, 11, 21, 31) the thresholds hold on
+    // all planes but those of exemplar 24 listed in docs/synthesis.md (up to 1.42 and 1.54).
+    SynthOptions o;
+    o.width = 120;
+    o.height = 104;
+    o.patch = 16;
+    o.overlap = 4;
+    o.seed = 1;
+    o.threads = 2;
+    const auto planes = lvst::synth::testing::pooled_plane_seams(ex, o, 8);
+    int varying = 0;
+    for (const auto& p : planes) {
+        INFO("layer " << p.layer << " channel " << channel_name(p.channel) << ": wrap " << p.wrap
+                      << ", interior " << p.interior << ", exemplar " << p.exemplar);
+        if (p.exemplar > 0.0) {
+            ++varying;
+            CHECK(p.wrap <= 1.25 * p.interior);
+            CHECK(p.interior <= 1.5 * p.exemplar);
+        } else {
+            // Constant planes (bottom-layer a, lobe C): every output value is an exemplar value.
+            CHECK(p.wrap == 0.0);
+            CHECK(p.interior == 0.0);
         }
-    REQUIRE(planes > 2 * kChannelCount);
-    INFO("mean over " << planes << " planes: wrap / interior " << sum_wrap / planes
-                      << ", interior / exemplar " << sum_interior / planes);
-    CHECK(sum_wrap / planes <= 1.25);
-    CHECK(sum_interior / planes <= 1.5);
+    }
+    REQUIRE(varying > 2 * kChannelCount);
 }
 
 TEST_CASE("non-tileable output fails the wrap-seam measure, so the measure detects seams",

@@ -29,6 +29,7 @@ struct SynthArgs {
     int overlap = 0;
     bool brute_force = false;
     float normal_weight = 0.f;
+    std::string features = "all";
 };
 
 void run(const SynthArgs& a) {
@@ -46,6 +47,8 @@ void run(const SynthArgs& a) {
     o.patch = a.patch;
     o.overlap = a.overlap;
     o.normal_weight = a.normal_weight;
+    o.features = a.features == "a-kd" ? lvst::synth::FeatureSet::AttenuationKd
+                                      : lvst::synth::FeatureSet::AllPlanes;
     o.search = a.brute_force ? lvst::synth::CandidateSearch::BruteForce
                              : lvst::synth::CandidateSearch::Flann;
     o.threads = lvst::tool::global_options().threads;
@@ -91,8 +94,13 @@ LVST_COMMAND(60, [](CLI::App& app) {
     sub->add_option("--map", a->map,
                     "where to write the exemplar-coordinate map, a float OpenEXR with channels x, y "
                     "(default: OUTPUT/synth_map.exr)");
+    sub->add_option("--features", a->features,
+                    "what seams are matched on: all (every plane of every layer, each against its "
+                    "own typical step between neighbours; default) or a-kd (a and Kd of every "
+                    "layer, unit variance each)")
+        ->check(CLI::IsMember({"all", "a-kd"}));
     sub->add_option("--normal-weight", a->normal_weight,
-                    "also match normals, with this weight (default 0: a and Kd only)")
+                    "with --features a-kd: also match normals, with this weight (default 0)")
         ->check(CLI::NonNegativeNumber);
     sub->add_flag("--brute-force", a->brute_force,
                   "exact search over every candidate instead of FLANN (slow; for comparison)");

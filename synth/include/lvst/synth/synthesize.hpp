@@ -3,10 +3,12 @@
 // texture synthesis on arbitrary meshes") and Efros & Freeman 2001 (image quilting): square
 // patches of the exemplar are placed in raster order; each is chosen by nearest-neighbour
 // search over feature vectors of its overlap with what is already placed; the overlap is then
-// joined with a minimum-error boundary cut. Features are the concatenated per-layer attenuation
-// and Kd of every layer (the paper's Section 6 found Kd and a sufficient), optionally reduced
-// by PCA as appearance-space synthesis does. The result is an exemplar-coordinate map applied
-// to every channel of every layer.
+// joined with a minimum-error boundary cut. Features are, by default, every non-constant plane
+// of every layer scaled by its typical step between neighbouring texels (so that seams match the
+// material's own gradient in each plane), or the paper's per-layer attenuation and Kd (Section
+// 6 found them sufficient for appearance); either is reduced by PCA as appearance-space
+// synthesis does. The result is an exemplar-coordinate map applied to every channel of every
+// layer.
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +23,19 @@ enum class CandidateSearch {
     BruteForce,  // exact overlap error of every candidate position (the baseline)
 };
 
+// What the per-texel features (search, overlap error and boundary cuts) are made of.
+enum class FeatureSet {
+    // Every non-constant plane of every layer (Kd, a, Ld, normals, Ks, lobe, exponent), each
+    // scaled by 1 / its RMS neighbour difference in the exemplar: a seam is then weighed, on
+    // every plane, against the steps the material itself has between neighbouring texels,
+    // so sparse planes (discs on a flat background) and planes outside a and Kd (normals)
+    // get seams like the material's too.
+    AllPlanes,
+    // The paper's Section 6 choice: a and Kd of every layer (plus normals with normal_weight),
+    // each scaled to unit variance when standardize_features.
+    AttenuationKd,
+};
+
 struct SynthOptions {
     int width = 0;            // output size in texels: any, non-square and larger than the exemplar
     int height = 0;
@@ -28,7 +43,8 @@ struct SynthOptions {
     int patch = 0;            // patch side in texels; 0: half the exemplar's smaller side, 8..32
     int overlap = 0;          // overlap width; 0: patch / 4 (at least 2); must be < patch / 2
     std::uint64_t seed = 1;   // the whole result is a function of (exemplar, options)
-    int pca_dims = 8;         // per-texel feature dimensions kept by PCA; 0: no reduction
+    FeatureSet features = FeatureSet::AllPlanes;
+    int pca_dims = 16;        // per-texel feature dimensions kept by PCA; 0: no reduction
     float attenuation_weight = 1.f;  // weight of a against Kd in the features
     // Weight of the normals (N.x, N.y of every layer) as extra features; 0 leaves them out.
     // The paper found a and Kd sufficient; normals make seams match in shading as well.
@@ -41,9 +57,14 @@ struct SynthOptions {
     int descriptor_dims = 16; // PCA dimensions of the overlap descriptors the k-d tree indexes
     int cut_candidates = 8;   // best of those by overlap error whose boundary cuts are compared
     // Choose uniformly among the candidates whose cut costs within (1 + tolerance) x the best.
-    // Patches that close the torus (placed sides right or below) search 4x the candidates and
-    // take the best: they have three or four sides to match.
     float tolerance = 0.1f;
+    // Patches that close the torus (placed sides right or below: about nx + ny of them) make
+    // the wrap seams and have three or four sides to match. They rank every candidate position
+    // by exact overlap error (closing_exhaustive, up to 8 M candidate-texel evaluations a patch,
+    // beyond that FLANN with 16x the candidates; otherwise FLANN with 4x the candidates),
+    // compare the cuts of the best closing_cut_candidates of them and take the cheapest cut.
+    bool closing_exhaustive = true;
+    int closing_cut_candidates = 128;
     // Candidates that would continue a placed neighbour's source (within overlap / 2 texels of
     // it) are skipped, so the output is a rearrangement and never the exemplar copied verbatim.
     bool allow_verbatim = false;
