@@ -531,7 +531,9 @@ private:
         }
 
         const EvalOptions eval = eval_options(options_, shadows);
-        const double l0 = options_.lambda_initial, tau = options_.lambda_time;
+        const double l0 = options_.lambda_initial;
+        const double tau = sweep_ == options_.sweeps - 1 ? options_.final_lambda_time
+                                                         : options_.lambda_time;
         const std::uint32_t every = static_cast<std::uint32_t>(std::max(1, options_.step_every));
         SolveStats stats;
         std::atomic<std::size_t> updates{0};
@@ -857,6 +859,10 @@ FitResult fit_material(const SampleSource& source, std::span<const std::size_t> 
         o.max_samples *= 2;
         o.sweeps = 2;
     }
+    // Two solves of twice the length already end with lambda near 1 (0.9975), so a faster
+    // last approach gains nothing here (measured on pebbles) and would only keep the first,
+    // badly linearised steps of a Lafortune lobe (one layer on model data: 54 -> 44 dB).
+    if (o.heights.size() == 1) o.final_lambda_time = o.lambda_time;
     if (o.heights.size() == 1) o.shadowed_refit = false;  // nothing above it casts shadows
     Fitter fitter(source, std::move(ids), o, progress);
     return fitter.run();

@@ -213,8 +213,9 @@ LayerChoice choose_layer_count(float bottom, float top, int max_layers) {
                 double(std::max(thickness, 0.f)));
         return c;
     }
-    c.layers = std::clamp(1 + static_cast<int>(std::ceil(thickness - 1e-3f)), 2, max_layers);
-    c.explanation = fmt("%.0f layers: %.2f texels of thickness, a layer per texel plus one",
+    c.layers =
+        std::clamp(1 + static_cast<int>(std::ceil(2.f * thickness - 1e-3f)), 2, max_layers);
+    c.explanation = fmt("%.0f layers: %.2f texels of thickness, a layer per half texel plus one",
                         double(c.layers), double(thickness)) +
                     fmt(" (spacing %.2f; adjacent layers then shift apart by >= %.2f texels at "
                         "45 degrees), at most %.0f",

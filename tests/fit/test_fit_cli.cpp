@@ -162,14 +162,17 @@ TEST_CASE("on a ray-traced preset the layered fit beats a one-layer fit, clearly
     r = lvst_run(gen + "--grazing -o \"" + (dir / "grazing").string() + "\"", dir / "gen_g.log");
     REQUIRE(r.status == 0);
     const std::string common = " --holdout 0.15 --seed 5 --threads 2";
+    // The layered fit as a user gets it: height range estimated from the data, layer count
+    // chosen to match (here ~0:2.4 texels, 6 layers).
     r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" +
-                     (dir / "layered.lvst").string() + "\" --layers 4 --heights 0:4" + common,
+                     (dir / "layered.lvst").string() + "\"" + common,
                  dir / "fit_layered.log");
     INFO(r.output);
     REQUIRE(r.status == 0);
-    // The one-layer fit sits at the middle of the same range (its best single height).
+    // The one-layer fit sits at the middle of the same estimated range (its best single
+    // height; the estimate sees only training pairs, so both fits get the same range).
     r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "flat.lvst").string() +
-                     "\" --layers 1 --heights 0:4" + common,
+                     "\" --layers 1" + common,
                  dir / "fit_flat.log");
     REQUIRE(r.status == 0);
     auto eval = [&](const std::string& m, const std::string& set, const std::string& extra) {
@@ -187,11 +190,13 @@ TEST_CASE("on a ray-traced preset the layered fit beats a one-layer fit, clearly
     const double flat_grazing = eval("flat", "grazing", "");
     INFO("held-out: layered " << layered_held << " dB, one layer " << flat_held << " dB; grazing: "
                               << layered_grazing << " vs " << flat_grazing << " dB");
-    CHECK(layered_held > flat_held);
-    // "Clearly": by more than 0.3 dB on the 76-80 degree views, where the flat texture's
-    // missing parallax shows most (measured: +0.5 dB here, +1.4 dB on the held-out views; both
-    // fits are far from the ray-traced truth, ~14-17 dB, so the margin is kept modest).
-    CHECK(layered_grazing > flat_grazing + 0.3);
+    // Measured on this set (scene seeds 1, 2, 3): held out +3.0, +2.7, +2.7 dB; at 76-80
+    // degrees +2.1, +1.9, +1.9 dB (layered ~15.5-16.3 dB, one layer ~13.5-14.4 dB). Both fits
+    // stay far from the ray-traced truth, so the thresholds keep ~0.6-1 dB of margin below the
+    // smallest measured gain.
+    CHECK(layered_held > flat_held + 1.5);
+    // "Clearly" at the 76-80 degree views, where the flat texture's missing parallax shows most.
+    CHECK(layered_grazing > flat_grazing + 1.2);
 }
 
 TEST_CASE("fit and eval reject bad input with one line naming the problem", "[fit][cli]") {

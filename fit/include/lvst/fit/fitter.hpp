@@ -55,7 +55,8 @@ struct FitOptions {
     int threads = 0;         // <= 0: all hardware threads
     std::uint64_t seed = 1;  // sample order
 
-    int sweeps = 4;               // sweeps over the layer stack (deepest first)
+    int sweeps = 3;               // sweeps over the layer stack (deepest first; a 4th gained
+                                  // nothing on the ray-traced presets, docs/fitting.md)
     int shadowed_from_sweep = 2;  // sweeps from this one (1-based) on fit under shadows;
                                   // > sweeps gives the paper's unshadowed sweeps
     // Eq. 13 blends the layer's radiance against what the layers below send. The first sweep
@@ -81,6 +82,12 @@ struct FitOptions {
     int step_every = 8;            // M: parameter update every M valid samples
     double lambda_initial = 0.95;  // forgetting factor at the start of each solve...
     double lambda_time = 256.0;    // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time)
+    // The last sweep's lambda_time. Forgetting lets go of the early, badly linearised steps,
+    // but on data the model cannot reproduce exactly (a ray-traced volume) a slow approach to
+    // 1 leaves every estimate fitted to the last ~100 samples of the stream, i.e. noisy. The
+    // last sweep starts close to its solution, so it can end as a nearly plain least squares
+    // over all its samples (docs/fitting.md: +0.3 dB held out on pebbles at the same cost).
+    double final_lambda_time = 32.0;
     // Share of a layer's gathered curvature (C of Eq. 11) that the next solve of the same
     // layer starts from; 0 restarts every solve from the prior.
     double carry_information = 0.0;

@@ -44,9 +44,11 @@ struct LayerChoice {
     std::string explanation;
 };
 
-// Layers for a height range: one per texel of thickness plus one (adjacent layers then differ
-// by at least a texel of parallax at 45 degrees, enough to tell them apart), at most
-// `max_layers`; a range thinner than half a texel gets one layer (no volume to resolve).
-LayerChoice choose_layer_count(float bottom, float top, int max_layers = 4);
+// Layers for a height range: one per half texel of thickness plus one (adjacent layers then
+// differ by at least half a texel of parallax at 45 degrees and a texel beyond 63 degrees,
+// where the views that need the volume are), at most `max_layers`; a range thinner than half a
+// texel gets one layer (no volume to resolve). On the ray-traced presets layers a texel apart
+// left the fit ~1 dB short of half-texel spacing at grazing views (docs/fitting.md).
+LayerChoice choose_layer_count(float bottom, float top, int max_layers = 6);
 
 }  // namespace lvst::fit
