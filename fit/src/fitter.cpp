@@ -669,6 +669,33 @@ private:
         return stats;
     }
 
+    // Streams `budget` samples in blocks and calls visit(t, context, geometry) for every texel t
+    // of layer n and every sample whose context is valid. Texels are split over threads (each
+    // texel on one thread, samples in stream order), so visit may update per-texel state
+    // without locks and the result does not depend on the thread count.
+    template <class Visit>
+    void for_each_valid_sample(int n, const EvalOptions& eval, std::size_t budget, Visit&& visit) {
+        std::size_t drawn = 0;
+        while (drawn < budget) {
+            const SampleStream::Block& block =
+                stream_.next(std::min(options_.block, budget - drawn));
+            const std::size_t image_size = texels_ * 3;
+            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
+                ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
+                LayerContext c;
+                for (std::size_t t = b; t < e; ++t)
+                    for (std::size_t s = 0; s < block.ids.size(); ++s) {
+                        const RayGeometry& g = block.geometry[s];
+                        if (ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
+                                      true, options_.min_visibility, c))
+                            visit(t, c, g);
+                    }
+            });
+            drawn += block.ids.size();
+            advance(double(block.ids.size()));
+        }
+    }
+
     // ---- Eq. 13: a_n from min over (alpha1, alpha2) of sum [alpha1 Ll + alpha2 Lo_n+1 - Lo_n]^2
     double solve_attenuation(int n, bool shadows) {
         const BrdfModel model = options_.brdf;
@@ -678,43 +705,24 @@ private:
         // neighbours' current attenuation makes up the rest of a at the lookup.
         std::vector<std::array<double, 5>> normal(texels_, {0, 0, 0, 0, 0});
         const EvalOptions eval = eval_options(options_, shadows);
-        const std::size_t budget = options_.attenuation_samples;
-        std::size_t drawn = 0;
         const auto a_now = layer.plane(Channel::A);
-        while (drawn < budget) {
-            const SampleStream::Block& block =
-                stream_.next(std::min(options_.block, budget - drawn));
-            const std::size_t image_size = texels_ * 3;
-            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
-                ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
-                LayerContext c;
-                for (std::size_t t = b; t < e; ++t) {
-                    auto& ne = normal[t];
-                    for (std::size_t s = 0; s < block.ids.size(); ++s) {
-                        const RayGeometry& g = block.geometry[s];
-                        if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
-                                       true, options_.min_visibility, c))
-                            continue;
-                        const glm::vec3 ll =
-                            layer_radiance(model, c.at_lookup, g.dirs.wi, g.dirs.wo, c.light);
-                        const double rest = double(c.at_lookup.a) - double(c.own_weight) * a_now[t];
-                        for (int ch = 0; ch < 3; ++ch) {
-                            const double u = double(c.visibility) * ll[ch];
-                            const double v = double(c.visibility) * c.own_weight * c.below[ch];
-                            const double y = double(c.measured[ch]) - c.above[ch] -
-                                             double(c.visibility) * rest * c.below[ch];
-                            ne[0] += u * u;
-                            ne[1] += u * v;
-                            ne[2] += v * v;
-                            ne[3] += u * y;
-                            ne[4] += v * y;
-                        }
-                    }
-                }
-            });
-            drawn += block.ids.size();
-            advance(double(block.ids.size()));
-        }
+        for_each_valid_sample(n, eval, options_.attenuation_samples,
+                              [&](std::size_t t, const LayerContext& c, const RayGeometry& g) {
+            auto& ne = normal[t];
+            const glm::vec3 ll = layer_radiance(model, c.at_lookup, g.dirs.wi, g.dirs.wo, c.light);
+            const double rest = double(c.at_lookup.a) - double(c.own_weight) * a_now[t];
+            for (int ch = 0; ch < 3; ++ch) {
+                const double u = double(c.visibility) * ll[ch];
+                const double v = double(c.visibility) * c.own_weight * c.below[ch];
+                const double y = double(c.measured[ch]) - c.above[ch] -
+                                 double(c.visibility) * rest * c.below[ch];
+                ne[0] += u * u;
+                ne[1] += u * v;
+                ne[2] += v * v;
+                ne[3] += u * y;
+                ne[4] += v * y;
+            }
+        });
         std::vector<float> solved(texels_);
         double sum = 0.0;
         for (std::size_t t = 0; t < texels_; ++t) {
@@ -741,45 +749,26 @@ private:
         Layer& layer = m_.layers[n];
         std::vector<std::array<double, 2>> normal(texels_, {0, 0});
         const EvalOptions eval = eval_options(options_, true);
-        const std::size_t budget = options_.attenuation_samples;
-        std::size_t drawn = 0;
         constexpr float kShadowed = 1.f - 1e-4f;  // Li_n below this counts as shadowed
         const auto ld_now = layer.plane(Channel::Ld);
-        while (drawn < budget) {
-            const SampleStream::Block& block =
-                stream_.next(std::min(options_.block, budget - drawn));
-            const std::size_t image_size = texels_ * 3;
-            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
-                ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
-                LayerContext c;
-                for (std::size_t t = b; t < e; ++t) {
-                    auto& ne = normal[t];
-                    for (std::size_t s = 0; s < block.ids.size(); ++s) {
-                        const RayGeometry& g = block.geometry[s];
-                        if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
-                                       true, options_.min_visibility, c))
-                            continue;
-                        if (!(c.light < kShadowed)) continue;
-                        // f N.wi, from the runtime's model with unit light and no Ld.
-                        TexelParams p = c.at_lookup;
-                        const double ld_rest = double(p.ld) - double(c.own_weight) * ld_now[t];
-                        p.ld = 0.f;
-                        const glm::vec3 fcos = layer_radiance(model, p, g.dirs.wi, g.dirs.wo, 1.f);
-                        for (int ch = 0; ch < 3; ++ch) {
-                            const double u = double(c.visibility) * c.own_weight * fcos[ch];
-                            const double y =
-                                double(c.measured[ch]) - c.above[ch] -
-                                double(c.visibility) *
-                                    (fcos[ch] * (c.light + ld_rest) + c.at_lookup.a * c.below[ch]);
-                            ne[0] += u * u;
-                            ne[1] += u * y;
-                        }
-                    }
-                }
-            });
-            drawn += block.ids.size();
-            advance(double(block.ids.size()));
-        }
+        for_each_valid_sample(n, eval, options_.attenuation_samples,
+                              [&](std::size_t t, const LayerContext& c, const RayGeometry& g) {
+            if (!(c.light < kShadowed)) return;
+            auto& ne = normal[t];
+            // f N.wi, from the runtime's model with unit light and no Ld.
+            TexelParams p = c.at_lookup;
+            const double ld_rest = double(p.ld) - double(c.own_weight) * ld_now[t];
+            p.ld = 0.f;
+            const glm::vec3 fcos = layer_radiance(model, p, g.dirs.wi, g.dirs.wo, 1.f);
+            for (int ch = 0; ch < 3; ++ch) {
+                const double u = double(c.visibility) * c.own_weight * fcos[ch];
+                const double y = double(c.measured[ch]) - c.above[ch] -
+                                 double(c.visibility) *
+                                     (fcos[ch] * (c.light + ld_rest) + c.at_lookup.a * c.below[ch]);
+                ne[0] += u * u;
+                ne[1] += u * y;
+            }
+        });
         std::vector<float> solved(texels_);
         for (std::size_t t = 0; t < texels_; ++t) {
             const double uu = normal[t][0], uy = normal[t][1];
