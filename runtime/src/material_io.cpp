@@ -46,6 +46,9 @@ void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file
     spec.alpha_channel = -1;  // "a" is attenuation, not an alpha to premultiply by
     spec.attribute("compression", "zip");
     spec.attribute("lvst:height", layer.height);
+    // OIIO stamps EXRs with the current time unless DateTime is set; an empty one is not
+    // written, so the same material always gives the same bytes.
+    spec.attribute("DateTime", "");
     // Interleave the SoA planes for the writer (it converts float -> half).
     std::vector<float> pixels(m.texel_count() * channels);
     for (std::size_t t = 0; t < m.texel_count(); ++t)

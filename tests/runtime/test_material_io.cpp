@@ -3,6 +3,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <chrono>
+#include <cstdio>
+#include <thread>
 #include <fstream>
 
 #include <lvst/runtime/error.hpp>
@@ -40,6 +43,12 @@ Material sample_material(BrdfModel brdf) {
     m.fit.source = "unit test";
     m.fit.rmse = 0.01;
     return m;
+}
+
+std::string read_bytes(const fs::path& file) {
+    std::string bytes(fs::file_size(file), '\0');
+    std::ifstream(file, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return bytes;
 }
 
 bool same_bits(const Material& a, const Material& b) {
@@ -149,5 +158,22 @@ TEST_CASE("validation rejects materials that break the model's invariants", "[io
     SECTION("plane length") {
         m.layers[0].planes[0].pop_back();
         REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("Kd.R"));
+    }
+}
+
+TEST_CASE("writing the same material twice gives byte-identical layer files", "[io]") {
+    const fs::path dir = scratch("reproducible");
+    const Material m = sample_material(BrdfModel::Lafortune);
+    write_material(m, dir / "a.lvst");
+    // A time stamp has one-second resolution: write the second copy in a later second.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+    write_material(m, dir / "b.lvst");
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        char name[32];
+        std::snprintf(name, sizeof name, "layer_%02zu.exr", l);
+        const std::string bytes_a = read_bytes(dir / "a.lvst" / name);
+        const std::string bytes_b = read_bytes(dir / "b.lvst" / name);
+        REQUIRE(!bytes_a.empty());
+        REQUIRE(bytes_a == bytes_b);  // no time stamp or other run-dependent header
     }
 }
