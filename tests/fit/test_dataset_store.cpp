@@ -18,6 +18,20 @@ using namespace lvst::fit::test;
 
 namespace {
 
+// A data set of the single image `file` (w x h) in `root`, for decoding one written file.
+BtfDataset single_file_set(const fs::path& root, const std::string& file, int w, int h,
+                           ColorSpace space) {
+    BtfDataset set;
+    set.root = root;
+    set.width = w;
+    set.height = h;
+    set.color_space = space;
+    BtfSample s;
+    s.file = file;
+    set.samples.push_back(s);
+    return set;
+}
+
 // A manifest set of `n` code PNGs of w x h with the given colour space and Li = 1, 2, 3, ...
 BtfDataset write_code_set(const fs::path& root, int w, int h, int n, ColorSpace space) {
     BtfDataset set;
@@ -202,41 +216,21 @@ TEST_CASE("write_sample_image round-trips PNG, JPEG and EXR", "[dataset][write]"
 
     SECTION("PNG sRGB: the decoded value is the sRGB code of the written value") {
         write_sample_image(root / "a.png", img, ColorSpace::Srgb);
-        BtfDataset set;
-        set.root = root;
-        set.width = 9;
-        set.height = 5;
-        BtfSample s;
-        s.file = "a.png";
-        set.samples.push_back(s);
+        const BtfDataset set = single_file_set(root, "a.png", 9, 5, ColorSpace::Srgb);
         const RgbImage back = load_sample_linear(set, 0);
         for (std::size_t i = 0; i < img.rgb.size(); ++i)
             REQUIRE(back.rgb[i] == table[linear_to_srgb8(img.rgb[i])]);
     }
     SECTION("PNG linear: the code is round(v * 255)") {
         write_sample_image(root / "b.png", img, ColorSpace::Linear);
-        BtfDataset set;
-        set.root = root;
-        set.width = 9;
-        set.height = 5;
-        set.color_space = ColorSpace::Linear;
-        BtfSample s;
-        s.file = "b.png";
-        set.samples.push_back(s);
+        const BtfDataset set = single_file_set(root, "b.png", 9, 5, ColorSpace::Linear);
         const RgbImage back = load_sample_linear(set, 0);
         for (std::size_t i = 0; i < img.rgb.size(); ++i)
             REQUIRE(back.rgb[i] == static_cast<float>(std::lround(img.rgb[i] * 255.f)) / 255.f);
     }
     SECTION("EXR: half floats, linear") {
         write_sample_image(root / "c.exr", img, ColorSpace::Linear);
-        BtfDataset set;
-        set.root = root;
-        set.width = 9;
-        set.height = 5;
-        set.color_space = ColorSpace::Linear;
-        BtfSample s;
-        s.file = "c.exr";
-        set.samples.push_back(s);
+        const BtfDataset set = single_file_set(root, "c.exr", 9, 5, ColorSpace::Linear);
         const RgbImage back = load_sample_linear(set, 0);
         for (std::size_t i = 0; i < img.rgb.size(); ++i)
             REQUIRE(back.rgb[i] == static_cast<float>(Imath::half(img.rgb[i])));
@@ -252,13 +246,7 @@ TEST_CASE("write_sample_image round-trips PNG, JPEG and EXR", "[dataset][write]"
                 smooth.pixel(x, y)[2] = 0.05f;
             }
         write_sample_image(root / "d.jpg", smooth, ColorSpace::Srgb);
-        BtfDataset set;
-        set.root = root;
-        set.width = 9;
-        set.height = 5;
-        BtfSample s;
-        s.file = "d.jpg";
-        set.samples.push_back(s);
+        const BtfDataset set = single_file_set(root, "d.jpg", 9, 5, ColorSpace::Srgb);
         const RgbImage back = load_sample_linear(set, 0);
         // Quality 95 on a smooth image: within 0.03 linear (a few 8-bit codes near 0.8).
         for (std::size_t i = 0; i < smooth.rgb.size(); ++i)
