@@ -3,11 +3,12 @@
 //   - the baseline: a one-layer fit of the same BRDF over the same height range,
 //   - the default layered fit (height range estimated from the data, layer count chosen),
 //   - a longer layered fit (twice the sweeps), to show what more time buys.
-// and prints fit time, samples used, held-out RMSE / PSNR, the time ratio to the baseline and
-// the process's peak resident memory.
+// and prints fit time, samples used, held-out RMSE / PSNR, the PSNR on a separate set of views
+// at 76-80 degrees (`gen --grazing`, outside the 0-75 degree capture: where volume matters),
+// the time ratio to the baseline and the process's peak resident memory.
 //
 //   lvst_bench_fit [--size 64] [--preset pebbles] [--threads 2] [--data DIR] [--spp 4]
-//                  [--brdf diffuse|lafortune] [--holdout 0.1] [--no-long]
+//                  [--brdf diffuse|lafortune] [--holdout 0.1] [--no-long] [--no-grazing]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -41,7 +42,18 @@ struct Row {
     double seconds = 0.0;
     std::size_t samples = 0;
     double rmse = 0.0, psnr = 0.0;
+    double grazing_psnr = 0.0;
 };
+
+// Makes the data set with `lvst gen` unless the folder holds one already.
+bool ensure_generated(const std::string& folder, const std::string& gen_args) {
+    if (fs::exists(fs::path(folder) / "btf.json")) return true;
+    const std::string cmd =
+        std::string("\"") + LVST_EXE + "\" -q gen " + gen_args + " -o \"" + folder + "\"";
+    std::printf("generating %s: %s\n", folder.c_str(), cmd.c_str());
+    std::fflush(stdout);
+    return std::system(cmd.c_str()) == 0;
+}
 
 }  // namespace
 
@@ -49,7 +61,7 @@ int main(int argc, char** argv) {
     int size = 64, threads = 2, spp = 4;
     std::string preset = "pebbles", data, brdf_name = "diffuse";
     double holdout = 0.1;
-    bool run_long = true;
+    bool run_long = true, grazing = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -69,6 +81,8 @@ int main(int argc, char** argv) {
             holdout = std::atof(next().c_str());
         else if (a == "--no-long")
             run_long = false;
+        else if (a == "--no-grazing")
+            grazing = false;
         else {
             std::fprintf(stderr, "unknown argument %s\n", a.c_str());
             return 2;
@@ -83,16 +97,13 @@ int main(int argc, char** argv) {
         data =
             (fs::temp_directory_path() / ("lvst_bench_fit_" + preset + "_" + std::to_string(size)))
                 .string();
-    if (!fs::exists(fs::path(data) / "btf.json")) {
-        const std::string cmd = std::string("\"") + LVST_EXE + "\" -q gen " + preset + " --size " +
-                                std::to_string(size) + " --spp " + std::to_string(spp) + " -o \"" +
-                                data + "\"";
-        std::printf("generating %s (81 x 81 directions): %s\n", data.c_str(), cmd.c_str());
-        std::fflush(stdout);
-        if (std::system(cmd.c_str()) != 0) {
-            std::fprintf(stderr, "lvst gen failed\n");
-            return 1;
-        }
+    const std::string gen_args =
+        preset + " --size " + std::to_string(size) + " --spp " + std::to_string(spp);
+    const std::string grazing_data = data + "_grazing";
+    if (!ensure_generated(data, gen_args) ||
+        (grazing && !ensure_generated(grazing_data, gen_args + " --grazing"))) {
+        std::fprintf(stderr, "lvst gen failed\n");
+        return 1;
     }
 
     try {
@@ -109,6 +120,16 @@ int main(int argc, char** argv) {
             "%.1f s\n",
             data.c_str(), set.width, set.height, source.size(), split.holdout.size(),
             double(store.bytes()) / (1024.0 * 1024.0), load_s);
+
+        // The same scene at 76-80 degrees from the normal (81 lights x 36 views).
+        BtfDataset grazing_set;
+        SampleStore grazing_store;
+        SampleSource grazing_source;
+        if (grazing) {
+            grazing_set = open_dataset(grazing_data, {true, threads});
+            grazing_store = SampleStore::load(grazing_set, threads);
+            grazing_source = make_sample_source(grazing_set, grazing_store);
+        }
 
         HeightEstimateOptions ho;
         ho.threads = threads;
@@ -132,10 +153,14 @@ int main(int argc, char** argv) {
                 evaluate_material(r.material, source, split.holdout, {}, threads);
             Row row{name,           layers,           r.seconds,
                     r.samples_used, e.overall.rmse(), e.overall.psnr_srgb()};
+            if (grazing)
+                row.grazing_psnr =
+                    evaluate_material(r.material, grazing_source, {}, {}, threads).overall.psnr_srgb();
             std::printf(
                 "  %-22s %d layer(s): %7.1f s, %5zu samples used, held-out RMSE %.5f, PSNR "
-                "%.2f dB\n",
-                name.c_str(), layers, row.seconds, row.samples, row.rmse, row.psnr);
+                "%.2f dB, grazing PSNR %.2f dB\n",
+                name.c_str(), layers, row.seconds, row.samples, row.rmse, row.psnr,
+                row.grazing_psnr);
             std::fflush(stdout);
             return row;
         };
@@ -145,11 +170,12 @@ int main(int argc, char** argv) {
         if (run_long)
             rows.push_back(run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps));
 
-        std::printf("\n%-22s %6s %9s %8s %10s %9s %12s\n", "fit", "layers", "time s", "samples",
-                    "RMSE", "PSNR dB", "time/baseline");
+        std::printf("\n%-22s %6s %9s %8s %10s %9s %11s %12s\n", "fit", "layers", "time s",
+                    "samples", "RMSE", "PSNR dB", "grazing dB", "time/baseline");
         for (const Row& r : rows)
-            std::printf("%-22s %6d %9.1f %8zu %10.5f %9.2f %12.2f\n", r.name.c_str(), r.layers,
-                        r.seconds, r.samples, r.rmse, r.psnr, r.seconds / rows.front().seconds);
+            std::printf("%-22s %6d %9.1f %8zu %10.5f %9.2f %11.2f %12.2f\n", r.name.c_str(),
+                        r.layers, r.seconds, r.samples, r.rmse, r.psnr, r.grazing_psnr,
+                        r.seconds / rows.front().seconds);
         std::printf("threads %d, peak resident memory %.0f MiB\n", threads, peak_rss_mib());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "error: %s\n", e.what());

@@ -181,23 +181,24 @@ HeightEstimate estimate_height_range(const SampleSource& source, const HeightEst
     // Pad by half a candidate step: the per-pixel heights are quantised to it.
     const float low = at(o.percentile) - 0.5f * o.step;
     const float high = at(1.f - o.percentile) + 0.5f * o.step;
+    est.visible_bottom = low;
+    est.visible_top = high;
     est.explanation =
         fmt("parallax between %.0f view pairs under shared lights: per-pixel best "
             "shifts on %.0f%% of the pixels",
             double(est.pairs), 100.0 * est.textured_fraction) +
         fmt(" put the visible surface between %.2f and %.2f texels", low, high) +
-        fmt(" (%.0f%%-%.0f%% percentiles)", 100.0 * o.percentile, 100.0 * (1.0 - o.percentile));
-    est.bottom = low;
-    est.top = high;
-    if (o.include_reference_plane && (low > 0.f || high < 0.f)) {
-        // What parallax sees is the visible surface, mostly the top of a volume; its base is
-        // seen only through gaps. Captures are rectified to the plane the sample lies on, so
-        // the volume is taken to reach down (or up) to that plane.
-        est.bottom = std::min(low, 0.f);
-        est.top = std::max(high, 0.f);
-        est.explanation +=
-            "; the range is extended to the reference plane h = 0, where the "
-            "sample's base is taken to lie";
+        fmt(" (%.0f%%-%.0f%% percentiles); the layers reach %.2f texels beyond it", 100.0 * o.percentile,
+            100.0 * (1.0 - o.percentile), o.margin);
+    est.bottom = low - o.margin;
+    est.top = high + o.margin;
+    if (o.stop_at_reference_plane) {
+        // Captures are rectified to the plane the sample lies on: a surface seen above it has
+        // nothing below it (and one seen below, nothing above).
+        const bool clamped = (low >= 0.f && est.bottom < 0.f) || (high <= 0.f && est.top > 0.f);
+        if (low >= 0.f) est.bottom = std::max(est.bottom, 0.f);
+        if (high <= 0.f) est.top = std::min(est.top, 0.f);
+        if (clamped) est.explanation += ", but not past the reference plane h = 0";
     }
     return est;
 }
@@ -214,12 +215,10 @@ LayerChoice choose_layer_count(float bottom, float top, int max_layers) {
         return c;
     }
     c.layers =
-        std::clamp(1 + static_cast<int>(std::ceil(2.f * thickness - 1e-3f)), 2, max_layers);
-    c.explanation = fmt("%.0f layers: %.2f texels of thickness, a layer per half texel plus one",
+        std::clamp(1 + static_cast<int>(std::ceil(4.f * thickness - 1e-3f)), 2, max_layers);
+    c.explanation = fmt("%.0f layers: %.2f texels of thickness, a layer per quarter texel plus one",
                         double(c.layers), double(thickness)) +
-                    fmt(" (spacing %.2f; adjacent layers then shift apart by >= %.2f texels at "
-                        "45 degrees), at most %.0f",
-                        double(thickness / float(c.layers - 1)),
+                    fmt(" (spacing %.2f texels), at most %.0f",
                         double(thickness / float(c.layers - 1)), double(max_layers));
     return c;
 }

@@ -118,11 +118,14 @@ TEST_CASE(
     struct Case {
         std::string preset;
         int size;
-        float height;    // the preset's relief (top of the volume) in texels
-        int min_layers;  // what a sensible choice gives at least
+        float height;         // the preset's relief (top of the volume) in texels
+        float lowest_needed;  // the layers must reach down to here at least
+        int min_layers;       // what a sensible choice gives at least
     };
-    // A single plane at 1 texel (thin: few layers), and a 3 texel carpet pile on a 24 texel tile.
-    for (const Case& c : {Case{"plane", 16, 1.f, 1}, Case{"carpet", 24, 3.f, 3}}) {
+    // A single plane at 1 texel (the one surface of the scene must lie inside the range), and a
+    // 3 texel carpet pile on a 24 texel tile (what is seen of it is its upper part: the layers
+    // must reach at least half a texel into it).
+    for (const Case& c : {Case{"plane", 16, 1.f, 1.f, 1}, Case{"carpet", 24, 3.f, 2.5f, 3}}) {
         DYNAMIC_SECTION(c.preset << " " << c.size) {
             const fs::path dir = scratch("auto_" + c.preset);
             const std::string h = std::to_string(c.height);
@@ -146,57 +149,83 @@ TEST_CASE(
             // the visible surface, which lies a little below a rounded top).
             CHECK(m.layers.front().height == Approx(c.height).margin(1.0));
             CHECK(m.layer_count() >= c.min_layers);
-            CHECK(m.layers.back().height == Approx(0.f).margin(0.01));
+            // Both scenes stand on the reference plane the images are rectified to: nothing
+            // lies below it, and the layers reach down into what is seen.
+            CHECK(m.layers.back().height >= 0.f);
+            CHECK(m.layers.back().height <= c.lowest_needed);
         }
     }
 }
 
-TEST_CASE("on a ray-traced preset the layered fit beats a one-layer fit, clearly at grazing views",
+TEST_CASE("on ray-traced presets the layered fit beats a one-layer fit, clearly at grazing views",
           "[fit][cli]") {
-    const fs::path dir = scratch("layered_vs_flat");
-    const std::string gen = "-q gen pebbles --size 24 --height 4 --lights 27 ";
-    Run r = lvst_run(gen + "-o \"" + (dir / "btf").string() + "\"", dir / "gen.log");
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    // The same scene seen at 76, 78 and 80 degrees, a test set of its own.
-    r = lvst_run(gen + "--grazing -o \"" + (dir / "grazing").string() + "\"", dir / "gen_g.log");
-    REQUIRE(r.status == 0);
-    const std::string common = " --holdout 0.15 --seed 5 --threads 2";
-    // The layered fit as a user gets it: height range estimated from the data, layer count
-    // chosen to match (here ~0:2.4 texels, 6 layers).
-    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" +
-                     (dir / "layered.lvst").string() + "\"" + common,
-                 dir / "fit_layered.log");
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    // The one-layer fit sits at the middle of the same estimated range (its best single
-    // height; the estimate sees only training pairs, so both fits get the same range).
-    r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" + (dir / "flat.lvst").string() +
-                     "\" --layers 1" + common,
-                 dir / "fit_flat.log");
-    REQUIRE(r.status == 0);
-    auto eval = [&](const std::string& m, const std::string& set, const std::string& extra) {
-        const fs::path json = dir / (m + "_" + set + ".json");
-        const Run e =
-            lvst_run("-q eval \"" + (dir / (m + ".lvst")).string() + "\" \"" +
-                         (dir / set).string() + "\" " + extra + " --json \"" + json.string() + "\"",
-                     dir / (m + "_" + set + ".log"));
-        REQUIRE(e.status == 0);
-        return psnr_at(read_json(json));
+    struct Case {
+        std::string preset;
+        std::string gen_args;
+        double held_gain;     // required gain in dB on held-out pairs...
+        double grazing_gain;  // ...and on the views at 76-80 degrees
     };
-    const double layered_held = eval("layered", "btf", "--holdout 0.15 --seed 5");
-    const double flat_held = eval("flat", "btf", "--holdout 0.15 --seed 5");
-    const double layered_grazing = eval("layered", "grazing", "");
-    const double flat_grazing = eval("flat", "grazing", "");
-    INFO("held-out: layered " << layered_held << " dB, one layer " << flat_held << " dB; grazing: "
-                              << layered_grazing << " vs " << flat_grazing << " dB");
-    // Measured on this set (scene seeds 1, 2, 3): held out +3.0, +2.7, +2.7 dB; at 76-80
-    // degrees +2.1, +1.9, +1.9 dB (layered ~15.5-16.3 dB, one layer ~13.5-14.4 dB). Both fits
-    // stay far from the ray-traced truth, so the thresholds keep ~0.6-1 dB of margin below the
-    // smallest measured gain.
-    CHECK(layered_held > flat_held + 1.5);
-    // "Clearly" at the 76-80 degree views, where the flat texture's missing parallax shows most.
-    CHECK(layered_grazing > flat_grazing + 1.2);
+    // Measured on these sets (24x24, 27 lights, scene seeds 1, 2, 3), layered vs one layer, dB:
+    //   pebbles  held out +3.8, +3.6, +3.5   grazing +2.5, +2.6, +2.2  (layered ~16-17 dB there)
+    //   carpet   held out +0.9, +0.9, +1.1   grazing +1.2, +1.1, +1.4  (layered ~15.5 dB)
+    //   weave    held out +2.9, +2.9, +2.9   grazing +4.4, +4.5, +4.4  (layered ~18.5 dB)
+    // Neither fit comes close to the ray-traced truth, so each threshold sits 0.4-1.4 dB below
+    // the smallest measured gain. The carpet's thin fibres are what an LVST holds worst (a
+    // texel cannot hold a fibre's silhouette), and a flat texture at the right height already
+    // reproduces much of its fuzz: its gains are the smallest.
+    const Case cases[] = {
+        {"pebbles", "--height 4", 2.5, 1.5},
+        {"carpet", "", 0.5, 0.7},
+        {"weave", "", 2.0, 3.0},
+    };
+    for (const Case& c : cases) {
+        DYNAMIC_SECTION(c.preset) {
+            const fs::path dir = scratch("layered_vs_flat_" + c.preset);
+            const std::string gen = "-q gen " + c.preset + " --size 24 --lights 27 " + c.gen_args;
+            Run r = lvst_run(gen + " -o \"" + (dir / "btf").string() + "\"", dir / "gen.log");
+            INFO(r.output);
+            REQUIRE(r.status == 0);
+            // The same scene seen at 76, 78 and 80 degrees, a test set of its own.
+            r = lvst_run(gen + " --grazing -o \"" + (dir / "grazing").string() + "\"",
+                         dir / "gen_g.log");
+            REQUIRE(r.status == 0);
+            const std::string common = " --holdout 0.15 --seed 5 --threads 2";
+            // The layered fit as a user gets it: height range estimated from the data, layer
+            // count chosen to match.
+            r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" +
+                             (dir / "layered.lvst").string() + "\"" + common,
+                         dir / "fit_layered.log");
+            INFO(r.output);
+            REQUIRE(r.status == 0);
+            // The one-layer fit sits at the middle of the same estimated range (its best single
+            // height; the estimate sees only training pairs, so both fits get the same range).
+            r = lvst_run("-q fit \"" + (dir / "btf").string() + "\" -o \"" +
+                             (dir / "flat.lvst").string() + "\" --layers 1" + common,
+                         dir / "fit_flat.log");
+            REQUIRE(r.status == 0);
+            auto eval = [&](const std::string& m, const std::string& set,
+                            const std::string& extra) {
+                const fs::path json = dir / (m + "_" + set + ".json");
+                const Run e = lvst_run("-q eval \"" + (dir / (m + ".lvst")).string() + "\" \"" +
+                                           (dir / set).string() + "\" " + extra + " --json \"" +
+                                           json.string() + "\"",
+                                       dir / (m + "_" + set + ".log"));
+                REQUIRE(e.status == 0);
+                return psnr_at(read_json(json));
+            };
+            const double layered_held = eval("layered", "btf", "--holdout 0.15 --seed 5");
+            const double flat_held = eval("flat", "btf", "--holdout 0.15 --seed 5");
+            const double layered_grazing = eval("layered", "grazing", "");
+            const double flat_grazing = eval("flat", "grazing", "");
+            INFO("held-out: layered " << layered_held << " dB, one layer " << flat_held
+                                      << " dB; grazing: " << layered_grazing << " vs "
+                                      << flat_grazing << " dB");
+            CHECK(layered_held > flat_held + c.held_gain);
+            // "Clearly" at the 76-80 degree views, where a flat texture's missing parallax
+            // shows most.
+            CHECK(layered_grazing > flat_grazing + c.grazing_gain);
+        }
+    }
 }
 
 TEST_CASE("fit and eval reject bad input with one line naming the problem", "[fit][cli]") {

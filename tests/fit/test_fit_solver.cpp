@@ -80,7 +80,7 @@ TEST_CASE("three diffuse layers are fitted back to 40 dB with attenuation and al
           "[fit][solver]") {
     const Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
     FitOptions o;
-    o.sweeps = 6;  // three layers sweep against each other; 6 x 512 samples settle them
+    o.sweeps = 8;  // three layers sweep against each other; 8 x 512 samples settle them
     o.max_samples = 512;
     o.min_samples = 256;
     const Recovery r = fit_known(truth, 2, 1, o);
@@ -108,7 +108,7 @@ TEST_CASE("three lafortune layers are fitted back to 40 dB with attenuation and 
           "[fit][solver]") {
     const Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Lafortune, 4);
     FitOptions o;
-    o.sweeps = 30;  // the lobes of three layers converge more slowly than diffuse layers
+    o.sweeps = 12;  // the lobes of three layers converge more slowly than diffuse layers
     o.max_samples = 1024;
     o.min_samples = 256;
     const Recovery r = fit_known(truth, 2, 1, o);

@@ -81,7 +81,11 @@ struct FitOptions {
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
     int step_every = 8;            // M: parameter update every M valid samples
     double lambda_initial = 0.95;  // forgetting factor at the start of each solve...
-    double lambda_time = 256.0;    // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time)
+    // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time). Slower (256) forgets more of
+    // each solve's start and suits exact one-layer data; 64 fits three Lafortune layers of
+    // model data to 43 dB in 12 sweeps where 256 needed 30, and gains 0.15-0.5 dB on the
+    // ray-traced presets (docs/fitting.md).
+    double lambda_time = 64.0;
     // The last sweep's lambda_time. Forgetting lets go of the early, badly linearised steps,
     // but on data the model cannot reproduce exactly (a ray-traced volume) a slow approach to
     // 1 leaves every estimate fitted to the last ~100 samples of the stream, i.e. noisy. The

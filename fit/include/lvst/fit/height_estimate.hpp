@@ -20,16 +20,22 @@ struct HeightEstimateOptions {
     float min_view_theta = 30.f;  // views used against the reference (enough parallax)
     int max_pairs = 16;           // (reference, view) pairs compared, spread over the set
     int window = 7;               // NCC window side in pixels
-    float percentile = 0.03f;     // the range is [p, 1 - p] of the per-pixel heights
+    float percentile = 0.03f;     // the visible surface is [p, 1 - p] of the per-pixel heights
     float min_score = 0.3f;       // mean NCC a pixel's best height needs to vote
-    // Extend the range to h = 0: a capture is rectified to the plane the sample lies on, and
-    // parallax mostly sees the top of a volume, not its base.
-    bool include_reference_plane = true;
+    // Texels added on both sides of the visible surface. A window's best match is the height
+    // that dominates the window, so the percentiles of the votes sit inside the true relief
+    // (pebbles whose tops reach 4 texels vote up to 2.5): the layers reach a little beyond.
+    // On the ray-traced presets 0.5 beat 0 and 1 (docs/fitting.md).
+    float margin = 0.5f;
+    // The margin never takes the range across h = 0: a capture is rectified to the plane the
+    // sample lies on, so a surface seen above that plane has nothing below it.
+    bool stop_at_reference_plane = true;
 };
 
 struct HeightEstimate {
     bool found = false;  // false: not enough texture or parallax to measure
-    float bottom = 0.f, top = 0.f;
+    float bottom = 0.f, top = 0.f;                  // the range for the layers
+    float visible_bottom = 0.f, visible_top = 0.f;  // the percentiles of the per-pixel heights
     std::size_t pairs = 0;           // view pairs compared
     double textured_fraction = 0.0;  // share of pixels confident enough to vote
     std::string explanation;         // one line: what was measured and how the range follows
@@ -44,11 +50,11 @@ struct LayerChoice {
     std::string explanation;
 };
 
-// Layers for a height range: one per half texel of thickness plus one (adjacent layers then
-// differ by at least half a texel of parallax at 45 degrees and a texel beyond 63 degrees,
-// where the views that need the volume are), at most `max_layers`; a range thinner than half a
-// texel gets one layer (no volume to resolve). On the ray-traced presets layers a texel apart
-// left the fit ~1 dB short of half-texel spacing at grazing views (docs/fitting.md).
+// Layers for a height range: one per quarter texel of thickness plus one, at most
+// `max_layers`; a range thinner than half a texel gets one layer (no volume to resolve). The
+// layers' spacing decides how well oblique views are reproduced (a ray at 78 degrees crosses
+// 4.7 texels per texel of height, so layers a texel apart skip whole features between them);
+// the count, quadratically, how long the fit takes (docs/fitting.md).
 LayerChoice choose_layer_count(float bottom, float top, int max_layers = 6);
 
 }  // namespace lvst::fit
