@@ -194,11 +194,14 @@ HeightEstimate estimate_height_range(const SampleSource& source, const HeightEst
     est.top = high + o.margin;
     if (o.stop_at_reference_plane) {
         // Captures are rectified to the plane the sample lies on: a surface seen above it has
-        // nothing below it (and one seen below, nothing above).
-        const bool clamped = (low >= 0.f && est.bottom < 0.f) || (high <= 0.f && est.top > 0.f);
-        if (low >= 0.f) est.bottom = std::max(est.bottom, 0.f);
-        if (high <= 0.f) est.top = std::min(est.top, 0.f);
-        if (clamped) est.explanation += ", but not past the reference plane h = 0";
+        // nothing below it (and one seen below, nothing above). The margin stops at h = 0;
+        // where the measured surface itself dips a little below (noise of the votes), the range
+        // keeps what was measured.
+        const float bottom = est.bottom, top = est.top;
+        if (high > 0.f && low > -o.margin) est.bottom = std::max(est.bottom, std::min(low, 0.f));
+        if (low < 0.f && high < o.margin) est.top = std::min(est.top, std::max(high, 0.f));
+        if (est.bottom != bottom || est.top != top)
+            est.explanation += ", but not past the reference plane h = 0";
     }
     return est;
 }

@@ -166,17 +166,17 @@ TEST_CASE("on ray-traced presets the layered fit beats a one-layer fit, clearly 
         double grazing_gain;  // ...and on the views at 76-80 degrees
     };
     // Measured on these sets (24x24, 27 lights, scene seeds 1, 2, 3), layered vs one layer, dB:
-    //   pebbles  held out +3.8, +3.6, +3.5   grazing +2.5, +2.6, +2.2  (layered ~16-17 dB there)
-    //   carpet   held out +0.9, +0.9, +1.1   grazing +1.2, +1.1, +1.4  (layered ~15.5 dB)
-    //   weave    held out +2.9, +2.9, +2.9   grazing +4.4, +4.5, +4.4  (layered ~18.5 dB)
-    // Neither fit comes close to the ray-traced truth, so each threshold sits 0.4-1.4 dB below
+    //   pebbles  held out +3.9, +3.7, +3.7   grazing +3.3, +3.1, +2.7  (layered ~17 dB there)
+    //   carpet   held out +0.9, +1.0, +1.1   grazing +1.3, +1.4, +1.6  (layered ~15.8 dB)
+    //   weave    held out +2.7, +2.7, +2.7   grazing +5.1, +5.1, +5.0  (layered ~19 dB)
+    // Neither fit comes close to the ray-traced truth, so each threshold sits 0.3-1.5 dB below
     // the smallest measured gain. The carpet's thin fibres are what an LVST holds worst (a
     // texel cannot hold a fibre's silhouette), and a flat texture at the right height already
     // reproduces much of its fuzz: its gains are the smallest.
     const Case cases[] = {
-        {"pebbles", "--height 4", 2.5, 1.5},
-        {"carpet", "", 0.5, 0.7},
-        {"weave", "", 2.0, 3.0},
+        {"pebbles", "--height 4", 2.5, 2.0},
+        {"carpet", "", 0.6, 0.9},
+        {"weave", "", 2.0, 3.5},
     };
     for (const Case& c : cases) {
         DYNAMIC_SECTION(c.preset) {

@@ -28,7 +28,8 @@ struct HeightEstimateOptions {
     // On the ray-traced presets 0.5 beat 0 and 1 (docs/fitting.md).
     float margin = 0.5f;
     // The margin never takes the range across h = 0: a capture is rectified to the plane the
-    // sample lies on, so a surface seen above that plane has nothing below it.
+    // sample lies on, so a surface seen above that plane has nothing below it (a measured
+    // surface that dips below h = 0 by less than the margin is taken as it was measured).
     bool stop_at_reference_plane = true;
 };
 
@@ -53,8 +54,10 @@ struct LayerChoice {
 // Layers for a height range: one per quarter texel of thickness plus one, at most
 // `max_layers`; a range thinner than half a texel gets one layer (no volume to resolve). The
 // layers' spacing decides how well oblique views are reproduced (a ray at 78 degrees crosses
-// 4.7 texels per texel of height, so layers a texel apart skip whole features between them);
-// the count, quadratically, how long the fit takes (docs/fitting.md).
-LayerChoice choose_layer_count(float bottom, float top, int max_layers = 6);
+// 4.7 texels per texel of height, so layers far apart skip whole features between them): on
+// the ray-traced presets 8 layers gained 0.2-0.9 dB at 76-80 degrees over 6, and 4 layers lost
+// 0.6-1.7 dB; beyond 8 the gains stop on two of the three presets while the fit time grows
+// with the count (docs/fitting.md).
+LayerChoice choose_layer_count(float bottom, float top, int max_layers = 8);
 
 }  // namespace lvst::fit

@@ -31,10 +31,11 @@ inline BilinearFootprint bilinear_footprint(int width, int height, bool wrap, gl
     int x1 = x0 + 1, y1 = y0 + 1;
     bool valid = true;
     if (wrap) {
+        // One division per axis: the +1 neighbour of a wrapped index wraps at most once.
         x0 = wrap_index(x0, width);
-        x1 = wrap_index(x1, width);
         y0 = wrap_index(y0, height);
-        y1 = wrap_index(y1, height);
+        x1 = x0 + 1 == width ? 0 : x0 + 1;
+        y1 = y0 + 1 == height ? 0 : y0 + 1;
     } else {
         // A footprint that needs texels beyond the border (with non-zero weight) is invalid.
         constexpr float kEdge = 1e-4f;  // positions within this of the last texel count as on it
