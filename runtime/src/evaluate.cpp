@@ -41,11 +41,24 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
                 const BilinearFootprint fs = bilinear_footprint(m.width, m.height, wrap, s);
                 valid = valid && fs.valid;
                 light *= sample_plane(occluder.planes[static_cast<int>(Channel::A)].data(), fs);
+                // Fully shadowed: the remaining occluders cannot change the light (a >= 0).
+                // A tileable material's lookups are all valid, so nothing else depends on
+                // them; a clamped one still checks every lookup's validity.
+                if (light <= 0.f && wrap) break;
             }
         }
         const glm::vec3 reflected = layer_radiance(m.brdf, params, g.dirs.wi, g.dirs.wo, light);
-        if (!terms.empty())
-            terms[n] = {reflected, params.a, transmittance, light, q, valid};
+        if (!terms.empty()) {
+            // Field by field: an aggregate built on the stack and copied as a whole stalls on
+            // store-to-load forwarding (measured: a sixth of this function's time in a fit).
+            LayerTerms& t = terms[n];
+            t.reflected = reflected;
+            t.attenuation = params.a;
+            t.view_transmittance = transmittance;
+            t.light_reaching = light;
+            t.position = q;
+            t.valid = valid;
+        }
         result.radiance += reflected * transmittance;
         // Only layers that are visible along the ray decide whether the pixel is valid.
         if (transmittance > 0.f) result.valid = result.valid && valid;
