@@ -154,8 +154,8 @@ int main(int argc, char** argv) {
             Row row{name,           layers,           r.seconds,
                     r.samples_used, e.overall.rmse(), e.overall.psnr_srgb()};
             if (grazing)
-                row.grazing_psnr =
-                    evaluate_material(r.material, grazing_source, {}, {}, threads).overall.psnr_srgb();
+                row.grazing_psnr = evaluate_material(r.material, grazing_source, {}, {}, threads)
+                                       .overall.psnr_srgb();
             std::printf(
                 "  %-22s %d layer(s): %7.1f s, %5zu samples used, held-out RMSE %.5f, PSNR "
                 "%.2f dB, grazing PSNR %.2f dB\n",

@@ -183,13 +183,12 @@ HeightEstimate estimate_height_range(const SampleSource& source, const HeightEst
     const float high = at(1.f - o.percentile) + 0.5f * o.step;
     est.visible_bottom = low;
     est.visible_top = high;
-    est.explanation =
-        fmt("parallax between %.0f view pairs under shared lights: per-pixel best "
-            "shifts on %.0f%% of the pixels",
-            double(est.pairs), 100.0 * est.textured_fraction) +
-        fmt(" put the visible surface between %.2f and %.2f texels", low, high) +
-        fmt(" (%.0f%%-%.0f%% percentiles); the layers reach %.2f texels beyond it", 100.0 * o.percentile,
-            100.0 * (1.0 - o.percentile), o.margin);
+    est.explanation = fmt("parallax between %.0f view pairs under shared lights: per-pixel best "
+                          "shifts on %.0f%% of the pixels",
+                          double(est.pairs), 100.0 * est.textured_fraction) +
+                      fmt(" put the visible surface between %.2f and %.2f texels", low, high) +
+                      fmt(" (%.0f%%-%.0f%% percentiles); the layers reach %.2f texels beyond it",
+                          100.0 * o.percentile, 100.0 * (1.0 - o.percentile), o.margin);
     est.bottom = low - o.margin;
     est.top = high + o.margin;
     if (o.stop_at_reference_plane) {
@@ -217,8 +216,7 @@ LayerChoice choose_layer_count(float bottom, float top, int max_layers) {
                 double(std::max(thickness, 0.f)));
         return c;
     }
-    c.layers =
-        std::clamp(1 + static_cast<int>(std::ceil(4.f * thickness - 1e-3f)), 2, max_layers);
+    c.layers = std::clamp(1 + static_cast<int>(std::ceil(4.f * thickness - 1e-3f)), 2, max_layers);
     c.explanation = fmt("%.0f layers: %.2f texels of thickness, a layer per quarter texel plus one",
                         double(c.layers), double(thickness)) +
                     fmt(" (spacing %.2f texels), at most %.0f",

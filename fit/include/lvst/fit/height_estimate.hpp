@@ -34,12 +34,12 @@ struct HeightEstimateOptions {
 };
 
 struct HeightEstimate {
-    bool found = false;  // false: not enough texture or parallax to measure
-    float bottom = 0.f, top = 0.f;                  // the range for the layers
+    bool found = false;             // false: not enough texture or parallax to measure
+    float bottom = 0.f, top = 0.f;  // the range for the layers
     float visible_bottom = 0.f, visible_top = 0.f;  // the percentiles of the per-pixel heights
-    std::size_t pairs = 0;           // view pairs compared
-    double textured_fraction = 0.0;  // share of pixels confident enough to vote
-    std::string explanation;         // one line: what was measured and how the range follows
+    std::size_t pairs = 0;                          // view pairs compared
+    double textured_fraction = 0.0;                 // share of pixels confident enough to vote
+    std::string explanation;  // one line: what was measured and how the range follows
 };
 
 // Estimates the height range of the material in `source` (reference plane h = 0).
