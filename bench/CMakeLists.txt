@@ -4,7 +4,7 @@ file(GLOB LVST_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 foreach(src ${LVST_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(lvst_${name} ${src})
-  target_link_libraries(lvst_${name} PRIVATE lvst::runtime lvst::fit OpenImageIO::OpenImageIO
+  target_link_libraries(lvst_${name} PRIVATE lvst::runtime lvst::btf lvst::groundtruth lvst::fit OpenImageIO::OpenImageIO
                                              ${OpenCV_LIBS} TBB::tbb)
   if(TARGET lvst::synth)
     target_link_libraries(lvst_${name} PRIVATE lvst::synth flann::flann_cpp)

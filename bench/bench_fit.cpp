@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
@@ -27,6 +27,7 @@
 namespace fs = std::filesystem;
 using namespace lvst;
 using namespace lvst::fit;
+using namespace lvst::btf;
 
 namespace {
 

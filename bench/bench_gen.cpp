@@ -14,13 +14,14 @@
 
 #include <unistd.h>
 
-#include <lvst/fit/groundtruth.hpp>
+#include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/direction.hpp>
 
 namespace {
 
 using namespace lvst;
-using namespace lvst::fit;
+using namespace lvst::btf;
+using namespace lvst::groundtruth;
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {

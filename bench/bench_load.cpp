@@ -21,7 +21,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/parallel.hpp>
 
 namespace fs = std::filesystem;
@@ -118,7 +118,7 @@ Args parse(int argc, char** argv) {
 
 int main(int argc, char** argv) {
     const Args args = parse(argc, argv);
-    const auto dirs = lvst::fit::ubo2003_directions();
+    const auto dirs = lvst::btf::ubo2003_directions();
     std::printf(
         "bench_load: %d views x %d lights = %d %s images of %dx%d, %d threads, best of %d\n",
         args.views, args.lights, args.views * args.lights, args.format.c_str(), args.size,
@@ -128,23 +128,23 @@ int main(int argc, char** argv) {
     // ----- generate -----
     fs::remove_all(args.dir);
     fs::create_directories(args.dir);
-    std::vector<lvst::fit::BtfSample> samples;
+    std::vector<lvst::btf::BtfSample> samples;
     for (int v = 0; v < args.views; ++v)
         for (int l = 0; l < args.lights; ++l) {
-            lvst::fit::BtfSample s;
+            lvst::btf::BtfSample s;
             s.view_theta = dirs[static_cast<std::size_t>(v)].first;
             s.view_phi = dirs[static_cast<std::size_t>(v)].second;
             s.light_theta = dirs[static_cast<std::size_t>(l)].first;
             s.light_phi = dirs[static_cast<std::size_t>(l)].second;
-            s.file = lvst::fit::ubo2003_file_name(static_cast<std::size_t>(l), s, args.format);
+            s.file = lvst::btf::ubo2003_file_name(static_cast<std::size_t>(l), s, args.format);
             samples.push_back(s);
         }
     auto t0 = Clock::now();
     lvst::parallel_for(samples.size(), args.threads, 16, [&](std::size_t b, std::size_t e) {
         for (std::size_t k = b; k < e; ++k)
-            lvst::fit::write_sample_image(
+            lvst::btf::write_sample_image(
                 args.dir / samples[k].file, make_image(args.size, k),
-                args.format == "exr" ? lvst::fit::ColorSpace::Linear : lvst::fit::ColorSpace::Srgb);
+                args.format == "exr" ? lvst::btf::ColorSpace::Linear : lvst::btf::ColorSpace::Srgb);
     });
     const double t_write = seconds_since(t0);
     std::uintmax_t file_bytes = 0;
@@ -157,8 +157,8 @@ int main(int argc, char** argv) {
 
     // ----- open (names + header check) -----
     t0 = Clock::now();
-    const lvst::fit::BtfDataset set =
-        lvst::fit::open_dataset(args.dir, {.check_image_sizes = true, .threads = args.threads});
+    const lvst::btf::BtfDataset set =
+        lvst::btf::open_dataset(args.dir, {.check_image_sizes = true, .threads = args.threads});
     const double t_open = seconds_since(t0);
     std::printf("open_dataset (parse names, read %zu headers): %.3f s\n", set.samples.size(),
                 t_open);
@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
     memory_mib(rss_before, peak_before);
     auto run_store = [&](int r) {
         const auto t = Clock::now();
-        const lvst::fit::SampleStore store = lvst::fit::SampleStore::load(set, args.threads);
+        const lvst::btf::SampleStore store = lvst::btf::SampleStore::load(set, args.threads);
         best_store = std::min(best_store, seconds_since(t));
         store_bytes = store.bytes();
         if (r == 0) memory_mib(rss_after, peak_after);

@@ -9,11 +9,12 @@
 #include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/image.hpp>
 
 namespace lvst::fit::test {
+using namespace lvst::btf;
 
 namespace fs = std::filesystem;
 

@@ -10,6 +10,7 @@
 
 using namespace lvst;
 using namespace lvst::fit;
+using namespace lvst::btf;
 using namespace lvst::fit::test;
 
 TEST_CASE("ubo2003_directions are the 81 published directions in six rings", "[dataset]") {

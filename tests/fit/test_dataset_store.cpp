@@ -14,6 +14,7 @@
 
 using namespace lvst;
 using namespace lvst::fit;
+using namespace lvst::btf;
 using namespace lvst::fit::test;
 
 namespace {

@@ -13,6 +13,7 @@
 
 using namespace lvst;
 using namespace lvst::fit;
+using namespace lvst::btf;
 
 namespace {
 

@@ -6,13 +6,14 @@
 #include <random>
 #include <vector>
 
-#include <lvst/fit/btf_dataset.hpp>
-#include <lvst/fit/fit_samples.hpp>
+#include <lvst/btf/btf_dataset.hpp>
+#include <lvst/btf/sample_source.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/sampling.hpp>
 
 namespace lvst::fit::test {
+using namespace lvst::btf;
 
 // A smooth periodic noise in [0, 1] on a width x height torus (sum of a few random sinusoids
 // with integer frequencies, so a tileable material stays seamless).

@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
-#include <lvst/fit/btf_dataset.hpp>
-#include <lvst/fit/groundtruth.hpp>
+#include <lvst/btf/btf_dataset.hpp>
+#include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
@@ -18,7 +18,8 @@
 namespace {
 
 using namespace lvst;
-using namespace lvst::fit;
+using namespace lvst::btf;
+using namespace lvst::groundtruth;
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {

@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include <lvst/fit/btf_dataset.hpp>
-#include <lvst/fit/groundtruth.hpp>
+#include <lvst/btf/btf_dataset.hpp>
+#include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
@@ -18,7 +18,8 @@
 namespace {
 
 using namespace lvst;
-using namespace lvst::fit;
+using namespace lvst::btf;
+using namespace lvst::groundtruth;
 
 constexpr int kSize = 16;
 

@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include <lvst/fit/groundtruth.hpp>
+#include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/sampling.hpp>
@@ -15,7 +15,8 @@
 namespace {
 
 using namespace lvst;
-using namespace lvst::fit;
+using namespace lvst::btf;
+using namespace lvst::groundtruth;
 
 std::vector<float> random_grid(int w, int h, std::uint32_t seed) {
     std::mt19937 rng(seed);

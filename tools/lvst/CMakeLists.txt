@@ -1,7 +1,7 @@
 # The `lvst` command: one executable, one file per subcommand.
 file(GLOB LVST_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(lvst ${LVST_TOOL_SOURCES})
-target_link_libraries(lvst PRIVATE lvst::runtime lvst::fit CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(lvst PRIVATE lvst::runtime lvst::btf lvst::groundtruth lvst::fit CLI11::CLI11 nlohmann_json::nlohmann_json
                                    TBB::tbb)
 if(TARGET lvst::synth)
   target_link_libraries(lvst PRIVATE lvst::synth)

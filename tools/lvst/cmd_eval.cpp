@@ -10,9 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/fit/evaluation.hpp>
-#include <lvst/fit/fit_samples.hpp>
+#include <lvst/btf/sample_source.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/material_io.hpp>
 
@@ -58,22 +58,22 @@ void run(const EvalArgs& a) {
     const int threads = tool::global_options().threads;
     const Material m = read_material(a.material);
     auto progress = tool::make_progress();
-    fit::OpenOptions open_options;
+    btf::OpenOptions open_options;
     open_options.threads = threads;
-    const fit::BtfDataset set = fit::open_dataset(a.dataset, open_options, progress.get());
+    const btf::BtfDataset set = btf::open_dataset(a.dataset, open_options, progress.get());
     if (set.width != m.width || set.height != m.height)
         throw InputError(a.dataset, "data set is " + std::to_string(set.width) + "x" +
                                         std::to_string(set.height) + " but the material is " +
                                         std::to_string(m.width) + "x" + std::to_string(m.height));
-    const fit::SampleStore store = fit::SampleStore::load(set, threads, progress.get());
-    const fit::SampleSource source = fit::make_sample_source(set, store);
+    const btf::SampleStore store = btf::SampleStore::load(set, threads, progress.get());
+    const btf::SampleSource source = btf::make_sample_source(set, store);
 
     std::string on = a.on.empty() ? (a.holdout > 0.0 ? "holdout" : "all") : a.on;
     std::vector<std::size_t> subset;
     if (on != "all") {
         if (!(a.holdout > 0.0))
             throw InputError("--on " + on + ": needs --holdout F (and --seed S)");
-        const fit::SampleSplit split = fit::split_samples(source.size(), a.holdout, a.seed);
+        const btf::SampleSplit split = btf::split_samples(source.size(), a.holdout, a.seed);
         if (on == "holdout")
             subset = split.holdout;
         else if (on == "train")

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
@@ -37,9 +37,9 @@ struct FitArgs {
 
 // The training samples only, as a source of their own (so that nothing the fit decides, the
 // height range included, ever looks at held-out directions).
-lvst::fit::SampleSource subset_source(const lvst::fit::SampleSource& all,
+lvst::btf::SampleSource subset_source(const lvst::btf::SampleSource& all,
                                       const std::vector<std::size_t>& ids) {
-    lvst::fit::SampleSource s;
+    lvst::btf::SampleSource s;
     s.width = all.width;
     s.height = all.height;
     s.tileable = all.tileable;
@@ -72,12 +72,12 @@ void run(const FitArgs& a) {
         throw InputError(out, "exists and is not a folder");
 
     auto progress = tool::make_progress();
-    fit::OpenOptions open_options;
+    btf::OpenOptions open_options;
     open_options.threads = threads;
-    const fit::BtfDataset set = fit::open_dataset(a.dataset, open_options, progress.get());
-    const fit::SampleStore store = fit::SampleStore::load(set, threads, progress.get());
-    const fit::SampleSource source = fit::make_sample_source(set, store);
-    const fit::SampleSplit split = fit::split_samples(source.size(), a.holdout, a.seed);
+    const btf::BtfDataset set = btf::open_dataset(a.dataset, open_options, progress.get());
+    const btf::SampleStore store = btf::SampleStore::load(set, threads, progress.get());
+    const btf::SampleSource source = btf::make_sample_source(set, store);
+    const btf::SampleSplit split = btf::split_samples(source.size(), a.holdout, a.seed);
     if (split.train.empty())
         throw InputError(a.dataset, "no samples left to fit after the holdout");
     if (a.holdout > 0.0)
@@ -85,7 +85,7 @@ void run(const FitArgs& a) {
                        std::to_string(source.size()) +
                        " (light, view) pairs kept out of the fit (seed " + std::to_string(a.seed) +
                        ")");
-    const fit::SampleSource train = subset_source(source, split.train);
+    const btf::SampleSource train = subset_source(source, split.train);
 
     // Height range and layer count: given, or chosen from the data.
     float bottom = 0.f, top = 0.f;

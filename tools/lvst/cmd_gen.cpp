@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include <lvst/fit/groundtruth.hpp>
+#include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/material_io.hpp>
 
@@ -35,7 +35,7 @@ struct GenArgs {
 };
 
 void print_presets() {
-    for (const auto& p : fit::groundtruth_presets())
+    for (const auto& p : groundtruth::groundtruth_presets())
         std::printf("%-8s %s\n", std::string(p.name).c_str(), std::string(p.description).c_str());
 }
 
@@ -49,31 +49,31 @@ void run_gen(const GenArgs& a) {
         throw InputError("gen: give either a PRESET or --from M.lvst (see lvst gen --list)");
     if (a.output.empty()) throw InputError("gen: -o DIR is required");
 
-    fit::GenerateOptions g;
+    groundtruth::GenerateOptions g;
     g.threads = global_options().threads;
-    const auto format = fit::image_format_from_name(a.format);
+    const auto format = groundtruth::image_format_from_name(a.format);
     if (!format) throw InputError("--format '" + a.format + "': expected png, jpg or exr");
     g.format = *format;
-    g.views = a.grazing ? fit::grazing_directions() : fit::parse_direction_list(a.views, "--views");
-    g.lights = fit::parse_direction_list(a.lights, "--lights");
-    if (a.view_theta_max) g.views = fit::filter_theta(g.views, *a.view_theta_max);
-    if (a.light_theta_max) g.lights = fit::filter_theta(g.lights, *a.light_theta_max);
+    g.views = a.grazing ? groundtruth::grazing_directions() : groundtruth::parse_direction_list(a.views, "--views");
+    g.lights = groundtruth::parse_direction_list(a.lights, "--lights");
+    if (a.view_theta_max) g.views = groundtruth::filter_theta(g.views, *a.view_theta_max);
+    if (a.light_theta_max) g.lights = groundtruth::filter_theta(g.lights, *a.light_theta_max);
     if (g.views.empty() || g.lights.empty())
         throw InputError("gen: the theta limits leave no view or no light direction");
 
     auto progress = make_progress();
     const auto t0 = std::chrono::steady_clock::now();
-    fit::BtfDataset set;
+    btf::BtfDataset set;
     if (from_model) {
         const Material m = read_material(a.from);
         EvalOptions eval;
         eval.shadows = !a.no_shadows;
-        set = fit::generate_model_dataset(m, eval, g, a.output, progress.get());
+        set = groundtruth::generate_model_dataset(m, eval, g, a.output, progress.get());
     } else {
-        const auto preset = fit::groundtruth_preset_from_name(a.preset);
+        const auto preset = groundtruth::groundtruth_preset_from_name(a.preset);
         if (!preset)
             throw InputError("gen: unknown preset '" + a.preset + "' (lvst gen --list shows them)");
-        fit::SceneOptions so;
+        groundtruth::SceneOptions so;
         const glm::ivec2 size = parse_size(a.size, "--size");
         so.width = size.x;
         so.height = size.y;
@@ -81,13 +81,13 @@ void run_gen(const GenArgs& a) {
         so.relief = a.relief;
         so.thickness = a.thickness;
         so.scale = a.scale;
-        const fit::GroundTruthScene scene = fit::make_groundtruth_scene(*preset, so);
-        fit::TraceOptions trace;
+        const groundtruth::GroundTruthScene scene = groundtruth::make_groundtruth_scene(*preset, so);
+        groundtruth::TraceOptions trace;
         trace.spp = a.spp;
         trace.seed = a.seed;
         trace.shadows = !a.no_shadows;
         trace.ambient = a.ambient;
-        set = fit::generate_groundtruth_dataset(scene, trace, g, a.output, progress.get());
+        set = groundtruth::generate_groundtruth_dataset(scene, trace, g, a.output, progress.get());
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

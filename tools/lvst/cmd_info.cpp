@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/material_io.hpp>
 
 #include "commands.hpp"
@@ -35,11 +35,11 @@ void print_material(const fs::path& path) {
 }
 
 void print_dataset(const fs::path& path) {
-    const lvst::fit::BtfDataset set = lvst::fit::open_dataset(path);
+    const lvst::btf::BtfDataset set = lvst::btf::open_dataset(path);
     std::printf("data set   %s\n", path.string().c_str());
     std::printf("size       %d x %d texels%s\n", set.width, set.height,
                 set.tileable ? ", tileable" : "");
-    std::printf("colour     %s\n", set.color_space == lvst::fit::ColorSpace::Srgb ? "srgb" : "linear");
+    std::printf("colour     %s\n", set.color_space == lvst::btf::ColorSpace::Srgb ? "srgb" : "linear");
     std::printf("samples    %zu\n", set.samples.size());
     float max_view = 0, max_light = 0;
     for (const auto& s : set.samples) {

@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <string>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
@@ -160,8 +160,8 @@ void run_render(const RenderArgs& a) {
     for (std::size_t i = 0; i < img.pixel_count(); ++i) {
         for (int c = 0; c < 3; ++c) img.rgb[i * 3 + c] = rgba[i * 4 + c];
     }
-    fit::write_sample_image(out, img,
-                            ext == ".exr" ? fit::ColorSpace::Linear : fit::ColorSpace::Srgb);
+    btf::write_sample_image(out, img,
+                            ext == ".exr" ? btf::ColorSpace::Linear : btf::ColorSpace::Srgb);
     auto progress = tool::make_progress();
     progress->note(
         "rendered " + out.string() + ": " + std::to_string(size.x) + "x" + std::to_string(size.y) +

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material_io.hpp>
@@ -30,9 +30,9 @@ struct RenderBtfOptions {
 void run(const RenderBtfOptions& o) {
     const lvst::Material m = lvst::read_material(o.material);
     auto progress = lvst::tool::make_progress();
-    lvst::fit::OpenOptions open_options;
+    lvst::btf::OpenOptions open_options;
     open_options.threads = lvst::tool::global_options().threads;
-    lvst::fit::BtfDataset set = lvst::fit::open_dataset(o.like, open_options, progress.get());
+    lvst::btf::BtfDataset set = lvst::btf::open_dataset(o.like, open_options, progress.get());
     if (set.width != m.width || set.height != m.height)
         progress->note("note: material is " + std::to_string(m.width) + "x" +
                        std::to_string(m.height) + ", data set " + std::to_string(set.width) + "x" +
@@ -58,17 +58,17 @@ void run(const RenderBtfOptions& o) {
                                    lvst::render_rectified(m, s.directions(), e, 1);
                                const fs::path file = out / s.file;
                                fs::create_directories(file.parent_path());
-                               lvst::fit::write_sample_image(file, img, set.color_space);
+                               lvst::btf::write_sample_image(file, img, set.color_space);
                                progress->update(static_cast<double>(++done));
                            }
                        });
     progress->end(std::to_string(set.samples.size()) + " images written to " + out.string());
-    lvst::fit::BtfDataset rendered = set;
+    lvst::btf::BtfDataset rendered = set;
     rendered.root = out;
     rendered.width = m.width;
     rendered.height = m.height;
     rendered.tileable = m.tileable;
-    lvst::fit::write_manifest(rendered);
+    lvst::btf::write_manifest(rendered);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include <lvst/fit/fit_samples.hpp>
+#include <lvst/btf/sample_source.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/progress.hpp>
@@ -48,7 +48,7 @@ struct EvaluationReport {
 
 // Evaluates `m` against the samples of `source` listed in `subset` (all when empty). The sizes
 // must agree (InputError naming the source otherwise). Deterministic for any thread count.
-EvaluationReport evaluate_material(const Material& m, const SampleSource& source,
+EvaluationReport evaluate_material(const Material& m, const btf::SampleSource& source,
                                    std::span<const std::size_t> subset,
                                    const EvalOptions& options = {}, int threads = 0,
                                    Progress* progress = nullptr);

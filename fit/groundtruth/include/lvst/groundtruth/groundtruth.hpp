@@ -29,14 +29,14 @@
 
 #include <glm/vec3.hpp>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/image.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/progress.hpp>
 
-namespace lvst::fit {
+namespace lvst::groundtruth {
 
 enum class GroundTruthPreset {
     Carpet,   // tufts of tilted, bent fibres (capsules) on a woven backing
@@ -148,8 +148,8 @@ enum class ImageFormat { Png, Jpg, Exr };
 std::optional<ImageFormat> image_format_from_name(std::string_view name);  // png|jpg|exr
 
 struct GenerateOptions {
-    DirectionList views;   // empty: ubo2003_directions()
-    DirectionList lights;  // empty: ubo2003_directions()
+    DirectionList views;   // empty: btf::ubo2003_directions()
+    DirectionList lights;  // empty: btf::ubo2003_directions()
     ImageFormat format = ImageFormat::Png;  // png/jpg: 8-bit sRGB, exr: half linear
     int threads = 0;                        // <= 0: all hardware threads
 };
@@ -159,15 +159,15 @@ struct GenerateOptions {
 // to a temporary sibling folder and renamed into place at the end, so a failed run leaves an
 // existing `out` untouched; an existing `out` is replaced only if it is itself a data set
 // (holds a btf.json) or empty, else InputError. Returns the data set as written.
-BtfDataset generate_groundtruth_dataset(const GroundTruthScene& scene, const TraceOptions& trace,
+btf::BtfDataset generate_groundtruth_dataset(const GroundTruthScene& scene, const TraceOptions& trace,
                                         const GenerateOptions& options,
                                         const std::filesystem::path& out,
                                         Progress* progress = nullptr);
 
 // The same layout rendered from a known LVST with the model (render_rectified), for solver
 // tests; width, height and tileable come from the material.
-BtfDataset generate_model_dataset(const Material& material, const EvalOptions& eval,
+btf::BtfDataset generate_model_dataset(const Material& material, const EvalOptions& eval,
                                   const GenerateOptions& options, const std::filesystem::path& out,
                                   Progress* progress = nullptr);
 
-}  // namespace lvst::fit
+}  // namespace lvst::groundtruth

@@ -21,7 +21,7 @@
 
 #include "btf_dataset_detail.hpp"
 
-namespace lvst::fit {
+namespace lvst::btf {
 namespace detail {
 
 namespace fs = std::filesystem;
@@ -222,4 +222,4 @@ RgbImage load_sample_linear(const BtfDataset& set, std::size_t index) {
     return image;
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::btf

@@ -11,11 +11,11 @@
 
 #include <unistd.h>
 
-#include <lvst/fit/groundtruth.hpp>
+#include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/parallel.hpp>
 
-namespace lvst::fit {
+namespace lvst::groundtruth {
 
 namespace fs = std::filesystem;
 
@@ -58,7 +58,7 @@ void check_unique(const DirectionList& list, std::string_view option) {
 
 DirectionList parse_direction_list(std::string_view spec, std::string_view option) {
     const std::string opt(option);
-    const DirectionList ubo = ubo2003_directions();
+    const DirectionList ubo = btf::ubo2003_directions();
     if (spec == "ubo2003") return ubo;
     if (spec == "grazing") return grazing_directions();
     int count = 0;
@@ -116,23 +116,23 @@ const char* extension_of(ImageFormat f) {
 
 // Views outer, lights inner: the order of the UBO2003 folders, and the order in which the
 // tracer shares primary hits.
-BtfDataset plan(int width, int height, bool tileable, const GenerateOptions& o) {
+btf::BtfDataset plan(int width, int height, bool tileable, const GenerateOptions& o) {
     if (width < 1 || height < 1) throw InputError("generate: empty image size");
-    const DirectionList views = o.views.empty() ? ubo2003_directions() : o.views;
-    const DirectionList lights = o.lights.empty() ? ubo2003_directions() : o.lights;
-    BtfDataset set;
+    const DirectionList views = o.views.empty() ? btf::ubo2003_directions() : o.views;
+    const DirectionList lights = o.lights.empty() ? btf::ubo2003_directions() : o.lights;
+    btf::BtfDataset set;
     set.width = width;
     set.height = height;
     set.tileable = tileable;
-    set.color_space = o.format == ImageFormat::Exr ? ColorSpace::Linear : ColorSpace::Srgb;
+    set.color_space = o.format == ImageFormat::Exr ? btf::ColorSpace::Linear : btf::ColorSpace::Srgb;
     for (const auto& v : views)
         for (const auto& l : lights) {
-            BtfSample s;
+            btf::BtfSample s;
             s.light_theta = l.first;
             s.light_phi = l.second;
             s.view_theta = v.first;
             s.view_phi = v.second;
-            s.file = ubo2003_file_name(set.samples.size(), s, extension_of(o.format));
+            s.file = btf::ubo2003_file_name(set.samples.size(), s, extension_of(o.format));
             set.samples.push_back(s);
         }
     return set;
@@ -182,12 +182,12 @@ void commit_output(const fs::path& tmp, const fs::path& out_in) {
 }
 
 template <class Body>
-BtfDataset write_dataset(BtfDataset set, const fs::path& out, Body&& body) {
+btf::BtfDataset write_dataset(btf::BtfDataset set, const fs::path& out, Body&& body) {
     const fs::path tmp = begin_output(out);
     try {
         set.root = tmp;
         body(set);
-        write_manifest(set);
+        btf::write_manifest(set);
     } catch (...) {
         std::error_code ec;
         fs::remove_all(tmp, ec);
@@ -200,25 +200,25 @@ BtfDataset write_dataset(BtfDataset set, const fs::path& out, Body&& body) {
 
 }  // namespace
 
-BtfDataset generate_groundtruth_dataset(const GroundTruthScene& scene, const TraceOptions& trace,
+btf::BtfDataset generate_groundtruth_dataset(const GroundTruthScene& scene, const TraceOptions& trace,
                                         const GenerateOptions& options, const fs::path& out,
                                         Progress* progress) {
     validate(trace);
-    BtfDataset planned = plan(scene.width(), scene.height(), true, options);
+    btf::BtfDataset planned = plan(scene.width(), scene.height(), true, options);
     const std::size_t n_lights = options.lights.empty() ? 81 : options.lights.size();
-    return write_dataset(std::move(planned), out, [&](const BtfDataset& set) {
+    return write_dataset(std::move(planned), out, [&](const btf::BtfDataset& set) {
         const std::size_t n_views = set.samples.size() / n_lights;
         if (progress) progress->begin("gen: tracing", double(set.samples.size()));
         std::vector<glm::vec3> lights(n_lights);
         for (std::size_t l = 0; l < n_lights; ++l) lights[l] = set.samples[l].directions().wi;
         for (std::size_t v = 0; v < n_views; ++v) {
-            const BtfSample& first = set.samples[v * n_lights];
+            const btf::BtfSample& first = set.samples[v * n_lights];
             const auto images = render_groundtruth_view(scene, first.directions().wo, lights, trace,
                                                         options.threads);
             parallel_for(n_lights, options.threads, 1, [&](std::size_t b, std::size_t e) {
                 for (std::size_t l = b; l < e; ++l) {
-                    const BtfSample& s = set.samples[v * n_lights + l];
-                    write_sample_image(set.root / s.file, images[l], set.color_space);
+                    const btf::BtfSample& s = set.samples[v * n_lights + l];
+                    btf::write_sample_image(set.root / s.file, images[l], set.color_space);
                 }
             });
             if (progress) progress->update(double((v + 1) * n_lights));
@@ -229,20 +229,20 @@ BtfDataset generate_groundtruth_dataset(const GroundTruthScene& scene, const Tra
     });
 }
 
-BtfDataset generate_model_dataset(const Material& material, const EvalOptions& eval,
+btf::BtfDataset generate_model_dataset(const Material& material, const EvalOptions& eval,
                                   const GenerateOptions& options, const fs::path& out,
                                   Progress* progress) {
     validate(material, "material");
-    BtfDataset planned = plan(material.width, material.height, material.tileable, options);
-    return write_dataset(std::move(planned), out, [&](const BtfDataset& set) {
+    btf::BtfDataset planned = plan(material.width, material.height, material.tileable, options);
+    return write_dataset(std::move(planned), out, [&](const btf::BtfDataset& set) {
         if (progress) progress->begin("gen: rendering the model", double(set.samples.size()));
         std::atomic<std::size_t> done{0};
         // One image per task: the images are small and independent.
         parallel_for(set.samples.size(), options.threads, 1, [&](std::size_t b, std::size_t e) {
             for (std::size_t k = b; k < e; ++k) {
-                const BtfSample& s = set.samples[k];
+                const btf::BtfSample& s = set.samples[k];
                 const RgbImage img = render_rectified(material, s.directions(), eval, 1);
-                write_sample_image(set.root / s.file, img, set.color_space);
+                btf::write_sample_image(set.root / s.file, img, set.color_space);
                 const std::size_t d = done.fetch_add(1) + 1;
                 if (progress) progress->update(double(d));
             }
@@ -253,4 +253,4 @@ BtfDataset generate_model_dataset(const Material& material, const EvalOptions& e
     });
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::groundtruth

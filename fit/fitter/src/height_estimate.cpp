@@ -25,7 +25,7 @@ std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
 
 glm::vec2 shift_of(const glm::vec3& wo) { return parallax_per_height(wo, 85.f); }
 
-cv::Mat luminance(const SampleSource& s, std::size_t k) {
+cv::Mat luminance(const btf::SampleSource& s, std::size_t k) {
     std::vector<float> rgb(static_cast<std::size_t>(s.width) * s.height * 3);
     s.decode(k, rgb);
     cv::Mat y(s.height, s.width, CV_32F);
@@ -45,7 +45,7 @@ struct Pair {
 
 }  // namespace
 
-HeightEstimate estimate_height_range(const SampleSource& source, const HeightEstimateOptions& o) {
+HeightEstimate estimate_height_range(const btf::SampleSource& source, const HeightEstimateOptions& o) {
     HeightEstimate est;
     const int w = source.width, h = source.height;
     // Reference per light: the sample of that light seen closest to the normal.

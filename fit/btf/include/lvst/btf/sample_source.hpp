@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/image.hpp>
 
-namespace lvst::fit {
+namespace lvst::btf {
 
 struct SampleSource {
     int width = 0;
@@ -50,4 +50,4 @@ struct SampleSplit {
 };
 SampleSplit split_samples(std::size_t count, double holdout, std::uint64_t seed);
 
-}  // namespace lvst::fit
+}  // namespace lvst::btf

@@ -11,7 +11,7 @@
 
 #include "groundtruth_scene.hpp"
 
-namespace lvst::fit {
+namespace lvst::groundtruth {
 namespace {
 
 using namespace gt;
@@ -400,4 +400,4 @@ GroundTruthScene make_groundtruth_scene(GroundTruthPreset preset, const SceneOpt
     return GroundTruthScene(std::move(s));
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::groundtruth

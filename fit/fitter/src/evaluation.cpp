@@ -13,7 +13,7 @@
 
 namespace lvst::fit {
 
-EvaluationReport evaluate_material(const Material& m, const SampleSource& source,
+EvaluationReport evaluate_material(const Material& m, const btf::SampleSource& source,
                                    std::span<const std::size_t> subset, const EvalOptions& options,
                                    int threads, Progress* progress) {
     if (m.width != source.width || m.height != source.height)

@@ -17,7 +17,7 @@
 #include <lvst/runtime/image.hpp>
 #include <lvst/runtime/progress.hpp>
 
-namespace lvst::fit {
+namespace lvst::btf {
 
 enum class ColorSpace { Srgb, Linear };
 
@@ -118,4 +118,4 @@ void write_sample_image(const std::filesystem::path& file, const RgbImage& linea
 // separators (absolute paths under root are made relative).
 void write_manifest(const BtfDataset& set);
 
-}  // namespace lvst::fit
+}  // namespace lvst::btf

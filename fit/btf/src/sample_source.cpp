@@ -1,4 +1,4 @@
-#include <lvst/fit/fit_samples.hpp>
+#include <lvst/btf/sample_source.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include <lvst/runtime/error.hpp>
 
-namespace lvst::fit {
+namespace lvst::btf {
 
 SampleSource make_sample_source(const BtfDataset& set, const SampleStore& store) {
     SampleSource s;
@@ -75,4 +75,4 @@ SampleSplit split_samples(std::size_t count, double holdout, std::uint64_t seed)
     return split;
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::btf

@@ -21,7 +21,7 @@
 
 #include "btf_dataset_detail.hpp"
 
-namespace lvst::fit {
+namespace lvst::btf {
 
 namespace fs = std::filesystem;
 
@@ -339,4 +339,4 @@ BtfDataset open_dataset(const fs::path& root_in, const OpenOptions& options, Pro
     return set;
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::btf

@@ -47,7 +47,7 @@ using Clock = std::chrono::steady_clock;
 // previous one stopped, so successive solves see fresh samples.
 class SampleStream {
 public:
-    SampleStream(const SampleSource& source, std::vector<std::size_t> train, std::uint64_t seed,
+    SampleStream(const btf::SampleSource& source, std::vector<std::size_t> train, std::uint64_t seed,
                  const EvalOptions& eval, int threads)
         : source_(source), order_(std::move(train)), eval_(eval), threads_(threads) {
         std::mt19937_64 rng(seed ^ 0x9E3779B97F4A7C15ull);
@@ -86,7 +86,7 @@ public:
     std::size_t used() const { return used_; }
 
 private:
-    const SampleSource& source_;
+    const btf::SampleSource& source_;
     std::vector<std::size_t> order_;
     EvalOptions eval_;
     int threads_;
@@ -115,7 +115,7 @@ struct LayerContext {
 
 class ContextBuilder {
 public:
-    ContextBuilder(const Material& m, const SampleSource& source, int layer,
+    ContextBuilder(const Material& m, const btf::SampleSource& source, int layer,
                    const EvalOptions& eval, FitLookup lookup)
         : m_(m),
           source_(source),
@@ -256,7 +256,7 @@ private:
     }
 
     const Material& m_;
-    const SampleSource& source_;
+    const btf::SampleSource& source_;
     int layer_;
     EvalOptions eval_;
     FitLookup lookup_;
@@ -312,7 +312,7 @@ struct SolveStats {
 
 class Fitter {
 public:
-    Fitter(const SampleSource& source, std::vector<std::size_t> train, const FitOptions& options,
+    Fitter(const btf::SampleSource& source, std::vector<std::size_t> train, const FitOptions& options,
            Progress* progress)
         : source_(source),
           options_(options),
@@ -778,7 +778,7 @@ private:
         std::copy(solved.begin(), solved.end(), ld_now.begin());
     }
 
-    const SampleSource& source_;
+    const btf::SampleSource& source_;
     FitOptions options_;
     Progress* progress_;
     SampleStream stream_;
@@ -796,7 +796,7 @@ private:
     double done_ = 0.0;
 };
 
-void check_options(const SampleSource& source, const FitOptions& o) {
+void check_options(const btf::SampleSource& source, const FitOptions& o) {
     if (o.heights.empty()) throw InputError("fit options", "no layers");
     if (o.initial) {
         const Material& m = *o.initial;
@@ -821,7 +821,7 @@ void check_options(const SampleSource& source, const FitOptions& o) {
 
 }  // namespace
 
-FitResult fit_material(const SampleSource& source, std::span<const std::size_t> train,
+FitResult fit_material(const btf::SampleSource& source, std::span<const std::size_t> train,
                        const FitOptions& options, Progress* progress) {
     check_options(source, options);
     std::vector<std::size_t> ids;

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include <lvst/fit/fit_samples.hpp>
+#include <lvst/btf/sample_source.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/progress.hpp>
 
@@ -113,7 +113,7 @@ struct FitResult {
 
 // Fits a material to the samples of `source` listed in `train` (all of them when empty).
 // Throws InputError for inconsistent options (no layers, heights not decreasing, no samples).
-FitResult fit_material(const SampleSource& source, std::span<const std::size_t> train,
+FitResult fit_material(const btf::SampleSource& source, std::span<const std::size_t> train,
                        const FitOptions& options, Progress* progress = nullptr);
 
 // Layer heights for `layers` layers spread evenly over [bottom, top], top first. One layer sits

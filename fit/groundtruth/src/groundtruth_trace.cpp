@@ -19,7 +19,7 @@
 
 #include "groundtruth_scene.hpp"
 
-namespace lvst::fit {
+namespace lvst::groundtruth {
 namespace gt {
 namespace {
 
@@ -651,4 +651,4 @@ RgbImage render_groundtruth(const GroundTruthScene& scene, const DirectionPair& 
     return std::move(images.front());
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::groundtruth

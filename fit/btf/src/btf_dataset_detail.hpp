@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <string>
 
-#include <lvst/fit/btf_dataset.hpp>
+#include <lvst/btf/btf_dataset.hpp>
 
-namespace lvst::fit::detail {
+namespace lvst::btf::detail {
 
 // The compact form a sample is kept in: 8-bit codes for PNG/JPEG (decoded through the sRGB
 // table or /255 when the set is linear), IEEE half floats for OpenEXR (always linear).
@@ -46,4 +46,4 @@ std::filesystem::path temporary_sibling(const std::filesystem::path& file);
 // True for names made by temporary_sibling (left behind by a killed writer; scans skip them).
 bool is_temporary_name(const std::filesystem::path& file);
 
-}  // namespace lvst::fit::detail
+}  // namespace lvst::btf::detail

@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <string>
 
-#include <lvst/fit/fit_samples.hpp>
+#include <lvst/btf/sample_source.hpp>
 
 namespace lvst::fit {
 
@@ -43,7 +43,7 @@ struct HeightEstimate {
 };
 
 // Estimates the height range of the material in `source` (reference plane h = 0).
-HeightEstimate estimate_height_range(const SampleSource& source,
+HeightEstimate estimate_height_range(const btf::SampleSource& source,
                                      const HeightEstimateOptions& options = {});
 
 struct LayerChoice {

@@ -25,7 +25,7 @@
 
 #include "btf_dataset_detail.hpp"
 
-namespace lvst::fit {
+namespace lvst::btf {
 
 namespace fs = std::filesystem;
 
@@ -215,4 +215,4 @@ void write_manifest(const BtfDataset& set) {
     commit(tmp, file);
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::btf

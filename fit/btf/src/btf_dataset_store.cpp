@@ -16,7 +16,7 @@
 
 #include "btf_dataset_detail.hpp"
 
-namespace lvst::fit {
+namespace lvst::btf {
 
 SampleStore SampleStore::load(const BtfDataset& set, int threads, Progress* progress) {
     SampleStore store;
@@ -95,4 +95,4 @@ std::size_t SampleStore::bytes() const {
            inv_li_.capacity() * sizeof(float) + sizeof(*this);
 }
 
-}  // namespace lvst::fit
+}  // namespace lvst::btf

@@ -9,9 +9,9 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include <lvst/fit/groundtruth.hpp>
+#include <lvst/groundtruth/groundtruth.hpp>
 
-namespace lvst::fit::gt {
+namespace lvst::groundtruth::gt {
 
 // ----- deterministic randomness (no std distributions: their output differs between
 // standard libraries, and data sets must be identical everywhere for a seed) -----
@@ -119,9 +119,9 @@ struct Grid {
     std::vector<float> cell_top, cell_bottom;  // z extent of each cell's entries
 };
 
-}  // namespace lvst::fit::gt
+}  // namespace lvst::groundtruth::gt
 
-namespace lvst::fit {
+namespace lvst::groundtruth {
 
 struct GroundTruthScene::Impl {
     int width = 0, height = 0;
@@ -136,4 +136,4 @@ struct GroundTruthScene::Impl {
     void finalize();
 };
 
-}  // namespace lvst::fit
+}  // namespace lvst::groundtruth
