@@ -27,7 +27,7 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
     for (int n = 0; n < layer_count; ++n) {
         const Layer& layer = m.layers[n];
         const glm::vec2 q = p + layer.height * g.view_shift;
-        const BilinearFootprint f = bilinear_footprint(m.width, m.height, wrap, q);
+        const BilinearFootprint f = bilinear_footprint(layer.extent, wrap, q);
         bool valid = f.valid;
         const TexelParams params = sample_layer(layer, m.brdf, f);
 
@@ -38,7 +38,7 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
             for (int above = 0; above < n; ++above) {
                 const Layer& occluder = m.layers[above];
                 const glm::vec2 s = q + (occluder.height - layer.height) * g.light_shift;
-                const BilinearFootprint fs = bilinear_footprint(m.width, m.height, wrap, s);
+                const BilinearFootprint fs = bilinear_footprint(occluder.extent, wrap, s);
                 valid = valid && fs.valid;
                 light *= sample_plane(occluder.planes[static_cast<int>(Channel::A)].data(), fs);
                 // Fully shadowed: the remaining occluders cannot change the light (a >= 0).

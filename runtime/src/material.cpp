@@ -46,20 +46,37 @@ float channel_default(Channel c) {
     return 0.f;
 }
 
+std::size_t Material::stored_texels() const {
+    std::size_t n = 0;
+    for (const Layer& layer : layers) n += layer.texel_count();
+    return n;
+}
+
+bool Material::extends_beyond_window() const {
+    for (const Layer& layer : layers)
+        if (layer.extent != window()) return true;
+    return false;
+}
+
 Material Material::create(int width, int height, BrdfModel brdf, std::span<const float> heights,
-                          bool tileable) {
+                          bool tileable, std::span<const TexelRect> extents) {
     Material m;
     m.width = width;
     m.height = height;
     m.brdf = brdf;
     m.tileable = tileable;
     m.layers.resize(heights.size());
-    const std::size_t n = m.texel_count();
+    if (!extents.empty() && extents.size() != heights.size())
+        throw InputError("material", "one extent per layer expected");
     for (std::size_t l = 0; l < heights.size(); ++l) {
         Layer& layer = m.layers[l];
         layer.height = heights[l];
+        layer.extent = extents.empty() ? m.window() : extents[l];
+        if (!layer.extent.contains(m.window()) || (tileable && layer.extent != m.window()))
+            throw InputError("material", "layer extent must contain the window (and equal it "
+                                         "for a tileable material)");
         for (int c = 0; c < channel_count(brdf); ++c)
-            layer.planes[c].assign(n, channel_default(static_cast<Channel>(c)));
+            layer.planes[c].assign(layer.texel_count(), channel_default(static_cast<Channel>(c)));
     }
     if (!m.layers.empty()) {
         auto a = m.layers.back().plane(Channel::A);
@@ -73,10 +90,21 @@ void validate(const Material& m, const std::string& what) {
         throw InputError(what + ": invalid size " + std::to_string(m.width) + "x" +
                          std::to_string(m.height));
     if (m.layers.empty()) throw InputError(what + ": material has no layers");
-    const std::size_t n = m.texel_count();
     for (std::size_t l = 0; l < m.layers.size(); ++l) {
         const Layer& layer = m.layers[l];
         const std::string where = what + ": layer " + std::to_string(l);
+        const TexelRect& e = layer.extent;
+        if (!e.contains(m.window()))
+            throw InputError(where + ": extent " + std::to_string(e.width) + "x" +
+                             std::to_string(e.height) + " at (" + std::to_string(e.x) + ", " +
+                             std::to_string(e.y) + ") does not contain the window");
+        if (m.tileable && e != m.window())
+            throw InputError(where + ": a tileable material's layers hold exactly the window");
+        // Beyond the window a layer holds what oblique rays meet: never more than a few
+        // windows' worth (the bound keeps a corrupt file from asking for huge planes).
+        if (e.width > 16 * m.width + 4096 || e.height > 16 * m.height + 4096)
+            throw InputError(where + ": extent is implausibly large");
+        const std::size_t n = layer.texel_count();
         if (!std::isfinite(layer.height)) throw InputError(where + ": height is not finite");
         if (l > 0 && !(layer.height < m.layers[l - 1].height))
             throw InputError(where + ": heights must strictly decrease from the top layer down");
@@ -112,6 +140,31 @@ void validate(const Material& m, const std::string& what) {
                 if (a[i] > kSlack)
                     throw InputError(where + ": the bottom layer must be opaque (a = 0)");
     }
+}
+
+Material crop_to_window(const Material& m) {
+    Material out;
+    out.width = m.width;
+    out.height = m.height;
+    out.tileable = m.tileable;
+    out.brdf = m.brdf;
+    out.fit = m.fit;
+    out.layers.resize(m.layers.size());
+    const TexelRect w = m.window();
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        const Layer& in = m.layers[l];
+        Layer& layer = out.layers[l];
+        layer.height = in.height;
+        layer.extent = w;
+        for (int c = 0; c < kChannelCount; ++c) {
+            if (in.planes[c].empty()) continue;
+            layer.planes[c].resize(w.count());
+            for (int y = 0; y < w.height; ++y)
+                for (int x = 0; x < w.width; ++x)
+                    layer.planes[c][w.index(x, y)] = in.planes[c][in.extent.index(x, y)];
+        }
+    }
+    return out;
 }
 
 void quantize_to_half(Material& m) {

@@ -39,7 +39,16 @@ fs::path sibling_temp(const fs::path& target, const char* tag) {
 
 void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file) {
     const int channels = m.channels();
-    OIIO::ImageSpec spec(m.width, m.height, channels, OIIO::TypeDesc::HALF);
+    const TexelRect& e = layer.extent;
+    // The display window is the material's window; the data window is what the layer holds,
+    // which for a capture window reaches beyond it (and may start at negative coordinates).
+    OIIO::ImageSpec spec(e.width, e.height, channels, OIIO::TypeDesc::HALF);
+    spec.x = e.x;
+    spec.y = e.y;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = m.width;
+    spec.full_height = m.height;
     spec.channelnames.clear();
     for (int c = 0; c < channels; ++c)
         spec.channelnames.emplace_back(channel_name(static_cast<Channel>(c)));
@@ -50,8 +59,9 @@ void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file
     // written, so the same material always gives the same bytes.
     spec.attribute("DateTime", "");
     // Interleave the SoA planes for the writer (it converts float -> half).
-    std::vector<float> pixels(m.texel_count() * channels);
-    for (std::size_t t = 0; t < m.texel_count(); ++t)
+    const std::size_t texels = layer.texel_count();
+    std::vector<float> pixels(texels * channels);
+    for (std::size_t t = 0; t < texels; ++t)
         for (int c = 0; c < channels; ++c) pixels[t * channels + c] = layer.planes[c][t];
     auto out = OIIO::ImageOutput::create(file.string());
     if (!out || !out->open(file.string(), spec) ||
@@ -64,10 +74,17 @@ void read_layer_exr(const Material& m, Layer& layer, const fs::path& file) {
     auto in = OIIO::ImageInput::open(file.string());
     if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width != m.width || spec.height != m.height)
-        throw InputError(file, "layer image is " + std::to_string(spec.width) + "x" +
-                                   std::to_string(spec.height) + ", material.json says " +
+    if (spec.full_width != m.width || spec.full_height != m.height || spec.full_x != 0 ||
+        spec.full_y != 0)
+        throw InputError(file, "layer image's display window is " +
+                                   std::to_string(spec.full_width) + "x" +
+                                   std::to_string(spec.full_height) + ", material.json says " +
                                    std::to_string(m.width) + "x" + std::to_string(m.height));
+    layer.extent = {spec.x, spec.y, spec.width, spec.height};
+    if (!layer.extent.contains(m.window()))
+        throw InputError(file, "layer image's data window does not contain the display window");
+    if (spec.width > 16 * m.width + 4096 || spec.height > 16 * m.height + 4096)
+        throw InputError(file, "layer image's data window is implausibly large");
     std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
         throw InputError(file, "cannot read layer image: " + in->geterror());
@@ -76,7 +93,7 @@ void read_layer_exr(const Material& m, Layer& layer, const fs::path& file) {
         const int index = spec.channelindex(name);
         if (index < 0) throw InputError(file, "missing channel '" + name + "'");
         auto& plane = layer.planes[c];
-        plane.resize(m.texel_count());
+        plane.resize(layer.texel_count());
         for (std::size_t t = 0; t < plane.size(); ++t)
             plane[t] = pixels[t * spec.nchannels + index];
     }
@@ -96,7 +113,7 @@ T field(const json& j, const char* key, const fs::path& file) {
 }  // namespace
 
 std::size_t material_parameter_bytes(const Material& m) {
-    return m.texel_count() * static_cast<std::size_t>(m.channels()) * m.layers.size() * 2;
+    return m.stored_floats() * 2;
 }
 
 void write_material(const Material& m, const fs::path& folder) {
@@ -116,8 +133,13 @@ void write_material(const Material& m, const fs::path& folder) {
     for (int c = 0; c < m.channels(); ++c)
         doc["channels"].push_back(std::string(channel_name(static_cast<Channel>(c))));
     doc["layers"] = json::array();
-    for (std::size_t l = 0; l < m.layers.size(); ++l)
-        doc["layers"].push_back({{"file", layer_file_name(l)}, {"height", m.layers[l].height}});
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        const TexelRect& e = m.layers[l].extent;
+        // The extent repeats the EXR's data window for readers that look at the JSON first.
+        doc["layers"].push_back({{"file", layer_file_name(l)},
+                                 {"height", m.layers[l].height},
+                                 {"extent", {e.x, e.y, e.width, e.height}}});
+    }
     doc["fit"] = {{"source", m.fit.source},   {"rmse", m.fit.rmse},
                   {"psnr_srgb", m.fit.psnr_srgb}, {"seconds", m.fit.seconds},
                   {"samples", m.fit.samples}};
@@ -195,6 +217,12 @@ Material read_material(const fs::path& folder) {
         if (file.find("..") != std::string::npos || fs::path(file).is_absolute())
             throw InputError(json_file, "layer file '" + file + "' must lie inside the folder");
         read_layer_exr(m, layer, folder / file);
+        if (const auto it = entry.find("extent"); it != entry.end()) {
+            const TexelRect& e = layer.extent;
+            if (!it->is_array() || it->size() != 4 || *it != json{e.x, e.y, e.width, e.height})
+                throw InputError(json_file, "layer '" + file +
+                                                "': extent disagrees with the EXR's data window");
+        }
         m.layers.push_back(std::move(layer));
     }
     if (const auto it = doc.find("fit"); it != doc.end() && it->is_object()) {

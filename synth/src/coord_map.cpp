@@ -27,13 +27,19 @@ bool is_valid(const CoordMap& map) {
     return true;
 }
 
-Material apply_coord_map(const Material& exemplar, const CoordMap& map, bool tileable,
+Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool tileable,
                          int threads, const std::string& what) {
-    if (map.exemplar_width != exemplar.width || map.exemplar_height != exemplar.height)
+    if (map.exemplar_width != exemplar_in.width || map.exemplar_height != exemplar_in.height)
         throw InputError(what + ": made for a " + std::to_string(map.exemplar_width) + "x" +
                          std::to_string(map.exemplar_height) + " exemplar, the material is " +
-                         std::to_string(exemplar.width) + "x" + std::to_string(exemplar.height));
+                         std::to_string(exemplar_in.width) + "x" + std::to_string(exemplar_in.height));
     if (!is_valid(map)) throw InputError(what + ": sizes or coordinates out of range");
+    // Map coordinates address the exemplar's window, the region every layer holds.
+    if (exemplar_in.extends_beyond_window()) {
+        const Material cropped = crop_to_window(exemplar_in);
+        return apply_coord_map(cropped, map, tileable, threads, what);
+    }
+    const Material& exemplar = exemplar_in;
     Material out;
     out.width = map.width;
     out.height = map.height;
@@ -46,6 +52,7 @@ Material apply_coord_map(const Material& exemplar, const CoordMap& map, bool til
         const Layer& src = exemplar.layers[l];
         Layer& dst = out.layers[l];
         dst.height = src.height;
+        dst.extent = out.window();
         for (int c = 0; c < kChannelCount; ++c)
             if (!src.planes[static_cast<std::size_t>(c)].empty())
                 dst.planes[static_cast<std::size_t>(c)].resize(n);

@@ -26,6 +26,7 @@
 #include <limits>
 #include <memory>
 #include <map>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -771,7 +772,11 @@ CoordMap synthesize_map(const Material& exemplar, const SynthOptions& options, P
     SynthStats& st = stats ? *stats : local;
     st = SynthStats{};
     const auto t0 = Clock::now();
-    Synthesizer s(exemplar, options, st);
+    // Synthesis draws from the exemplar's window: the region every layer holds (a capture
+    // window's layers also hold what oblique rays saw beyond it, which differs per layer).
+    std::optional<Material> cropped;
+    if (exemplar.extends_beyond_window()) cropped = crop_to_window(exemplar);
+    Synthesizer s(cropped ? *cropped : exemplar, options, st);
     const double setup = seconds_since(t0);
     const auto t1 = Clock::now();
     CoordMap map = s.run(progress);

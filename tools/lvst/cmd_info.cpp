@@ -23,11 +23,13 @@ void print_material(const fs::path& path) {
         double mean_a = 0;
         for (float v : a) mean_a += v;
         mean_a /= static_cast<double>(a.size());
-        std::printf("  layer %d  height %+.3f  mean transmittance %.3f\n", n + 1,
-                    m.layers[n].height, mean_a);
+        const lvst::TexelRect& e = m.layers[n].extent;
+        std::printf("  layer %d  height %+.3f  mean transmittance %.3f  holds %d x %d from (%d, %d)\n",
+                    n + 1, m.layers[n].height, mean_a, e.width, e.height, e.x, e.y);
     }
-    std::printf("storage    %.1f KiB of half-float parameters\n",
-                static_cast<double>(lvst::material_parameter_bytes(m)) / 1024.0);
+    std::printf("storage    %.1f KiB of half-float parameters (%zu floats, %.2f per window texel)\n",
+                static_cast<double>(lvst::material_parameter_bytes(m)) / 1024.0,
+                m.stored_floats(), double(m.stored_floats()) / double(m.texel_count()));
     if (!m.fit.source.empty()) std::printf("source     %s\n", m.fit.source.c_str());
     if (m.fit.rmse >= 0)
         std::printf("fit        rmse %.5f, psnr %.2f dB (sRGB), %.1f s, %zu samples\n", m.fit.rmse,

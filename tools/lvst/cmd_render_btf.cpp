@@ -1,7 +1,9 @@
 // `lvst render-btf M.lvst --like DIR -o OUT`: one rectified image per sample of DIR, rendered
 // with the model, under the same relative file names and format, so the folders compare file
 // by file (SPEC §7). OUT also gets a btf.json, so it is a data set in its own right.
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -47,6 +49,7 @@ void run(const RenderBtfOptions& o) {
     eval.theta_cap_deg = o.theta_cap;
     progress->begin("render-btf", static_cast<double>(set.samples.size()));
     std::atomic<std::size_t> done{0};
+    std::atomic<std::size_t> clamped{0};  // pixels whose lookups left what the layers hold
     // Parallel over samples, each rendered on one thread: images are independent.
     lvst::parallel_for(set.samples.size(), lvst::tool::global_options().threads, 1,
                        [&](std::size_t begin, std::size_t end) {
@@ -54,8 +57,11 @@ void run(const RenderBtfOptions& o) {
                                const auto& s = set.samples[k];
                                lvst::EvalOptions e = eval;
                                e.incident_radiance = s.incident_radiance;
+                               lvst::ValidityMask valid;
                                const lvst::RgbImage img =
-                                   lvst::render_rectified(m, s.directions(), e, 1);
+                                   lvst::render_rectified(m, s.directions(), e, 1, &valid);
+                               clamped += static_cast<std::size_t>(
+                                   std::count(valid.begin(), valid.end(), 0));
                                const fs::path file = out / s.file;
                                fs::create_directories(file.parent_path());
                                lvst::btf::write_sample_image(file, img, set.color_space);
@@ -63,6 +69,18 @@ void run(const RenderBtfOptions& o) {
                            }
                        });
     progress->end(std::to_string(set.samples.size()) + " images written to " + out.string());
+    if (const std::size_t c = clamped.load(); c > 0) {
+        // Say so when renders needed texels the material does not hold (SPEC §2): those
+        // pixels continue the layers' edges.
+        const double share = 100.0 * double(c) /
+                             (double(set.samples.size()) * double(m.width) * double(m.height));
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "note: %.2f%% of the pixels look beyond the texels the layers hold (%s); "
+                      "they continue the layers' edges",
+                      share, m.tileable ? "tileable" : "directions more oblique than the fit's");
+        progress->note(line);
+    }
     lvst::btf::BtfDataset rendered = set;
     rendered.root = out;
     rendered.width = m.width;

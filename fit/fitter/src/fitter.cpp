@@ -17,6 +17,8 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <glm/common.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fit_gradient.hpp>
@@ -35,6 +37,40 @@ std::vector<float> layer_heights(float bottom, float top, int layers) {
     for (int n = 0; n < layers; ++n)
         h.push_back(top - (top - bottom) * static_cast<float>(n) / static_cast<float>(layers - 1));
     return h;
+}
+
+std::vector<TexelRect> layer_extents(int width, int height, std::span<const DirectionPair> dirs,
+                                     std::span<const float> heights, float theta_cap_deg) {
+    // Offsets from the window of every lookup a training ray makes on layer n: its view lookup
+    // h_n t(wo), and the light lookups of the points below it on their way to the light,
+    // h_j t(wo) + (h_n - h_j) t(wi) for every layer j under n.
+    const std::size_t layers = heights.size();
+    std::vector<glm::vec2> lo(layers, glm::vec2{0.f}), hi(layers, glm::vec2{0.f});
+    for (const DirectionPair& d : dirs) {
+        const glm::vec2 to = parallax_per_height(d.wo, theta_cap_deg);
+        const glm::vec2 ti = parallax_per_height(d.wi, theta_cap_deg);
+        for (std::size_t n = 0; n < layers; ++n) {
+            auto add = [&](glm::vec2 v) {
+                lo[n] = glm::min(lo[n], v);
+                hi[n] = glm::max(hi[n], v);
+            };
+            add(heights[n] * to);
+            for (std::size_t j = n + 1; j < layers; ++j)
+                add(heights[j] * to + (heights[n] - heights[j]) * ti);
+        }
+    }
+    std::vector<TexelRect> extents(layers);
+    for (std::size_t n = 0; n < layers; ++n) {
+        // A bilinear lookup at offset v needs texels floor(v) .. ceil(v) beyond the border
+        // texels; the slack absorbs rounding of positions that land on a texel exactly.
+        constexpr float kSlack = 1e-3f;
+        const int x0 = std::min(0, static_cast<int>(std::floor(lo[n].x + kSlack)));
+        const int y0 = std::min(0, static_cast<int>(std::floor(lo[n].y + kSlack)));
+        const int x1 = std::max(width, width + static_cast<int>(std::ceil(hi[n].x - kSlack)));
+        const int y1 = std::max(height, height + static_cast<int>(std::ceil(hi[n].y - kSlack)));
+        extents[n] = {x0, y0, x1 - x0, y1 - y0};
+    }
+    return extents;
 }
 
 namespace {
@@ -131,16 +167,19 @@ public:
                bool need_below, float min_visibility, LayerContext& c) {
         const int n = layer_;
         const int w = source_.width, h = source_.height;
-        const glm::vec2 q{static_cast<float>(texel % m_.width),
-                          static_cast<float>(texel / m_.width)};
+        // The texel's position in window coordinates (its layer may hold texels beyond it).
+        const TexelRect& extent = m_.layers[n].extent;
+        const int qx = extent.x + static_cast<int>(texel % static_cast<std::size_t>(extent.width));
+        const int qy = extent.y + static_cast<int>(texel / static_cast<std::size_t>(extent.width));
+        const glm::vec2 q{static_cast<float>(qx), static_cast<float>(qy)};
         const glm::vec2 shift = m_.layers[n].height * g.view_shift;
         glm::vec2 p;
         if (lookup_ == FitLookup::NearestPixel) {
             // The whole pixel grid moves by the same rounded shift, so every texel is paired
             // with the pixel whose ray meets layer n nearest to it (own weight >= 1/4, and
             // the largest of the lookup's four).
-            int px = static_cast<int>(q.x) - static_cast<int>(std::lround(shift.x));
-            int py = static_cast<int>(q.y) - static_cast<int>(std::lround(shift.y));
+            int px = qx - static_cast<int>(std::lround(shift.x));
+            int py = qy - static_cast<int>(std::lround(shift.y));
             if (source_.tileable) {
                 px = wrap_index(px, w);
                 py = wrap_index(py, h);
@@ -189,7 +228,7 @@ public:
             (1.f - std::fmin(1.f, std::abs(d.x))) * (1.f - std::fmin(1.f, std::abs(d.y)));
         if (c.own_weight <= 0.f) return false;
         c.at_lookup = sample_layer(m_.layers[n], m_.brdf,
-                                   bilinear_footprint(m_.width, m_.height, m_.tileable, at));
+                                   bilinear_footprint(extent, m_.tileable, at));
         c.below = glm::vec3{0.f};
         if (need_below) {
             float through = 1.f;  // prod_{n<j<m} a_j
@@ -305,6 +344,7 @@ bool all_finite(const glm::vec3& v, const std::array<std::array<float, kMaxParam
 }
 
 struct SolveStats {
+    std::size_t texels = 0;  // of the layer solved
     std::size_t drawn = 0;
     std::size_t converged = 0;
     std::size_t updates = 0;
@@ -319,10 +359,11 @@ public:
           progress_(progress),
           stream_(source, std::move(train), options.seed, eval_options(options, false),
                   options.threads) {
-        texels_ = static_cast<std::size_t>(source.width) * source.height;
+        pixels_ = static_cast<std::size_t>(source.width) * source.height;
         carried_.resize(options.heights.size());
         m_ = Material::create(source.width, source.height, options.brdf, options.heights,
-                              source.tileable);
+                              source.tileable, options.extents);
+        seen_.resize(options.heights.size());
         if (options.initial) {
             m_ = *options.initial;
             m_.fit = {};
@@ -408,7 +449,8 @@ public:
                         solve_brdf(n, shadowed, false, false, joint, diffuse_sweep);
                     if (joint) {
                         const auto a = m_.layers[n].plane(Channel::A);
-                        mean_a = std::accumulate(a.begin(), a.end(), 0.0) / double(texels_);
+                        mean_a = std::accumulate(a.begin(), a.end(), 0.0) /
+                                 double(std::max<std::size_t>(a.size(), 1));
                     }
                     line += (reopaque ? " opaque " + describe(s0)
                                       : std::string(joint ? " joint a" : " current Ll")) +
@@ -427,6 +469,7 @@ public:
         }
         // Eq. 14, top down, so that every layer sees the final Ld of the layers above it.
         for (int n = 1; n < layers; ++n) solve_diffuse_radiance(n);
+        if (!m_.tileable) fill_rarely_seen_texels();
         if (progress_) progress_->update(planned_);
 
         FitResult result;
@@ -446,7 +489,7 @@ private:
     }
     std::string describe(const SolveStats& s) const {
         return std::to_string(s.drawn) + " samples, " +
-               format(100.0 * double(s.converged) / double(std::max<std::size_t>(texels_, 1)), 1) +
+               format(100.0 * double(s.converged) / double(std::max<std::size_t>(s.texels, 1)), 1) +
                "% converged";
     }
     void note(const std::string& line) {
@@ -482,9 +525,10 @@ private:
         // NB may be a prefix of the model's vector (Kd and N only): the rest stays as it is.
         const BrdfModel model = options_.brdf;
         Layer& layer = m_.layers[n];
+        const std::size_t texels = layer.texel_count();
         if (initialise) {
             // A grey start (the layer was black while it took no part).
-            for (std::size_t t = 0; t < texels_; ++t) {
+            for (std::size_t t = 0; t < texels; ++t) {
                 TexelParams p = texel_params(layer, model, t);
                 p.kd = glm::vec3{0.5f};
                 if (model == BrdfModel::Lafortune) {
@@ -499,25 +543,25 @@ private:
         }
         const ParamScales scales = param_scales();
         SolverState st;
-        st.theta.assign(texels_ * NP, 0.f);
+        st.theta.assign(texels * NP, 0.f);
         // The curvature gathered by this layer's previous solve of the same shape carries
         // over, discounted (other layers have moved since): later solves then take informed
         // steps from their first sample instead of starting from the prior again.
         CarriedInformation& carried = carried_[static_cast<std::size_t>(n)];
         const bool carry = options_.carry_information > 0.0 && carried.size == NP &&
-                           carried.inverse.size() == texels_ * NP * NP;
+                           carried.inverse.size() == texels * NP * NP;
         if (carry) {
             st.inverse = std::move(carried.inverse);
             const double inflate = 1.0 / options_.carry_information;
             for (double& v : st.inverse) v *= inflate;
         } else {
-            st.inverse.assign(texels_ * NP * NP, 0.0);
+            st.inverse.assign(texels * NP * NP, 0.0);
         }
-        st.gradient_sum.assign(texels_ * NP, 0.0);
-        st.count.assign(texels_, 0);
-        st.quiet.assign(texels_, 0);
-        st.converged.assign(texels_, 0);
-        for (std::size_t t = 0; t < texels_; ++t) {
+        st.gradient_sum.assign(texels * NP, 0.0);
+        st.count.assign(texels, 0);
+        st.quiet.assign(texels, 0);
+        st.converged.assign(texels, 0);
+        for (std::size_t t = 0; t < texels; ++t) {
             const TexelParams p = texel_params(layer, model, t);
             float full[kMaxParamCount] = {};
             pack_params(model, p, full);
@@ -536,15 +580,16 @@ private:
                                                          : options_.lambda_time;
         const std::uint32_t every = static_cast<std::uint32_t>(std::max(1, options_.step_every));
         SolveStats stats;
+        stats.texels = texels;
         std::atomic<std::size_t> updates{0};
         const std::size_t budget = options_.max_samples;
         while (stats.drawn < budget) {
             const std::size_t count = std::min(options_.block, budget - stats.drawn);
             const SampleStream::Block& block = stream_.next(count);
-            const std::size_t image_size = texels_ * 3;
+            const std::size_t image_size = pixels_ * 3;
             // The layer's planes hold the parameters as they were at the start of the block
             // (what neighbours' lookups see); each texel's own running estimate is theta.
-            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
+            parallel_for(texels, options_.threads, 64, [&](std::size_t b, std::size_t e) {
                 ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
                 LayerContext c;
                 std::array<std::array<float, kMaxParamCount>, 3> jac;
@@ -642,7 +687,7 @@ private:
                 updates += local_updates;
             });
             // Publish the block's estimates (deterministic: every texel wrote only its own).
-            parallel_for(texels_, options_.threads, 1024, [&](std::size_t b, std::size_t e) {
+            parallel_for(texels, options_.threads, 1024, [&](std::size_t b, std::size_t e) {
                 for (std::size_t t = b; t < e; ++t) {
                     TexelParams p = texel_params(layer, model, t);
                     float full[kMaxParamCount] = {};
@@ -657,7 +702,8 @@ private:
             advance(double(block.ids.size()));
             stats.converged = static_cast<std::size_t>(
                 std::count(st.converged.begin(), st.converged.end(), std::uint8_t{1}));
-            if (stats.converged == texels_) break;
+            seen_[static_cast<std::size_t>(n)] = st.count;
+            if (stats.converged == texels) break;
         }
         advance(double(budget - std::min(budget, stats.drawn)));
         if (options_.carry_information > 0.0) {
@@ -675,12 +721,13 @@ private:
     // without locks and the result does not depend on the thread count.
     template <class Visit>
     void for_each_valid_sample(int n, const EvalOptions& eval, std::size_t budget, Visit&& visit) {
+        const std::size_t texels = m_.layers[n].texel_count();
         std::size_t drawn = 0;
         while (drawn < budget) {
             const SampleStream::Block& block =
                 stream_.next(std::min(options_.block, budget - drawn));
-            const std::size_t image_size = texels_ * 3;
-            parallel_for(texels_, options_.threads, 64, [&](std::size_t b, std::size_t e) {
+            const std::size_t image_size = pixels_ * 3;
+            parallel_for(texels, options_.threads, 64, [&](std::size_t b, std::size_t e) {
                 ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
                 LayerContext c;
                 for (std::size_t t = b; t < e; ++t)
@@ -700,10 +747,11 @@ private:
     double solve_attenuation(int n, bool shadows) {
         const BrdfModel model = options_.brdf;
         Layer& layer = m_.layers[n];
+        const std::size_t texels = layer.texel_count();
         // Per texel normal equations of the 2-unknown problem (in observed units, i.e. every
         // term multiplied by the visibility T). Where the lookup spans several texels, the
         // neighbours' current attenuation makes up the rest of a at the lookup.
-        std::vector<std::array<double, 5>> normal(texels_, {0, 0, 0, 0, 0});
+        std::vector<std::array<double, 5>> normal(texels, {0, 0, 0, 0, 0});
         const EvalOptions eval = eval_options(options_, shadows);
         const auto a_now = layer.plane(Channel::A);
         for_each_valid_sample(n, eval, options_.attenuation_samples,
@@ -723,9 +771,9 @@ private:
                 ne[4] += v * y;
             }
         });
-        std::vector<float> solved(texels_);
+        std::vector<float> solved(texels);
         double sum = 0.0;
-        for (std::size_t t = 0; t < texels_; ++t) {
+        for (std::size_t t = 0; t < texels; ++t) {
             const auto& ne = normal[t];
             // Flat, featureless texels make Ll and Lo_n+1 (nearly) collinear and a_n ambiguous
             // (the paper's Sec. 4.3): a small ridge pulls (alpha1, alpha2) towards (1, a_now),
@@ -740,14 +788,64 @@ private:
             sum += solved[t];
         }
         std::copy(solved.begin(), solved.end(), a_now.begin());
-        return sum / double(std::max<std::size_t>(texels_, 1));
+        return sum / double(std::max<std::size_t>(texels, 1));
+    }
+
+    // ---- Texels beyond the window that (almost) no training ray met -------------------------
+    // A layer's extent is the bounding box of what the training rays reach, so its corners and
+    // the texels only the most oblique views meet are seen by few samples or none; their solves
+    // stayed at (or near) the prior. Each texel whose last solve used fewer than
+    // FitOptions::min_texel_samples samples takes all parameters of the nearest well-seen texel
+    // of the same layer (Euclidean distance), the same value a clamped lookup at the edge of
+    // the seen region would return, so renders beyond it continue the fitted texture's edge
+    // rather than showing a grey prior.
+    void fill_rarely_seen_texels() {
+        for (int n = 0; n < m_.layer_count(); ++n) {
+            Layer& layer = m_.layers[n];
+            const std::vector<std::uint32_t>& seen = seen_[static_cast<std::size_t>(n)];
+            if (seen.size() != layer.texel_count()) continue;
+            const TexelRect& e = layer.extent;
+            cv::Mat rare(e.height, e.width, CV_8U);
+            std::size_t rare_count = 0;
+            for (std::size_t t = 0; t < seen.size(); ++t) {
+                const bool r = seen[t] < options_.min_texel_samples;
+                rare.data[t] = r ? 255 : 0;
+                rare_count += r;
+            }
+            if (rare_count == 0 || rare_count == seen.size()) {
+                if (rare_count) note("layer " + std::to_string(n + 1) + ": no texel well seen");
+                continue;
+            }
+            // distanceTransform labels every pixel with the nearest zero (well-seen) pixel;
+            // DIST_LABEL_PIXEL numbers the zero pixels in scan order from 1.
+            cv::Mat distance, labels;
+            cv::distanceTransform(rare, distance, labels, cv::DIST_L2, cv::DIST_MASK_5,
+                                  cv::DIST_LABEL_PIXEL);
+            std::vector<std::size_t> seen_texel;  // label - 1 -> texel index
+            seen_texel.reserve(seen.size() - rare_count);
+            for (std::size_t t = 0; t < seen.size(); ++t)
+                if (!rare.data[t]) seen_texel.push_back(t);
+            const int* label = labels.ptr<int>();
+            for (std::size_t t = 0; t < seen.size(); ++t) {
+                if (!rare.data[t]) continue;
+                const std::size_t from = seen_texel[static_cast<std::size_t>(label[t] - 1)];
+                for (auto& plane : layer.planes)
+                    if (!plane.empty()) plane[t] = plane[from];
+            }
+            note("layer " + std::to_string(n + 1) + ": holds " + std::to_string(e.width) + "x" +
+                 std::to_string(e.height) + " texels from (" + std::to_string(e.x) + ", " +
+                 std::to_string(e.y) + "); " + std::to_string(rare_count) +
+                 " seen by fewer than " + std::to_string(options_.min_texel_samples) +
+                 " samples take the nearest well-seen texel");
+        }
     }
 
     // ---- Eq. 14: Ld_n from the shadowed samples (Li_n < Li) only ----------------------------
     void solve_diffuse_radiance(int n) {
         const BrdfModel model = options_.brdf;
         Layer& layer = m_.layers[n];
-        std::vector<std::array<double, 2>> normal(texels_, {0, 0});
+        const std::size_t texels = layer.texel_count();
+        std::vector<std::array<double, 2>> normal(texels, {0, 0});
         const EvalOptions eval = eval_options(options_, true);
         constexpr float kShadowed = 1.f - 1e-4f;  // Li_n below this counts as shadowed
         const auto ld_now = layer.plane(Channel::Ld);
@@ -769,8 +867,8 @@ private:
                 ne[1] += u * y;
             }
         });
-        std::vector<float> solved(texels_);
-        for (std::size_t t = 0; t < texels_; ++t) {
+        std::vector<float> solved(texels);
+        for (std::size_t t = 0; t < texels; ++t) {
             const double uu = normal[t][0], uy = normal[t][1];
             const double v = uu > 1e-12 ? uy / uu : 0.0;
             solved[t] = static_cast<float>(std::clamp(std::isfinite(v) ? v : 0.0, 0.0, 1.0));
@@ -783,13 +881,14 @@ private:
     Progress* progress_;
     SampleStream stream_;
     Material m_;
-    std::size_t texels_ = 0;
+    std::size_t pixels_ = 0;  // of one measured image (the window)
     std::size_t updates_ = 0;
     struct CarriedInformation {
         int size = 0;                 // NP of the solve that left it
         std::vector<double> inverse;  // texels * NP * NP
     };
     std::vector<CarriedInformation> carried_;
+    std::vector<std::vector<std::uint32_t>> seen_;  // per layer: samples of its last solve
     double planned_ = 1.0;
     int sweep_ = 0;
     double prior_scale_ = 1.0;
@@ -853,6 +952,12 @@ FitResult fit_material(const btf::SampleSource& source, std::span<const std::siz
     // badly linearised steps of a Lafortune lobe (one layer on model data: 54 -> 44 dB).
     if (o.heights.size() == 1) o.final_lambda_time = o.lambda_time;
     if (o.heights.size() == 1) o.shadowed_refit = false;  // nothing above it casts shadows
+    if (o.extents.empty() && !source.tileable && o.extend_beyond_window && !o.initial) {
+        std::vector<DirectionPair> dirs;
+        dirs.reserve(ids.size());
+        for (std::size_t k : ids) dirs.push_back(source.directions[k]);
+        o.extents = layer_extents(source.width, source.height, dirs, o.heights, o.theta_cap_deg);
+    }
     Fitter fitter(source, std::move(ids), o, progress);
     return fitter.run();
 }

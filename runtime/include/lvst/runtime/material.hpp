@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include <lvst/runtime/texel_rect.hpp>
+
 namespace lvst {
 
 enum class BrdfModel { Diffuse, Lafortune };
@@ -44,7 +46,13 @@ float channel_default(Channel c);
 
 struct Layer {
     float height = 0.f;  // in texel units along +Z; the reference plane is 0
-    std::array<std::vector<float>, kChannelCount> planes;  // unused channels are empty
+    // The texels the planes hold, in window coordinates: the window itself for a tileable
+    // material; for a capture window, the window grown by what the capture's rays saw of this
+    // layer beyond it (it always contains the window).
+    TexelRect extent;
+    std::array<std::vector<float>, kChannelCount> planes;  // unused channels are empty; each
+                                                           // holds extent.count() values, row-major
+    std::size_t texel_count() const { return extent.count(); }
 
     std::span<float> plane(Channel c) { return planes[static_cast<int>(c)]; }
     std::span<const float> plane(Channel c) const { return planes[static_cast<int>(c)]; }
@@ -61,25 +69,39 @@ struct FitInfo {
 };
 
 struct Material {
-    int width = 0;
+    int width = 0;   // the window: the capture's image size, or the tile
     int height = 0;
-    bool tileable = false;      // sampling wraps; otherwise out-of-image footprints are invalid
+    bool tileable = false;      // sampling wraps; otherwise lookups outside a layer's extent clamp
+                                // to its edge and are reported as invalid
     BrdfModel brdf = BrdfModel::Diffuse;
     std::vector<Layer> layers;  // layers[0] is the top layer (n = 1); heights strictly decrease
     FitInfo fit;
 
+    // Texels of the window (each layer holds at least these; see Layer::texel_count()).
     std::size_t texel_count() const { return static_cast<std::size_t>(width) * height; }
+    TexelRect window() const { return {0, 0, width, height}; }
     int layer_count() const { return static_cast<int>(layers.size()); }
     int channels() const { return channel_count(brdf); }
+    // Texels held over all layers, and the floats stored for them (storage figures).
+    std::size_t stored_texels() const;
+    std::size_t stored_floats() const { return stored_texels() * static_cast<std::size_t>(channels()); }
+    // True when some layer holds texels beyond the window.
+    bool extends_beyond_window() const;
 
     // A material with `heights.size()` layers (top first), every plane filled with
-    // channel_default() except the bottom layer, which is made opaque (a = 0).
+    // channel_default() except the bottom layer, which is made opaque (a = 0). Every layer
+    // holds the window, or the given extents (one per layer, each containing the window;
+    // a tileable material's extents must be its window).
     static Material create(int width, int height, BrdfModel brdf, std::span<const float> heights,
-                           bool tileable);
+                           bool tileable, std::span<const TexelRect> extents = {});
 };
 
+// The same material with every layer cut to the window (what synthesis and tiling use: the
+// region every layer holds).
+Material crop_to_window(const Material& m);
+
 // Throws InputError (naming `what`) when the material breaks the model's invariants: sizes,
-// plane lengths, heights not strictly decreasing, a out of [0,1], bottom layer not opaque,
+// extents (containing the window; equal to it when tileable), plane lengths, heights not strictly decreasing, a out of [0,1], bottom layer not opaque,
 // non-finite values, |N.xy| > 1.
 void validate(const Material& m, const std::string& what);
 

@@ -8,7 +8,10 @@
 
 namespace lvst {
 
-inline constexpr int kLvstFormatVersion = 1;
+// Version 2: a layer's EXR data window may extend beyond its display window (the material's
+// window), and material.json repeats each layer's extent. Version 1 files (data window =
+// display window) read as before.
+inline constexpr int kLvstFormatVersion = 2;
 
 // Reads and validates a material. Throws InputError naming the file and the problem.
 Material read_material(const std::filesystem::path& folder);

@@ -1,7 +1,7 @@
 #pragma once
 // Bilinear sampling of layer planes at continuous texel positions. Texel (x, y) has its centre
-// at position (x, y). A tileable material wraps; otherwise positions outside
-// [0, width-1] x [0, height-1] are clamped for the value and reported as invalid (SPEC §2).
+// at position (x, y). A tileable material wraps; otherwise positions outside what the plane
+// holds are clamped to its edge for the value and reported as invalid (docs/model.md).
 #include <cmath>
 #include <cstdint>
 
@@ -9,6 +9,7 @@
 
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/material.hpp>
+#include <lvst/runtime/texel_rect.hpp>
 
 namespace lvst {
 
@@ -53,6 +54,13 @@ inline BilinearFootprint bilinear_footprint(int width, int height, bool wrap, gl
             static_cast<std::uint32_t>(y1) * w + static_cast<std::uint32_t>(x0),
             static_cast<std::uint32_t>(y1) * w + static_cast<std::uint32_t>(x1),
             fx, fy, valid};
+}
+
+// The footprint of window position `pos` in a layer that holds `extent` (Layer::extent): the
+// indices are into the layer's planes. A wrapping layer's extent is the window itself.
+inline BilinearFootprint bilinear_footprint(const TexelRect& extent, bool wrap, glm::vec2 pos) {
+    return bilinear_footprint(extent.width, extent.height, wrap,
+                              pos - glm::vec2{static_cast<float>(extent.x), static_cast<float>(extent.y)});
 }
 
 // Nested lerps a + f (b - a) rather than four weights: a constant plane then samples to

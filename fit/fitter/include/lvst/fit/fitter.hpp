@@ -24,7 +24,9 @@
 #include <vector>
 
 #include <lvst/btf/sample_source.hpp>
+#include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/material.hpp>
+#include <lvst/runtime/texel_rect.hpp>
 #include <lvst/runtime/progress.hpp>
 
 namespace lvst::fit {
@@ -51,6 +53,15 @@ struct FitOptions {
     // Warm start: refine this material (same size, model and heights) instead of starting from
     // transparent layers. Not owned; may be null.
     const Material* initial = nullptr;
+
+    // Layers beyond the window. A capture that is not tileable is a window onto a larger
+    // sample: oblique rays see each layer shifted by h t(wo), so a layer holds every texel a
+    // training ray meets (layer_extents()) and the fitter fits them all. Texels whose last
+    // solve saw fewer than min_texel_samples samples (the corners of the bounding box, what
+    // only the most oblique views meet) take the parameters of the nearest well-seen texel.
+    bool extend_beyond_window = true;  // false: every layer holds the window only
+    std::vector<TexelRect> extents;    // one per layer; empty: layer_extents() (or the window)
+    std::uint32_t min_texel_samples = 8;
 
     int threads = 0;         // <= 0: all hardware threads
     std::uint64_t seed = 1;  // sample order
@@ -115,6 +126,12 @@ struct FitResult {
 // Throws InputError for inconsistent options (no layers, heights not decreasing, no samples).
 FitResult fit_material(const btf::SampleSource& source, std::span<const std::size_t> train,
                        const FitOptions& options, Progress* progress = nullptr);
+
+// The texels layer n (at heights[n], top first) must hold so that every lookup of a ray with one
+// of `dirs` through the window stays inside: view lookups at h_n t(wo) and the light lookups
+// of the layers below it, bilinear footprints included. Each extent contains the window.
+std::vector<TexelRect> layer_extents(int width, int height, std::span<const DirectionPair> dirs,
+                                     std::span<const float> heights, float theta_cap_deg);
 
 // Layer heights for `layers` layers spread evenly over [bottom, top], top first. One layer sits
 // at the middle of the range (the height that minimises the worst parallax error).
