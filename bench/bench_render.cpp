@@ -4,12 +4,16 @@
 // glFinish plus a one-pixel glReadPixels, so no work is skipped or left queued.
 //
 //   lvst_bench_render [--size 1280x720] [--frames 3] [--rounds 5] [--texels 64] [--layers 4]
-//                     [--mesh sphere|plane|cylinder|torus]
+//                     [--mesh sphere|plane|cylinder|torus] [--beyond B]
+// --beyond B > 0 benches a capture window instead of a tile: layer n holds B h_n / h_1 texels
+// beyond the window on every side (what a fit of oblique views gives), so the layer textures
+// are larger than the window; default 0, a tileable material.
 // The benchmark needs lvst::runtime_gl (LVST_BUILD_GL=ON); without it, it only says so.
 #if __has_include(<lvst/runtime/gl/renderer.hpp>)
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,16 +32,23 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-Material bench_material(int size, int layers, BrdfModel brdf) {
+Material bench_material(int size, int layers, BrdfModel brdf, int beyond) {
     std::vector<float> heights;
     for (int n = 0; n < layers; ++n)
         heights.push_back(3.f * float(layers - 1 - n) / float(std::max(1, layers - 1)));
-    Material m = Material::create(size, size, brdf, heights, true);
+    std::vector<TexelRect> extents;
+    if (beyond > 0) {
+        for (int n = 0; n < layers; ++n) {
+            const int g = static_cast<int>(std::lround(float(beyond) * heights[n] / heights[0]));
+            extents.push_back({-g, -g, size + 2 * g, size + 2 * g});
+        }
+    }
+    Material m = Material::create(size, size, brdf, heights, beyond == 0, extents);
     std::mt19937 rng(1);
     std::uniform_real_distribution<float> u(0.f, 1.f);
     for (int n = 0; n < layers; ++n) {
         Layer& l = m.layers[n];
-        for (std::size_t t = 0; t < m.texel_count(); ++t) {
+        for (std::size_t t = 0; t < l.texel_count(); ++t) {  // every texel the layer holds
             l.plane(Channel::KdR)[t] = 0.1f + 0.5f * u(rng);
             l.plane(Channel::KdG)[t] = 0.1f + 0.5f * u(rng);
             l.plane(Channel::KdB)[t] = 0.1f + 0.5f * u(rng);
@@ -73,7 +84,7 @@ double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Fr
 }  // namespace
 
 int main(int argc, char** argv) {
-    int width = 1280, height = 720, frames = 3, rounds = 5, texels = 64, layers = 4;
+    int width = 1280, height = 720, frames = 3, rounds = 5, texels = 64, layers = 4, beyond = 0;
     std::string mesh_name = "sphere";
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
@@ -87,6 +98,8 @@ int main(int argc, char** argv) {
             texels = std::atoi(argv[i + 1]);
         } else if (a == "--layers") {
             layers = std::atoi(argv[i + 1]);
+        } else if (a == "--beyond") {
+            beyond = std::atoi(argv[i + 1]);
         } else if (a == "--mesh") {
             mesh_name = argv[i + 1];
         } else {
@@ -95,7 +108,7 @@ int main(int argc, char** argv) {
         }
     }
     if (width < 1 || height < 1 || frames < 1 || rounds < 1 || texels < 2 || layers < 1 ||
-        layers > kMaxShaderLayers) {
+        layers > kMaxShaderLayers || beyond < 0) {
         std::fprintf(stderr, "bad options\n");
         return 2;
     }
@@ -109,14 +122,18 @@ int main(int argc, char** argv) {
     Light light;
     light.direction = direction_from_degrees(45.f, 30.f);
     const char* threads = std::getenv("LP_NUM_THREADS");
+    const std::string kind = beyond == 0 ? std::string("tileable")
+                                         : "capture window, layers up to " +
+                                               std::to_string(beyond) + " texels beyond it";
     std::printf(
-        "bench_render: %dx%d, %s, median of %d rounds of %d frames, %dx%d texels, %d layers\n",
-        width, height, mesh_name.c_str(), rounds, frames, texels, texels, layers);
+        "bench_render: %dx%d, %s, median of %d rounds of %d frames, %dx%d texels, %d layers, "
+        "%s\n",
+        width, height, mesh_name.c_str(), rounds, frames, texels, texels, layers, kind.c_str());
     std::printf("GL: %s, LP_NUM_THREADS=%s\n", gl_description().c_str(),
                 threads ? threads : "(default)");
     std::printf("%-10s %-20s %10s %8s\n", "brdf", "draw", "ms/frame", "ratio");
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
-        const Material m = bench_material(texels, layers, brdf);
+        const Material m = bench_material(texels, layers, brdf, beyond);
         RendererOptions ro;
         ro.format = TextureFormat::Half;
         Renderer r(m, ro);

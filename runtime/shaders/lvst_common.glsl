@@ -16,7 +16,12 @@
 //                       camera (orthographic; every fragment sees the same view direction)
 //   lvst_light_dir      xyz: unit world direction toward the directional light
 //   lvst_light_radiance rgb: incident radiance Li of the light
-//   lvst_size           (width, height, 1/width, 1/height) of the material in texels
+//   lvst_size           (width, height, 1/width, 1/height) of the material's window in texels
+//                       (uv = 1 is one window, or one tile)
+//   lvst_extent         xy: window texel position of texel (0, 0) of the lvst_layers slices
+//                       (<= 0: the union of the layers' extents may start before the window),
+//                       zw: 1 / (width, height) of the slices; (0, 0, 1/width, 1/height) when
+//                       the layers hold only the window (always for a tileable material)
 //   lvst_params         x: tan(theta cap) capping |t(w)| (SPEC §2), y: object units per texel
 //                       (turns texel heights into offsets along the normal), z, w: the range
 //                       of |N.V| over which fins fade out (z: fully visible below, w: gone above)
@@ -24,8 +29,11 @@
 //
 // Textures (the application sets the sampler uniforms to these texture units):
 //   unit 0  lvst_layers      sampler2DArray, RGBA16F or RGBA32F, LINEAR, no mipmaps, REPEAT
-//                            for a tileable material else CLAMP_TO_EDGE. Layer n occupies the
-//                            slices n*LVST_SLICES_PER_LAYER + j:
+//                            for a tileable material else CLAMP_TO_EDGE. Every slice covers
+//                            the union of the layers' extents (lvst_extent); a layer smaller
+//                            than the union is padded by replicating its edge texels, so that
+//                            CLAMP_TO_EDGE clamps each layer to its own extent. Layer n occupies
+//                            the slices n*LVST_SLICES_PER_LAYER + j:
 //                              j = 0: Kd.R Kd.G Kd.B a
 //                              j = 1: Ld   N.x  N.y  -
 //                              j = 2: Ks.R Ks.G Ks.B k    (Lafortune only)
@@ -63,6 +71,7 @@ layout(std140) uniform LvstFrame {
     vec4 lvst_light_dir;
     vec4 lvst_light_radiance;
     vec4 lvst_size;
+    vec4 lvst_extent;
     vec4 lvst_params;
     vec4 lvst_layer_height[LVST_LAYER_COUNT];
 };

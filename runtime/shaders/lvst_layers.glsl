@@ -1,9 +1,10 @@
 // lvst_layers.glsl -- lookups into the layer texture array, parallax, shadows and the
 // front-to-back compositing of SPEC §2-3 (the runtime's evaluate.hpp). No #version, no main().
 //
-// Positions p are continuous texel positions with texel centres at integers (sampling.hpp),
-// so the GL texture coordinate of p is (p + 0.5) / size; bilinear filtering and the wrap mode
-// of the texture then reproduce the CPU's bilinear footprint exactly.
+// Positions p are continuous texel positions in the window with texel centres at integers
+// (sampling.hpp). The slices start at window position lvst_extent.xy, so the GL texture
+// coordinate of p is (p - lvst_extent.xy + 0.5) / slice size; bilinear filtering, the wrap mode
+// and the edge padding of the slices then reproduce the CPU's bilinear footprint exactly.
 #ifndef LVST_LAYERS_GLSL
 #define LVST_LAYERS_GLSL
 
@@ -19,7 +20,7 @@ vec2 lvst_parallax_per_height(vec3 w) {
     return t;
 }
 
-// Texel position of a mesh texture coordinate (uv = 1 is one tile of the material).
+// Window texel position of a mesh texture coordinate (uv = 1 is one tile / window).
 vec2 lvst_texel_position(vec2 uv) { return uv * lvst_size.xy - 0.5; }
 
 float lvst_layer_height_of(int n) { return lvst_layer_height[n].x; }
@@ -27,8 +28,8 @@ float lvst_layer_height_of(int n) { return lvst_layer_height[n].x; }
 // Slice j of layer n at texel position p. Level 0 explicitly: the parameters are not
 // mipmapped (the model is not linear in them), and this keeps lookups legal in loops.
 vec4 lvst_fetch(int n, int j, vec2 p) {
-    return textureLod(lvst_layers,
-                      vec3((p + 0.5) * lvst_size.zw, float(n * LVST_SLICES_PER_LAYER + j)), 0.0);
+    vec2 st = (p - lvst_extent.xy + 0.5) * lvst_extent.zw;
+    return textureLod(lvst_layers, vec3(st, float(n * LVST_SLICES_PER_LAYER + j)), 0.0);
 }
 
 float lvst_attenuation(int n, vec2 p) { return lvst_fetch(n, 0, p).a; }

@@ -45,7 +45,8 @@ Material tufts_material(int size) {
         const float shrink = 1.f - 0.22f * float(m.layer_count() - 1 - n);
         for (int y = 0; y < size; ++y) {
             for (int x = 0; x < size; ++x) {
-                const std::size_t t = static_cast<std::size_t>(y) * size + x;
+                // A tileable material holds only its window, so the loop covers every texel.
+                const std::size_t t = l.extent.index(x, y);
                 float best = 1e9f;
                 glm::vec2 away{0.f};
                 for (const glm::vec3& c : tufts) {

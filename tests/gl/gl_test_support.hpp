@@ -35,10 +35,13 @@ inline OffscreenContext& context() {
     return ctx;
 }
 
-// Random per-texel parameters within physically sensible ranges (seeded, deterministic).
+// Random per-texel parameters within physically sensible ranges (seeded, deterministic), in
+// every texel a layer holds: its window, or `extents` (one per layer, beyond the window for a
+// material that is not tileable).
 inline Material random_material(int w, int h, BrdfModel brdf, std::vector<float> heights,
-                                bool tileable, unsigned seed) {
-    Material m = Material::create(w, h, brdf, heights, tileable);
+                                bool tileable, unsigned seed,
+                                const std::vector<TexelRect>& extents = {}) {
+    Material m = Material::create(w, h, brdf, heights, tileable, extents);
     std::mt19937 rng(seed);
     auto u = [&](float lo, float hi) {
         return lo + (hi - lo) * (float(rng() >> 8) / float(1u << 24));
@@ -46,7 +49,7 @@ inline Material random_material(int w, int h, BrdfModel brdf, std::vector<float>
     for (int n = 0; n < m.layer_count(); ++n) {
         Layer& l = m.layers[n];
         const bool bottom = n == m.layer_count() - 1;
-        for (std::size_t t = 0; t < m.texel_count(); ++t) {
+        for (std::size_t t = 0; t < l.texel_count(); ++t) {
             l.plane(Channel::KdR)[t] = u(0.05f, 0.6f);
             l.plane(Channel::KdG)[t] = u(0.05f, 0.6f);
             l.plane(Channel::KdB)[t] = u(0.05f, 0.6f);

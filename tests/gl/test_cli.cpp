@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <OpenImageIO/imageio.h>
 
@@ -107,6 +108,45 @@ TEST_CASE("lvst render draws an OBJ mesh", "[gl][cli]") {
     // Seen from straight above the quad fills the middle of the frame.
     const std::size_t centre = (12 * 24 + 12) * in->spec().nchannels;
     CHECK(int(px[centre]) + px[centre + 1] + px[centre + 2] > 30);
+}
+
+TEST_CASE("lvst render draws a material whose layers hold texels beyond its window",
+          "[gl][cli][extents]") {
+    // A capture window with layers grown by 4, 2 and 0 texels, written (EXR data windows beyond
+    // the display window) and its copy cut to the window. Every mode must render it; at an
+    // oblique view of the plane the parallax lookups near the window's edges read the texels
+    // beyond it, so the two renders must differ there (by more than PNG rounding: 3 codes).
+    const std::vector<TexelRect> extents{{-4, -4, 24, 24}, {-2, -1, 20, 19}, {0, 0, 16, 16}};
+    Material full = gl::test::random_material(16, 16, BrdfModel::Diffuse, {3.f, 1.5f, 0.f}, false,
+                                              23u, extents);
+    quantize_to_half(full);
+    const fs::path full_file = test_dir() / "extended.lvst";
+    const fs::path cut_file = test_dir() / "extended_cut.lvst";
+    write_material(full, full_file);
+    write_material(crop_to_window(full), cut_file);
+    const auto render = [](const fs::path& material, const std::string& name,
+                           const std::string& mode) {
+        const fs::path out = test_dir() / (name + ".png");
+        const Run r =
+            run("-q render \"" + material.string() + "\" -o \"" + out.string() +
+                "\" --mesh plane --size 48x48 --camera 50,-90 --light 40,200 --mode " + mode);
+        INFO(name << ": " << r.err);
+        REQUIRE(r.status == 0);
+        auto in = OIIO::ImageInput::open(out.string());
+        REQUIRE(in);
+        std::vector<unsigned char> px(48 * 48 * static_cast<std::size_t>(in->spec().nchannels));
+        REQUIRE(in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, px.data()));
+        return px;
+    };
+    for (const char* mode : {"parallax", "shells", "fins", "diffuse"}) {
+        render(full_file, std::string("extended_") + mode, mode);
+    }
+    const std::vector<unsigned char> a = render(full_file, "extended_parallax", "parallax");
+    const std::vector<unsigned char> b = render(cut_file, "extended_cut_parallax", "parallax");
+    REQUIRE(a.size() == b.size());
+    int differing = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) differing += std::abs(int(a[i]) - int(b[i])) > 3;
+    CHECK(differing > 20);
 }
 
 TEST_CASE("lvst render rejects bad input with one line and keeps existing output", "[gl][cli]") {

@@ -134,7 +134,7 @@ TEST_CASE("fin slices: transparent layers leave them empty, opaque ones fill the
         CHECK(max_alpha == 0.f);
     }
     // Layer 1 (slab 1.5..2, the top quarter of the 0..2 range) opaque and red.
-    for (std::size_t t = 0; t < m.texel_count(); ++t) {
+    for (std::size_t t = 0; t < m.layers[0].texel_count(); ++t) {
         m.layers[0].plane(Channel::A)[t] = 0.f;
         m.layers[0].plane(Channel::KdR)[t] = 0.8f;
     }

@@ -3,7 +3,10 @@
 // reproduce lvst::render_rectified pixel for pixel.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <vector>
 
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/evaluate.hpp>
@@ -20,15 +23,17 @@ struct Match {
     int max_code_error = 0;
 };
 
+// The GPU's render of `gpu_material` against the CPU's of `m` (the same material except in
+// the controls that check the comparison can fail).
 Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dirs,
                        TextureFormat format, DrawMode mode = DrawMode::Parallax,
-                       bool cpu_shadows_differ = false) {
+                       bool cpu_shadows_differ = false, const Material* gpu_material = nullptr) {
     test::context();
     RendererOptions ro;
     ro.mode = mode;
     ro.shadows = shadows;
     ro.format = format;
-    Renderer r(m, ro);
+    Renderer r(gpu_material ? *gpu_material : m, ro);
     r.set_mesh(make_plane());
     Light light;
     light.direction = dirs.wi;
@@ -122,4 +127,108 @@ TEST_CASE("the quad comparison tells shadowed from unshadowed renders apart", "[
         compare_with_cpu(m, false, kPairs[1], TextureFormat::Float, DrawMode::Parallax, true);
     INFO("within " << r.fraction_within);
     CHECK(r.fraction_within < 0.5);
+}
+
+namespace {
+
+// A capture window (not tileable) whose layers hold different amounts beyond it: the top layer
+// (h = 3) 6 columns before the window and 4 after, 5 rows before and 6 after; the middle one
+// (h = 1.5) 3 columns on each side and 3 rows after, none before; the bottom one (h = 0) only
+// the window. Random parameters everywhere, so texels beyond the window differ from the
+// window's edge.
+Material extended_material(BrdfModel brdf, unsigned seed) {
+    constexpr int w = 24, h = 20;
+    const std::vector<TexelRect> extents{
+        {-6, -5, w + 10, h + 11}, {-3, 0, w + 6, h + 3}, {0, 0, w, h}};
+    return test::random_material(w, h, brdf, {3.f, 1.5f, 0.f}, false, seed, extents);
+}
+
+// Pixels whose CPU lookups all stay inside what the layers hold (render_rectified's mask).
+std::size_t valid_pixels(const Material& m, const DirectionPair& d) {
+    ValidityMask mask;
+    render_rectified(m, d, EvalOptions{}, 1, &mask);
+    return static_cast<std::size_t>(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
+}
+
+// Oblique pairs whose view and shadow lookups leave the window by up to 4 texels on every
+// side between them but stay inside every layer's extent (checked below with the CPU's mask).
+const DirectionPair kInsideExtents[] = {
+    DirectionPair::from_degrees(30.f, 90.f, 45.f, 60.f),
+    DirectionPair::from_degrees(40.f, 45.f, 50.f, 120.f),
+    DirectionPair::from_degrees(35.f, 150.f, 55.f, 160.f),
+};
+// Views so oblique that lookups go beyond the extents: t(wo) = (-1.3, -3.5) (past the top and
+// middle layers' first rows) and (0.9, 2.6) (past their last rows), so both sides clamp.
+const DirectionPair kBeyondExtents[] = {
+    DirectionPair::from_degrees(20.f, 0.f, 75.f, 250.f),
+    DirectionPair::from_degrees(30.f, 200.f, 70.f, 70.f),
+};
+
+}  // namespace
+
+TEST_CASE("layers held beyond the window match render_rectified where lookups leave the window",
+          "[gl][render][extents]") {
+    // Same tolerance as the tileable case: 2/255 on >= 99% of pixels (measured: all pixels,
+    // largest difference 1 code). The layers' extents differ, so this needs each layer at its
+    // own offset in the shared texture array and the shaders' lvst_extent mapping.
+    for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        const Material m = extended_material(brdf, brdf == BrdfModel::Diffuse ? 31u : 37u);
+        const Material window = crop_to_window(m);
+        for (const DirectionPair& d : kInsideExtents) {
+            INFO("brdf " << brdf_model_name(brdf) << " wi (" << d.wi.x << "," << d.wi.y << ","
+                         << d.wi.z << ") wo (" << d.wo.x << "," << d.wo.y << "," << d.wo.z << ")");
+            // The pair is what it claims: inside the extents, outside the window.
+            REQUIRE(valid_pixels(m, d) == m.texel_count());
+            REQUIRE(valid_pixels(window, d) < m.texel_count() * 9 / 10);  // >= a tenth leave
+            for (const bool shadows : {true, false}) {
+                const Match r = compare_with_cpu(m, shadows, d, TextureFormat::Float);
+                INFO("shadows " << shadows << " within " << r.fraction_within << " max error "
+                                << r.max_code_error);
+                CHECK(r.fraction_within >= 0.99);
+            }
+        }
+    }
+}
+
+TEST_CASE("lookups beyond every layer's extent clamp to that layer's edge on GPU and CPU alike",
+          "[gl][render][extents]") {
+    // The GPU clamps to the union of the extents (CLAMP_TO_EDGE) and the edge padding of each
+    // layer's slices turns that into a clamp to the layer's own extent, as the CPU does.
+    // Same tolerance as above.
+    for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        const Material m = extended_material(brdf, 41u);
+        for (const DirectionPair& d : kBeyondExtents) {
+            INFO("brdf " << brdf_model_name(brdf) << " wo (" << d.wo.x << "," << d.wo.y << ","
+                         << d.wo.z << ")");
+            // The clamp is exercised: at least a tenth of the pixels look beyond the extents.
+            REQUIRE(valid_pixels(m, d) < m.texel_count() * 9 / 10);
+            const Match r = compare_with_cpu(m, true, d, TextureFormat::Float);
+            INFO("within " << r.fraction_within << " max error " << r.max_code_error);
+            CHECK(r.fraction_within >= 0.99);
+        }
+    }
+}
+
+TEST_CASE("half-float textures of an extended material match the CPU on its quantised copy",
+          "[gl][render][extents]") {
+    // RGBA16F holds exactly what .lvst files store (data windows beyond the display window
+    // included). Same tolerance as above.
+    Material m = extended_material(BrdfModel::Lafortune, 43u);
+    quantize_to_half(m);
+    const Match r = compare_with_cpu(m, true, kInsideExtents[1], TextureFormat::Half);
+    INFO("within " << r.fraction_within << " max error " << r.max_code_error);
+    CHECK(r.fraction_within >= 0.99);
+}
+
+TEST_CASE("the extended-material comparison sees the texels beyond the window",
+          "[gl][render][extents]") {
+    // Guards the tests above against passing vacuously: the GPU drawing the material cut to
+    // its window (so its lookups clamp at the window's edge) must miss the CPU's render of the
+    // full material on many pixels.
+    const Material m = extended_material(BrdfModel::Diffuse, 31u);
+    const Material window = crop_to_window(m);
+    const Match r = compare_with_cpu(m, true, kInsideExtents[2], TextureFormat::Float,
+                                     DrawMode::Parallax, false, &window);
+    INFO("within " << r.fraction_within);
+    CHECK(r.fraction_within < 0.8);
 }

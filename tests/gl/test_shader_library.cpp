@@ -173,6 +173,8 @@ TEST_CASE("assembled shaders start with the dialect's version and carry the feat
         const auto first = s->find("layout(std140) uniform LvstFrame");
         REQUIRE(first != std::string::npos);
         CHECK(s->find("layout(std140) uniform LvstFrame", first + 1) == std::string::npos);
+        // The lookups map window positions through the layer textures' extent.
+        CHECK(s->find("vec4 lvst_extent;", first) != std::string::npos);
     }
     f.layer_count = kMaxShaderLayers + 1;
     CHECK_THROWS_AS(assemble_shader("lvst_parallax.frag", GlslDialect::Glsl330Core, f),

@@ -76,8 +76,10 @@ FinSlices compute_fin_slices(const Material& m, const FinSliceOptions& options) 
                     const int x = c * along / s.width;
                     float r = 0.f, g = 0.f, b = 0.f, transmittance = 1.f;
                     for (int y = b0; y < b1; ++y) {
-                        const std::size_t t = axis == 0 ? static_cast<std::size_t>(y) * m.width + x
-                                                        : static_cast<std::size_t>(x) * m.width + y;
+                        // Window texel (x, y) or (y, x); the planes hold the layer's extent,
+                        // which may start before the window and be wider than it.
+                        const std::size_t t =
+                            axis == 0 ? layer.extent.index(x, y) : layer.extent.index(y, x);
                         const float av = std::clamp(a[t], 0.f, 1.f);
                         const float opacity =
                             av <= 0.f ? 1.f : 1.f - std::pow(av, inv_thickness[j]);

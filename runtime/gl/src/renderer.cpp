@@ -205,28 +205,34 @@ GLuint Renderer::program(ShaderEntry entry) {
 }
 
 void Renderer::update_uniforms(const Camera& camera, const Light& light, const glm::mat4& model) {
-    // std140 layout of LvstFrame: 3 mat4, 5 vec4, then one vec4 per layer.
-    std::vector<float> block(3 * 16 + 5 * 4 + 4 * static_cast<std::size_t>(material_.layer_count()),
-                             0.f);
+    namespace fb = frame_block;
+    std::vector<float> block(fb::float_count(material_.layer_count()), 0.f);
     float* b = block.data();
     const glm::mat4 normal_matrix = glm::inverseTranspose(model);
-    std::copy_n(glm::value_ptr(model), 16, b);
-    std::copy_n(glm::value_ptr(normal_matrix), 16, b + 16);
-    std::copy_n(glm::value_ptr(camera.view_proj), 16, b + 32);
-    float* v = b + 48;
+    std::copy_n(glm::value_ptr(model), 16, b + fb::kModel);
+    std::copy_n(glm::value_ptr(normal_matrix), 16, b + fb::kNormalMatrix);
+    std::copy_n(glm::value_ptr(camera.view_proj), 16, b + fb::kViewProj);
+    const auto vec4 = [b](std::size_t offset, float x, float y, float z, float w) {
+        b[offset] = x;
+        b[offset + 1] = y;
+        b[offset + 2] = z;
+        b[offset + 3] = w;
+    };
     const glm::vec3 l = glm::normalize(light.direction);
     const float tan_cap = std::tan(options_.theta_cap_deg * kDegToRad);
-    const float values[5][4] = {
-        {camera.eye.x, camera.eye.y, camera.eye.z, camera.eye.w},
-        {l.x, l.y, l.z, 0.f},
-        {light.radiance.r, light.radiance.g, light.radiance.b, 1.f},
-        {float(material_.width), float(material_.height), 1.f / float(material_.width),
-         1.f / float(material_.height)},
-        {tan_cap, units_per_texel_ * options_.height_scale, options_.fin_fade_full,
-         options_.fin_fade_none},
-    };
-    for (int i = 0; i < 5; ++i) std::copy_n(values[i], 4, v + 4 * i);
-    for (int n = 0; n < material_.layer_count(); ++n) v[20 + 4 * n] = material_.layers[n].height;
+    vec4(fb::kCamera, camera.eye.x, camera.eye.y, camera.eye.z, camera.eye.w);
+    vec4(fb::kLightDir, l.x, l.y, l.z, 0.f);
+    vec4(fb::kLightRadiance, light.radiance.r, light.radiance.g, light.radiance.b, 1.f);
+    // uv -> window texel positions use the window; lookups use what the slices cover.
+    vec4(fb::kSize, float(material_.width), float(material_.height), 1.f / float(material_.width),
+         1.f / float(material_.height));
+    const TexelRect& e = textures_.extent();
+    vec4(fb::kExtent, float(e.x), float(e.y), 1.f / float(e.width), 1.f / float(e.height));
+    vec4(fb::kParams, tan_cap, units_per_texel_ * options_.height_scale, options_.fin_fade_full,
+         options_.fin_fade_none);
+    for (int n = 0; n < material_.layer_count(); ++n) {
+        b[fb::kLayerHeight + 4 * static_cast<std::size_t>(n)] = material_.layers[n].height;
+    }
     glBindBuffer(GL_UNIFORM_BUFFER, ubo_);
     glBufferData(GL_UNIFORM_BUFFER, static_cast<GLsizeiptr>(block.size() * sizeof(float)),
                  block.data(), GL_DYNAMIC_DRAW);

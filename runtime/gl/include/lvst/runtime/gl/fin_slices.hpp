@@ -9,7 +9,8 @@
 // rows (k < K) covers the band of rows [k H/K, (k+1) H/K): for every column x and height sample
 // j the texels of the band are composited front to back along the rows. Slices across columns
 // (K <= k < 2K) do the same with the roles of rows and columns swapped. The opaque bottom
-// layer is the floor of the volume at h_N and adds nothing to the slices.
+// layer is the floor of the volume at h_N and adds nothing to the slices. The slices cover the
+// window only (texels a layer holds beyond it are never read): they tile with the surface.
 #include <vector>
 
 #include <lvst/runtime/material.hpp>

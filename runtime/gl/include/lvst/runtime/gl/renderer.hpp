@@ -7,6 +7,7 @@
 // Target convention: clear colour to the background and alpha to 1. After draw(), colour is
 // the composite over the background and alpha the transmittance of everything drawn (0 where
 // the opaque base surface is, 1 where nothing was drawn).
+#include <cstddef>
 #include <map>
 #include <memory>
 #include <tuple>
@@ -23,6 +24,26 @@
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::gl {
+
+// The std140 layout of the LvstFrame uniform block of lvst_common.glsl, as float offsets from
+// its start (bytes = 4x). The renderer fills the block by hand with these; a test checks them
+// against the offsets the GL linker reports, so the shader and the C++ side cannot drift apart.
+namespace frame_block {
+inline constexpr std::size_t kModel = 0;           // mat4
+inline constexpr std::size_t kNormalMatrix = 16;   // mat4
+inline constexpr std::size_t kViewProj = 32;       // mat4
+inline constexpr std::size_t kCamera = 48;         // vec4
+inline constexpr std::size_t kLightDir = 52;       // vec4
+inline constexpr std::size_t kLightRadiance = 56;  // vec4
+inline constexpr std::size_t kSize = 60;           // vec4 lvst_size
+inline constexpr std::size_t kExtent = 64;         // vec4 lvst_extent
+inline constexpr std::size_t kParams = 68;         // vec4
+inline constexpr std::size_t kLayerHeight = 72;    // vec4 per layer (std140 array stride 16 bytes)
+// Floats in the block for `layers` layers.
+constexpr std::size_t float_count(int layers) {
+    return kLayerHeight + 4 * static_cast<std::size_t>(layers);
+}
+}  // namespace frame_block
 
 enum class DrawMode {
     Parallax,  // entry point 1 on the base mesh
