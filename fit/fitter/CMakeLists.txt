@@ -1,6 +1,7 @@
 # lvst::fit: the LVST fitter (the paper's Section 4), the height estimate, evaluation and the
 # baselines it is measured against. Reads data sets through lvst::btf only.
 add_library(lvst_fit
+  src/baselines.cpp
   src/evaluation.cpp
   src/fitter.cpp
   src/height_estimate.cpp)
@@ -9,5 +10,5 @@ target_include_directories(lvst_fit PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(lvst_fit
   PUBLIC lvst::btf lvst::runtime
-  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb Threads::Threads)
+  PRIVATE flann::flann_cpp ${OpenCV_LIBS} nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb Threads::Threads)
 lvst_target_defaults(lvst_fit)

@@ -1,18 +1,24 @@
-// `lvst eval M.lvst DIR [--json F] [--holdout F --seed S [--on holdout|train|all]]`: error of
-// a material against a data set (SPEC §7): RMSE in linear units and PSNR on 8-bit sRGB over
-// the valid pixels, overall and by view theta. With the --holdout/--seed of a `lvst fit` run it
-// reproduces the same split and, by default, evaluates the held-out pairs only.
+// `lvst eval M.lvst DIR [--json F] [--holdout F --seed S [--on holdout|train|all]]
+//  [--baselines [--train TRAIN_DIR]]`: error of a material against a data set (SPEC §7): RMSE
+// in linear units and PSNR on 8-bit sRGB (full and half resolution) over whole images, overall
+// and by view theta, with the share of pixels whose render stayed inside what the layers hold.
+// With the --holdout/--seed of a `lvst fit` run it reproduces the same split and, by default,
+// evaluates the held-out pairs only. --baselines adds kNN interpolation of the training BTF,
+// PCA at equal storage and a one-layer fit on the same images (lvst/fit/baselines.hpp).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
 
 #include <lvst/btf/btf_dataset.hpp>
-#include <lvst/fit/evaluation.hpp>
 #include <lvst/btf/sample_source.hpp>
+#include <lvst/fit/baselines.hpp>
+#include <lvst/fit/evaluation.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/material_io.hpp>
 
@@ -32,13 +38,29 @@ struct EvalArgs {
     std::string on;  // "", holdout, train, all
     float theta_cap = 85.f;
     bool no_shadows = false;
+    bool baselines = false;
+    std::string train;  // the data set the material was fitted on (--baselines)
 };
 
 nlohmann::json stats_json(const lvst::fit::ErrorStats& s) {
     return {{"rmse", s.rmse()},
             {"psnr_srgb", s.psnr_srgb()},
+            {"psnr_srgb_half", s.psnr_srgb_half()},
             {"samples", s.samples},
-            {"values", s.values}};
+            {"values", s.values},
+            {"pixels", s.pixels},
+            {"valid_pixels", s.valid_pixels},
+            {"coverage", s.coverage()}};
+}
+
+nlohmann::json by_theta_json(const lvst::fit::EvaluationReport& r) {
+    nlohmann::json bins = nlohmann::json::array();
+    for (const auto& b : r.by_view_theta) {
+        nlohmann::json e = stats_json(b.stats);
+        e["view_theta"] = b.view_theta_deg;
+        bins.push_back(e);
+    }
+    return bins;
 }
 
 void write_json_atomically(const fs::path& file, const nlohmann::json& j) {
@@ -53,9 +75,46 @@ void write_json_atomically(const fs::path& file, const nlohmann::json& j) {
     fs::rename(tmp, file);
 }
 
+bool same_folder(const fs::path& a, const fs::path& b) {
+    std::error_code ec;
+    const bool same = fs::equivalent(a, b, ec);
+    return !ec && same;
+}
+
+void print_baselines(const std::vector<lvst::fit::BaselineReport>& rows) {
+    std::printf("  %-18s %8s %8s %9s %11s %9s %8s\n", "method", "PSNR dB", "half dB", "RMSE",
+                "floats", "build s", "eval s");
+    for (const auto& b : rows) {
+        char build[32];
+        if (b.build_seconds >= 0.0)
+            std::snprintf(build, sizeof build, "%9.2f", b.build_seconds);
+        else
+            std::snprintf(build, sizeof build, "%9s", "?");
+        std::printf("  %-18s %8.2f %8.2f %9.5f %11zu %s %8.2f\n", b.label.c_str(),
+                    b.error.overall.psnr_srgb(), b.error.overall.psnr_srgb_half(),
+                    b.error.overall.rmse(), b.floats, build, b.eval_seconds);
+    }
+    std::printf("  %-18s %8s", "view theta", "");
+    for (const auto& b : rows) std::printf(" %10s", b.method.c_str());
+    std::printf("   (PSNR dB, full resolution)\n");
+    const auto& bins = rows.front().error.by_view_theta;
+    for (std::size_t i = 0; i < bins.size(); ++i) {
+        std::printf("  %-18d %8s", bins[i].view_theta_deg, "");
+        for (const auto& b : rows)
+            std::printf(" %10.2f", b.error.by_view_theta[i].stats.psnr_srgb());
+        std::printf("\n");
+    }
+}
+
 void run(const EvalArgs& a) {
     using namespace lvst;
     const int threads = tool::global_options().threads;
+    if (!a.train.empty() && !a.baselines)
+        throw InputError("--train " + a.train + ": only used with --baselines");
+    if (a.baselines && a.train.empty() && !(a.holdout > 0.0))
+        throw InputError(
+            "--baselines: needs --train TRAIN_DIR (the data set the material was fitted on) or "
+            "the --holdout F --seed S of the fit");
     const Material m = read_material(a.material);
     auto progress = tool::make_progress();
     btf::OpenOptions open_options;
@@ -70,14 +129,14 @@ void run(const EvalArgs& a) {
 
     std::string on = a.on.empty() ? (a.holdout > 0.0 ? "holdout" : "all") : a.on;
     std::vector<std::size_t> subset;
+    std::optional<btf::SampleSplit> split;
+    if (a.holdout > 0.0) split = btf::split_samples(source.size(), a.holdout, a.seed);
     if (on != "all") {
-        if (!(a.holdout > 0.0))
-            throw InputError("--on " + on + ": needs --holdout F (and --seed S)");
-        const btf::SampleSplit split = btf::split_samples(source.size(), a.holdout, a.seed);
+        if (!split) throw InputError("--on " + on + ": needs --holdout F (and --seed S)");
         if (on == "holdout")
-            subset = split.holdout;
+            subset = split->holdout;
         else if (on == "train")
-            subset = split.train;
+            subset = split->train;
         else
             throw InputError("--on '" + on + "': expected holdout, train or all");
         if (subset.empty()) throw InputError("--on " + on + ": the split leaves no samples");
@@ -85,16 +144,76 @@ void run(const EvalArgs& a) {
     EvalOptions eval;
     eval.shadows = !a.no_shadows;
     eval.theta_cap_deg = a.theta_cap;
-    const fit::EvaluationReport r =
-        fit::evaluate_material(m, source, subset, eval, threads, progress.get());
 
-    std::printf("eval: %s on %s (%s, %zu samples): RMSE %.5f, PSNR %.2f dB (8-bit sRGB)\n",
-                a.material.c_str(), a.dataset.c_str(), on.c_str(), r.overall.samples,
-                r.overall.rmse(), r.overall.psnr_srgb());
-    std::printf("  view theta   samples   RMSE      PSNR dB\n");
+    // The training set of the baselines: --train, or the training part of the --holdout split
+    // of DIR (also when --train names DIR itself: the material never saw the held-out part).
+    std::optional<btf::BtfDataset> train_set;
+    std::optional<btf::SampleStore> train_store;
+    std::optional<btf::SampleSource> train_source;
+    std::vector<std::size_t> train_ids;
+    std::string train_name;
+    if (a.baselines) {
+        const bool same = a.train.empty() || same_folder(a.train, a.dataset);
+        if (same) {
+            train_name = a.dataset;
+            if (split) train_ids = split->train;
+        } else {
+            train_name = a.train;
+            train_set = btf::open_dataset(a.train, open_options, progress.get());
+            if (train_set->width != m.width || train_set->height != m.height)
+                throw InputError(a.train, "training set is " + std::to_string(train_set->width) +
+                                              "x" + std::to_string(train_set->height) +
+                                              " but the material is " + std::to_string(m.width) +
+                                              "x" + std::to_string(m.height));
+            train_store = btf::SampleStore::load(*train_set, threads, progress.get());
+            train_source = btf::make_sample_source(*train_set, *train_store);
+        }
+        if (same && train_ids.empty()) {
+            train_ids.resize(source.size());
+            for (std::size_t i = 0; i < train_ids.size(); ++i) train_ids[i] = i;
+        }
+        if (train_ids.empty() && train_source) {
+            train_ids.resize(train_source->size());
+            for (std::size_t i = 0; i < train_ids.size(); ++i) train_ids[i] = i;
+        }
+        if (train_ids.empty()) throw InputError(train_name, "no training samples");
+    }
+
+    std::vector<fit::BaselineReport> rows;
+    fit::EvaluationReport r;
+    if (a.baselines) {
+        fit::BaselineOptions bo;
+        bo.eval = eval;
+        bo.seed = a.seed;
+        rows = fit::evaluate_with_baselines(m, train_source ? *train_source : source, train_ids,
+                                            source, subset, bo, threads, progress.get());
+        r = rows.front().error;
+    } else {
+        r = fit::evaluate_material(m, source, subset, eval, threads, progress.get());
+    }
+
+    std::printf(
+        "eval: %s on %s (%s, %zu samples): RMSE %.5f, PSNR %.2f dB (8-bit sRGB), %.2f dB "
+        "at half resolution\n",
+        a.material.c_str(), a.dataset.c_str(), on.c_str(), r.overall.samples, r.overall.rmse(),
+        r.overall.psnr_srgb(), r.overall.psnr_srgb_half());
+    if (r.overall.valid_pixels < r.overall.pixels)
+        std::printf(
+            "  coverage %.1f%%: %zu of %zu pixels rendered with every lookup inside the "
+            "layers (the rest clamp to a layer's edge); over those pixels alone: RMSE "
+            "%.5f, PSNR %.2f dB\n",
+            100.0 * r.overall.coverage(), r.overall.valid_pixels, r.overall.pixels,
+            r.valid_only.rmse(), r.valid_only.psnr_srgb());
+    std::printf("  view theta   samples   RMSE      PSNR dB   half dB   coverage\n");
     for (const auto& b : r.by_view_theta)
-        std::printf("  %10d   %7zu   %.5f   %6.2f\n", b.view_theta_deg, b.stats.samples,
-                    b.stats.rmse(), b.stats.psnr_srgb());
+        std::printf("  %10d   %7zu   %.5f   %6.2f    %6.2f    %6.1f%%\n", b.view_theta_deg,
+                    b.stats.samples, b.stats.rmse(), b.stats.psnr_srgb(), b.stats.psnr_srgb_half(),
+                    100.0 * b.stats.coverage());
+    if (a.baselines) {
+        std::printf("baselines on the same %zu images, trained on %zu samples of %s:\n",
+                    r.overall.samples, train_ids.size(), train_name.c_str());
+        print_baselines(rows);
+    }
     std::fflush(stdout);
 
     if (!a.json.empty()) {
@@ -107,13 +226,30 @@ void run(const EvalArgs& a) {
             j["seed"] = a.seed;
         }
         j["overall"] = stats_json(r.overall);
-        nlohmann::json bins = nlohmann::json::array();
-        for (const auto& b : r.by_view_theta) {
-            nlohmann::json e = stats_json(b.stats);
-            e["view_theta"] = b.view_theta_deg;
-            bins.push_back(e);
+        j["coverage"] = r.overall.coverage();
+        j["valid_only"] = stats_json(r.valid_only);
+        j["seconds"] = r.seconds;
+        j["by_view_theta"] = by_theta_json(r);
+        if (a.baselines) {
+            nlohmann::json b;
+            b["train"] = train_name;
+            b["train_samples"] = train_ids.size();
+            nlohmann::json methods;
+            for (const auto& row : rows) {
+                nlohmann::json e = stats_json(row.error.overall);
+                e["label"] = row.label;
+                e["floats"] = row.floats;
+                e["build_seconds"] = row.build_seconds;
+                e["eval_seconds"] = row.eval_seconds;
+                if (row.method == "pca") e["components"] = row.components;
+                if (row.method == "knn") e["k"] = fit::KnnOptions{}.k;
+                if (row.method == "one_layer") e["height"] = row.height;
+                e["by_view_theta"] = by_theta_json(row.error);
+                methods[row.method] = e;
+            }
+            b["methods"] = methods;
+            j["baselines"] = b;
         }
-        j["by_view_theta"] = bins;
         write_json_atomically(a.json, j);
     }
 }
@@ -132,5 +268,10 @@ LVST_COMMAND(30, [](CLI::App& app) {
     sub->add_option("--theta-cap", args->theta_cap, "parallax cap in degrees (SPEC §2)")
         ->capture_default_str();
     sub->add_flag("--no-shadows", args->no_shadows, "render without cast shadows");
+    sub->add_flag("--baselines", args->baselines,
+                  "also evaluate kNN interpolation, PCA at equal storage and a one-layer fit");
+    sub->add_option("--train", args->train,
+                    "the data set the material was fitted on (for --baselines; default: the "
+                    "training part of the --holdout split of DIR)");
     sub->callback([args] { run(*args); });
 });
