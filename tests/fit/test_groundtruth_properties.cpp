@@ -69,7 +69,8 @@ SceneOptions small(int size = 16, std::uint64_t seed = 3) {
 }
 
 const GroundTruthPreset kMaterials[] = {GroundTruthPreset::Carpet, GroundTruthPreset::Pebbles,
-                                        GroundTruthPreset::Weave};
+                                        GroundTruthPreset::Weave,  GroundTruthPreset::Pile,
+                                        GroundTruthPreset::Stalks};
 
 }  // namespace
 

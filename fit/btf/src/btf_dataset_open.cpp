@@ -154,6 +154,9 @@ BtfDataset read_manifest(const fs::path& root, const fs::path& manifest) {
         }
     }
     if (!j.is_object()) throw InputError(manifest, "malformed manifest: not a JSON object");
+    // Only the keys below are read; any other key is ignored, on purpose: `lvst gen` records
+    // the scene's "truth" (true visible heights, capture, preset) for tests, and the fitter
+    // must never see it.
     BtfDataset set;
     set.root = root;
     set.width = positive_int(j, manifest, "width");

@@ -5,11 +5,15 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
 #include <set>
 #include <string>
 #include <system_error>
 
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/error.hpp>
@@ -56,11 +60,60 @@ void check_unique(const DirectionList& list, std::string_view option) {
 
 }  // namespace
 
-DirectionList parse_direction_list(std::string_view spec, std::string_view option) {
+DirectionList random_directions(int count, const RandomDirections& r, std::string_view option) {
+    const std::string opt(option);
+    if (count < 1 || count > 2000)
+        throw InputError(opt + " random:" + std::to_string(count) + ": expected a count in 1..2000");
+    if (!(std::isfinite(r.theta_max_deg) && r.theta_max_deg > 0.f && r.theta_max_deg <= 89.f))
+        throw InputError(opt + " random: the theta limit must be in (0, 89] degrees, not " +
+                         std::to_string(r.theta_max_deg));
+    // splitmix64 over (seed, stream): the same generator as the scenes (no std distributions,
+    // whose output differs between standard libraries).
+    std::uint64_t state = r.seed * 0x9E3779B97F4A7C15ull ^ (r.stream + 1) * 0xD1B54A32D192ED03ull;
+    auto uniform = [&state] {
+        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        z ^= z >> 31;
+        return double(z >> 11) * (1.0 / 9007199254740992.0);  // [0, 1)
+    };
+    const double cos_max = std::cos(double(r.theta_max_deg) * std::numbers::pi / 180.0);
+    DirectionList d;
+    std::set<std::pair<long, long>> seen;
+    // Few draws collide after rounding to integer degrees (~27,000 names under 75 degrees);
+    // the guard only stops a pathological request (many directions under a tiny cap).
+    for (int draws = 0; int(d.size()) < count; ++draws) {
+        if (draws > 100 * count + 1000)
+            throw InputError(opt + " random:" + std::to_string(count) + ": cannot find " +
+                             std::to_string(count) + " directions that differ in integer "
+                             "degrees under theta " + std::to_string(r.theta_max_deg));
+        // Uniform in solid angle over the cap: cos(theta) uniform in [cos(theta_max), 1].
+        const double c = 1.0 - uniform() * (1.0 - cos_max);
+        const float theta = float(std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / std::numbers::pi);
+        const float phi = float(uniform() * 360.0);
+        const std::pair<float, float> dir{std::min(theta, r.theta_max_deg), phi};
+        auto key = name_key(dir);
+        if (key.first == 0) key.second = 0;  // at the pole phi does not matter
+        if (!seen.insert(key).second) continue;
+        d.push_back(dir);
+    }
+    return d;
+}
+
+DirectionList parse_direction_list(std::string_view spec, std::string_view option,
+                                   const RandomDirections& random) {
     const std::string opt(option);
     const DirectionList ubo = btf::ubo2003_directions();
     if (spec == "ubo2003") return ubo;
     if (spec == "grazing") return grazing_directions();
+    if (spec.starts_with("random:")) {
+        const std::string_view n = spec.substr(7);
+        int count = 0;
+        auto [ptr, ec] = std::from_chars(n.data(), n.data() + n.size(), count);
+        if (ec != std::errc{} || ptr != n.data() + n.size() || n.empty())
+            throw InputError(opt + " '" + std::string(spec) + "': expected random:N with N in 1..2000");
+        return random_directions(count, random, option);
+    }
     int count = 0;
     {
         auto [ptr, ec] = std::from_chars(spec.data(), spec.data() + spec.size(), count);
@@ -83,7 +136,8 @@ DirectionList parse_direction_list(std::string_view spec, std::string_view optio
         if (comma == std::string_view::npos || !parse_number(item.substr(0, comma), t) ||
             !parse_number(item.substr(comma + 1), p))
             throw InputError(opt + " '" + std::string(spec) +
-                             "': expected ubo2003, grazing, a count 1..81 or a list T,P;T,P;...");
+                             "': expected ubo2003, grazing, a count 1..81, random:N or a list "
+                             "T,P;T,P;...");
         if (!(t >= 0.f && t < 90.f) || !(p >= 0.f && p <= 360.f))
             throw InputError(opt + " '" + std::string(item) +
                              "': theta must be in [0, 90) and phi in [0, 360] degrees");
@@ -181,13 +235,16 @@ void commit_output(const fs::path& tmp, const fs::path& out_in) {
     if (!old.empty()) fs::remove_all(old, ec);
 }
 
-template <class Body>
-btf::BtfDataset write_dataset(btf::BtfDataset set, const fs::path& out, Body&& body) {
+// `after_manifest(set)` may add to the manifest before the set is moved into place.
+template <class Body, class AfterManifest = void (*)(const btf::BtfDataset&)>
+btf::BtfDataset write_dataset(btf::BtfDataset set, const fs::path& out, Body&& body,
+                              AfterManifest&& after_manifest = [](const btf::BtfDataset&) {}) {
     const fs::path tmp = begin_output(out);
     try {
         set.root = tmp;
         body(set);
         btf::write_manifest(set);
+        after_manifest(set);
     } catch (...) {
         std::error_code ec;
         fs::remove_all(tmp, ec);
@@ -200,21 +257,92 @@ btf::BtfDataset write_dataset(btf::BtfDataset set, const fs::path& out, Body&& b
 
 }  // namespace
 
+namespace {
+
+// Rounded to 1e-5 texel so the manifest prints short numbers (far below any feature size).
+double short_number(double v) { return std::round(v * 1e5) / 1e5; }
+
+// The "truth" key: what the fitter must not know but tests may check it against.
+nlohmann::ordered_json truth_json(const GroundTruthScene& scene, const VisibleHeights& vh) {
+    nlohmann::ordered_json heights;
+    nlohmann::ordered_json q = nlohmann::ordered_json::array();
+    for (double v : vh.quantiles) q.push_back(short_number(v));
+    heights["quantiles"] = std::move(q);
+    heights["min"] = short_number(vh.min);
+    heights["max"] = short_number(vh.max);
+    heights["samples"] = vh.samples;
+    nlohmann::ordered_json t;
+    t["visible_heights"] = std::move(heights);
+    t["capture"] = std::string(capture_mode_name(scene.capture()));
+    t["preset"] = std::string(scene.preset_name());
+    t["relief"] = short_number(scene.relief());
+    t["bottom"] = short_number(scene.bottom());
+    t["top"] = short_number(scene.top());
+    t["period"] = {scene.period_width(), scene.period_height()};
+    t["origin"] = {scene.origin_x(), scene.origin_y()};
+    return t;
+}
+
+// Adds the truth to the manifest write_manifest() just wrote, as its own line before "samples"
+// (the manifest keeps one sample per line). The manifest is in the temporary folder, which is
+// renamed into place only afterwards, so writing it in place is safe.
+void add_truth_to_manifest(const fs::path& root, const nlohmann::ordered_json& truth) {
+    const fs::path file = root / "btf.json";
+    std::string text;
+    {
+        std::ifstream in(file, std::ios::binary);
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        text = ss.str();
+        if (!in) throw InputError(file, "cannot read back the manifest to add the truth");
+    }
+    const std::string anchor = "\n  \"samples\": [";
+    const std::size_t at = text.find(anchor);
+    if (at == std::string::npos) throw InputError(file, "manifest has no \"samples\" line to add the truth before");
+    text.insert(at + 1, "  \"truth\": " + truth.dump() + ",\n");
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw InputError(file, "cannot write manifest");
+}
+
+}  // namespace
+
 btf::BtfDataset generate_groundtruth_dataset(const GroundTruthScene& scene, const TraceOptions& trace,
                                         const GenerateOptions& options, const fs::path& out,
                                         Progress* progress) {
     validate(trace);
-    btf::BtfDataset planned = plan(scene.width(), scene.height(), true, options);
+    const bool window = scene.capture() == CaptureMode::Window;
+    btf::BtfDataset planned = plan(scene.width(), scene.height(), !window, options);
+    if (window) {
+        float most = 0.f;
+        for (const btf::BtfSample& s : planned.samples) most = std::max({most, s.light_theta, s.view_theta});
+        most = std::min(most, kMaxReachThetaDeg);
+        if (most > scene.reach_theta() + 1e-3f)
+            throw InputError("gen: the window's margin was built for directions up to theta " +
+                             std::to_string(scene.reach_theta()) + " but the data set has one at " +
+                             std::to_string(most) + " (set SceneOptions::max_theta_deg)");
+    }
     const std::size_t n_lights = options.lights.empty() ? 81 : options.lights.size();
+    nlohmann::ordered_json truth;
     return write_dataset(std::move(planned), out, [&](const btf::BtfDataset& set) {
         const std::size_t n_views = set.samples.size() / n_lights;
         if (progress) progress->begin("gen: tracing", double(set.samples.size()));
         std::vector<glm::vec3> lights(n_lights);
         for (std::size_t l = 0; l < n_lights; ++l) lights[l] = set.samples[l].directions().wi;
+        // The truth keeps every camera-ray sample up to ~4 M of them, else every stride-th one
+        // (a fixed subsample: the quantiles stay deterministic and memory bounded).
+        const int n_spp = int(std::lround(std::sqrt(double(trace.spp))));
+        const std::size_t per_view = std::size_t(set.width) * set.height * std::size_t(n_spp * n_spp);
+        const std::size_t stride = std::max<std::size_t>(1, (per_view * n_views + (1u << 22) - 1) >> 22);
+        std::vector<float> kept, view_heights;
+        kept.reserve(per_view * n_views / stride + 1);
         for (std::size_t v = 0; v < n_views; ++v) {
             const btf::BtfSample& first = set.samples[v * n_lights];
             const auto images = render_groundtruth_view(scene, first.directions().wo, lights, trace,
-                                                        options.threads);
+                                                        options.threads, &view_heights);
+            for (std::size_t k = (stride - (v * per_view) % stride) % stride; k < view_heights.size(); k += stride)
+                kept.push_back(view_heights[k]);
             parallel_for(n_lights, options.threads, 1, [&](std::size_t b, std::size_t e) {
                 for (std::size_t l = b; l < e; ++l) {
                     const btf::BtfSample& s = set.samples[v * n_lights + l];
@@ -226,7 +354,8 @@ btf::BtfDataset generate_groundtruth_dataset(const GroundTruthScene& scene, cons
         if (progress)
             progress->end("gen: " + std::to_string(set.samples.size()) + " images of " +
                           std::to_string(set.width) + "x" + std::to_string(set.height));
-    });
+        truth = truth_json(scene, visible_height_quantiles(std::move(kept)));
+    }, [&](const btf::BtfDataset& set) { add_truth_to_manifest(set.root, truth); });
 }
 
 btf::BtfDataset generate_model_dataset(const Material& material, const EvalOptions& eval,
@@ -251,6 +380,88 @@ btf::BtfDataset generate_model_dataset(const Material& material, const EvalOptio
             progress->end("gen: " + std::to_string(set.samples.size()) + " model images of " +
                           std::to_string(set.width) + "x" + std::to_string(set.height));
     });
+}
+
+// ----- the recorded truth -----
+
+VisibleHeights visible_height_quantiles(std::vector<float> heights) {
+    std::erase_if(heights, [](float h) { return !std::isfinite(h); });
+    if (heights.empty()) throw InputError("visible heights: no camera ray hit anything");
+    std::sort(heights.begin(), heights.end());
+    VisibleHeights v;
+    v.samples = heights.size();
+    v.min = heights.front();
+    v.max = heights.back();
+    v.quantiles.resize(101);
+    const double last = double(heights.size() - 1);
+    for (int k = 0; k <= 100; ++k) {
+        // Linear interpolation between order statistics (the "type 7" quantile of R/NumPy).
+        const double pos = last * double(k) / 100.0;
+        const std::size_t i = std::min(std::size_t(pos), heights.size() - 1);
+        const std::size_t j = std::min(i + 1, heights.size() - 1);
+        v.quantiles[std::size_t(k)] = double(heights[i]) + (pos - double(i)) * double(heights[j] - heights[i]);
+    }
+    return v;
+}
+
+VisibleHeights read_truth_visible_heights(const fs::path& dataset) {
+    std::error_code ec;
+    const fs::path file = fs::is_directory(dataset, ec) ? dataset / "btf.json" : dataset;
+    nlohmann::json j;
+    {
+        std::ifstream in(file, std::ios::binary);
+        if (!in) throw InputError(file, "cannot open manifest");
+        try {
+            j = nlohmann::json::parse(in);
+        } catch (const nlohmann::json::exception& e) {
+            throw InputError(file, std::string("malformed JSON (") + e.what() + ")");
+        }
+    }
+    auto bad = [&](const std::string& problem) -> VisibleHeights {
+        throw InputError(file, "field 'truth.visible_heights' " + problem);
+    };
+    if (!j.is_object() || !j.contains("truth") || !j["truth"].is_object() ||
+        !j["truth"].contains("visible_heights"))
+        return bad("is missing (only sets made by lvst gen PRESET record it)");
+    const auto& h = j["truth"]["visible_heights"];
+    if (!h.is_object() || !h.contains("quantiles") || !h["quantiles"].is_array() ||
+        h["quantiles"].size() != 101)
+        return bad("must hold 101 quantiles");
+    VisibleHeights v;
+    for (const auto& q : h["quantiles"]) {
+        if (!q.is_number()) return bad("has a quantile that is not a number");
+        v.quantiles.push_back(q.get<double>());
+    }
+    if (!std::is_sorted(v.quantiles.begin(), v.quantiles.end())) return bad("quantiles must not decrease");
+    v.min = h.value("min", v.quantiles.front());
+    v.max = h.value("max", v.quantiles.back());
+    v.samples = h.value("samples", std::size_t(0));
+    return v;
+}
+
+double truth_height_coverage(const fs::path& dataset, float bottom, float top) {
+    const VisibleHeights v = read_truth_visible_heights(dataset);
+    if (!(bottom <= top)) return 0.0;
+    const std::vector<double>& q = v.quantiles;
+    const double n = double(q.size() - 1);
+    // F(z) = fraction <= z: from the last quantile <= z, linearly toward the next one.
+    auto at_most = [&](double z) {
+        const auto it = std::upper_bound(q.begin(), q.end(), z);
+        if (it == q.begin()) return 0.0;
+        const std::size_t i = std::size_t(it - q.begin()) - 1;
+        if (i + 1 == q.size()) return 1.0;
+        return (double(i) + (z - q[i]) / (q[i + 1] - q[i])) / n;
+    };
+    // F(z-) = fraction < z: from the first quantile >= z, linearly back toward the previous one,
+    // so a run of equal quantiles at z (a plane) counts as inside [z, ...].
+    auto below = [&](double z) {
+        const auto it = std::lower_bound(q.begin(), q.end(), z);
+        if (it == q.end()) return 1.0;
+        const std::size_t i = std::size_t(it - q.begin());
+        if (i == 0) return 0.0;
+        return (double(i) - (q[i] - z) / (q[i] - q[i - 1])) / n;
+    };
+    return std::clamp(at_most(top) - below(bottom), 0.0, 1.0);
 }
 
 }  // namespace lvst::groundtruth

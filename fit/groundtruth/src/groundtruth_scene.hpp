@@ -3,6 +3,7 @@
 // and the deterministic hash noise the procedural textures are made of. Private to lvst::fit.
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -124,7 +125,16 @@ struct Grid {
 namespace lvst::groundtruth {
 
 struct GroundTruthScene::Impl {
+    // The scene's period: everything below (grid, textures, holes) repeats with it. For a tile
+    // it is the image size; for a window it is larger than the image by the margin.
     int width = 0, height = 0;
+    // The image (window) and where its texel (0, 0) sits in the scene; 0 = the period, origin 0.
+    int image_w = 0, image_h = 0;
+    int origin_x = 0, origin_y = 0;
+    CaptureMode capture = CaptureMode::Tile;
+    float reach_theta = 90.f;  // window: theta the margin was built for
+    std::string preset;        // "" for the programmatic test scenes
+    float relief = 0.f;        // the --height in effect
     float top = 0.f, bottom = 0.f;
     float ambient = 0.f;
     std::vector<gt::SurfaceMaterial> materials;

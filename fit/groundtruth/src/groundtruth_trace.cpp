@@ -354,6 +354,10 @@ bool occluded(const GroundTruthScene::Impl& s, const Ray& r, bool accelerate) {
 
 void GroundTruthScene::Impl::finalize() {
     using namespace gt;
+    if (image_w <= 0 || image_h <= 0) {  // a tile: the image is one period
+        image_w = width;
+        image_h = height;
+    }
     float lo = kInf, hi = -kInf;
     for (const Plane& pl : planes) {
         lo = std::min(lo, pl.z);
@@ -423,8 +427,16 @@ void GroundTruthScene::Impl::finalize() {
         });
 }
 
-int GroundTruthScene::width() const { return impl_->width; }
-int GroundTruthScene::height() const { return impl_->height; }
+int GroundTruthScene::width() const { return impl_->image_w; }
+int GroundTruthScene::height() const { return impl_->image_h; }
+CaptureMode GroundTruthScene::capture() const { return impl_->capture; }
+int GroundTruthScene::period_width() const { return impl_->width; }
+int GroundTruthScene::period_height() const { return impl_->height; }
+int GroundTruthScene::origin_x() const { return impl_->origin_x; }
+int GroundTruthScene::origin_y() const { return impl_->origin_y; }
+float GroundTruthScene::reach_theta() const { return impl_->reach_theta; }
+std::string_view GroundTruthScene::preset_name() const { return impl_->preset; }
+float GroundTruthScene::relief() const { return impl_->relief; }
 float GroundTruthScene::top() const { return impl_->top; }
 float GroundTruthScene::bottom() const { return impl_->bottom; }
 std::size_t GroundTruthScene::primitive_count() const { return impl_->prims.size(); }
@@ -592,20 +604,15 @@ glm::vec2 sample_offset(int x, int y, int i, int j, int n, std::uint64_t seed) {
     return {(float(i) + jx) / float(n) - 0.5f, (float(j) + jy) / float(n) - 0.5f};
 }
 
-}  // namespace
-
-std::vector<RgbImage> render_groundtruth_view(const GroundTruthScene& scene,
-                                              const glm::vec3& view,
-                                              std::span<const glm::vec3> lights,
-                                              const TraceOptions& options, int threads) {
-    validate(options);
-    const glm::vec3 wo = glm::normalize(view);
-    const GroundTruthScene::Impl& s = scene.impl();
-    const int w = s.width, h = s.height;
+// The camera rays of every pixel sample of the image (pixel-major, then strata). Pixel (x, y)
+// of a window is the ray through scene position origin + (x, y); the jitter hashes the image
+// pixel, so a tile (origin 0) renders exactly as before windows existed.
+std::vector<PrimarySample> trace_primaries(const GroundTruthScene::Impl& s, const glm::vec3& wo,
+                                           const TraceOptions& options, int threads) {
+    const int w = s.image_w, h = s.image_h;
     const int n = int(std::lround(std::sqrt(double(options.spp))));
     const int spp = n * n;
-    const float ambient = options.ambient.value_or(s.ambient);
-
+    const float ox = float(s.origin_x), oy = float(s.origin_y);
     std::vector<PrimarySample> primary(std::size_t(w) * h * spp);
     parallel_for(std::size_t(h), threads, 1, [&](std::size_t y0, std::size_t y1) {
         for (std::size_t y = y0; y < y1; ++y)
@@ -613,10 +620,48 @@ std::vector<RgbImage> render_groundtruth_view(const GroundTruthScene& scene,
                 for (int j = 0; j < n; ++j)
                     for (int i = 0; i < n; ++i) {
                         const glm::vec2 off = sample_offset(x, int(y), i, j, n, options.seed);
-                        primary[(y * w + x) * spp + j * n + i] = trace_primary(
-                            s, {float(x) + off.x, float(y) + off.y}, wo, options.accelerate);
+                        primary[(y * w + x) * spp + j * n + i] =
+                            trace_primary(s, {ox + float(x) + off.x, oy + float(y) + off.y}, wo,
+                                          options.accelerate);
                     }
     });
+    return primary;
+}
+
+}  // namespace
+
+std::vector<glm::vec3> trace_camera_hits(const GroundTruthScene& scene, const glm::vec3& view,
+                                         const TraceOptions& options, int threads) {
+    validate(options);
+    const GroundTruthScene::Impl& s = scene.impl();
+    const auto primary = trace_primaries(s, glm::normalize(view), options, threads);
+    const glm::vec3 origin{float(s.origin_x), float(s.origin_y), 0.f};
+    std::vector<glm::vec3> hits(primary.size());
+    for (std::size_t k = 0; k < primary.size(); ++k)
+        hits[k] = primary[k].hit ? primary[k].p - origin
+                                 : glm::vec3{std::numeric_limits<float>::quiet_NaN()};
+    return hits;
+}
+
+std::vector<RgbImage> render_groundtruth_view(const GroundTruthScene& scene,
+                                              const glm::vec3& view,
+                                              std::span<const glm::vec3> lights,
+                                              const TraceOptions& options, int threads,
+                                              std::vector<float>* hit_heights) {
+    validate(options);
+    const glm::vec3 wo = glm::normalize(view);
+    const GroundTruthScene::Impl& s = scene.impl();
+    const int w = s.image_w, h = s.image_h;
+    const int n = int(std::lround(std::sqrt(double(options.spp))));
+    const int spp = n * n;
+    const float ambient = options.ambient.value_or(s.ambient);
+
+    const std::vector<PrimarySample> primary = trace_primaries(s, wo, options, threads);
+    if (hit_heights) {
+        hit_heights->resize(primary.size());
+        for (std::size_t k = 0; k < primary.size(); ++k)
+            (*hit_heights)[k] = primary[k].hit ? primary[k].p.z : std::numeric_limits<float>::quiet_NaN();
+    }
 
     std::vector<RgbImage> images(lights.size(), RgbImage(w, h));
     const float inv_spp = 1.f / float(spp);
