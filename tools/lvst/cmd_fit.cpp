@@ -33,6 +33,7 @@ struct FitArgs {
     std::uint64_t seed = 1;
     int sweeps = 0;               // 0: the fitter's default
     std::size_t max_samples = 0;  // 0: the fitter's default
+    bool window_only = false;     // layers hold the window only, even for a capture window
 };
 
 // The training samples only, as a source of their own (so that nothing the fit decides, the
@@ -102,9 +103,24 @@ void run(const FitArgs& a) {
             top = est.top;
             progress->note("heights: " + format("%.2f", bottom) + ":" + format("%.2f", top) +
                            " estimated (" + est.explanation + ")");
+        } else if (a.layers > 1) {
+            // Several layers asked for: fit them over the documented fallback range rather
+            // than refuse (fit::fallback_height_range says why that range).
+            const fit::FallbackRange f = fit::fallback_height_range(train.width, train.height);
+            bottom = f.bottom;
+            top = f.top;
+            progress->note("heights: " + format("%.2f", bottom) + ":" + format("%.2f", top) +
+                           ", fell back: no height range could be measured (" + est.explanation +
+                           "); the " + std::to_string(a.layers) + " layers span " +
+                           f.explanation + " (--heights BOTTOM:TOP sets it)");
         } else {
+            // No layer count asked for: without a measured range any layer heights would be a
+            // guess, and one layer needs no range.
             progress->note("heights: 0:0, no height range could be measured (" + est.explanation +
-                           "); fitting a flat texture at the reference plane");
+                           "); fitting one flat layer at the reference plane, which needs no range "
+                           "(--layers N fits N layers over " +
+                           fit::fallback_height_range(train.width, train.height).explanation +
+                           ", --heights BOTTOM:TOP over a given one)");
         }
     }
     int layers = a.layers;
@@ -123,6 +139,7 @@ void run(const FitArgs& a) {
     options.threads = threads;
     options.seed = a.seed;
     if (a.sweeps > 0) options.sweeps = a.sweeps;
+    options.extend_beyond_window = !a.window_only;
     if (a.max_samples > 0) {
         options.max_samples = a.max_samples;
         options.min_samples = std::min(options.min_samples, a.max_samples);
@@ -191,5 +208,8 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--sweeps", args->sweeps, "sweeps over the layers (default: the fitter's)");
     sub->add_option("--max-samples", args->max_samples,
                     "samples per layer solve (default: the fitter's)");
+    sub->add_flag("--window-only", args->window_only,
+                  "layers hold the window only, also for a capture that does not tile (less "
+                  "storage; oblique views clamp at the window's edge)");
     sub->callback([args] { run(*args); });
 });

@@ -1,11 +1,34 @@
 #pragma once
 // Defaults for a capture nobody described: real captures come with no thickness, so the height
 // range of the material is estimated from the data itself, from parallax. A point at height h
-// appears in the rectified image of view wo at p = u - h t(wo) (SPEC §2), so two views under the
-// same light differ by a shift h (t(wo_k) - t(wo_ref)). For every candidate h the reference view
-// is shifted accordingly and compared with the other views by windowed normalised cross
-// correlation; each textured pixel picks its best h, and robust percentiles of those give the
-// range. A layer count is then chosen to match (see choose_layer_count).
+// seen at pixel q of a near-normal reference view r appears in view k under the same light at
+// q - h d, d = t(wo_k) - t(wo_r) (SPEC §2). For every candidate h each view is shifted back by
+// h d and compared with the reference by windowed normalised cross correlation (NCC). Each pair
+// picks, per reference pixel, its best h; a pixel votes for the height on which enough distinct
+// views agree; robust percentiles of the votes give the range. A layer count is then chosen to
+// match (see choose_layer_count).
+//
+// Real captures are windows onto a larger sample whose relief can be a large part of the window
+// (pile, moss, stalks: 2-17 texels on 64-128 texel windows, views to 75 degrees). Hence:
+// - Only pixels both views hold are compared: an NCC window counts for a pair and a candidate
+//   only when it lies inside the reference window and, shifted by -h d, inside the view's window
+//   (and, where the source has validity masks, only over pixels valid in every sample; the
+//   search runs on their bounding box). A non-tileable capture is never wrapped or reflected:
+//   what lies outside is another part of the sample, and a padded border matches wrong heights.
+// - A pair tests a candidate only while its shifted overlap keeps `min_overlap` of the window:
+//   shallow candidates are tested by every pair, the oblique ones resolving them best; deep
+//   ones only by pairs of nearby view angles, whose small shifts keep the overlap. With views
+//   to 75 degrees a 64 texel window is searched to 0.75 of its side instead of the ~4 texels a
+//   single set of pairs for all candidates allowed.
+// - Each pair is judged on its own NCC curve (pairs of different obliquity have different NCC
+//   levels, so one pair's score at one depth cannot be compared with another's at another) and
+//   the pairs meet in a consensus: a pixel's height is where `min_pairs` distinct views agree
+//   within their precision. Occlusion (a view that sees another fibre in front of the
+//   reference's point) and ambiguity (a window along an edge, a repetitive pile) scatter the
+//   pairs they affect, which then lose the vote.
+// - Candidates are a quarter texel apart near the reference plane and `relative_step` of the
+//   height apart further out (only pairs of small parallax test deep candidates, and they move
+//   less than a pixel per quarter texel there anyway).
 #include <cstddef>
 #include <string>
 
@@ -15,13 +38,25 @@ namespace lvst::fit {
 
 struct HeightEstimateOptions {
     int threads = 0;
-    float step = 0.25f;           // candidate height spacing in texels
-    float max_abs_height = 16.f;  // candidates lie in [-max, max] (also limited by image size)
-    float min_view_theta = 30.f;  // views used against the reference (enough parallax)
-    int max_pairs = 16;           // (reference, view) pairs compared, spread over the set
-    int window = 7;               // NCC window side in pixels
-    float percentile = 0.03f;     // the visible surface is [p, 1 - p] of the per-pixel heights
-    float min_score = 0.3f;       // mean NCC a pixel's best height needs to vote
+    float step = 0.25f;            // candidate height spacing near h = 0, in texels
+    float relative_step = 0.04f;   // ... and at least this fraction of |h| further out
+    float max_abs_height = 0.f;    // > 0: candidates stay within [-max, max] texels
+    // Candidates reach this fraction of the window's smaller side, as far as some pairs can
+    // still test them (a tileable set: as far as no pair's shift reaches half the period).
+    float max_height_fraction = 0.75f;
+    float min_view_theta = 10.f;   // views closer to the reference than this show no parallax
+    float max_reference_theta = 20.f;  // the reference view of a light lies within this of Z
+    int max_pairs = 24;            // (reference, view) pairs, spread over view angles and lights
+    int window = 7;                // NCC window side in pixels
+    float min_overlap = 0.5f;      // share of the window a pair's shifted overlap must keep
+    float min_score = 0.5f;        // NCC a pair's best height at a pixel needs to count
+    // Two pairs agree on a pixel's height when their best heights differ by less than the sum of
+    // their tolerances: the candidate spacing, or this many pixels of the pair's own shift.
+    float agree_shift = 1.f;
+    int min_pairs = 3;             // agreeing views (distinct view directions) a pixel needs
+    float min_direction_spread = 30.f;  // degrees between the shift directions of agreeing pairs
+    float percentile = 0.03f;      // the visible surface is [p, 1 - p] of the per-pixel heights
+    float min_contrast = 0.02f;    // relative standard deviation of a textured reference window
     // Texels added on both sides of the visible surface. A window's best match is the height
     // that dominates the window, so the percentiles of the votes sit inside the true relief
     // (pebbles whose tops reach 4 texels vote up to 2.5): the layers reach a little beyond.
@@ -37,14 +72,31 @@ struct HeightEstimate {
     bool found = false;             // false: not enough texture or parallax to measure
     float bottom = 0.f, top = 0.f;  // the range for the layers
     float visible_bottom = 0.f, visible_top = 0.f;  // the percentiles of the per-pixel heights
-    std::size_t pairs = 0;                          // view pairs compared
-    double textured_fraction = 0.0;                 // share of pixels confident enough to vote
+    float visible_median = 0.f;                     // the median per-pixel height
+    float searched_bottom = 0.f, searched_top = 0.f;  // the candidate heights searched
+    std::size_t pairs = 0;                            // view pairs compared
+    double textured_fraction = 0.0;                   // share of pixels confident enough to vote
     std::string explanation;  // one line: what was measured and how the range follows
 };
 
 // Estimates the height range of the material in `source` (reference plane h = 0).
 HeightEstimate estimate_height_range(const btf::SampleSource& source,
                                      const HeightEstimateOptions& options = {});
+
+// The range `lvst fit --layers N` uses when estimate_height_range finds nothing:
+// [0, `fraction` x the window's smaller side]. Why: the capture is rectified to the plane the
+// sample lies on, so the volume starts at h = 0; the relief of the captures the toolkit is made
+// for (pile, moss, stalks, weaves) reaches 2-17 texels on 64-128 texel windows, 1/32 to 1/4 of
+// the side, and 1/8 sits inside that span while keeping the layers of a 64 texel window 8/(N-1)
+// texels apart rather than spreading them over depths no view can separate. When nothing could
+// be measured the data shows no parallax that a height would explain (a flat or untextured
+// capture renders the same at any height), so the choice costs little there; where it matters,
+// --heights gives the range.
+struct FallbackRange {
+    float bottom = 0.f, top = 0.f;
+    std::string explanation;
+};
+FallbackRange fallback_height_range(int width, int height, float fraction = 0.125f);
 
 struct LayerChoice {
     int layers = 1;
