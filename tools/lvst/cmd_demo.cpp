@@ -24,7 +24,7 @@ namespace {
 
 struct DemoOptions {
     std::string output = "lvst-demo";
-    std::string preset = "carpet";
+    std::string preset = "pile";
     int size = 64;
     int layers = 0;  // 0: let the fitter choose
 };
@@ -77,9 +77,18 @@ void run(CLI::App& app, const DemoOptions& o) {
     const std::string btf = (dir / "btf").string();
     const std::string material = (dir / (o.preset + ".lvst")).string();
 
-    run_step(exe, {"gen", o.preset, "-o", btf, "--size", size});
+    // A capture window onto a deep sample (gen's default for materials), the same sample seen
+    // from off-grid directions the fit never gets, and at grazing views beyond the capture's
+    // 75 degrees: the two sets the material is judged on, against the baselines.
+    const std::string held = (dir / "held-out").string();
+    const std::string grazing = (dir / "grazing").string();
+    run_step(exe, {"gen", o.preset, "-o", btf, "--size", size, "--seed", "1"});
+    run_step(exe, {"gen", o.preset, "-o", held, "--size", size, "--seed", "1", "--views",
+                   "random:16", "--lights", "random:16"});
+    run_step(exe, {"gen", o.preset, "-o", grazing, "--size", size, "--seed", "1", "--grazing",
+                   "--lights", "random:8"});
     if (has_command(app, "fit")) {
-        std::vector<std::string> fit{"fit", btf, "-o", material, "--holdout", "0.1", "--seed", "1"};
+        std::vector<std::string> fit{"fit", btf, "-o", material};
         if (o.layers > 0) {
             fit.push_back("--layers");
             fit.push_back(std::to_string(o.layers));
@@ -90,7 +99,10 @@ void run(CLI::App& app, const DemoOptions& o) {
         throw lvst::InputError("this build has no `lvst fit`; the demo needs it");
     }
     run_step(exe, {"info", material});
-    run_step(exe, {"eval", material, btf, "--json", (dir / "eval.json").string()});
+    run_step(exe, {"eval", material, held, "--baselines", "--train", btf, "--json",
+                   (dir / "eval-held-out.json").string()});
+    run_step(exe, {"eval", material, grazing, "--baselines", "--train", btf, "--json",
+                   (dir / "eval-grazing.json").string()});
     run_step(exe, {"render-btf", material, "--like", btf, "-o", (dir / "rendered").string()});
     if (has_command(app, "synth"))
         run_step(exe, {"synth", material, "-o", (dir / (o.preset + "-big.lvst")).string(),
@@ -101,8 +113,10 @@ void run(CLI::App& app, const DemoOptions& o) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr,
-                 "\ndemo: done in %.1f s. Results in %s: btf/ (ground truth), %s (fitted material), "
-                 "rendered/ (the material re-rendered for every sample), eval.json.\n",
+                 "\ndemo: done in %.1f s. Results in %s: btf/ (the capture), held-out/ and grazing/ "
+                 "(directions the fit never saw), %s (fitted material), rendered/ (the material "
+                 "re-rendered for every sample of btf/), eval-held-out.json and eval-grazing.json "
+                 "(errors against kNN, PCA and one layer).\n",
                  seconds, dir.string().c_str(), fs::path(material).filename().string().c_str());
 }
 
