@@ -9,6 +9,7 @@
 //
 //   lvst_bench_fit [--size 64] [--preset pebbles] [--threads 2] [--data DIR] [--spp 4]
 //                  [--brdf diffuse|lafortune] [--holdout 0.1] [--no-long] [--no-grazing]
+//                  [--gen-args "..."]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -60,7 +61,7 @@ bool ensure_generated(const std::string& folder, const std::string& gen_args) {
 
 int main(int argc, char** argv) {
     int size = 64, threads = 2, spp = 4;
-    std::string preset = "pebbles", data, brdf_name = "diffuse";
+    std::string preset = "pebbles", data, brdf_name = "diffuse", extra_gen;
     double holdout = 0.1;
     bool run_long = true, grazing = true;
     for (int i = 1; i < argc; ++i) {
@@ -84,6 +85,8 @@ int main(int argc, char** argv) {
             run_long = false;
         else if (a == "--no-grazing")
             grazing = false;
+        else if (a == "--gen-args")
+            extra_gen = next();
         else {
             std::fprintf(stderr, "unknown argument %s\n", a.c_str());
             return 2;
@@ -98,8 +101,10 @@ int main(int argc, char** argv) {
         data =
             (fs::temp_directory_path() / ("lvst_bench_fit_" + preset + "_" + std::to_string(size)))
                 .string();
-    const std::string gen_args =
-        preset + " --size " + std::to_string(size) + " --spp " + std::to_string(spp);
+    // `lvst gen` makes a capture window by default for the material presets (the layers then
+    // reach beyond it); --gen-args adds e.g. "--capture tile" or "--height 16 --margin-theta 80".
+    const std::string gen_args = preset + " --size " + std::to_string(size) + " --spp " +
+                                 std::to_string(spp) + (extra_gen.empty() ? "" : " " + extra_gen);
     const std::string grazing_data = data + "_grazing";
     if (!ensure_generated(data, gen_args) ||
         (grazing && !ensure_generated(grazing_data, gen_args + " --grazing"))) {
