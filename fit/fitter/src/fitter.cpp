@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <glm/common.hpp>
+#include <glm/vec2.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <lvst/fit/evaluation.hpp>
@@ -159,6 +160,39 @@ public:
           eval_(eval),
           lookup_(lookup),
           terms_(m.layers.size()) {}
+
+    // A capture window's layers hold many more texels than any one sample sees (each sample
+    // sees exactly the window's worth of each layer), so most (texel, sample) pairs of a block
+    // fall outside the sample's image. With the nearest-pixel pairing of a non-tileable set the
+    // pixel of texel q is q - round(h_n t(wo)): these per-sample offsets, computed once per
+    // block, reject such pairs with two integer compares before any other work.
+    struct BlockOffsets {
+        bool active = false;
+        std::vector<glm::ivec2> shift;  // per sample of the block
+    };
+    BlockOffsets block_offsets(const std::vector<RayGeometry>& geometry) const {
+        BlockOffsets o;
+        o.active = lookup_ == FitLookup::NearestPixel && !source_.tileable;
+        if (!o.active) return o;
+        const float h = m_.layers[layer_].height;
+        for (const RayGeometry& g : geometry) {
+            const glm::vec2 s = h * g.view_shift;
+            o.shift.push_back({static_cast<int>(std::lround(s.x)), static_cast<int>(std::lround(s.y))});
+        }
+        return o;
+    }
+    glm::ivec2 texel_position(std::size_t texel) const {
+        const TexelRect& e = m_.layers[layer_].extent;
+        return {e.x + static_cast<int>(texel % static_cast<std::size_t>(e.width)),
+                e.y + static_cast<int>(texel / static_cast<std::size_t>(e.width))};
+    }
+    // False when sample s of the block certainly does not see the texel at q (true: it may).
+    bool may_see(const BlockOffsets& o, glm::ivec2 q, std::size_t s) const {
+        if (!o.active) return true;
+        const int px = q.x - o.shift[s].x, py = q.y - o.shift[s].y;
+        return static_cast<unsigned>(px) < static_cast<unsigned>(source_.width) &&
+               static_cast<unsigned>(py) < static_cast<unsigned>(source_.height);
+    }
 
     // False when the sample cannot be used for this texel: a footprint outside a non-tileable
     // set, a masked pixel, or a visibility below `min_visibility` (never divided by: such
@@ -561,6 +595,7 @@ private:
         st.count.assign(texels, 0);
         st.quiet.assign(texels, 0);
         st.converged.assign(texels, 0);
+        std::vector<std::uint8_t> touched(texels, 0);  // seen by a sample of the current block
         for (std::size_t t = 0; t < texels; ++t) {
             const TexelParams p = texel_params(layer, model, t);
             float full[kMaxParamCount] = {};
@@ -589,13 +624,22 @@ private:
             const std::size_t image_size = pixels_ * 3;
             // The layer's planes hold the parameters as they were at the start of the block
             // (what neighbours' lookups see); each texel's own running estimate is theta.
+            const ContextBuilder::BlockOffsets offsets =
+                ContextBuilder(m_, source_, n, eval, options_.lookup).block_offsets(block.geometry);
             parallel_for(texels, options_.threads, 64, [&](std::size_t b, std::size_t e) {
                 ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
                 LayerContext c;
                 std::array<std::array<float, kMaxParamCount>, 3> jac;
                 std::size_t local_updates = 0;
                 for (std::size_t t = b; t < e; ++t) {
+                    touched[t] = 0;
                     if (st.converged[t]) continue;
+                    const glm::ivec2 q = ctx.texel_position(t);
+                    bool seen = false;
+                    for (std::size_t s = 0; s < block.ids.size() && !seen; ++s)
+                        seen = ctx.may_see(offsets, q, s);
+                    if (!seen) continue;
+                    touched[t] = 1;
                     float* theta = st.theta.data() + t * NP;
                     float start[kMaxParamCount] = {};
                     const TexelParams start_params = texel_params(layer, model, t);
@@ -604,6 +648,7 @@ private:
                     Eigen::Map<Mat> P(st.inverse.data() + t * NP * NP);
                     Eigen::Map<Vec> gsum(st.gradient_sum.data() + t * NP);
                     for (std::size_t s = 0; s < block.ids.size(); ++s) {
+                        if (!ctx.may_see(offsets, q, s)) continue;
                         const RayGeometry& g = block.geometry[s];
                         if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
                                        !opaque, options_.min_visibility, c))
@@ -687,8 +732,10 @@ private:
                 updates += local_updates;
             });
             // Publish the block's estimates (deterministic: every texel wrote only its own).
+            // A texel no sample of the block saw kept its estimate: nothing to publish.
             parallel_for(texels, options_.threads, 1024, [&](std::size_t b, std::size_t e) {
                 for (std::size_t t = b; t < e; ++t) {
+                    if (!touched[t]) continue;
                     TexelParams p = texel_params(layer, model, t);
                     float full[kMaxParamCount] = {};
                     pack_params(model, p, full);
@@ -727,16 +774,21 @@ private:
             const SampleStream::Block& block =
                 stream_.next(std::min(options_.block, budget - drawn));
             const std::size_t image_size = pixels_ * 3;
+            const ContextBuilder::BlockOffsets offsets =
+                ContextBuilder(m_, source_, n, eval, options_.lookup).block_offsets(block.geometry);
             parallel_for(texels, options_.threads, 64, [&](std::size_t b, std::size_t e) {
                 ContextBuilder ctx(m_, source_, n, eval, options_.lookup);
                 LayerContext c;
-                for (std::size_t t = b; t < e; ++t)
+                for (std::size_t t = b; t < e; ++t) {
+                    const glm::ivec2 q = ctx.texel_position(t);
                     for (std::size_t s = 0; s < block.ids.size(); ++s) {
+                        if (!ctx.may_see(offsets, q, s)) continue;
                         const RayGeometry& g = block.geometry[s];
                         if (ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
                                       true, options_.min_visibility, c))
                             visit(t, c, g);
                     }
+                }
             });
             drawn += block.ids.size();
             advance(double(block.ids.size()));
