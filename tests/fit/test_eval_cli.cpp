@@ -11,47 +11,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
+
 namespace fs = std::filesystem;
+using lvst::test_cli::lvst_run;
+using lvst::test_cli::read_json;
+using lvst::test_cli::Run;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(LVST_TEST_TMP) / "eval_cli" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path scratch(const std::string& name) { return lvst::test_cli::scratch_dir("eval_cli", name); }
 
-struct Run {
-    int status = 0;
-    std::string output;  // stdout and stderr together
-};
-
-Run lvst_run(const std::string& args, const fs::path& log) {
-    const std::string cmd =
-        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-    Run r;
-    r.status = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output = ss.str();
-    return r;
-}
-
-nlohmann::json read_json(const fs::path& file) {
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-}
-
-// A quoted path for the shell (appended piecewise: GCC 12 warns falsely, -Wrestrict, about
-// "\"" + s + "\"").
-std::string q(const fs::path& p) {
-    std::string s(1, '"');
-    s += p.string();
-    s += '"';
-    return s;
-}
+std::string q(const fs::path& p) { return lvst::test_cli::quoted(p); }
 
 }  // namespace
 

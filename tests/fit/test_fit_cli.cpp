@@ -14,41 +14,18 @@
 
 #include <lvst/runtime/material_io.hpp>
 
+#include "cli_support.hpp"
 #include "test_fit_support.hpp"
 
 namespace fs = std::filesystem;
+using lvst::test_cli::lvst_run;
+using lvst::test_cli::read_json;
+using lvst::test_cli::Run;
 using namespace lvst;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(LVST_TEST_TMP) / "fit_cli" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
-
-struct Run {
-    int status = 0;
-    std::string output;  // stdout and stderr together
-};
-
-Run lvst_run(const std::string& args, const fs::path& log) {
-    const std::string cmd =
-        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-    Run r;
-    r.status = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output = ss.str();
-    return r;
-}
-
-nlohmann::json read_json(const fs::path& file) {
-    std::ifstream in(file);
-    return nlohmann::json::parse(in);
-}
+fs::path scratch(const std::string& name) { return lvst::test_cli::scratch_dir("fit_cli", name); }
 
 double psnr_at(const nlohmann::json& j) { return j["overall"]["psnr_srgb"].get<double>(); }
 

@@ -15,37 +15,24 @@
 #include <lvst/btf/sample_source.hpp>
 #include <lvst/runtime/material_io.hpp>
 
+#include "cli_support.hpp"
+
 namespace fs = std::filesystem;
 using namespace lvst;
 
 namespace {
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(LVST_TEST_TMP) / "window_borders" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
+    return lvst::test_cli::scratch_dir("window_borders", name);
 }
 
 int lvst_run(const std::string& args, const fs::path& log, std::string* output = nullptr) {
-    const std::string cmd =
-        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-    const int status = std::system(cmd.c_str());
-    if (output) {
-        std::ifstream in(log);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        *output = ss.str();
-    }
-    return status;
+    const lvst::test_cli::Run r = lvst::test_cli::lvst_run(args, log);
+    if (output) *output = r.output;
+    return r.status;
 }
 
-// Built by appending: GCC 12 reports a false -Wrestrict on "\"" + std::string.
-std::string q(const fs::path& p) {
-    std::string s(1, '"');
-    s.append(p.string()).push_back('"');
-    return s;
-}
+std::string q(const fs::path& p) { return lvst::test_cli::quoted(p); }
 
 // Mean squared linear error of the rendered set against the capture, over the held-out samples
 // whose view is oblique (theta >= 45, where the top layer is met several texels outside the

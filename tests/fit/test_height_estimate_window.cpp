@@ -16,34 +16,17 @@
 #include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/runtime/material_io.hpp>
 
+#include "cli_support.hpp"
+
 namespace fs = std::filesystem;
+using lvst::test_cli::lvst_run;
+using lvst::test_cli::read_json;
+using lvst::test_cli::Run;
 using namespace lvst;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(LVST_TEST_TMP) / "height_window" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
-
-struct Run {
-    int status = 0;
-    std::string output;  // stdout and stderr together
-};
-
-Run lvst_run(const std::string& args, const fs::path& log) {
-    const std::string cmd =
-        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-    Run r;
-    r.status = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output = ss.str();
-    return r;
-}
+fs::path scratch(const std::string& name) { return lvst::test_cli::scratch_dir("height_window", name); }
 
 // A windowed capture made by `lvst gen` (JPEG, like real captures; 40 views x 9 lights give
 // each light a normal view and 39 others over 15-75 degrees).
