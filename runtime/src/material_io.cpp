@@ -165,8 +165,9 @@ void write_material(const Material& m, const fs::path& folder) {
         backup = sibling_temp(folder, "old");
         fs::rename(folder, backup, ec);
         if (ec) {
+            const std::string why = ec.message();  // before the clean-up reuses ec
             fs::remove_all(temp, ec);
-            throw InputError(folder, "cannot replace existing material: " + ec.message());
+            throw InputError(folder, "cannot replace existing material: " + why);
         }
     }
     fs::rename(temp, folder, ec);

@@ -1,12 +1,17 @@
 // `lvst render-btf M.lvst --like DIR -o OUT`: one rectified image per sample of DIR, rendered
 // with the model, under the same relative file names and format, so the folders compare file
-// by file (SPEC §7). OUT also gets a btf.json, so it is a data set in its own right.
+// by file (SPEC §7). OUT also gets a btf.json, so it is a data set in its own right; its
+// "rendered_from" key marks the folder as this command's, the one kind of folder it replaces.
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/runtime/error.hpp>
@@ -29,25 +34,60 @@ struct RenderBtfOptions {
     float theta_cap = 85.f;
 };
 
-void run(const RenderBtfOptions& o) {
-    const lvst::Material m = lvst::read_material(o.material);
-    auto progress = lvst::tool::make_progress();
-    lvst::btf::OpenOptions open_options;
-    open_options.threads = lvst::tool::global_options().threads;
-    lvst::btf::BtfDataset set = lvst::btf::open_dataset(o.like, open_options, progress.get());
-    if (set.width != m.width || set.height != m.height)
-        progress->note("note: material is " + std::to_string(m.width) + "x" +
-                       std::to_string(m.height) + ", data set " + std::to_string(set.width) + "x" +
-                       std::to_string(set.height) + "; rendering at the material's size");
-    const fs::path out(o.output);
-    if (fs::exists(out) && !fs::is_directory(out))
-        throw lvst::InputError(out, "exists and is not a folder");
-    fs::create_directories(out);
+// Whether `folder` is empty or a previous render-btf output, the two kinds of existing
+// folder this command may replace (SPEC §7: nothing else existing is overwritten).
+bool replaceable(const fs::path& folder) {
+    std::error_code ec;
+    if (fs::is_empty(folder, ec) && !ec) return true;
+    std::ifstream in(folder / "btf.json", std::ios::binary);
+    if (!in) return false;
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    return j.is_object() && j.contains("rendered_from");
+}
 
+// A hidden name beside `target`, unique among concurrent runs: renames within one folder are
+// atomic, and the UBO2003 scan skips hidden names.
+fs::path sibling_temp(const fs::path& target, const char* tag) {
+    static std::atomic<unsigned> counter{0};
+    std::string name(1, '.');
+    name.append(target.filename().string()).append(".").append(tag).append("-");
+    name.append(std::to_string(::getpid())).append("-").append(std::to_string(counter++));
+    return target.parent_path() / name;
+}
+
+// Puts the finished `temp` folder at `out`: a folder cannot be renamed onto a non-empty one,
+// so an old output is moved aside first and put back if the second rename fails.
+void swap_into_place(const fs::path& temp, const fs::path& out, const std::string& shown) {
+    std::error_code ec;
+    fs::path backup;
+    if (fs::exists(out, ec)) {
+        backup = sibling_temp(out, "old");
+        fs::rename(out, backup, ec);
+        if (ec) {
+            const std::string why = ec.message();  // before remove_all resets ec
+            fs::remove_all(temp, ec);
+            throw lvst::InputError(shown, "cannot replace the previous render (" + why + ")");
+        }
+    }
+    fs::rename(temp, out, ec);
+    if (ec) {
+        const std::string why = ec.message();
+        if (!backup.empty()) fs::rename(backup, out, ec);
+        fs::remove_all(temp, ec);
+        throw lvst::InputError(shown, "cannot write the output folder (" + why + ")");
+    }
+    if (!backup.empty()) fs::remove_all(backup, ec);
+}
+
+// Renders every sample of `set` into the new folder `out`, with its btf.json.
+void render_into(const RenderBtfOptions& o, const lvst::Material& m,
+                 const lvst::btf::BtfDataset& set, const fs::path& out, lvst::Progress& progress,
+                 const std::string& shown) {
+    fs::create_directories(out);
     lvst::EvalOptions eval;
     eval.shadows = !o.no_shadows;
     eval.theta_cap_deg = o.theta_cap;
-    progress->begin("render-btf", static_cast<double>(set.samples.size()));
+    progress.begin("render-btf", static_cast<double>(set.samples.size()));
     std::atomic<std::size_t> done{0};
     std::atomic<std::size_t> clamped{0};  // pixels whose lookups left what the layers hold
     // Parallel over samples, each rendered on one thread: images are independent.
@@ -63,12 +103,11 @@ void run(const RenderBtfOptions& o) {
                                clamped += static_cast<std::size_t>(
                                    std::count(valid.begin(), valid.end(), 0));
                                const fs::path file = out / s.file;
-                               fs::create_directories(file.parent_path());
                                lvst::btf::write_sample_image(file, img, set.color_space);
-                               progress->update(static_cast<double>(++done));
+                               progress.update(static_cast<double>(++done));
                            }
                        });
-    progress->end(std::to_string(set.samples.size()) + " images written to " + out.string());
+    progress.end(std::to_string(set.samples.size()) + " images written to " + shown);
     if (const std::size_t c = clamped.load(); c > 0) {
         // Say so when renders needed texels the material does not hold (SPEC §2): those
         // pixels continue the layers' edges.
@@ -79,7 +118,7 @@ void run(const RenderBtfOptions& o) {
                       "note: %.2f%% of the pixels look beyond the texels the layers hold (%s); "
                       "they continue the layers' edges",
                       share, m.tileable ? "tileable" : "directions more oblique than the fit's");
-        progress->note(line);
+        progress.note(line);
     }
     lvst::btf::BtfDataset rendered = set;
     rendered.root = out;
@@ -87,6 +126,68 @@ void run(const RenderBtfOptions& o) {
     rendered.height = m.height;
     rendered.tileable = m.tileable;
     lvst::btf::write_manifest(rendered);
+    // The marker that lets a later run replace this folder (and nothing else).
+    const fs::path manifest = out / "btf.json";
+    nlohmann::json j;
+    {
+        std::ifstream in(manifest, std::ios::binary);
+        j = nlohmann::json::parse(in);
+    }
+    j["rendered_from"] = {{"material", lvst::tool::resolved(o.material).string()},
+                          {"like", lvst::tool::resolved(o.like).string()}};
+    std::ofstream json_out(manifest, std::ios::binary | std::ios::trunc);
+    json_out << j.dump(2) << "\n";
+    json_out.close();
+    if (!json_out) throw lvst::InputError(manifest, "cannot write");
+}
+
+void run(const RenderBtfOptions& o) {
+    // The output is checked before anything is read or rendered: a refused run costs nothing.
+    const fs::path out = lvst::tool::resolved(o.output);
+    // --like may name the manifest itself; its folder is what must not be written into.
+    const fs::path like_folder = lvst::tool::resolved(
+        fs::is_regular_file(o.like) ? fs::path(o.like).parent_path() : fs::path(o.like));
+    for (const auto& [path, what] : {std::pair{like_folder, "--like data set"},
+                                     std::pair{lvst::tool::resolved(o.material), "material"}}) {
+        if (lvst::tool::is_within(out, path))
+            throw lvst::InputError(o.output, std::string("is the ") + what +
+                                                 " folder or lies inside it; choose another "
+                                                 "output folder");
+        if (lvst::tool::is_within(path, out))
+            throw lvst::InputError(o.output, std::string("holds the ") + what +
+                                                 " folder; choose another output folder");
+    }
+    if (fs::exists(out) && !fs::is_directory(out))
+        throw lvst::InputError(o.output, "exists and is not a folder");
+    if (fs::is_directory(out) && !replaceable(out))
+        throw lvst::InputError(o.output,
+                               "exists, is not empty and is not a render-btf output (no btf.json "
+                               "with \"rendered_from\"); not overwriting it");
+    if (!out.has_parent_path() || out.parent_path() == out)
+        throw lvst::InputError(o.output, "cannot be a root folder");
+
+    const lvst::Material m = lvst::read_material(o.material);
+    auto progress = lvst::tool::make_progress();
+    lvst::btf::OpenOptions open_options;
+    open_options.threads = lvst::tool::global_options().threads;
+    lvst::btf::BtfDataset set = lvst::btf::open_dataset(o.like, open_options, progress.get());
+    if (set.width != m.width || set.height != m.height)
+        progress->note("note: material is " + std::to_string(m.width) + "x" +
+                       std::to_string(m.height) + ", data set " + std::to_string(set.width) + "x" +
+                       std::to_string(set.height) + "; rendering at the material's size");
+    // Everything is rendered into a hidden sibling and renamed into place at the end, so an
+    // interrupted run leaves the old output (or none) whole, never a mix of both.
+    std::error_code ec;
+    fs::create_directories(out.parent_path(), ec);
+    if (ec) throw lvst::InputError(out.parent_path(), "cannot create folder (" + ec.message() + ")");
+    const fs::path temp = sibling_temp(out, "render-tmp");
+    try {
+        render_into(o, m, set, temp, *progress, o.output);
+    } catch (...) {
+        fs::remove_all(temp, ec);
+        throw;
+    }
+    swap_into_place(temp, out, o.output);
 }
 
 }  // namespace
@@ -102,6 +203,6 @@ LVST_COMMAND(40, [](CLI::App& app) {
     sub->add_flag("--no-shadows", o->no_shadows, "render without cast shadows");
     sub->add_option("--theta-cap", o->theta_cap, "cap on theta for parallax, degrees")
         ->capture_default_str()
-        ->check(CLI::Range(0.f, 89.9f));
+        ->check(lvst::tool::real_in(0.0, 89.9, "degrees"));
     sub->callback([o] { run(*o); });
 });

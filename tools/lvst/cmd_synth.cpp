@@ -35,8 +35,24 @@ struct SynthArgs {
 void run(const SynthArgs& a) {
     const glm::ivec2 size = lvst::tool::parse_size(a.size, "--size");
     const fs::path in(a.input), out(a.output);
-    if (fs::weakly_canonical(in) == fs::weakly_canonical(out))
-        throw lvst::InputError(out, "output would replace the exemplar; choose another name");
+    if (lvst::tool::is_within(out, in) || lvst::tool::is_within(in, out))
+        throw lvst::InputError(out, lvst::tool::resolved(in) == lvst::tool::resolved(out)
+                                        ? "output would replace the exemplar; choose another name"
+                                        : "output and exemplar lie one inside the other; choose "
+                                          "another name");
+    const fs::path default_map = out / "synth_map.exr";
+    // A map inside either material folder could replace one of its layers or its
+    // material.json; the default name in the output folder is the one such place it belongs.
+    if (!a.map.empty()) {
+        if (lvst::tool::is_within(a.map, in))
+            throw lvst::InputError(a.map, "--map lies inside the exemplar " + in.string() +
+                                              "; choose a path outside it");
+        if (lvst::tool::is_within(a.map, out) &&
+            lvst::tool::resolved(a.map) != lvst::tool::resolved(default_map))
+            throw lvst::InputError(a.map, "--map lies inside the output material " + out.string() +
+                                              "; leave --map out for " + default_map.string() +
+                                              ", or choose a path outside it");
+    }
     const lvst::Material exemplar = lvst::read_material(in);
 
     lvst::synth::SynthOptions o;
@@ -61,7 +77,7 @@ void run(const SynthArgs& a) {
                             (exemplar.fit.source.empty() ? "" : " (exemplar from " + exemplar.fit.source + ")");
 
     lvst::write_material(r.material, out);
-    const fs::path map = a.map.empty() ? out / "synth_map.exr" : fs::path(a.map);
+    const fs::path map = a.map.empty() ? default_map : fs::path(a.map);
     lvst::synth::write_coord_map(r.map, map);
 
     const auto& s = r.stats;
@@ -88,9 +104,9 @@ LVST_COMMAND(60, [](CLI::App& app) {
     sub->add_flag("--tileable", a->tileable, "make the output wrap seamlessly (toroidal)");
     sub->add_option("--seed", a->seed, "random seed (the result is a function of it)");
     sub->add_option("--patch", a->patch, "patch side in texels (default: half the exemplar, 8..32)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(lvst::tool::integer_in(0, 65536, "texels"));
     sub->add_option("--overlap", a->overlap, "overlap of neighbouring patches (default: patch/4)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(lvst::tool::integer_in(0, 65536, "texels"));
     sub->add_option("--map", a->map,
                     "where to write the exemplar-coordinate map, a float OpenEXR with channels x, y "
                     "(default: OUTPUT/synth_map.exr)");
@@ -101,7 +117,7 @@ LVST_COMMAND(60, [](CLI::App& app) {
         ->check(CLI::IsMember({"all", "a-kd"}));
     sub->add_option("--normal-weight", a->normal_weight,
                     "with --features a-kd: also match normals, with this weight (default 0)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(lvst::tool::real_in(0.0, 1e6, ""));
     sub->add_flag("--brute-force", a->brute_force,
                   "exact search over every candidate instead of FLANN (slow; for comparison)");
     sub->callback([a] { run(*a); });

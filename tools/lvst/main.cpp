@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
+#include "tool_common.hpp"
 
 namespace lvst::tool {
 
@@ -31,7 +34,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", "lvst 0.1.0");
     auto& g = global_options();
     app.add_option("--threads", g.threads, "worker threads (0: all hardware threads)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(integer_in(0, 4096, "(0: all hardware threads)"));
     app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
 
     auto& registry = command_registry();
@@ -41,6 +44,19 @@ int main(int argc, char** argv) {
 
     try {
         app.parse(argc, argv);
+    } catch (const CLI::RequiredError& e) {
+        // With no subcommand parsed, CLI11 reports an unknown one as "A subcommand is
+        // required"; the word it did not know is left in remaining().
+        if (app.get_subcommands().empty()) {
+            const std::vector<std::string> rest = app.remaining();
+            if (!rest.empty())
+                std::fprintf(stderr, "lvst: error: unknown command '%s' (lvst --help lists them)\n",
+                             rest.front().c_str());
+            else
+                std::fprintf(stderr, "lvst: error: a command is required (lvst --help lists them)\n");
+            return e.get_exit_code();
+        }
+        return app.exit(e);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const lvst::InputError& e) {

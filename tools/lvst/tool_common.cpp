@@ -2,6 +2,9 @@
 
 #include <charconv>
 #include <cmath>
+#include <sstream>
+
+#include <unistd.h>
 
 #include <lvst/runtime/error.hpp>
 
@@ -19,6 +22,17 @@ bool parse_float(std::string_view s, float& out) {
     const auto* end = s.data() + s.size();
     auto [ptr, ec] = std::from_chars(s.data(), end, out);
     return ec == std::errc{} && ptr == end && std::isfinite(out);
+}
+bool parse_double(std::string_view s, double& out) {
+    if (s.empty()) return false;
+    const auto* end = s.data() + s.size();
+    auto [ptr, ec] = std::from_chars(s.data(), end, out);
+    return ec == std::errc{} && ptr == end && std::isfinite(out);
+}
+std::string shortest(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
 }
 bool parse_int(std::string_view s, int& out) {
     if (s.empty()) return false;
@@ -57,6 +71,73 @@ glm::vec2 parse_range(const std::string& text, const std::string& option) {
         throw InputError(option + " '" + text +
                          "': expected BOTTOM:TOP heights in texels with TOP > BOTTOM, e.g. -2:2");
     return {a, b};
+}
+
+CLI::Validator real_in(double lo, double hi, const std::string& unit) {
+    const std::string range = "[" + shortest(lo) + ", " + shortest(hi) + "]" +
+                              (unit.empty() ? "" : " " + unit);
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            double v = 0;
+            if (!parse_double(text, v)) return "'" + text + "' is not a number; expected " + range;
+            if (v < lo || v > hi) return "'" + text + "' is outside " + range;
+            return {};
+        },
+        range);
+}
+
+CLI::Validator integer_in(long long lo, long long hi, const std::string& unit) {
+    const std::string range = std::to_string(lo) + ".." + std::to_string(hi) +
+                              (unit.empty() ? "" : " " + unit);
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            long long v = 0;
+            const auto* end = text.data() + text.size();
+            auto [ptr, ec] = std::from_chars(text.data(), end, v);
+            if (text.empty() || ec == std::errc::invalid_argument || ptr != end)
+                return "'" + text + "' is not a whole number; expected " + range;
+            if (ec == std::errc::result_out_of_range || v < lo || v > hi)
+                return "'" + text + "' is outside " + range;
+            return {};
+        },
+        range);
+}
+
+std::filesystem::path resolved(const std::filesystem::path& p) {
+    std::error_code ec;
+    std::filesystem::path r = std::filesystem::weakly_canonical(std::filesystem::absolute(p), ec);
+    if (ec) r = std::filesystem::absolute(p).lexically_normal();
+    // "out/" and "out" are one folder.
+    if (!r.has_filename() && r.has_relative_path()) r = r.parent_path();
+    return r;
+}
+
+void check_material_output(const std::filesystem::path& folder) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(folder, ec)) {
+        if (!fs::is_directory(folder, ec)) throw InputError(folder, "exists and is not a folder");
+        if (!fs::exists(folder / "material.json", ec))
+            throw InputError(folder, "exists and is not an .lvst material folder; not overwriting it");
+    }
+    // The material is written into a sibling and renamed: the parent must be creatable and
+    // writable. Walk up to the first part that exists.
+    fs::path up = fs::absolute(folder, ec).lexically_normal();
+    if (!up.has_filename()) up = up.parent_path();
+    up = up.parent_path();
+    while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+    if (!fs::is_directory(up, ec))
+        throw InputError(folder, "cannot be created: " + up.string() + " is not a folder");
+    if (::access(up.c_str(), W_OK | X_OK) != 0)
+        throw InputError(folder, "cannot be created: " + up.string() + " is not writable");
+}
+
+bool is_within(const std::filesystem::path& inner, const std::filesystem::path& outer) {
+    const std::filesystem::path i = resolved(inner), o = resolved(outer);
+    auto a = i.begin(), b = o.begin();
+    for (; b != o.end(); ++a, ++b)
+        if (a == i.end() || *a != *b) return false;
+    return true;
 }
 
 }  // namespace lvst::tool

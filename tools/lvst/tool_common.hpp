@@ -1,8 +1,10 @@
 #pragma once
-// Small helpers the subcommands share: progress, parsing of compound option values.
+// Small helpers the subcommands share: progress, parsing and checking of option values, paths.
+#include <filesystem>
 #include <memory>
 #include <string>
 
+#include <CLI/CLI.hpp>
 #include <glm/vec2.hpp>
 
 #include <lvst/runtime/progress.hpp>
@@ -18,5 +20,22 @@ glm::ivec2 parse_size(const std::string& text, const std::string& option);
 glm::vec2 parse_pair(const std::string& text, const std::string& option);
 // "BOTTOM:TOP" heights. Throws InputError naming `option`.
 glm::vec2 parse_range(const std::string& text, const std::string& option);
+
+// Option checks with readable bounds. CLI::Range and CLI::NonNegativeNumber print their bounds
+// as doubles (a 309-digit maximum) and let "nan" through; these refuse NaN and say the range
+// the way a person would write it. `unit` follows the range ("degrees"), may be empty.
+CLI::Validator real_in(double lo, double hi, const std::string& unit);
+CLI::Validator integer_in(long long lo, long long hi, const std::string& unit);
+
+// The path made absolute with symbolic links resolved as far as it exists, so that two
+// spellings of one folder compare equal.
+std::filesystem::path resolved(const std::filesystem::path& p);
+// Whether `inner` is `outer` or lies inside it (both resolved first).
+bool is_within(const std::filesystem::path& inner, const std::filesystem::path& outer);
+
+// What write_material would refuse, checked up front so that a long job fails in its first
+// second: `folder` is an existing folder that is not a material, or cannot be created because
+// the nearest existing folder above it is a file or not writable. Throws InputError naming it.
+void check_material_output(const std::filesystem::path& folder);
 
 }  // namespace lvst::tool

@@ -71,22 +71,55 @@ void check_view_folder(const fs::path& file, const BtfSample& s) {
                                    num(s.view_phi) + ") disagree with its folder " + name);
 }
 
+// Whether a folder entry that cannot be read may hold data: a dangling link or an unreadable
+// entry named like an image or like a folder (no extension) is part of the data set that the
+// fit would silently go without; "notes.txt" is not. Hidden names are never data.
+bool may_be_data(const fs::path& name) {
+    return !name.filename().string().starts_with(".") &&
+           (!name.has_extension() || detail::is_image_extension(name));
+}
+
+// The entries of `folder`, every failure an error naming the folder: a half-listed view folder
+// would fit on part of the data with no word said.
+std::vector<fs::directory_entry> list_folder(const fs::path& folder, const char* what) {
+    std::vector<fs::directory_entry> entries;
+    std::error_code ec;
+    fs::directory_iterator it(folder, ec);
+    for (; !ec && it != fs::directory_iterator(); it.increment(ec)) entries.push_back(*it);
+    if (ec) throw InputError(folder, std::string("cannot list ") + what + " (" + ec.message() + ")");
+    return entries;
+}
+
 BtfDataset scan_ubo2003(const fs::path& root) {
     BtfDataset set;
     set.root = root;
     std::vector<fs::path> files;
-    std::error_code ec;
     // The root and its direct subfolders (one folder per view), nothing deeper.
-    for (const auto& entry : fs::directory_iterator(root, ec)) {
-        if (entry.is_directory()) {
-            std::error_code ec2;
-            for (const auto& sub : fs::directory_iterator(entry.path(), ec2))
-                if (sub.is_regular_file()) files.push_back(sub.path().lexically_relative(root));
-        } else if (entry.is_regular_file()) {
+    for (const auto& entry : list_folder(root, "folder")) {
+        // Hidden entries (a concurrent writer's temporary folder, an editor's lock link) are
+        // not data, so they are skipped before anything can fail on them.
+        if (entry.path().filename().string().starts_with(".")) continue;
+        std::error_code ec;
+        const fs::file_status st = entry.status(ec);  // follows links
+        if (ec && may_be_data(entry.path()))
+            throw InputError(entry.path(), "cannot read view folder or image (" + ec.message() +
+                                               "); refusing to fit on part of the data set");
+        if (fs::is_directory(st)) {
+            for (const auto& sub : list_folder(entry.path(), "view folder")) {
+                std::error_code ec2;
+                const fs::file_status sst = sub.status(ec2);
+                if (fs::is_regular_file(sst)) {
+                    files.push_back(sub.path().lexically_relative(root));
+                } else if (detail::is_image_extension(sub.path()) && may_be_data(sub.path())) {
+                    throw InputError(sub.path(),
+                                     ec2 ? "cannot read image (" + ec2.message() + ")"
+                                         : std::string("is named like an image but is not a file"));
+                }
+            }
+        } else if (fs::is_regular_file(st)) {
             files.push_back(entry.path().lexically_relative(root));
         }
     }
-    if (ec) throw InputError(root, "cannot list folder (" + ec.message() + ")");
     std::erase_if(files, [](const fs::path& f) {
         return !detail::is_image_extension(f) || detail::is_temporary_name(f) ||
                f.filename().string().starts_with(".");
@@ -184,7 +217,18 @@ BtfDataset read_manifest(const fs::path& root, const fs::path& manifest) {
         if (!e.contains("file")) bad_field(manifest, where + ".file", "is missing");
         if (!e["file"].is_string() || e["file"].get<std::string>().empty())
             bad_field(manifest, where + ".file", "must be a non-empty file name");
-        s.file = fs::path(e["file"].get<std::string>()).lexically_normal();
+        const fs::path raw(e["file"].get<std::string>());
+        // Names are joined onto the data set folder by every reader, and onto an output
+        // folder by render-btf: an absolute name or a '..' would reach outside either.
+        const bool escapes =
+            raw.is_absolute() || raw.has_root_name() || raw.has_root_directory() ||
+            std::any_of(raw.begin(), raw.end(), [](const fs::path& c) { return c == ".."; });
+        if (escapes)
+            bad_field(manifest, where + ".file",
+                      "'" + raw.string() +
+                          "' must be a relative name inside the data set folder (no absolute "
+                          "path, no '..')");
+        s.file = raw.lexically_normal();
         angle_pair(e, manifest, where, "light", s.light_theta, s.light_phi);
         angle_pair(e, manifest, where, "view", s.view_theta, s.view_phi);
         if (e.contains("Li")) {

@@ -56,8 +56,9 @@ void commit(const fs::path& tmp, const fs::path& file) {
     std::error_code ec;
     fs::rename(tmp, file, ec);
     if (ec) {
+        const std::string why = ec.message();  // before the clean-up reuses ec
         fs::remove(tmp, ec);
-        throw InputError(file, "cannot write (rename failed: " + ec.message() + ")");
+        throw InputError(file, "cannot write (rename failed: " + why + ")");
     }
 }
 
