@@ -17,6 +17,7 @@
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/btf/sample_source.hpp>
+#include <lvst/btf/ubo2014.hpp>
 #include <lvst/fit/baselines.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/runtime/error.hpp>
@@ -119,13 +120,24 @@ void run(const EvalArgs& a) {
     auto progress = tool::make_progress();
     btf::OpenOptions open_options;
     open_options.threads = threads;
-    const btf::BtfDataset set = btf::open_dataset(a.dataset, open_options, progress.get());
+    // A UBO2014 .btf decodes on demand from its resident factors; a folder uses the store.
+    std::optional<btf::Ubo2014File> ubo;
+    btf::BtfDataset set;
+    if (btf::is_ubo2014_file(a.dataset)) {
+        ubo = btf::Ubo2014File::open(a.dataset);
+        set.width = ubo->width();
+        set.height = ubo->height();
+    } else {
+        set = btf::open_dataset(a.dataset, open_options, progress.get());
+    }
     if (set.width != m.width || set.height != m.height)
         throw InputError(a.dataset, "data set is " + std::to_string(set.width) + "x" +
                                         std::to_string(set.height) + " but the material is " +
                                         std::to_string(m.width) + "x" + std::to_string(m.height));
-    const btf::SampleStore store = btf::SampleStore::load(set, threads, progress.get());
-    const btf::SampleSource source = btf::make_sample_source(set, store);
+    const btf::SampleStore store =
+        ubo ? btf::SampleStore{} : btf::SampleStore::load(set, threads, progress.get());
+    const btf::SampleSource source =
+        ubo ? btf::make_sample_source(*ubo) : btf::make_sample_source(set, store);
 
     std::string on = a.on.empty() ? (a.holdout > 0.0 ? "holdout" : "all") : a.on;
     std::vector<std::size_t> subset;
@@ -266,7 +278,8 @@ LVST_COMMAND(30, [](CLI::App& app) {
     sub->add_option("--seed", args->seed, "the --seed of the fit")->capture_default_str();
     sub->add_option("--on", args->on, "holdout | train | all (default: holdout with --holdout)");
     sub->add_option("--theta-cap", args->theta_cap, "parallax cap in degrees (SPEC §2)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(lvst::tool::real_in(0.0, 89.9, "degrees"));  // the range render-btf takes
     sub->add_flag("--no-shadows", args->no_shadows, "render without cast shadows");
     sub->add_flag("--baselines", args->baselines,
                   "also evaluate kNN interpolation, PCA at equal storage and a one-layer fit");

@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/btf/ubo2014.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
@@ -71,13 +73,28 @@ void run(const FitArgs& a) {
     if (out.empty()) throw InputError("fit: -o M.lvst is required");
     if (fs::exists(out) && !fs::is_directory(out))
         throw InputError(out, "exists and is not a folder");
+    tool::check_material_output(out);  // before loading: a refused output must not cost a fit
 
     auto progress = tool::make_progress();
     btf::OpenOptions open_options;
     open_options.threads = threads;
-    const btf::BtfDataset set = btf::open_dataset(a.dataset, open_options, progress.get());
-    const btf::SampleStore store = btf::SampleStore::load(set, threads, progress.get());
-    const btf::SampleSource source = btf::make_sample_source(set, store);
+    // A UBO2014 .btf keeps its factors resident and decodes on demand (no store); `set` then
+    // only carries the root and size the rest of this function reports.
+    std::optional<btf::Ubo2014File> ubo;
+    btf::BtfDataset set;
+    btf::SampleStore store;
+    btf::SampleSource source;
+    if (btf::is_ubo2014_file(a.dataset)) {
+        ubo = btf::Ubo2014File::open(a.dataset);
+        source = btf::make_sample_source(*ubo);
+        set.root = a.dataset;
+        set.width = source.width;
+        set.height = source.height;
+    } else {
+        set = btf::open_dataset(a.dataset, open_options, progress.get());
+        store = btf::SampleStore::load(set, threads, progress.get());
+        source = btf::make_sample_source(set, store);
+    }
     const btf::SampleSplit split = btf::split_samples(source.size(), a.holdout, a.seed);
     if (split.train.empty())
         throw InputError(a.dataset, "no samples left to fit after the holdout");
@@ -200,7 +217,8 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--heights", args->heights,
                     "BOTTOM:TOP height range in texels (default: estimated from parallax)");
     sub->add_option("--brdf", args->brdf, "diffuse | lafortune")->capture_default_str();
-    sub->add_option("--threads", args->threads, "worker threads (0: all hardware threads)");
+    sub->add_option("--threads", args->threads, "worker threads (0: all hardware threads)")
+        ->check(lvst::tool::integer_in(0, 4096, "(0: all hardware threads)"));
     sub->add_option("--holdout", args->holdout,
                     "fraction of the (light, view) pairs kept out of the fit, for evaluation");
     sub->add_option("--seed", args->seed, "seed of the holdout and the sample order")

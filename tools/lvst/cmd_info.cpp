@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/btf/ubo2014.hpp>
 #include <lvst/runtime/material_io.hpp>
 
 #include "commands.hpp"
@@ -36,7 +37,25 @@ void print_material(const fs::path& path) {
                     m.fit.psnr_srgb, m.fit.seconds, m.fit.samples);
 }
 
+// A UBO2014 .btf: header facts only (opening reads the factors, which also validates them).
+void print_ubo2014(const fs::path& path) {
+    const lvst::btf::Ubo2014File f = lvst::btf::Ubo2014File::open(path);
+    std::printf("data set   %s (UBO2014 DFMF)\n", path.string().c_str());
+    std::printf("size       %d x %d texels\n", f.width(), f.height());
+    std::printf("colour     linear, model %d%s\n", static_cast<int>(f.color_model()),
+                f.cosine_flag() ? ", cosine-weighted (divided out)" : "");
+    std::printf("samples    %zu (%d views x %d lights)\n", f.sample_count(), f.views(), f.lights());
+    std::printf("ranks      %d %d %d, %.1f MiB of factors\n", f.channels()[0].rank,
+                f.channels()[1].rank, f.channels()[2].rank,
+                static_cast<double>(f.bytes()) / (1024.0 * 1024.0));
+    float max_view = 0, max_light = 0;
+    for (const auto& d : f.view_directions_deg()) max_view = std::max(max_view, d.first);
+    for (const auto& d : f.light_directions_deg()) max_light = std::max(max_light, d.first);
+    std::printf("theta max  view %.1f deg, light %.1f deg\n", max_view, max_light);
+}
+
 void print_dataset(const fs::path& path) {
+    if (lvst::btf::is_ubo2014_file(path)) return print_ubo2014(path);
     const lvst::btf::BtfDataset set = lvst::btf::open_dataset(path);
     std::printf("data set   %s\n", path.string().c_str());
     std::printf("size       %d x %d texels%s\n", set.width, set.height,

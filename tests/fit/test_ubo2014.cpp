@@ -1,0 +1,293 @@
+// The UBO2014 DFMF `.btf` reader: round trips of small synthetic files against values computed
+// here from the factors, rejection of truncated and inconsistent files, and `lvst fit/eval/info`
+// on a `.btf` end to end.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <lvst/btf/ubo2014.hpp>
+#include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/error.hpp>
+
+#include "ubo2014_writer.hpp"
+
+namespace fs = std::filesystem;
+using namespace lvst;
+using lvst::test::Ubo2014Spec;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+    const fs::path dir = fs::path(LVST_TEST_TMP) / "ubo2014" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+Ubo2014Spec small_spec(std::int32_t model, int scalar_size, bool rotations, bool cosine) {
+    Ubo2014Spec s;
+    s.views = {{0.f, 0.f}, {0.3f, 1.f}, {0.6f, 4.f}};
+    s.lights = {{0.1f, 0.f}, {0.5f, 2.f}, {0.8f, -1.f}, {1.0f, 5.5f}};
+    s.color_model = model;
+    s.scalar_size = scalar_size;
+    s.rotations = rotations;
+    s.cosine = cosine;
+    test::fill_random_factors(s, 17 + static_cast<std::uint64_t>(model * 7 + scalar_size));
+    return s;
+}
+
+// RGB at (light l, view v, texel t), computed in double from the stored factors.
+std::array<double, 3> expected_rgb(const Ubo2014Spec& s, std::size_t l, std::size_t v,
+                                   std::size_t t) {
+    const std::size_t row = v * s.lights.size() + l;
+    std::array<double, 3> ch{};
+    for (int c = 0; c < 3; ++c) {
+        const auto k = static_cast<std::size_t>(s.ranks[c]);
+        for (std::size_t i = 0; i < k; ++i)
+            ch[c] += double(test::stored(s.u[c][row * k + i], s.scalar_size)) *
+                     double(test::stored(s.sxv[c][t * k + i], s.scalar_size));
+    }
+    std::array<double, 3> rgb = ch;
+    if (s.color_model == 11) {
+        const double eps = 1e-5, y = std::exp(ch[0]) - eps;
+        const double u = ch[1] * (y + eps), w = ch[2] * (y + eps);
+        rgb = {y + 1.13983 * w, y - 0.39465 * u - 0.5806 * w, y + 2.03211 * u};
+    }
+    if (s.cosine)
+        for (double& x : rgb) x /= std::cos(double(s.lights[l].first));
+    return rgb;
+}
+
+std::string error_of(const fs::path& file) {
+    try {
+        (void)btf::Ubo2014File::open(file);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+struct Run {
+    int status = 0;
+    std::string output;
+};
+
+Run lvst_run(const std::string& args, const fs::path& log) {
+    const std::string cmd =
+        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
+    Run r;
+    r.status = std::system(cmd.c_str());
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    r.output = ss.str();
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("UBO2014 files round-trip: colour models, scalar sizes, rotations, cosine flag",
+          "[btf][ubo2014]") {
+    const fs::path dir = scratch("roundtrip");
+    int files = 0;
+    for (std::int32_t model : {0, 11})
+        for (int scalar : {2, 4, 8})
+            for (bool rot : {false, true})
+                for (bool cosine : {false, true}) {
+                    const Ubo2014Spec s = small_spec(model, scalar, rot, cosine);
+                    const fs::path file = dir / (std::to_string(files++) + ".btf");
+                    test::write_ubo2014(file, s);
+                    INFO("model " << model << " scalar " << scalar << " rot " << rot
+                                  << " cosine " << cosine);
+                    const btf::Ubo2014File f = btf::Ubo2014File::open(file);
+                    REQUIRE(f.width() == s.width);
+                    REQUIRE(f.height() == s.height);
+                    REQUIRE(f.views() == 3);
+                    REQUIRE(f.lights() == 4);
+                    REQUIRE(f.sample_count() == 12);
+                    REQUIRE(f.has_rotations() == rot);
+                    REQUIRE(f.cosine_flag() == cosine);
+                    REQUIRE(f.channels()[1].rank == 3);
+                    REQUIRE(f.bytes() == (2 + 3 + 2) * (12 + 30) * sizeof(float));
+                    for (std::size_t k = 0; k < f.sample_count(); ++k) {
+                        const auto [l, v] = f.light_view(k);
+                        REQUIRE(k == static_cast<std::size_t>(v) * 4 + l);
+                        const RgbImage im = f.decode(k);
+                        for (int y = 0; y < s.height; ++y)
+                            for (int x = 0; x < s.width; ++x) {
+                                const auto e = expected_rgb(s, l, v, std::size_t(y) * 6 + x);
+                                for (int c = 0; c < 3; ++c)
+                                    REQUIRE(im.pixel(x, y)[c] ==
+                                            Approx(e[c]).epsilon(1e-5).margin(1e-6));
+                            }
+                    }
+                }
+}
+
+TEST_CASE("UBO2014 directions map to the toolkit's degrees and frame", "[btf][ubo2014]") {
+    const fs::path file = scratch("dirs") / "d.btf";
+    const Ubo2014Spec s = small_spec(0, 4, false, false);
+    test::write_ubo2014(file, s);
+    const btf::Ubo2014File f = btf::Ubo2014File::open(file);
+    const auto& lights = f.light_directions_deg();
+    REQUIRE(lights[2].first == Approx(0.8 * 180 / 3.14159265358979).epsilon(1e-5));
+    REQUIRE(lights[2].second == Approx(360.0 - 180 / 3.14159265358979).epsilon(1e-5));  // -1 rad
+    REQUIRE(lights[3].second == Approx(5.5 * 180 / 3.14159265358979).epsilon(1e-5));
+    const btf::SampleSource src = btf::make_sample_source(f);
+    REQUIRE(src.size() == 12);
+    REQUIRE(src.width == 6);
+    REQUIRE(src.height == 5);
+    for (std::size_t k = 0; k < src.size(); ++k) {
+        const std::size_t l = k % 4, v = k / 4;
+        const glm::vec3 wi{std::sin(s.lights[l].first) * std::cos(s.lights[l].second),
+                           std::sin(s.lights[l].first) * std::sin(s.lights[l].second),
+                           std::cos(s.lights[l].first)};
+        const glm::vec3 wo{std::sin(s.views[v].first) * std::cos(s.views[v].second),
+                           std::sin(s.views[v].first) * std::sin(s.views[v].second),
+                           std::cos(s.views[v].first)};
+        for (int i = 0; i < 3; ++i) {
+            REQUIRE(src.directions[k].wi[i] == Approx(wi[i]).margin(1e-5));
+            REQUIRE(src.directions[k].wo[i] == Approx(wo[i]).margin(1e-5));
+        }
+        REQUIRE(src.view_theta_deg[k] == Approx(s.views[v].first * 180 / 3.14159265358979)
+                                             .epsilon(1e-5));
+    }
+}
+
+TEST_CASE("UBO2014 sample source decodes the same from several threads", "[btf][ubo2014]") {
+    const fs::path file = scratch("threads") / "t.btf";
+    test::write_ubo2014(file, small_spec(11, 2, true, true));
+    const btf::Ubo2014File f = btf::Ubo2014File::open(file);
+    const btf::SampleSource src = btf::make_sample_source(f);
+    std::vector<std::vector<float>> serial(src.size(), std::vector<float>(6 * 5 * 3));
+    for (std::size_t k = 0; k < src.size(); ++k) src.decode(k, serial[k]);
+    std::vector<std::vector<float>> par(src.size(), std::vector<float>(6 * 5 * 3));
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t)
+        threads.emplace_back([&, t] {
+            for (int rep = 0; rep < 20; ++rep)
+                for (std::size_t k = static_cast<std::size_t>(t); k < src.size(); k += 4)
+                    src.decode(k, par[k]);
+        });
+    for (auto& t : threads) t.join();
+    REQUIRE(par == serial);
+}
+
+TEST_CASE("UBO2014 meta blocks of every version, with padding, are skipped by their size",
+          "[btf][ubo2014]") {
+    const fs::path dir = scratch("meta");
+    for (std::uint32_t version : {1u, 2u, 3u, 4u}) {
+        Ubo2014Spec s = small_spec(0, 4, false, false);
+        s.meta_version = version;
+        s.meta_padding = 13;
+        const fs::path file = dir / (std::to_string(version) + ".btf");
+        test::write_ubo2014(file, s);
+        const btf::Ubo2014File f = btf::Ubo2014File::open(file);
+        REQUIRE(f.meta_version() == version);
+        REQUIRE(f.measurement_setup() == "test setup");
+        const auto e = expected_rgb(s, 1, 2, 7);
+        REQUIRE(f.decode(2 * 4 + 1).rgb[7 * 3] == Approx(e[0]).epsilon(1e-5));
+    }
+}
+
+TEST_CASE("UBO2014 truncated files are rejected naming the file", "[btf][ubo2014]") {
+    const fs::path dir = scratch("truncated");
+    const Ubo2014Spec s = small_spec(11, 2, true, true);
+    const std::vector<unsigned char> full = test::ubo2014_bytes(s);
+    const fs::path file = dir / "cut.btf";
+    std::vector<std::size_t> cuts = {0, 4, 9, 10, 14, 100, 300, 330, 360, 400, 420};
+    for (std::size_t f = 1; f < 10; ++f) cuts.push_back(full.size() * f / 10);
+    cuts.push_back(full.size() - 1);
+    for (std::size_t cut : cuts) {
+        REQUIRE(cut < full.size());
+        test::write_bytes(file, {full.begin(), full.begin() + static_cast<std::ptrdiff_t>(cut)});
+        INFO("cut at " << cut << " of " << full.size());
+        const std::string msg = error_of(file);
+        REQUIRE(msg.find(file.string()) == 0);
+    }
+    test::write_bytes(file, full);
+    REQUIRE(error_of(file).empty());
+}
+
+TEST_CASE("UBO2014 inconsistent or unsupported files are rejected with a clear message",
+          "[btf][ubo2014]") {
+    const fs::path dir = scratch("inconsistent");
+    struct Case {
+        std::string name, expect;
+        std::function<void(Ubo2014Spec&)> edit;
+    };
+    const std::vector<Case> cases = {
+        {"rows", "rows", [](Ubo2014Spec& s) { s.rows_override = 11; }},
+        {"cols", "columns", [](Ubo2014Spec& s) { s.cols_override = 31; }},
+        {"huge_rows", "rows", [](Ubo2014Spec& s) { s.rows_override = 0xffffffff; }},
+        {"scalar", "unknown scalar size 3", [](Ubo2014Spec& s) { s.scalar_size = 3; }},
+        {"lights", "view 1 has 5 lights",
+         [](Ubo2014Spec& s) { s.second_view_lights_override = 5; }},
+        {"model", "colour model 5", [](Ubo2014Spec& s) { s.color_model = 5; }},
+        {"theta", "outside [0, 90)", [](Ubo2014Spec& s) { s.lights[1].first = 1.7f; }},
+        {"nan", "non-finite", [](Ubo2014Spec& s) { s.sxv[2][3] = std::nanf(""); }},
+    };
+    for (const Case& c : cases) {
+        Ubo2014Spec s = small_spec(0, 4, false, false);
+        c.edit(s);
+        const fs::path file = dir / (c.name + ".btf");
+        test::write_ubo2014(file, s);
+        INFO(c.name);
+        const std::string msg = error_of(file);
+        INFO(msg);
+        REQUIRE(msg.find(file.string()) == 0);
+        REQUIRE(msg.find(c.expect) != std::string::npos);
+    }
+    // Other signatures, and a meta block size past the end of the file.
+    const fs::path other = dir / "other.btf";
+    test::write_bytes(other, {'!', 'F', 'M', 'F', '0', '6', 'F', 'C', 'R', 0, 0, 0, 0});
+    REQUIRE(error_of(other).find("not supported") != std::string::npos);
+    std::vector<unsigned char> b = test::ubo2014_bytes(small_spec(0, 4, false, false));
+    b[9] = 0xff, b[10] = 0xff, b[11] = 0xff, b[12] = 0x7f;
+    test::write_bytes(other, b);
+    REQUIRE(error_of(other).find("meta block") != std::string::npos);
+    REQUIRE(error_of(dir / "missing.btf").find("missing.btf") != std::string::npos);
+}
+
+TEST_CASE("lvst fit, eval and info read a .btf end to end", "[btf][ubo2014][cli]") {
+    const fs::path dir = scratch("cli");
+    Ubo2014Spec s = small_spec(0, 2, true, false);
+    s.width = 12;
+    s.height = 10;
+    test::fill_random_factors(s, 5);
+    const fs::path file = dir / "small.btf";
+    test::write_ubo2014(file, s);
+    const fs::path model = dir / "M.lvst";
+    const Run fit = lvst_run("-q fit \"" + file.string() + "\" -o \"" + model.string() +
+                                 "\" --layers 1",
+                             dir / "fit.log");
+    INFO(fit.output);
+    REQUIRE(fit.status == 0);
+    REQUIRE(fs::exists(model / "material.json"));
+    const Run eval =
+        lvst_run("-q eval \"" + model.string() + "\" \"" + file.string() + "\"", dir / "eval.log");
+    INFO(eval.output);
+    REQUIRE(eval.status == 0);
+    const Run info = lvst_run("info \"" + file.string() + "\"", dir / "info.log");
+    INFO(info.output);
+    REQUIRE(info.status == 0);
+    REQUIRE(info.output.find("12 x 10 texels") != std::string::npos);
+    REQUIRE(info.output.find("12 (3 views x 4 lights)") != std::string::npos);
+    // A broken file is one line naming it and a non-zero exit.
+    const fs::path bad = dir / "bad.btf";
+    test::write_bytes(bad, {'!', 'D', 'F', 'M', 'F'});
+    const Run bad_fit =
+        lvst_run("-q fit \"" + bad.string() + "\" -o \"" + (dir / "B.lvst").string() + "\"",
+                 dir / "bad.log");
+    REQUIRE(bad_fit.status != 0);
+    REQUIRE(bad_fit.output.find("bad.btf") != std::string::npos);
+}
