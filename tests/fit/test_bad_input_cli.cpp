@@ -14,6 +14,7 @@
 
 #include <lvst/runtime/material_io.hpp>
 
+#include "cli_support.hpp"
 #include "test_fit_support.hpp"
 
 namespace fs = std::filesystem;
@@ -22,35 +23,16 @@ using namespace lvst;
 namespace {
 
 fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::path(LVST_TEST_TMP) / "bad_input_cli" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
+    return lvst::test_cli::scratch_dir("bad_input_cli", name);
 }
 
-// Built by appending: GCC 12 reports a false -Wrestrict on "\"" + std::string.
-std::string q(const fs::path& p) {
-    std::string s(1, '"');
-    s.append(p.string()).append(1, '"');
-    return s;
-}
+std::string q(const fs::path& p) { return lvst::test_cli::quoted(p); }
 
-struct Run {
-    int status = 0;
-    std::string output;  // stdout and stderr together
-};
+using lvst::test_cli::Run;
 
+// Runs `lvst ARGS` with its output logged in `dir`.
 Run lvst_run(const std::string& args, const fs::path& dir) {
-    const fs::path log = dir / "lvst.log";
-    const std::string cmd =
-        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-    Run r;
-    r.status = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output = ss.str();
-    return r;
+    return lvst::test_cli::lvst_run(args, dir / "lvst.log");
 }
 
 std::string slurp(const fs::path& file) {

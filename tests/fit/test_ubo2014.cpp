@@ -18,6 +18,7 @@
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/error.hpp>
 
+#include "cli_support.hpp"
 #include "ubo2014_writer.hpp"
 
 namespace fs = std::filesystem;
@@ -76,22 +77,8 @@ std::string error_of(const fs::path& file) {
     return "";
 }
 
-struct Run {
-    int status = 0;
-    std::string output;
-};
-
-Run lvst_run(const std::string& args, const fs::path& log) {
-    const std::string cmd =
-        std::string("\"") + LVST_EXE + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-    Run r;
-    r.status = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output = ss.str();
-    return r;
-}
+using lvst::test_cli::lvst_run;
+using lvst::test_cli::Run;
 
 }  // namespace
 
