@@ -37,6 +37,12 @@ inline Run lvst_run(const std::string& args, const std::filesystem::path& log) {
     return r;
 }
 
+// Runs `lvst -q ARGS` with its output discarded; the exit status.
+inline int lvst_quiet(const std::string& args) {
+    const std::string cmd = std::string("\"") + LVST_EXE + "\" -q " + args + " 2>/dev/null";
+    return std::system(cmd.c_str());
+}
+
 inline nlohmann::json read_json(const std::filesystem::path& file) {
     std::ifstream in(file);
     return nlohmann::json::parse(in);

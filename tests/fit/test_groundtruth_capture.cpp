@@ -18,6 +18,8 @@
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/error.hpp>
 
+#include "cli_support.hpp"
+
 namespace {
 
 using namespace lvst;
@@ -32,10 +34,7 @@ fs::path scratch(const std::string& name) {
     return dir;
 }
 
-int run(const std::string& args) {
-    const std::string cmd = std::string("\"") + LVST_EXE + "\" -q " + args + " 2>/dev/null";
-    return std::system(cmd.c_str());
-}
+int run(const std::string& args) { return lvst::test_cli::lvst_quiet(args); }
 
 nlohmann::json manifest(const fs::path& set) {
     std::ifstream in(set / "btf.json");

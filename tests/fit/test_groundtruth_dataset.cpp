@@ -15,6 +15,8 @@
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material_io.hpp>
 
+#include "cli_support.hpp"
+
 namespace {
 
 using namespace lvst;
@@ -29,10 +31,7 @@ fs::path scratch(const std::string& name) {
     return dir;
 }
 
-int run(const std::string& args) {
-    const std::string cmd = std::string("\"") + LVST_EXE + "\" -q " + args + " 2>/dev/null";
-    return std::system(cmd.c_str());
-}
+int run(const std::string& args) { return lvst::test_cli::lvst_quiet(args); }
 
 int srgb_code_difference(const RgbImage& a, const RgbImage& b) {
     int worst = 0;
