@@ -1,4 +1,4 @@
-// Fit time against held-out error (SPEC §4). For a data set (made with `lvst gen` when the
+// Fit time against held-out error (docs/fitting.md). For a data set (made with `lvst gen` when the
 // folder does not exist yet) it runs, in the same process and on the same samples:
 //   - the baseline: a one-layer fit of the same BRDF over the same height range,
 //   - the default layered fit (height range estimated from the data, layer count chosen),
@@ -23,7 +23,7 @@
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
-#include <lvst/runtime/progress.hpp>
+#include <lvst/io/progress.hpp>
 
 namespace fs = std::filesystem;
 using namespace lvst;

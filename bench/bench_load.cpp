@@ -22,7 +22,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <lvst/btf/btf_dataset.hpp>
-#include <lvst/runtime/parallel.hpp>
+#include <lvst/io/parallel.hpp>
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;

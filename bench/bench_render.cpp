@@ -21,9 +21,11 @@
 #include <string>
 #include <vector>
 
+#include <lvst/gl_tools/gl_loader.hpp>
+#include <lvst/gl_tools/obj_mesh.hpp>
+#include <lvst/gl_tools/offscreen_context.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
-#include <lvst/runtime/gl/offscreen_context.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
 
 using namespace lvst;
@@ -114,7 +116,8 @@ int main(int argc, char** argv) {
     }
     OffscreenContext context;
     const MeshData mesh = make_named_mesh(mesh_name);
-    Framebuffer fb(width, height);
+    const GlApi gl = context.gl_api();
+    Framebuffer fb(gl, width, height);
     fb.bind();
     // The mesh fills most of the frame; light from the upper right.
     const Camera cam =
@@ -136,7 +139,7 @@ int main(int argc, char** argv) {
         const Material m = bench_material(texels, layers, brdf, beyond);
         RendererOptions ro;
         ro.format = TextureFormat::Half;
-        Renderer r(m, ro);
+        Renderer r(gl, m, ro);
         r.set_mesh(mesh);
         struct Case {
             const char* name;

@@ -24,11 +24,11 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <lvst/io/material_folder.hpp>
+#include <lvst/io/parallel.hpp>
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/evaluate.hpp>
-#include <lvst/runtime/material_io.hpp>
-#include <lvst/runtime/parallel.hpp>
-#include <lvst/runtime/progress.hpp>
 #include <lvst/synth/coord_map.hpp>
 #include <lvst/synth/quality.hpp>
 #include <lvst/synth/synthesize.hpp>
@@ -208,8 +208,8 @@ int figure(const fs::path& out, const fs::path& exemplar_path, int size, std::ui
     RgbImage canvas(w, 2 * row_h + gap);
     std::fill(canvas.rgb.begin(), canvas.rgb.end(), 1.f);
     for (int i = 0; i < 2; ++i) {
-        const RgbImage a = render_rectified(ex, dirs[i], {}, threads);
-        const RgbImage b = render_rectified(r.material, dirs[i], {}, threads);
+        const RgbImage a = render_rectified(ex, dirs[i], {}, lvst::parallel_over(threads));
+        const RgbImage b = render_rectified(r.material, dirs[i], {}, lvst::parallel_over(threads));
         blit(canvas, a, 0, i * (row_h + gap), scale);
         blit(canvas, b, ex.width * scale + gap, i * (row_h + gap), scale);
     }

@@ -1,18 +1,16 @@
-# Warnings live on an INTERFACE target that each project target links PRIVATE, so that
-# consumers of the libraries never inherit our flags.
-add_library(lvst_warnings INTERFACE)
-target_compile_options(lvst_warnings INTERFACE
+# The flags every project target gets, set PRIVATE on each target (never through a linked
+# interface library: installed targets would then name it), so consumers of the libraries
+# never inherit them.
+set(LVST_WARNING_FLAGS
   -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
-  -Wnull-dereference -Wimplicit-fallthrough
-  $<$<BOOL:${LVST_WARNINGS_AS_ERRORS}>:-Werror>)
+  -Wnull-dereference -Wimplicit-fallthrough)
 
-add_library(lvst_sanitize INTERFACE)
-if(LVST_SANITIZE)
-  target_compile_options(lvst_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
-  target_link_options(lvst_sanitize INTERFACE -fsanitize=address,undefined)
-endif()
-
-# lvst_target_defaults(<target>): the flags every project target gets.
+# lvst_target_defaults(<target>)
 function(lvst_target_defaults target)
-  target_link_libraries(${target} PRIVATE lvst_warnings lvst_sanitize)
+  target_compile_options(${target} PRIVATE ${LVST_WARNING_FLAGS}
+                         $<$<BOOL:${LVST_WARNINGS_AS_ERRORS}>:-Werror>)
+  if(LVST_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
 endfunction()

@@ -1,7 +1,5 @@
-# Each sample program is a folder with its own CMakeLists.txt.
-file(GLOB LVST_SAMPLE_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${LVST_SAMPLE_DIRS})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# Sample programs, each a folder with its own CMakeLists.txt.
+#   headless_render  renders materials on meshes offscreen, as an application would
+#   engine_consumer  a standalone project built against the installed package (see its README);
+#                    the tests build it, it is not part of this tree's build
+add_subdirectory(headless_render)

@@ -3,14 +3,14 @@
 # per-process folder in the build tree (scratch_dir.hpp).
 include(Catch)
 
+# lvst_add_test_suite(<part> SOURCES <files in tests/<part>/> LIBS <targets>)
 function(lvst_add_test_suite part)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*.cpp)
-  if(NOT sources)
-    return()
-  endif()
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LIBS")
+  list(TRANSFORM arg_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${part}/)
+  set(sources ${arg_SOURCES})
   set(exe lvst_tests_${part})
   add_executable(${exe} ${sources})
-  target_link_libraries(${exe} PRIVATE Catch2::Catch2WithMain ${ARGN})
+  target_link_libraries(${exe} PRIVATE Catch2::Catch2WithMain ${arg_LIBS})
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${exe} PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/scratch_dir.hpp)
   target_compile_definitions(${exe} PRIVATE
@@ -22,11 +22,26 @@ function(lvst_add_test_suite part)
   catch_discover_tests(${exe} TEST_PREFIX "${part}: " PROPERTIES TIMEOUT 600)
 endfunction()
 
-lvst_add_test_suite(runtime lvst::runtime nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
-lvst_add_test_suite(fit lvst::fit lvst::groundtruth lvst::btf lvst::runtime nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
-if(TARGET lvst::synth)
-  lvst_add_test_suite(synth lvst::synth lvst::runtime lvst::fit lvst::groundtruth lvst::btf)
+lvst_add_test_suite(runtime
+  SOURCES test_layer_extents.cpp test_material_io.cpp test_material_pack.cpp test_model.cpp
+  LIBS lvst::runtime lvst::io nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+lvst_add_test_suite(fit
+  SOURCES test_bad_input_cli.cpp test_dataset_layout.cpp test_dataset_store.cpp
+          test_dataset_validation.cpp test_eval_baselines.cpp test_eval_cli.cpp
+          test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp test_fit_solver.cpp
+          test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
+          test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp
+          test_height_estimate_window.cpp test_ubo2014.cpp
+  LIBS lvst::fit lvst::groundtruth lvst::btf lvst::runtime lvst::io nlohmann_json::nlohmann_json
+       OpenImageIO::OpenImageIO)
+lvst_add_test_suite(synth
+  SOURCES test_cli_synth.cpp test_synthesize.cpp
+  LIBS lvst::synth lvst::runtime lvst::io lvst::fit lvst::groundtruth lvst::btf)
+if(TARGET lvst::gl_tools)
+  lvst_add_test_suite(gl
+    SOURCES test_cli.cpp test_geometry.cpp test_layer_extents.cpp test_render_geometry.cpp
+            test_render_matches_cpu.cpp test_shader_library.cpp
+    LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
+         lvst::groundtruth lvst::btf)
 endif()
-if(TARGET lvst::runtime_gl)
-  lvst_add_test_suite(gl lvst::runtime_gl lvst::runtime lvst::fit lvst::groundtruth lvst::btf)
-endif()
+add_subdirectory(packaging)

@@ -11,7 +11,7 @@ add_library(lvst::btf ALIAS lvst_btf)
 target_include_directories(lvst_btf PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(lvst_btf
-  PUBLIC lvst::runtime
+  PUBLIC lvst::runtime lvst::io
   PRIVATE ${OpenCV_LIBS} Eigen3::Eigen OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json
           TBB::tbb Threads::Threads)
 lvst_target_defaults(lvst_btf)

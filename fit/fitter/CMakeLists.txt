@@ -9,6 +9,6 @@ add_library(lvst::fit ALIAS lvst_fit)
 target_include_directories(lvst_fit PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(lvst_fit
-  PUBLIC lvst::btf lvst::runtime
+  PUBLIC lvst::btf lvst::runtime lvst::io
   PRIVATE flann::flann_cpp ${OpenCV_LIBS} nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb Threads::Threads)
 lvst_target_defaults(lvst_fit)

@@ -7,6 +7,6 @@ add_library(lvst::groundtruth ALIAS lvst_groundtruth)
 target_include_directories(lvst_groundtruth PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(lvst_groundtruth
-  PUBLIC lvst::btf lvst::runtime
+  PUBLIC lvst::btf lvst::runtime lvst::io
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb Threads::Threads)
 lvst_target_defaults(lvst_groundtruth)

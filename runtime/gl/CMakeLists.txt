@@ -1,23 +1,18 @@
-# lvst::runtime_gl: the GLSL library (runtime/shaders, embedded at build time) and the C++ GL
-# helper (texture upload, mesh/shell/fin geometry, uniforms, an OSMesa context). Depends on
-# lvst::runtime and GL-side libraries only, never on fit/ or synth/.
-find_program(LVST_GLAD_EXECUTABLE glad REQUIRED)
-
-# The GL loader is generated at build time by Debian's python3-glad from its bundled Khronos
-# XML (--reproducible: no download); it is loaded through OSMesaGetProcAddress or
-# glfwGetProcAddress, so one build serves headless and windowed contexts.
-set(LVST_GLAD_DIR ${CMAKE_CURRENT_BINARY_DIR}/glad)
-add_custom_command(
-  OUTPUT ${LVST_GLAD_DIR}/src/gl.c ${LVST_GLAD_DIR}/include/glad/gl.h
-         ${LVST_GLAD_DIR}/include/KHR/khrplatform.h
-  COMMAND ${LVST_GLAD_EXECUTABLE} --quiet --reproducible --api gl:core=4.5 --extensions=
-          --out-path ${LVST_GLAD_DIR} c
-  COMMENT "Generating the GL 4.5 core loader with glad"
-  VERBATIM)
-
+# lvst::runtime_gl: the GLSL library (runtime/shaders, embedded at build time) and everything
+# around it that needs no GL calls: shader assembly, the packing of planes into texture arrays,
+# fin slices and geometry, meshes, cameras and the uniform blocks as C++ structs. GLM only.
 set(LVST_SHADER_DIR ${PROJECT_SOURCE_DIR}/runtime/shaders)
-file(GLOB LVST_SHADER_FILES CONFIGURE_DEPENDS
-     ${LVST_SHADER_DIR}/*.glsl ${LVST_SHADER_DIR}/*.vert ${LVST_SHADER_DIR}/*.frag)
+set(LVST_SHADER_FILES
+  ${LVST_SHADER_DIR}/lvst_brdf.glsl
+  ${LVST_SHADER_DIR}/lvst_common.glsl
+  ${LVST_SHADER_DIR}/lvst_diffuse.frag
+  ${LVST_SHADER_DIR}/lvst_fins.frag
+  ${LVST_SHADER_DIR}/lvst_fins.vert
+  ${LVST_SHADER_DIR}/lvst_layers.glsl
+  ${LVST_SHADER_DIR}/lvst_parallax.frag
+  ${LVST_SHADER_DIR}/lvst_shells.frag
+  ${LVST_SHADER_DIR}/lvst_shells.vert
+  ${LVST_SHADER_DIR}/lvst_surface.vert)
 set(LVST_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 add_custom_command(
   OUTPUT ${LVST_EMBEDDED_SHADERS}
@@ -27,23 +22,22 @@ add_custom_command(
   COMMENT "Embedding the LVST GLSL library"
   VERBATIM)
 
-file(GLOB LVST_RUNTIME_GL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-# The generated loader is C and not ours: an object library without the project's warnings.
-add_library(lvst_glad OBJECT ${LVST_GLAD_DIR}/src/gl.c)
-target_include_directories(lvst_glad PUBLIC ${LVST_GLAD_DIR}/include)
-set_target_properties(lvst_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
-add_library(lvst_runtime_gl ${LVST_RUNTIME_GL_SOURCES} ${LVST_EMBEDDED_SHADERS}
-            $<TARGET_OBJECTS:lvst_glad>)
+add_library(lvst_runtime_gl
+  src/camera.cpp
+  src/fin_slices.cpp
+  src/mesh.cpp
+  src/shader_library.cpp
+  src/texture_layout.cpp
+  ${LVST_EMBEDDED_SHADERS})
 add_library(lvst::runtime_gl ALIAS lvst_runtime_gl)
+set_target_properties(lvst_runtime_gl PROPERTIES EXPORT_NAME runtime_gl POSITION_INDEPENDENT_CODE ON)
 target_include_directories(lvst_runtime_gl
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-         $<BUILD_INTERFACE:${LVST_GLAD_DIR}/include>
-         $<INSTALL_INTERFACE:include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(lvst_runtime_gl
-  PUBLIC lvst::runtime glm::glm
-  PRIVATE PkgConfig::OSMESA glfw tinyobjloader::tinyobjloader Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(lvst_runtime_gl PUBLIC lvst::runtime glm::glm)
 lvst_target_defaults(lvst_runtime_gl)
-set_target_properties(lvst_runtime_gl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+lvst_install_component(runtime_gl lvst_runtime_gl ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
+add_subdirectory(${PROJECT_SOURCE_DIR}/runtime/gl_renderer ${CMAKE_BINARY_DIR}/runtime/gl_renderer)
+add_subdirectory(${PROJECT_SOURCE_DIR}/runtime/gl_tools ${CMAKE_BINARY_DIR}/runtime/gl_tools)

@@ -1,4 +1,4 @@
-// lvst_brdf.glsl -- the per-texel reflectance of SPEC §3, transcribed from the runtime's
+// lvst_brdf.glsl -- the per-texel reflectance of docs/model.md (BRDF), transcribed from the runtime's
 // brdf.hpp (TexelParams::normal, to_normal_frame, lafortune_lobe_power, evaluate_brdf,
 // layer_radiance); the GL tests compare it with the CPU model. No #version, no main().
 #ifndef LVST_BRDF_GLSL

@@ -1,33 +1,39 @@
-// lvst_common.glsl -- feature switches, the uniform block and the texture bindings of the LVST
+// lvst_common.glsl -- feature switches, the uniform blocks and the texture bindings of the LVST
 // GLSL library. Include it (through the other lvst_*.glsl files) after a #version line and the
 // feature #defines; it declares no main().
 //
 // Feature switches (define before including; defaults below):
 //   LVST_LAYER_COUNT     number of layers N of the material (1..16), top layer first
 //   LVST_BRDF_LAFORTUNE  0: diffuse BRDF (Kd only); 1: one-lobe diagonal Lafortune
-//   LVST_SHADOWS         1: layers above attenuate the light along wi (SPEC §3); 0: no shadows
+//   LVST_SHADOWS         1: layers above attenuate the light along wi (docs/model.md); 0: no shadows
 //   LVST_FINS            1: the fin slice array lvst_fin_slices is present (lvst_fins.* only)
 //
-// Uniform block LvstFrame (std140), bound by the application to uniform buffer binding 0:
-//   lvst_model          object -> world
-//   lvst_normal_matrix  inverse transpose of lvst_model (its upper 3x3 is used)
-//   lvst_view_proj      world -> clip
-//   lvst_camera         w = 1: camera position (perspective); w = 0: unit direction toward the
-//                       camera (orthographic; every fragment sees the same view direction)
-//   lvst_light_dir      xyz: unit world direction toward the directional light
-//   lvst_light_radiance rgb: incident radiance Li of the light
-//   lvst_size           (width, height, 1/width, 1/height) of the material's window in texels
-//                       (uv = 1 is one window, or one tile)
-//   lvst_extent         xy: window texel position of texel (0, 0) of the lvst_layers slices
-//                       (<= 0: the union of the layers' extents may start before the window),
-//                       zw: 1 / (width, height) of the slices; (0, 0, 1/width, 1/height) when
-//                       the layers hold only the window (always for a tileable material)
-//   lvst_params         x: tan(theta cap) capping |t(w)| (SPEC §2), y: object units per texel
-//                       (turns texel heights into offsets along the normal), z, w: the range
-//                       of |N.V| over which fins fade out (z: fully visible below, w: gone above)
-//   lvst_layer_height   x: h_n in texel units, n = 0 is the top layer
+// Uniform blocks (std140), mirrored in C++ by lvst/runtime/gl/uniform_blocks.hpp and split by
+// how often they change. Binding points LVST_VIEW_BINDING (0), LVST_OBJECT_BINDING (1),
+// LVST_MATERIAL_BINDING (2); stated in the source for GLSL 4.20+, set by the application after
+// linking otherwise (glUniformBlockBinding).
+//   LvstView      lvst_view_proj       world -> clip
+//                 lvst_camera          w = 1: camera position (perspective); w = 0: unit
+//                                      direction toward the camera (orthographic)
+//                 lvst_light_dir       xyz: unit world direction toward the directional light
+//                 lvst_light_radiance  rgb: incident radiance Li of the light
+//   LvstObject    lvst_model           object -> world
+//                 lvst_normal_matrix   inverse transpose of lvst_model (its upper 3x3 is used)
+//                 lvst_object_params   x: object units per texel (turns texel heights into
+//                                      offsets along the normal), z, w: the range of |N.V| over
+//                                      which fins fade out (z: fully visible below, w: gone)
+//   LvstMaterial  lvst_size            (width, height, 1/width, 1/height) of the material's
+//                                      window in texels (uv = 1 is one window, or one tile)
+//                 lvst_extent          xy: window texel position of texel (0, 0) of the
+//                                      lvst_layers slices (<= 0: the union of the layers'
+//                                      extents may start before the window), zw: 1 / (width,
+//                                      height) of the slices
+//                 lvst_material_params x: tan(theta cap) capping |t(w)| (docs/model.md)
+//                 lvst_layer_height    x: height of layer n above the mesh surface in texels,
+//                                      n = 0 the top layer (docs/format.md, mesh surface)
 //
-// Textures (the application sets the sampler uniforms to these texture units):
+// Textures, on units LVST_LAYERS_UNIT (0), LVST_FIN_SLICES_UNIT (1), LVST_BASE_COLOR_UNIT (2)
+// (the application sets the sampler uniforms to them before GLSL 4.20):
 //   unit 0  lvst_layers      sampler2DArray, RGBA16F or RGBA32F, LINEAR, no mipmaps, REPEAT
 //                            for a tileable material else CLAMP_TO_EDGE. Every slice covers
 //                            the union of the layers' extents (lvst_extent); a layer smaller
@@ -63,29 +69,60 @@
 #define LVST_SLICES_PER_LAYER 2
 #endif
 
-layout(std140) uniform LvstFrame {
-    mat4 lvst_model;
-    mat4 lvst_normal_matrix;
+#ifndef LVST_VIEW_BINDING
+#define LVST_VIEW_BINDING 0
+#endif
+#ifndef LVST_OBJECT_BINDING
+#define LVST_OBJECT_BINDING 1
+#endif
+#ifndef LVST_MATERIAL_BINDING
+#define LVST_MATERIAL_BINDING 2
+#endif
+#ifndef LVST_LAYERS_UNIT
+#define LVST_LAYERS_UNIT 0
+#endif
+#ifndef LVST_FIN_SLICES_UNIT
+#define LVST_FIN_SLICES_UNIT 1
+#endif
+#ifndef LVST_BASE_COLOR_UNIT
+#define LVST_BASE_COLOR_UNIT 2
+#endif
+#if __VERSION__ >= 420 && !defined(GL_ES)
+#define LVST_BLOCK_LAYOUT(b) layout(std140, binding = b)
+#define LVST_SAMPLER_LAYOUT(u) layout(binding = u)
+#else
+#define LVST_BLOCK_LAYOUT(b) layout(std140)
+#define LVST_SAMPLER_LAYOUT(u)
+#endif
+
+LVST_BLOCK_LAYOUT(LVST_VIEW_BINDING) uniform LvstView {
     mat4 lvst_view_proj;
     vec4 lvst_camera;
     vec4 lvst_light_dir;
     vec4 lvst_light_radiance;
+};
+LVST_BLOCK_LAYOUT(LVST_OBJECT_BINDING) uniform LvstObject {
+    mat4 lvst_model;
+    mat4 lvst_normal_matrix;
+    vec4 lvst_object_params;
+};
+LVST_BLOCK_LAYOUT(LVST_MATERIAL_BINDING) uniform LvstMaterial {
     vec4 lvst_size;
     vec4 lvst_extent;
-    vec4 lvst_params;
+    vec4 lvst_material_params;
     vec4 lvst_layer_height[LVST_LAYER_COUNT];
 };
 
-uniform highp sampler2DArray lvst_layers;
-uniform highp sampler2DArray lvst_fin_slices;
-uniform highp sampler2D lvst_base_color;
+LVST_SAMPLER_LAYOUT(LVST_LAYERS_UNIT) uniform highp sampler2DArray lvst_layers;
+LVST_SAMPLER_LAYOUT(LVST_FIN_SLICES_UNIT) uniform highp sampler2DArray lvst_fin_slices;
+LVST_SAMPLER_LAYOUT(LVST_BASE_COLOR_UNIT) uniform highp sampler2D lvst_base_color;
 
 // Unit direction toward the camera from a world position.
 vec3 lvst_view_direction(vec3 world_pos) {
     return lvst_camera.w > 0.5 ? normalize(lvst_camera.xyz - world_pos) : lvst_camera.xyz;
 }
 
-// World direction -> the tangent frame of SPEC §1 (X = +column = T, Y = +row = B, Z = N).
+// World direction -> the tangent frame of docs/model.md, Conventions (X = +column = T, Y = +row = B, Z = N).
 vec3 lvst_to_tangent(vec3 w, vec3 t, vec3 b, vec3 n) {
     return vec3(dot(w, t), dot(w, b), dot(w, n));
 }

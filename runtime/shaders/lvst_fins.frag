@@ -1,6 +1,6 @@
 // lvst_fins.frag -- entry point 3, fins: the edge-on slice of the layered volume, lit with the
-// base normal and faded in as the view grazes the surface (|N.V| from lvst_params.w down to
-// lvst_params.z), so fins appear only near silhouettes where the layers cannot show relief.
+// base normal and faded in as the view grazes the surface (|N.V| from lvst_object_params.w down to
+// lvst_object_params.z), so fins appear only near silhouettes where the layers cannot show relief.
 // Output is premultiplied: blend with glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA), depth test
 // on, depth writes off, no face culling, after the surface draw.
 #include "lvst_common.glsl"
@@ -14,7 +14,7 @@ layout(location = 0) out vec4 lvst_out_color;
 void main() {
     vec3 n = normalize(lvst_v_normal);
     vec3 v = lvst_view_direction(lvst_v_world);
-    float fade = 1.0 - smoothstep(lvst_params.z, lvst_params.w, abs(dot(n, v)));
+    float fade = 1.0 - smoothstep(lvst_object_params.z, lvst_object_params.w, abs(dot(n, v)));
     vec4 slice = textureLod(lvst_fin_slices, vec3(lvst_v_fin.x, lvst_v_fin.y, lvst_v_fin.z), 0.0);
     float cos_i = max(dot(n, lvst_light_dir.xyz), 0.0);
     vec4 c = vec4(slice.rgb * lvst_light_radiance.rgb * cos_i, slice.a) * fade;

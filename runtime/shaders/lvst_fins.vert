@@ -22,9 +22,9 @@ void main() {
     // Where the fin is faded out entirely (the surface faces the viewer) its top collapses
     // onto its bottom: a quad faded at both ends has no area and costs no fragments. Where
     // only one end is faded the quad loses a corner whose fragments would be invisible.
-    bool hidden = abs(dot(world_n, lvst_view_direction(base))) >= lvst_params.w;
+    bool hidden = abs(dot(world_n, lvst_view_direction(base))) >= lvst_object_params.w;
     float h = mix(bottom, top, hidden ? 0.0 : lvst_in_fin.y);
-    vec3 offset = n * (h * lvst_params.y);
+    vec3 offset = n * (h * lvst_object_params.x);
     vec4 world = lvst_model * vec4(lvst_in_position + offset, 1.0);
     lvst_v_world = world.xyz;
     lvst_v_normal = mat3(lvst_normal_matrix) * lvst_in_normal;

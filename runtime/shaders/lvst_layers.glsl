@@ -1,5 +1,5 @@
 // lvst_layers.glsl -- lookups into the layer texture array, parallax, shadows and the
-// front-to-back compositing of SPEC §2-3 (the runtime's evaluate.hpp). No #version, no main().
+// front-to-back compositing of docs/model.md (the runtime's evaluate.hpp). No #version, no main().
 //
 // Positions p are continuous texel positions in the window with texel centres at integers
 // (sampling.hpp). The slices start at window position lvst_extent.xy, so the GL texture
@@ -11,12 +11,12 @@
 #include "lvst_common.glsl"
 #include "lvst_brdf.glsl"
 
-// t(w) = w.xy / w.z with |t| capped at tan(theta cap) (lvst_params.x).
+// t(w) = w.xy / w.z with |t| capped at tan(theta cap) (lvst_material_params.x).
 vec2 lvst_parallax_per_height(vec3 w) {
     float z = max(w.z, 1e-6);
     vec2 t = vec2(w.x / z, w.y / z);
     float len = sqrt(t.x * t.x + t.y * t.y);
-    if (len > lvst_params.x) t *= lvst_params.x / len;
+    if (len > lvst_material_params.x) t *= lvst_material_params.x / len;
     return t;
 }
 

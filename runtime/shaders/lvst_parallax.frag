@@ -1,7 +1,7 @@
 // lvst_parallax.frag -- entry point 1, parallax layers: one pass over the base mesh. Each
 // fragment offsets every layer's lookup by its height along the tangent-space view direction,
 // evaluates the BRDF, shadows it by the layers above along the light direction and composites
-// the layers front to back (SPEC §3). Pair with lvst_surface.vert.
+// the layers front to back (docs/model.md, Rendering). Pair with lvst_surface.vert.
 #include "lvst_layers.glsl"
 
 in vec3 lvst_v_world;

@@ -4,7 +4,7 @@
 // draw) and hands the compositing to the blender. Two alpha modes (a #define):
 //   LVST_SHELL_COVERAGE 0 (default): ordered blending, glBlendFunc(GL_ONE, GL_SRC_ALPHA) with
 //     the colour Ll_n and alpha = a_n (transmittance): dst = Ll_n + a_n dst, exactly the
-//     recursion Lo_n = Ll_n + a_n Lo_{n+1} of SPEC §3, in instance order (bottom first), so no
+//     recursion Lo_n = Ll_n + a_n Lo_{n+1} of docs/model.md, in instance order (bottom first), so no
 //     sorting is needed. Fragments with a_n >= LVST_SHELL_ALPHA_CUTOFF are discarded (alpha
 //     test), so empty parts of a shell never write depth and never hide what is behind them.
 //   LVST_SHELL_COVERAGE 1: alpha-to-coverage on a multisampled target

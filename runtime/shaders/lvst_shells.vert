@@ -17,8 +17,8 @@ flat out int lvst_v_layer;
 
 void main() {
     int layer = LVST_LAYER_COUNT - 1 - gl_InstanceID;
-    // Heights are in texel units; lvst_params.y converts them to object units.
-    vec3 offset = normalize(lvst_in_normal) * (lvst_layer_height[layer].x * lvst_params.y);
+    // Heights are in texel units; lvst_object_params.x converts them to object units.
+    vec3 offset = normalize(lvst_in_normal) * (lvst_layer_height[layer].x * lvst_object_params.x);
     vec4 world = lvst_model * vec4(lvst_in_position + offset, 1.0);
     lvst_v_world = world.xyz;
     lvst_v_normal = mat3(lvst_normal_matrix) * lvst_in_normal;

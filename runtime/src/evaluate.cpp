@@ -4,7 +4,6 @@
 #include <cassert>
 
 #include <lvst/runtime/brdf.hpp>
-#include <lvst/runtime/parallel.hpp>
 #include <lvst/runtime/sampling.hpp>
 
 namespace lvst {
@@ -70,24 +69,31 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
     return result;
 }
 
+void render_rectified_rows(const Material& m, const RayGeometry& g, const EvalOptions& options,
+                           int first_row, int end_row, RgbImage& image, ValidityMask* valid) {
+    assert(image.width == m.width && image.height == m.height);
+    assert(!valid || valid->size() == image.pixel_count());
+    for (int y = first_row; y < end_row; ++y)
+        for (int x = 0; x < m.width; ++x) {
+            const RayResult r =
+                evaluate_ray(m, g, options, {static_cast<float>(x), static_cast<float>(y)});
+            float* px = image.pixel(x, y);
+            px[0] = r.radiance.r;
+            px[1] = r.radiance.g;
+            px[2] = r.radiance.b;
+            if (valid) (*valid)[static_cast<std::size_t>(y) * m.width + x] = r.valid;
+        }
+}
+
 RgbImage render_rectified(const Material& m, const DirectionPair& dirs, const EvalOptions& options,
-                          int threads, ValidityMask* valid) {
+                          const ParallelFor& parallel, ValidityMask* valid) {
     RgbImage image(m.width, m.height);
     if (valid) valid->assign(image.pixel_count(), 0);
     const RayGeometry g = make_ray_geometry(dirs, options);
-    parallel_for(static_cast<std::size_t>(m.height), threads, 4,
+    run_parallel(parallel, static_cast<std::size_t>(m.height), 4,
                  [&](std::size_t y0, std::size_t y1) {
-                     for (std::size_t y = y0; y < y1; ++y)
-                         for (int x = 0; x < m.width; ++x) {
-                             const RayResult r = evaluate_ray(
-                                 m, g, options, {static_cast<float>(x), static_cast<float>(y)});
-                             float* px = image.pixel(x, static_cast<int>(y));
-                             px[0] = r.radiance.r;
-                             px[1] = r.radiance.g;
-                             px[2] = r.radiance.b;
-                             if (valid)
-                                 (*valid)[y * static_cast<std::size_t>(m.width) + x] = r.valid;
-                         }
+                     render_rectified_rows(m, g, options, static_cast<int>(y0),
+                                           static_cast<int>(y1), image, valid);
                  });
     return image;
 }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include <Imath/half.h>
+#include <glm/gtc/packing.hpp>
 
 #include <lvst/runtime/error.hpp>
 
@@ -12,7 +12,7 @@ namespace lvst {
 
 namespace {
 constexpr std::array<std::string_view, kChannelCount> kChannelNames = {
-    "Kd.R", "Kd.G", "Kd.B", "a", "Ld", "N.x", "N.y",
+    "Kd.R", "Kd.G", "Kd.B", "a",   "Ld",  "N.x", "N.y",
     "Ks.R", "Ks.G", "Ks.B", "C.x", "C.y", "C.z", "k"};
 }
 
@@ -36,12 +36,26 @@ std::optional<BrdfModel> brdf_model_from_name(std::string_view name) {
 
 float channel_default(Channel c) {
     switch (c) {
-        case Channel::KdR: case Channel::KdG: case Channel::KdB: return 0.5f;
-        case Channel::A: return 1.f;
-        case Channel::Ld: case Channel::Nx: case Channel::Ny: return 0.f;
-        case Channel::KsR: case Channel::KsG: case Channel::KsB: return 0.f;
-        case Channel::Cx: case Channel::Cy: return -1.f;
-        case Channel::Cz: case Channel::K: return 1.f;
+        case Channel::KdR:
+        case Channel::KdG:
+        case Channel::KdB:
+            return 0.5f;
+        case Channel::A:
+            return 1.f;
+        case Channel::Ld:
+        case Channel::Nx:
+        case Channel::Ny:
+            return 0.f;
+        case Channel::KsR:
+        case Channel::KsG:
+        case Channel::KsB:
+            return 0.f;
+        case Channel::Cx:
+        case Channel::Cy:
+            return -1.f;
+        case Channel::Cz:
+        case Channel::K:
+            return 1.f;
     }
     return 0.f;
 }
@@ -73,8 +87,9 @@ Material Material::create(int width, int height, BrdfModel brdf, std::span<const
         layer.height = heights[l];
         layer.extent = extents.empty() ? m.window() : extents[l];
         if (!layer.extent.contains(m.window()) || (tileable && layer.extent != m.window()))
-            throw InputError("material", "layer extent must contain the window (and equal it "
-                                         "for a tileable material)");
+            throw InputError("material",
+                             "layer extent must contain the window (and equal it "
+                             "for a tileable material)");
         for (int c = 0; c < channel_count(brdf); ++c)
             layer.planes[c].assign(layer.texel_count(), channel_default(static_cast<Channel>(c)));
     }
@@ -85,44 +100,44 @@ Material Material::create(int width, int height, BrdfModel brdf, std::span<const
     return m;
 }
 
-void validate(const Material& m, const std::string& what) {
+std::string material_problem(const Material& m) {
     if (m.width <= 0 || m.height <= 0 || m.width > 65536 || m.height > 65536)
-        throw InputError(what + ": invalid size " + std::to_string(m.width) + "x" +
-                         std::to_string(m.height));
-    if (m.layers.empty()) throw InputError(what + ": material has no layers");
+        return "invalid size " + std::to_string(m.width) + "x" + std::to_string(m.height);
+    if (m.layers.empty()) return "material has no layers";
+    if (m.surface_height && !std::isfinite(*m.surface_height))
+        return "surface height is not finite";
     for (std::size_t l = 0; l < m.layers.size(); ++l) {
         const Layer& layer = m.layers[l];
-        const std::string where = what + ": layer " + std::to_string(l);
+        const std::string where = "layer " + std::to_string(l);
         const TexelRect& e = layer.extent;
         if (!e.contains(m.window()))
-            throw InputError(where + ": extent " + std::to_string(e.width) + "x" +
-                             std::to_string(e.height) + " at (" + std::to_string(e.x) + ", " +
-                             std::to_string(e.y) + ") does not contain the window");
+            return where + ": extent " + std::to_string(e.width) + "x" + std::to_string(e.height) +
+                   " at (" + std::to_string(e.x) + ", " + std::to_string(e.y) +
+                   ") does not contain the window";
         if (m.tileable && e != m.window())
-            throw InputError(where + ": a tileable material's layers hold exactly the window");
+            return where + ": a tileable material's layers hold exactly the window";
         // Beyond the window a layer holds what oblique rays meet: never more than a few
         // windows' worth (the bound keeps a corrupt file from asking for huge planes).
         if (e.width > 16 * m.width + 4096 || e.height > 16 * m.height + 4096)
-            throw InputError(where + ": extent is implausibly large");
+            return where + ": extent is implausibly large";
         const std::size_t n = layer.texel_count();
-        if (!std::isfinite(layer.height)) throw InputError(where + ": height is not finite");
+        if (!std::isfinite(layer.height)) return where + ": height is not finite";
         if (l > 0 && !(layer.height < m.layers[l - 1].height))
-            throw InputError(where + ": heights must strictly decrease from the top layer down");
+            return where + ": heights must strictly decrease from the top layer down";
         for (int c = 0; c < kChannelCount; ++c) {
             const auto& plane = layer.planes[c];
             const auto name = std::string(channel_name(static_cast<Channel>(c)));
             if (c < m.channels()) {
                 if (plane.size() != n)
-                    throw InputError(where + ": channel " + name + " has " +
-                                     std::to_string(plane.size()) + " values, expected " +
-                                     std::to_string(n));
+                    return where + ": channel " + name + " has " + std::to_string(plane.size()) +
+                           " values, expected " + std::to_string(n);
             } else if (!plane.empty()) {
-                throw InputError(where + ": channel " + name + " is not used by the " +
-                                 std::string(brdf_model_name(m.brdf)) + " model");
+                return where + ": channel " + name + " is not used by the " +
+                       std::string(brdf_model_name(m.brdf)) + " model";
             }
             for (float v : plane)
                 if (!std::isfinite(v))
-                    throw InputError(where + ": channel " + name + " holds a non-finite value");
+                    return where + ": channel " + name + " holds a non-finite value";
         }
         const auto a = layer.plane(Channel::A);
         const auto nx = layer.plane(Channel::Nx), ny = layer.plane(Channel::Ny);
@@ -130,16 +145,25 @@ void validate(const Material& m, const std::string& what) {
         constexpr float kSlack = 1e-3f;
         for (std::size_t i = 0; i < n; ++i) {
             if (a[i] < -kSlack || a[i] > 1.f + kSlack)
-                throw InputError(where + ": attenuation outside [0, 1] at texel " +
-                                 std::to_string(i));
+                return where + ": attenuation outside [0, 1] at texel " + std::to_string(i);
             if (nx[i] * nx[i] + ny[i] * ny[i] > 1.f + kSlack)
-                throw InputError(where + ": normal with |N.xy| > 1 at texel " + std::to_string(i));
+                return where + ": normal with |N.xy| > 1 at texel " + std::to_string(i);
         }
         if (l + 1 == m.layers.size())
             for (std::size_t i = 0; i < n; ++i)
-                if (a[i] > kSlack)
-                    throw InputError(where + ": the bottom layer must be opaque (a = 0)");
+                if (a[i] > kSlack) return where + ": the bottom layer must be opaque (a = 0)";
     }
+    return {};
+}
+
+void validate(const Material& m, const std::string& what) {
+    const std::string problem = material_problem(m);
+    if (!problem.empty()) throw InputError(what + ": " + problem);
+}
+
+float mesh_surface_height(const Material& m) {
+    if (m.surface_height) return *m.surface_height;
+    return m.layers.empty() ? 0.f : m.layers.back().height;
 }
 
 Material crop_to_window(const Material& m) {
@@ -149,6 +173,7 @@ Material crop_to_window(const Material& m) {
     out.tileable = m.tileable;
     out.brdf = m.brdf;
     out.fit = m.fit;
+    out.surface_height = m.surface_height;
     out.layers.resize(m.layers.size());
     const TexelRect w = m.window();
     for (std::size_t l = 0; l < m.layers.size(); ++l) {
@@ -170,7 +195,7 @@ Material crop_to_window(const Material& m) {
 void quantize_to_half(Material& m) {
     for (auto& layer : m.layers)
         for (auto& plane : layer.planes)
-            for (float& v : plane) v = static_cast<float>(Imath::half(v));
+            for (float& v : plane) v = glm::unpackHalf1x16(glm::packHalf1x16(v));
 }
 
 }  // namespace lvst

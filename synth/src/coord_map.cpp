@@ -9,8 +9,8 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 namespace lvst::synth {
 

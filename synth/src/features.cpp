@@ -5,7 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include <lvst/runtime/parallel.hpp>
+#include <lvst/io/parallel.hpp>
 
 namespace lvst::synth::detail {
 

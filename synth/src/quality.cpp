@@ -7,8 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 #include "features.hpp"
 

@@ -32,9 +32,8 @@
 #include <string>
 #include <tuple>
 
-
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 #include "features.hpp"
 #include "knn_index.hpp"

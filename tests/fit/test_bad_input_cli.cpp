@@ -1,7 +1,7 @@
-// Bad input that must lose nothing (SPEC §7: one clear line, a non-zero exit, nothing existing
-// overwritten), each case found by a probe of the `lvst` command line: manifest names that
-// reach outside the data set, render-btf and synth outputs that would replace their inputs,
-// unreadable parts of a UBO2003 folder, and option values out of range.
+// Bad input that must lose nothing (README.md, "The command line": one clear line, a non-zero
+// exit, nothing existing overwritten), each case found by a probe of the `lvst` command line:
+// manifest names that reach outside the data set, render-btf and synth outputs that would
+// replace their inputs, unreadable parts of a UBO2003 folder, and option values out of range.
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <lvst/runtime/material_io.hpp>
+#include <lvst/io/material_folder.hpp>
 
 #include "cli_support.hpp"
 #include "test_fit_support.hpp"

@@ -7,8 +7,8 @@
 
 #include <Imath/half.h>
 
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/color.hpp>
-#include <lvst/runtime/progress.hpp>
 
 #include "test_dataset_common.hpp"
 

@@ -149,7 +149,7 @@ TEST_CASE("whole-image evaluation counts the pixels a valid-only count skipped",
     std::size_t all_n = 0, valid_n = 0;
     for (std::size_t k = 0; k < dirs.size(); ++k) {
         ValidityMask valid;
-        const RgbImage render = render_rectified(m, dirs[k], {}, 1, &valid);
+        const RgbImage render = render_rectified(m, dirs[k], {}, {}, &valid);
         std::vector<float> truth(m.texel_count() * 3);
         measured.decode(k, truth);
         for (std::size_t t = 0; t < m.texel_count(); ++t)

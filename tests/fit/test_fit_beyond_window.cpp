@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include <lvst/fit/fitter.hpp>
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/evaluate.hpp>
 
 #include "test_fit_support.hpp"
@@ -52,7 +53,8 @@ BandError band_error(const Material& fitted, const SampleSource& source,
     std::vector<float> measured(source.width * static_cast<std::size_t>(source.height) * 3);
     for (std::size_t k : subset) {
         source.decode(k, measured);
-        const RgbImage r = render_rectified(fitted, source.directions[k], EvalOptions{}, 2);
+        const RgbImage r =
+            render_rectified(fitted, source.directions[k], EvalOptions{}, lvst::parallel_over(2));
         for (int y = 0; y < source.height; ++y)
             for (int x = 0; x < source.width; ++x) {
                 const bool border = x < band || y < band || x >= source.width - band ||

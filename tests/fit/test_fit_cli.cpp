@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <lvst/runtime/material_io.hpp>
+#include <lvst/io/material_folder.hpp>
 
 #include "cli_support.hpp"
 #include "test_fit_support.hpp"

@@ -95,7 +95,7 @@ inline std::vector<DirectionPair> ubo_pairs(int light_stride, int view_stride) {
 inline SampleSource render_source(const Material& m, const std::vector<DirectionPair>& pairs) {
     std::vector<RgbImage> images;
     images.reserve(pairs.size());
-    for (const DirectionPair& d : pairs) images.push_back(render_rectified(m, d, EvalOptions{}, 1));
+    for (const DirectionPair& d : pairs) images.push_back(render_rectified(m, d, EvalOptions{}));
     return make_sample_source(std::move(images), pairs, m.tileable, {}, "model render");
 }
 

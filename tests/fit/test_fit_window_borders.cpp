@@ -13,7 +13,7 @@
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/btf/sample_source.hpp>
-#include <lvst/runtime/material_io.hpp>
+#include <lvst/io/material_folder.hpp>
 
 #include "cli_support.hpp"
 

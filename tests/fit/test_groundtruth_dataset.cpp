@@ -10,10 +10,10 @@
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/groundtruth/groundtruth.hpp>
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
-#include <lvst/runtime/material_io.hpp>
 
 #include "cli_support.hpp"
 
@@ -112,7 +112,7 @@ TEST_CASE("gen --from renders the known LVST with the model", "[groundtruth][dat
     CHECK(set.color_space == ColorSpace::Linear);
     CHECK(set.tileable);
     for (std::size_t k = 0; k < set.samples.size(); ++k) {
-        const RgbImage model = render_rectified(m, set.samples[k].directions(), EvalOptions{}, 1);
+        const RgbImage model = render_rectified(m, set.samples[k].directions(), EvalOptions{});
         const RgbImage read = load_sample_linear(set, k);
         float worst = 0.f;
         for (std::size_t i = 0; i < read.rgb.size(); ++i)

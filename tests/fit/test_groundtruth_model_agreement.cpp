@@ -89,7 +89,7 @@ TEST_CASE("plane at height h matches the one-layer model for all 6561 UBO2003 pa
         const glm::vec3 wo = direction_from_degrees(vt, vp);
         const auto traced = render_groundtruth_view(scene, wo, lights, exact_rays(), 2);
         for (std::size_t l = 0; l < lights.size(); ++l) {
-            const RgbImage model = render_rectified(m, {lights[l], wo}, EvalOptions{}, 1);
+            const RgbImage model = render_rectified(m, {lights[l], wo}, EvalOptions{});
             for (int y = 0; y < kSize; ++y)
                 for (int x = 0; x < kSize; ++x) {
                     const int d = code_difference(traced[l].pixel(x, y), model.pixel(x, y));

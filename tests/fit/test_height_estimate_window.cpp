@@ -1,6 +1,7 @@
-// The height estimate on captures that are windows onto a larger sample with deep relief (SPEC
-// §2, §8): it must reach the whole visible relief, compare only pixels inside the window, and
-// `lvst fit --layers N` must still fit when nothing can be measured.
+// The height estimate on captures that are windows onto a larger sample with deep relief
+// (docs/model.md, "Layers beyond the window"; docs/groundtruth.md): it must reach the whole
+// visible relief, compare only pixels inside the window, and `lvst fit --layers N` must still
+// fit when nothing can be measured.
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
@@ -14,7 +15,7 @@
 #include <lvst/btf/sample_source.hpp>
 #include <lvst/fit/height_estimate.hpp>
 #include <lvst/groundtruth/groundtruth.hpp>
-#include <lvst/runtime/material_io.hpp>
+#include <lvst/io/material_folder.hpp>
 
 #include "cli_support.hpp"
 

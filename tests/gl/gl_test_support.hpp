@@ -9,8 +9,9 @@
 #include <string>
 #include <vector>
 
+#include <lvst/gl_tools/gl_loader.hpp>
+#include <lvst/gl_tools/offscreen_context.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
-#include <lvst/runtime/gl/offscreen_context.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
 #include <lvst/runtime/material.hpp>
 
@@ -33,6 +34,13 @@ inline OffscreenContext& context() {
     static OffscreenContext ctx;
     ctx.make_current();
     return ctx;
+}
+
+// The context's functions for the renderer (loaded once).
+inline const GlApi& gl() {
+    static const GlApi api = context().gl_api();
+    context();
+    return api;
 }
 
 // Random per-texel parameters within physically sensible ranges (seeded, deterministic), in
@@ -100,7 +108,7 @@ inline Material smooth_tileable_material(int w, int h) {
 // Renders into a fresh W x H target cleared to (0, 0, 0, transmittance 1); rows bottom-up.
 inline std::vector<float> render(Renderer& r, const Camera& camera, const Light& light, int w,
                                  int h, int samples = 0) {
-    Framebuffer fb(w, h, samples);
+    Framebuffer fb(gl(), w, h, samples);
     fb.bind();
     glClearColor(0.f, 0.f, 0.f, 1.f);
     glClearDepth(1.0);

@@ -9,7 +9,7 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include <lvst/runtime/material_io.hpp>
+#include <lvst/io/material_folder.hpp>
 
 #include "gl/gl_test_support.hpp"
 

@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <lvst/gl_tools/obj_mesh.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/gl/fin_slices.hpp>
 #include <lvst/runtime/gl/mesh.hpp>
@@ -18,7 +19,7 @@ using namespace lvst::gl;
 namespace {
 
 // For every triangle, the analytic tangent T must point along dP/du and B = w cross(N, T)
-// along dP/dv (the SPEC §1 frame: X = +column, Y = +row).
+// along dP/dv (the frame of docs/model.md, Conventions: X = +column, Y = +row).
 void check_frames_follow_uv(const MeshData& m, const char* name) {
     int checked = 0;
     for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {

@@ -12,9 +12,10 @@
 
 #include <lvst/runtime/gl/fin_slices.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
+#include <lvst/runtime/gl/material_textures.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
 #include <lvst/runtime/gl/shader_library.hpp>
-#include <lvst/runtime/gl/textures.hpp>
+#include <lvst/runtime/gl/uniform_blocks.hpp>
 
 #include "gl/gl_test_support.hpp"
 
@@ -97,7 +98,7 @@ TEST_CASE(
     "[gl][extents]") {
     test::context();
     const Material m = coded_material();
-    MaterialTextures textures(m, TextureFormat::Float, nullptr);
+    MaterialTextures textures(test::gl(), m, TextureFormat::Float, nullptr);
     const TexelRect u = textures.extent();
     REQUIRE(u == TexelRect{-3, -2, kW + 4, kH + 4});
 
@@ -120,30 +121,25 @@ TEST_CASE(
                            "    vec2 p = floor(gl_FragCoord.xy) + lvst_test_origin;\n"
                            "    lvst_out_color = lvst_fetch(lvst_test_layer, 0, p);\n"
                            "}\n";
-    const GLuint program = build_program(vs, fs);
+    const GLuint program = build_program(test::gl(), vs, fs);
 
-    // The block as the renderer fills it, with what lvst_fetch reads: lvst_extent.
-    std::vector<float> block(frame_block::float_count(m.layer_count()), 0.f);
-    block[frame_block::kSize + 0] = float(m.width);
-    block[frame_block::kSize + 1] = float(m.height);
-    block[frame_block::kSize + 2] = 1.f / float(m.width);
-    block[frame_block::kSize + 3] = 1.f / float(m.height);
-    block[frame_block::kExtent + 0] = float(u.x);
-    block[frame_block::kExtent + 1] = float(u.y);
-    block[frame_block::kExtent + 2] = 1.f / float(u.width);
-    block[frame_block::kExtent + 3] = 1.f / float(u.height);
+    // The material block as the renderer fills it, with what lvst_fetch reads: lvst_extent.
+    LvstMaterialBlock block;
+    block.size = {float(m.width), float(m.height), 1.f / float(m.width), 1.f / float(m.height)};
+    block.extent = {float(u.x), float(u.y), 1.f / float(u.width), 1.f / float(u.height)};
     GLuint ubo = 0, vao = 0;
     glGenBuffers(1, &ubo);
     glBindBuffer(GL_UNIFORM_BUFFER, ubo);
-    glBufferData(GL_UNIFORM_BUFFER, static_cast<GLsizeiptr>(block.size() * sizeof(float)),
-                 block.data(), GL_STATIC_DRAW);
-    glBindBufferBase(GL_UNIFORM_BUFFER, 0, ubo);
+    glBufferData(GL_UNIFORM_BUFFER,
+                 static_cast<GLsizeiptr>(LvstMaterialBlock::upload_size(m.layer_count())), &block,
+                 GL_STATIC_DRAW);
+    glBindBufferBase(GL_UNIFORM_BUFFER, static_cast<GLuint>(Bindings{}.material_block), ubo);
     glGenVertexArrays(1, &vao);  // a core profile needs one even for a buffer-less draw
 
     constexpr int kMargin = 2;
     const int fw = u.width + 2 * kMargin, fh = u.height + 2 * kMargin;
     const int ox = u.x - kMargin, oy = u.y - kMargin;
-    Framebuffer target(fw, fh);
+    Framebuffer target(test::gl(), fw, fh);
     for (int n = 0; n < m.layer_count(); ++n) {
         target.bind();
         glDisable(GL_DEPTH_TEST);
@@ -178,30 +174,32 @@ TEST_CASE(
     glDeleteProgram(program);
 }
 
-TEST_CASE("the renderer's LvstFrame offsets are the ones the GL linker gives the shaders",
+TEST_CASE("the C++ uniform blocks have the offsets the GL linker gives the shaders",
           "[gl][extents][shaders]") {
     test::context();
     ShaderFeatures f;
     f.layer_count = 3;
     const ShaderStageFiles files = shader_entry_files(ShaderEntry::Parallax);
-    const GLuint p = build_program(assemble_shader(files.vertex, GlslDialect::Glsl330Core, f),
-                                   assemble_shader(files.fragment, GlslDialect::Glsl330Core, f));
+    const GLuint p =
+        build_program(test::gl(), assemble_shader(files.vertex, GlslDialect::Glsl330Core, f),
+                      assemble_shader(files.fragment, GlslDialect::Glsl330Core, f));
     struct Member {
         const char* name;
-        std::size_t floats;
+        std::size_t offset;
     };
-    // std140 makes every member of the block active, used or not.
+    // std140 makes every member of a block active, used or not.
     const Member members[] = {
-        {"lvst_model", frame_block::kModel},
-        {"lvst_normal_matrix", frame_block::kNormalMatrix},
-        {"lvst_view_proj", frame_block::kViewProj},
-        {"lvst_camera", frame_block::kCamera},
-        {"lvst_light_dir", frame_block::kLightDir},
-        {"lvst_light_radiance", frame_block::kLightRadiance},
-        {"lvst_size", frame_block::kSize},
-        {"lvst_extent", frame_block::kExtent},
-        {"lvst_params", frame_block::kParams},
-        {"lvst_layer_height[0]", frame_block::kLayerHeight},
+        {"lvst_view_proj", offsetof(LvstViewBlock, view_proj)},
+        {"lvst_camera", offsetof(LvstViewBlock, camera)},
+        {"lvst_light_dir", offsetof(LvstViewBlock, light_dir)},
+        {"lvst_light_radiance", offsetof(LvstViewBlock, light_radiance)},
+        {"lvst_model", offsetof(LvstObjectBlock, model)},
+        {"lvst_normal_matrix", offsetof(LvstObjectBlock, normal_matrix)},
+        {"lvst_object_params", offsetof(LvstObjectBlock, params)},
+        {"lvst_size", offsetof(LvstMaterialBlock, size)},
+        {"lvst_extent", offsetof(LvstMaterialBlock, extent)},
+        {"lvst_material_params", offsetof(LvstMaterialBlock, params)},
+        {"lvst_layer_height[0]", offsetof(LvstMaterialBlock, layer_height)},
     };
     for (const Member& m : members) {
         GLuint index = GL_INVALID_INDEX;
@@ -210,7 +208,7 @@ TEST_CASE("the renderer's LvstFrame offsets are the ones the GL linker gives the
         REQUIRE(index != GL_INVALID_INDEX);
         GLint offset = -1;
         glGetActiveUniformsiv(p, 1, &index, GL_UNIFORM_OFFSET, &offset);
-        CHECK(offset == static_cast<GLint>(4 * m.floats));
+        CHECK(offset == static_cast<GLint>(m.offset));
     }
     const char* heights = "lvst_layer_height[0]";
     GLuint index = GL_INVALID_INDEX;
@@ -218,10 +216,17 @@ TEST_CASE("the renderer's LvstFrame offsets are the ones the GL linker gives the
     GLint stride = 0;
     glGetActiveUniformsiv(p, 1, &index, GL_UNIFORM_ARRAY_STRIDE, &stride);
     CHECK(stride == 16);
-    GLint size = 0;
-    glGetActiveUniformBlockiv(p, glGetUniformBlockIndex(p, "LvstFrame"), GL_UNIFORM_BLOCK_DATA_SIZE,
-                              &size);
-    CHECK(size == static_cast<GLint>(4 * frame_block::float_count(3)));
+    const std::pair<const char*, std::size_t> sizes[] = {
+        {"LvstView", sizeof(LvstViewBlock)},
+        {"LvstObject", sizeof(LvstObjectBlock)},
+        {"LvstMaterial", LvstMaterialBlock::upload_size(3)}};
+    for (const auto& [name, bytes] : sizes) {
+        GLint size = 0;
+        glGetActiveUniformBlockiv(p, glGetUniformBlockIndex(p, name), GL_UNIFORM_BLOCK_DATA_SIZE,
+                                  &size);
+        INFO(name);
+        CHECK(size == static_cast<GLint>(bytes));
+    }
     glDeleteProgram(p);
     check_gl("offsets test");
 }

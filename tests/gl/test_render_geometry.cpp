@@ -32,7 +32,7 @@ SeamRatios seam_ratios(const Material& m) {
     test::context();
     RendererOptions ro;
     ro.mode = DrawMode::Parallax;
-    Renderer r(m, ro);
+    Renderer r(test::gl(), m, ro);
     r.set_mesh(make_cylinder({6.f, 2.f}, 96, 8));
     Light light;
     light.direction = glm::normalize(glm::vec3{1.f, 0.3f, 0.5f});
@@ -90,7 +90,7 @@ TEST_CASE("fins add coverage outside the sphere's silhouette, and only with fins
     light.direction = glm::normalize(glm::vec3{1.f, 0.5f, 0.6f});
     RendererOptions ro;
     ro.mode = DrawMode::Diffuse;
-    Renderer r(m, ro);
+    Renderer r(test::gl(), m, ro);
     r.set_mesh(sphere);
     const std::vector<float> base = test::render(r, cam, light, n, n);
     ro.mode = DrawMode::Parallax;
@@ -143,7 +143,7 @@ TEST_CASE("shells by alpha-to-coverage approximate the ordered blend", "[gl][ren
     light.direction = d.wi;
     RendererOptions ro;
     ro.mode = DrawMode::Shells;
-    Renderer r(m, ro);
+    Renderer r(test::gl(), m, ro);
     r.set_mesh(make_plane());
     const Camera cam = rectified_camera(d.wo);
     const std::vector<float> blend = test::render(r, cam, light, 64, 64, 4);

@@ -33,7 +33,9 @@ Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dir
     ro.mode = mode;
     ro.shadows = shadows;
     ro.format = format;
-    Renderer r(gpu_material ? *gpu_material : m, ro);
+    // render_rectified measures heights from the reference plane: put the quad there.
+    ro.surface_height = 0.f;
+    Renderer r(test::gl(), gpu_material ? *gpu_material : m, ro);
     r.set_mesh(make_plane());
     Light light;
     light.direction = dirs.wi;
@@ -42,7 +44,7 @@ Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dir
 
     EvalOptions eo;
     eo.shadows = cpu_shadows_differ ? !shadows : shadows;
-    const RgbImage cpu = render_rectified(m, dirs, eo, 1);
+    const RgbImage cpu = render_rectified(m, dirs, eo);
     Match result;
     std::size_t good = 0;
     for (int y = 0; y < m.height; ++y) {
@@ -146,7 +148,7 @@ Material extended_material(BrdfModel brdf, unsigned seed) {
 // Pixels whose CPU lookups all stay inside what the layers hold (render_rectified's mask).
 std::size_t valid_pixels(const Material& m, const DirectionPair& d) {
     ValidityMask mask;
-    render_rectified(m, d, EvalOptions{}, 1, &mask);
+    render_rectified(m, d, EvalOptions{}, {}, &mask);
     return static_cast<std::size_t>(std::count(mask.begin(), mask.end(), std::uint8_t{1}));
 }
 

@@ -168,11 +168,14 @@ TEST_CASE("assembled shaders start with the dialect's version and carry the feat
         CHECK(s->find("#define LVST_LAYER_COUNT 5\n") != std::string::npos);
         CHECK(s->find("#define LVST_BRDF_LAFORTUNE 1\n") != std::string::npos);
         CHECK(s->find("#define LVST_SHADOWS 0\n") != std::string::npos);
+        // The bindings are stated, for GLSL that can use them and for the #ifndef defaults.
+        CHECK(s->find("#define LVST_MATERIAL_BINDING 2\n") != std::string::npos);
+        CHECK(s->find("#define LVST_BASE_COLOR_UNIT 2\n") != std::string::npos);
         CHECK(s->find("#include") == std::string::npos);
         // lvst_common.glsl is included by two files but expanded once.
-        const auto first = s->find("layout(std140) uniform LvstFrame");
+        const auto first = s->find("uniform LvstMaterial {");
         REQUIRE(first != std::string::npos);
-        CHECK(s->find("layout(std140) uniform LvstFrame", first + 1) == std::string::npos);
+        CHECK(s->find("uniform LvstMaterial {", first + 1) == std::string::npos);
         // The lookups map window positions through the layer textures' extent.
         CHECK(s->find("vec4 lvst_extent;", first) != std::string::npos);
     }

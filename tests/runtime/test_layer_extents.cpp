@@ -9,10 +9,10 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
-#include <lvst/runtime/material_io.hpp>
 #include <lvst/runtime/sampling.hpp>
 
 using namespace lvst;

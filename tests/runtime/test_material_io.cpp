@@ -1,4 +1,4 @@
-// The .lvst folder format (SPEC §6).
+// The .lvst folder format (docs/format.md).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <thread>
 #include <fstream>
 
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/material.hpp>
-#include <lvst/runtime/material_io.hpp>
 
 using namespace lvst;
 namespace fs = std::filesystem;

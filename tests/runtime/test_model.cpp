@@ -1,8 +1,9 @@
-// Properties of THE model evaluation (SPEC §2-3).
+// Properties of THE model evaluation (docs/model.md, Parallax to Rendering).
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
@@ -38,7 +39,7 @@ TEST_CASE("one opaque diffuse layer evaluates to Kd * cos exactly", "[model]") {
     for (float theta : {0.f, 30.f, 60.f, 80.f}) {
         const auto dirs = DirectionPair::from_degrees(theta, 40.f, 45.f, 200.f);
         ValidityMask valid;
-        const RgbImage img = render_rectified(m, dirs, {}, 1, &valid);
+        const RgbImage img = render_rectified(m, dirs, {}, {}, &valid);
         const float cos_i = dirs.wi.z;
         for (int y = 0; y < 8; ++y)
             for (int x = 0; x < 8; ++x)
@@ -52,7 +53,7 @@ TEST_CASE("one opaque diffuse layer evaluates to Kd * cos exactly", "[model]") {
 TEST_CASE("a light below the horizon of the normal reflects nothing", "[model]") {
     Material m = textured(4, 4, {0.f}, true);
     const auto dirs = DirectionPair::from_degrees(95.f, 0.f, 0.f, 0.f);
-    const RgbImage img = render_rectified(m, dirs, {}, 1);
+    const RgbImage img = render_rectified(m, dirs, {});
     for (float v : img.rgb) REQUIRE(v == 0.f);
 }
 
@@ -67,8 +68,8 @@ TEST_CASE("a fully transparent top layer passes the layer below through unchange
     Material one = textured(16, 16, {-1.f}, true);
     for (auto [lt, vt] : {std::pair{0.f, 0.f}, {30.f, 45.f}, {60.f, 75.f}}) {
         const auto dirs = DirectionPair::from_degrees(lt, 10.f, vt, 130.f);
-        const RgbImage a = render_rectified(two, dirs, {}, 1);
-        const RgbImage b = render_rectified(one, dirs, {}, 1);
+        const RgbImage a = render_rectified(two, dirs, {});
+        const RgbImage b = render_rectified(one, dirs, {});
         // The transparent layer multiplies by exactly 1 (shadows too): bit-identical.
         std::size_t differing = 0;
         for (std::size_t i = 0; i < a.rgb.size(); ++i) differing += !(a.rgb[i] == b.rgb[i]);
@@ -89,7 +90,7 @@ TEST_CASE("the parallax of a layer at height h is h * tan(theta) texels", "[mode
                 m.layers[0].planes[c][32 * size + 32] = 1.f;
             }
             const auto dirs = DirectionPair::from_degrees(0.f, 0.f, theta, 0.f);  // view along +X
-            const RgbImage img = render_rectified(m, dirs, {}, 1);
+            const RgbImage img = render_rectified(m, dirs, {});
             // Centroid of the (bilinearly spread) spot in the rectified image.
             double sx = 0, sw = 0;
             for (int y = 0; y < size; ++y)
@@ -119,7 +120,7 @@ TEST_CASE("an opaque upper layer hides the one below and shadows it", "[model]")
     // Seen from straight above with light from straight above: pixel x = 12 shows layer 2 lit,
     // x = 3 shows layer 1.
     const auto top = DirectionPair::from_degrees(0.f, 0.f, 0.f, 0.f);
-    RgbImage img = render_rectified(m, top, {}, 1);
+    RgbImage img = render_rectified(m, top, {});
     REQUIRE(img.pixel(3, 5)[0] == Approx(pattern(3, 5, 0)));
     REQUIRE(img.pixel(12, 5)[0] == Approx(pattern(12, 5, 0)));
     // Light from 45 degrees toward -X: the bottom point x = 12 receives light through the top
@@ -128,11 +129,11 @@ TEST_CASE("an opaque upper layer hides the one below and shadows it", "[model]")
     EvalOptions shadows_on;
     EvalOptions shadows_off;
     shadows_off.shadows = false;
-    img = render_rectified(m, slanted, shadows_on, 1);
+    img = render_rectified(m, slanted, shadows_on);
     const float cos45 = std::cos(45.f * kDegToRad);
     REQUIRE(img.pixel(12, 5)[0] == Approx(pattern(12, 5, 0) * cos45));
     REQUIRE(img.pixel(8, 5)[0] == Approx(0.f).margin(1e-6));
-    img = render_rectified(m, slanted, shadows_off, 1);
+    img = render_rectified(m, slanted, shadows_off);
     REQUIRE(img.pixel(8, 5)[0] == Approx(pattern(8, 5, 0) * cos45));
 }
 
@@ -140,12 +141,12 @@ TEST_CASE("non-tileable materials mark footprints leaving the image invalid", "[
     Material m = textured(16, 16, {2.f, 0.f}, false);
     const auto dirs = DirectionPair::from_degrees(0.f, 0.f, 45.f, 0.f);  // top layer shifts by +2
     ValidityMask valid;
-    render_rectified(m, dirs, {}, 1, &valid);
+    render_rectified(m, dirs, {}, {}, &valid);
     REQUIRE(valid[5 * 16 + 13] == 1);
     REQUIRE(valid[5 * 16 + 14] == 0);  // needs top-layer texel 16
     Material wrapped = m;
     wrapped.tileable = true;
-    render_rectified(wrapped, dirs, {}, 1, &valid);
+    render_rectified(wrapped, dirs, {}, {}, &valid);
     for (auto v : valid) REQUIRE(v == 1);
 }
 
@@ -202,8 +203,8 @@ TEST_CASE("render results do not depend on the thread count", "[model]") {
     std::fill(bottom.begin(), bottom.end(), 0.f);
     const auto dirs = DirectionPair::from_degrees(50.f, 20.f, 60.f, 300.f);
     ValidityMask v1, v2;
-    const RgbImage a = render_rectified(m, dirs, {}, 1, &v1);
-    const RgbImage b = render_rectified(m, dirs, {}, 2, &v2);
+    const RgbImage a = render_rectified(m, dirs, {}, {}, &v1);
+    const RgbImage b = render_rectified(m, dirs, {}, lvst::parallel_over(2), &v2);
     REQUIRE(a.rgb == b.rgb);
     REQUIRE(v1 == v2);
 }

@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/material.hpp>
-#include <lvst/runtime/progress.hpp>
 #include <lvst/synth/synthesize.hpp>
 
 namespace lvst::synth::testing {

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include <lvst/runtime/material_io.hpp>
+#include <lvst/io/material_folder.hpp>
 #include <lvst/synth/coord_map.hpp>
 
 #include "synth/procedural_exemplar.hpp"

@@ -8,9 +8,10 @@
 #include <algorithm>
 #include <set>
 
+#include <lvst/io/parallel.hpp>
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
-#include <lvst/runtime/progress.hpp>
 #include <lvst/synth/coord_map.hpp>
 #include <lvst/synth/quality.hpp>
 #include <lvst/synth/synthesize.hpp>
@@ -196,7 +197,7 @@ TEST_CASE("a 2x2 tiling of a tileable output renders without a seam", "[synth]")
                                   DirectionPair::from_degrees(60, 150, 40, 80),
                                   DirectionPair::from_degrees(30, 270, 55, 315)};
     for (const auto& d : dirs) {
-        const RgbImage img = render_rectified(big, d, {}, 2);
+        const RgbImage img = render_rectified(big, d, {}, lvst::parallel_over(2));
         // The seams of the tiling are the wrap seams of the output; the patch grid repeats in
         // every copy, so the interior seams are its bands in all four.
         // Band 0 of the measure is the tiling's seam in the middle of the image (the output's

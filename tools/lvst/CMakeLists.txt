@@ -1,14 +1,21 @@
 # The `lvst` command: one executable, one file per subcommand.
-file(GLOB LVST_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(lvst ${LVST_TOOL_SOURCES})
-target_link_libraries(lvst PRIVATE lvst::runtime lvst::btf lvst::groundtruth lvst::fit CLI11::CLI11 nlohmann_json::nlohmann_json
-                                   TBB::tbb)
-if(TARGET lvst::synth)
-  target_link_libraries(lvst PRIVATE lvst::synth)
-  target_compile_definitions(lvst PRIVATE LVST_HAVE_SYNTH=1)
-endif()
-if(TARGET lvst::runtime_gl)
-  target_link_libraries(lvst PRIVATE lvst::runtime_gl)
+add_executable(lvst
+  cmd_demo.cpp
+  cmd_eval.cpp
+  cmd_fit.cpp
+  cmd_gen.cpp
+  cmd_info.cpp
+  cmd_pack.cpp
+  cmd_render.cpp
+  cmd_render_btf.cpp
+  cmd_synth.cpp
+  cmd_view.cpp
+  main.cpp
+  tool_common.cpp)
+target_link_libraries(lvst PRIVATE lvst::runtime lvst::io lvst::btf lvst::groundtruth lvst::fit
+                                   lvst::synth CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+if(TARGET lvst::gl_tools)
+  target_link_libraries(lvst PRIVATE lvst::runtime_gl lvst::gl_renderer lvst::gl_tools)
   target_compile_definitions(lvst PRIVATE LVST_HAVE_GL=1)
 endif()
 lvst_target_defaults(lvst)

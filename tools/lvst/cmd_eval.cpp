@@ -1,7 +1,8 @@
 // `lvst eval M.lvst DIR [--json F] [--holdout F --seed S [--on holdout|train|all]]
-//  [--baselines [--train TRAIN_DIR]]`: error of a material against a data set (SPEC §7): RMSE
-// in linear units and PSNR on 8-bit sRGB (full and half resolution) over whole images, overall
-// and by view theta, with the share of pixels whose render stayed inside what the layers hold.
+//  [--baselines [--train TRAIN_DIR]]`: error of a material against a data set (docs/fitting.md,
+// "Evaluation and baselines"): RMSE in linear units and PSNR on 8-bit sRGB (full and half
+// resolution) over whole images, overall and by view theta, with the share of pixels whose
+// render stayed inside what the layers hold.
 // With the --holdout/--seed of a `lvst fit` run it reproduces the same split and, by default,
 // evaluates the held-out pairs only. --baselines adds kNN interpolation of the training BTF,
 // PCA at equal storage and a one-layer fit on the same images (lvst/fit/baselines.hpp).
@@ -20,8 +21,8 @@
 #include <lvst/btf/ubo2014.hpp>
 #include <lvst/fit/baselines.hpp>
 #include <lvst/fit/evaluation.hpp>
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/material_io.hpp>
 
 #include "commands.hpp"
 #include "tool_common.hpp"
@@ -277,7 +278,7 @@ LVST_COMMAND(30, [](CLI::App& app) {
     sub->add_option("--holdout", args->holdout, "the --holdout fraction of the fit to reproduce");
     sub->add_option("--seed", args->seed, "the --seed of the fit")->capture_default_str();
     sub->add_option("--on", args->on, "holdout | train | all (default: holdout with --holdout)");
-    sub->add_option("--theta-cap", args->theta_cap, "parallax cap in degrees (SPEC §2)")
+    sub->add_option("--theta-cap", args->theta_cap, "parallax cap in degrees (docs/model.md)")
         ->capture_default_str()
         ->check(lvst::tool::real_in(0.0, 89.9, "degrees"));  // the range render-btf takes
     sub->add_flag("--no-shadows", args->no_shadows, "render without cast shadows");

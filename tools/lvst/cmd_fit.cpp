@@ -1,7 +1,8 @@
 // `lvst fit DIR -o M.lvst [--layers N] [--heights B:T] [--brdf diffuse|lafortune] [--threads T]
-//  [--holdout F --seed S]`: fits an LVST to a BTF data set (SPEC §4, §7). With no options it
-// estimates the height range from the data's parallax and picks a layer count to match, and
-// says what it picked and why. Progress goes to stderr, a one-line summary to stdout.
+//  [--holdout F --seed S]`: fits an LVST to a BTF data set (docs/model.md, Fitting;
+// docs/fitting.md). With no options it estimates the height range from the data's parallax
+// and picks a layer count to match, and says what it picked and why. Progress goes to stderr,
+// a one-line summary to stdout.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -14,8 +15,8 @@
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/material_io.hpp>
 
 #include "commands.hpp"
 #include "tool_common.hpp"

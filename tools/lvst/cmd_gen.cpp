@@ -1,5 +1,5 @@
-// `lvst gen`: ground-truth BTF data sets (SPEC §7-8). Either a ray-traced preset of a true 3-D
-// material, or (--from) the model's rendering of a known LVST, for solver tests.
+// `lvst gen`: ground-truth BTF data sets (docs/groundtruth.md). Either a ray-traced preset of a
+// true 3-D material, or (--from) the model's rendering of a known LVST, for solver tests.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -10,8 +10,8 @@
 #include <CLI/CLI.hpp>
 
 #include <lvst/groundtruth/groundtruth.hpp>
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/material_io.hpp>
 
 #include "commands.hpp"
 #include "tool_common.hpp"

@@ -4,7 +4,8 @@
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/btf/ubo2014.hpp>
-#include <lvst/runtime/material_io.hpp>
+#include <lvst/io/material_folder.hpp>
+#include <lvst/io/packed_file.hpp>
 
 #include "commands.hpp"
 
@@ -13,12 +14,14 @@ namespace fs = std::filesystem;
 namespace {
 
 void print_material(const fs::path& path) {
-    const lvst::Material m = lvst::read_material(path);
-    std::printf("material   %s\n", path.string().c_str());
+    const bool packed = lvst::is_packed_material_file(path);
+    const lvst::Material m = packed ? lvst::read_packed_material(path) : lvst::read_material(path);
+    std::printf("material   %s%s\n", path.string().c_str(), packed ? " (packed)" : "");
     std::printf("size       %d x %d texels%s\n", m.width, m.height, m.tileable ? ", tileable" : "");
     std::printf("brdf       %s (%d channels per layer)\n",
                 std::string(lvst::brdf_model_name(m.brdf)).c_str(), m.channels());
-    std::printf("layers     %d\n", m.layer_count());
+    std::printf("layers     %d, mesh surface at height %+.3f%s\n", m.layer_count(),
+                lvst::mesh_surface_height(m), m.surface_height ? "" : " (the bottom layer)");
     for (int n = 0; n < m.layer_count(); ++n) {
         const auto a = m.layers[n].plane(lvst::Channel::A);
         double mean_a = 0;
@@ -73,12 +76,13 @@ void print_dataset(const fs::path& path) {
 }  // namespace
 
 LVST_COMMAND(50, [](CLI::App& app) {
-    auto* sub = app.add_subcommand("info", "describe a material (.lvst) or a BTF data set");
+    auto* sub =
+        app.add_subcommand("info", "describe a material (.lvst, .lvstpack) or a BTF data set");
     auto path = std::make_shared<std::string>();
-    sub->add_option("path", *path, "an .lvst folder or a data set folder")->required();
+    sub->add_option("path", *path, "an .lvst folder, a packed material or a data set")->required();
     sub->callback([path] {
         const fs::path p(*path);
-        if (fs::exists(p / "material.json"))
+        if (fs::exists(p / "material.json") || lvst::is_packed_material_file(p))
             print_material(p);
         else
             print_dataset(p);

@@ -1,6 +1,7 @@
 // `lvst render M.lvst -o IMG.png [--mesh plane|sphere|cylinder|torus|FILE.obj] [--light T,P]
-// [--camera T,P[,D]] [--size WxH] [--mode parallax|shells|fins|diffuse] [--fins]` (SPEC §7):
-// headless rendering through OSMesa with the GLSL library, PNG (or EXR) written atomically.
+// [--camera T,P[,D]] [--size WxH] [--mode parallax|shells|fins|diffuse] [--fins]`
+// (docs/integration.md, "Command line"): headless rendering through OSMesa with the GLSL
+// library, PNG (or EXR) written atomically.
 #include "commands.hpp"
 
 #ifdef LVST_HAVE_GL
@@ -13,12 +14,14 @@
 #include <string>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/gl_tools/gl_loader.hpp>
+#include <lvst/gl_tools/obj_mesh.hpp>
+#include <lvst/gl_tools/offscreen_context.hpp>
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
-#include <lvst/runtime/gl/offscreen_context.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
-#include <lvst/runtime/material_io.hpp>
 
 #include "tool_common.hpp"
 
@@ -140,9 +143,10 @@ void run_render(const RenderArgs& a) {
         setenv("LP_NUM_THREADS", std::to_string(tool::global_options().threads).c_str(), 1);
     }
     OffscreenContext context;
-    Renderer renderer(material, ro);
+    const GlApi gl = context.gl_api();
+    Renderer renderer(gl, material, ro);
     renderer.set_mesh(mesh);
-    Framebuffer fb(size.x, size.y, a.samples);
+    Framebuffer fb(gl, size.x, size.y, a.samples);
     fb.bind();
     glClearColor(a.background, a.background, a.background, 1.f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);

@@ -1,7 +1,8 @@
 // `lvst render-btf M.lvst --like DIR -o OUT`: one rectified image per sample of DIR, rendered
 // with the model, under the same relative file names and format, so the folders compare file
-// by file (SPEC §7). OUT also gets a btf.json, so it is a data set in its own right; its
-// "rendered_from" key marks the folder as this command's, the one kind of folder it replaces.
+// by file (README.md, "The command line"). OUT also gets a btf.json, so it is a data set in its
+// own right; its "rendered_from" key marks the folder as this command's, the one kind of folder
+// it replaces.
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -14,10 +15,10 @@
 #include <unistd.h>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/io/material_folder.hpp>
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
-#include <lvst/runtime/material_io.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 #include "commands.hpp"
 #include "tool_common.hpp"
@@ -35,7 +36,8 @@ struct RenderBtfOptions {
 };
 
 // Whether `folder` is empty or a previous render-btf output, the two kinds of existing
-// folder this command may replace (SPEC §7: nothing else existing is overwritten).
+// folder this command may replace (README.md, "The command line": nothing else existing is
+// overwritten).
 bool replaceable(const fs::path& folder) {
     std::error_code ec;
     if (fs::is_empty(folder, ec) && !ec) return true;
@@ -99,7 +101,7 @@ void render_into(const RenderBtfOptions& o, const lvst::Material& m,
                                e.incident_radiance = s.incident_radiance;
                                lvst::ValidityMask valid;
                                const lvst::RgbImage img =
-                                   lvst::render_rectified(m, s.directions(), e, 1, &valid);
+                                   lvst::render_rectified(m, s.directions(), e, {}, &valid);
                                clamped += static_cast<std::size_t>(
                                    std::count(valid.begin(), valid.end(), 0));
                                const fs::path file = out / s.file;
@@ -109,8 +111,8 @@ void render_into(const RenderBtfOptions& o, const lvst::Material& m,
                        });
     progress.end(std::to_string(set.samples.size()) + " images written to " + shown);
     if (const std::size_t c = clamped.load(); c > 0) {
-        // Say so when renders needed texels the material does not hold (SPEC §2): those
-        // pixels continue the layers' edges.
+        // Say so when renders needed texels the material does not hold (docs/model.md,
+        // "Layers beyond the window"): those pixels continue the layers' edges.
         const double share = 100.0 * double(c) /
                              (double(set.samples.size()) * double(m.width) * double(m.height));
         char line[200];

@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/material_io.hpp>
 #include <lvst/synth/coord_map.hpp>
 #include <lvst/synth/synthesize.hpp>
 

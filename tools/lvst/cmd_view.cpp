@@ -7,9 +7,10 @@
 #include <memory>
 #include <string>
 
+#include <lvst/gl_tools/obj_mesh.hpp>
+#include <lvst/gl_tools/viewer.hpp>
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/gl/viewer.hpp>
-#include <lvst/runtime/material_io.hpp>
 
 #include "tool_common.hpp"
 

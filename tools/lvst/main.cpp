@@ -1,5 +1,5 @@
-// The `lvst` command line (SPEC §7). Untrusted input errors arrive as lvst::InputError and are
-// printed as one line; the exit status is non-zero for every failure.
+// The `lvst` command line (README.md, "The command line"). Untrusted input errors arrive as
+// lvst::InputError and are printed as one line; the exit status is non-zero for every failure.
 #include <algorithm>
 #include <cstdio>
 #include <exception>

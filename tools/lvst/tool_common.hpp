@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <glm/vec2.hpp>
 
-#include <lvst/runtime/progress.hpp>
+#include <lvst/io/progress.hpp>
 
 namespace lvst::tool {
 

@@ -16,8 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 #include "btf_dataset_detail.hpp"
 

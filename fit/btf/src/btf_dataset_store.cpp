@@ -10,9 +10,9 @@
 
 #include <Imath/half.h>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 #include "btf_dataset_detail.hpp"
 

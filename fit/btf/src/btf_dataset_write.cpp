@@ -109,7 +109,8 @@ void write_sample_image(const fs::path& file, const RgbImage& linear, ColorSpace
     const int w = linear.width, h = linear.height;
 
     if (ext == ".exr") {
-        // Always linear half floats (SPEC §5: EXR is linear whatever `space` says).
+        // Always linear half floats (docs/datasets.md, "Pixel values": EXR is linear whatever
+        // `space` says).
         std::vector<Imath::half> halfs(linear.rgb.size());
         for (std::size_t i = 0; i < halfs.size(); ++i) halfs[i] = Imath::half(linear.rgb[i]);
         auto out = OIIO::ImageOutput::create(tmp.string());

@@ -19,8 +19,8 @@
 #pragma GCC diagnostic pop
 
 #include <lvst/fit/fitter.hpp>
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 namespace lvst::fit {
 

@@ -8,9 +8,9 @@
 #include <numeric>
 #include <string>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 namespace lvst::fit {
 
@@ -149,7 +149,7 @@ EvaluationReport evaluate_material(const Material& m, const btf::SampleSource& s
                                           std::to_string(source.width) + "x" +
                                           std::to_string(source.height));
     const ImagePredictor render = [&](std::size_t k, std::span<float> rgb, ValidityMask* valid) {
-        const RgbImage image = render_rectified(m, source.directions[k], options, 1, valid);
+        const RgbImage image = render_rectified(m, source.directions[k], options, {}, valid);
         std::copy(image.rgb.begin(), image.rgb.end(), rgb.begin());
     };
     return evaluate_predictor(render, source, subset, threads, progress, "evaluate");

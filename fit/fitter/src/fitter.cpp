@@ -23,10 +23,10 @@
 
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fit_gradient.hpp>
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
-#include <lvst/runtime/parallel.hpp>
 #include <lvst/runtime/sampling.hpp>
 
 namespace lvst::fit {
@@ -134,7 +134,8 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------
-// What one sample says about texel q of layer n, from the current model (SPEC §4):
+// What one sample says about texel q of layer n, from the current model (docs/model.md,
+// Fitting):
 //   measured   Lo at the rectified pixel p the texel is looked at from (see FitLookup)
 //   above      sum_{m<n} Ll_m prod_{j<m} a_j    (contributions of the layers above)
 //   T          prod_{m<n} a_m                   (visibility of layer n, Eq. 7)
@@ -294,7 +295,8 @@ private:
     // Each pixel of a sample is itself a ray through the (bilinearly sampled) layers, so a
     // bilinear lookup of the image between pixels blurs by up to a [1/4 1/2 1/4] tent at half
     // pixel shifts; the cubic keeps the fitted texture sharp. Taps beyond a non-tileable
-    // border are clamped (the footprint's validity is decided by the inner 2x2, as in SPEC §2).
+    // border are clamped (the footprint's validity is decided by the inner 2x2, as in
+    // docs/model.md, Sampling).
     glm::vec3 sample_catmull_rom(const float* image, glm::vec2 p) const {
         const int w = source_.width, h = source_.height;
         const float fx0 = std::floor(p.x), fy0 = std::floor(p.y);

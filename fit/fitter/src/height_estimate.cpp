@@ -12,8 +12,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/direction.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 namespace lvst::fit {
 

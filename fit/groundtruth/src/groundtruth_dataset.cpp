@@ -16,8 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include <lvst/groundtruth/groundtruth.hpp>
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 
 namespace lvst::groundtruth {
 
@@ -370,7 +370,7 @@ btf::BtfDataset generate_model_dataset(const Material& material, const EvalOptio
         parallel_for(set.samples.size(), options.threads, 1, [&](std::size_t b, std::size_t e) {
             for (std::size_t k = b; k < e; ++k) {
                 const btf::BtfSample& s = set.samples[k];
-                const RgbImage img = render_rectified(material, s.directions(), eval, 1);
+                const RgbImage img = render_rectified(material, s.directions(), eval);
                 btf::write_sample_image(set.root / s.file, img, set.color_space);
                 const std::size_t d = done.fetch_add(1) + 1;
                 if (progress) progress->update(double(d));

@@ -12,9 +12,9 @@
 
 #include <glm/geometric.hpp>
 
+#include <lvst/io/parallel.hpp>
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/error.hpp>
-#include <lvst/runtime/parallel.hpp>
 #include <lvst/runtime/sampling.hpp>
 
 #include "groundtruth_scene.hpp"

@@ -112,7 +112,13 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_BRDF_LAFORTUNE " << (f.brdf == BrdfModel::Lafortune ? 1 : 0) << '\n'
         << "#define LVST_SHADOWS " << (f.shadows ? 1 : 0) << '\n'
         << "#define LVST_FINS " << (f.fins ? 1 : 0) << '\n'
-        << "#define LVST_SHELL_COVERAGE " << (f.shell_coverage ? 1 : 0) << '\n';
+        << "#define LVST_SHELL_COVERAGE " << (f.shell_coverage ? 1 : 0) << '\n'
+        << "#define LVST_VIEW_BINDING " << f.bindings.view_block << '\n'
+        << "#define LVST_OBJECT_BINDING " << f.bindings.object_block << '\n'
+        << "#define LVST_MATERIAL_BINDING " << f.bindings.material_block << '\n'
+        << "#define LVST_LAYERS_UNIT " << f.bindings.layers_unit << '\n'
+        << "#define LVST_FIN_SLICES_UNIT " << f.bindings.fin_slices_unit << '\n'
+        << "#define LVST_BASE_COLOR_UNIT " << f.bindings.base_color_unit << '\n';
     return out.str();
 }
 

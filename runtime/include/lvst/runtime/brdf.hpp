@@ -1,6 +1,6 @@
 #pragma once
-// The per-texel reflectance of SPEC §3: the diffuse and the one-lobe diagonal Lafortune BRDFs,
-// evaluated in the frame of the texel's normal. These inline functions are the single
+// The per-texel reflectance of docs/model.md, BRDF: the diffuse and the one-lobe diagonal Lafortune
+// BRDFs, evaluated in the frame of the texel's normal. These inline functions are the single
 // definition used by the CPU model, the fitter's forward model and (transcribed) the GLSL
 // library; tests hold them together.
 #include <cmath>
@@ -42,8 +42,8 @@ inline glm::vec3 to_normal_frame(const glm::vec3& n, const glm::vec3& w) {
     return {glm::dot(t, w), glm::dot(b, w), glm::dot(n, w)};
 }
 
-// max(0, base)^k without the traps of pow near 0 (SPEC §4): 0 for base <= tiny, and exp/log
-// otherwise so large exponents underflow to 0 instead of producing denormal storms or NaN.
+// max(0, base)^k without the traps of pow near 0 (docs/model.md, BRDF): 0 for base <= tiny, and
+// exp/log otherwise so large exponents underflow to 0 instead of producing denormal storms or NaN.
 inline float lafortune_lobe_power(float base, float k) {
     constexpr float kTiny = 1e-12f;
     return base > kTiny ? std::exp(k * std::log(base)) : 0.f;
@@ -67,7 +67,7 @@ inline glm::vec3 evaluate_brdf(BrdfModel model, const TexelParams& p, const glm:
     return p.kd + p.ks * lafortune_lobe(p, i, o);
 }
 
-// The layer radiance Ll = f * (Li_n + Ld) * max(0, N.wi) of SPEC §3.
+// The layer radiance Ll = f * (Li_n + Ld) * max(0, N.wi) of docs/model.md, Rendering.
 inline glm::vec3 layer_radiance(BrdfModel model, const TexelParams& p, const glm::vec3& wi,
                                 const glm::vec3& wo, float light_reaching) {
     const glm::vec3 n = p.normal();

@@ -1,5 +1,6 @@
 #pragma once
-// Directions in the tangent frame of SPEC §1: X = +column, Y = +row, Z = out of the surface.
+// Directions in the tangent frame of docs/model.md, Conventions: X = +column, Y = +row, Z = out of
+// the surface.
 #include <cmath>
 #include <numbers>
 
@@ -16,8 +17,8 @@ inline glm::vec3 direction_from_degrees(float theta_deg, float phi_deg) {
     return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
 }
 
-// The parallax per unit height, t(w) = (w.x/w.z, w.y/w.z) (SPEC §2), with |t| capped at
-// tan(theta_cap) so that grazing directions stay finite.
+// The parallax per unit height, t(w) = (w.x/w.z, w.y/w.z) (docs/model.md, Parallax), with |t|
+// capped at tan(theta_cap) so that grazing directions stay finite.
 inline glm::vec2 parallax_per_height(const glm::vec3& w, float theta_cap_deg) {
     const float max_len = std::tan(theta_cap_deg * kDegToRad);
     const float z = std::fmax(w.z, 1e-6f);

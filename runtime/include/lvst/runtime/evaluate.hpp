@@ -1,10 +1,10 @@
 #pragma once
-// THE evaluation of the LVST model (SPEC §2-3). Every other part of the toolkit (the fitter's
+// THE evaluation of the LVST model (docs/model.md). Every other part of the toolkit (the fitter's
 // forward model, render-btf, the CPU reference renderer, the GLSL tests) calls this, so there
 // is one definition of parallax, sampling, shadowing, BRDF and compositing.
 //
 // For a rectified pixel p and directions (wi, wo):
-//   layer n is seen at q_n = p + h_n t(wo)                      (parallax, SPEC §2)
+//   layer n is seen at q_n = p + h_n t(wo)                      (docs/model.md, Parallax)
 //   light reaching it  Li_n = Li * prod_{m<n} a_m(q_n + (h_m - h_n) t(wi))  (shadows)
 //   Ll_n = f_n(wi, wo) (Li_n + Ld_n) max(0, N_n . wi)
 //   Lo   = sum_n Ll_n(q_n) prod_{m<n} a_m(q_m)
@@ -17,17 +17,18 @@
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/image.hpp>
 #include <lvst/runtime/material.hpp>
+#include <lvst/runtime/parallel_hook.hpp>
 
 namespace lvst {
 
 struct EvalOptions {
     bool shadows = true;              // layers above attenuate the light (off while fitting)
-    float theta_cap_deg = 85.f;       // |t(w)| is capped at tan(cap) (SPEC §2)
+    float theta_cap_deg = 85.f;       // |t(w)| is capped at tan(cap) (docs/model.md)
     float incident_radiance = 1.f;    // Li of the sample
 };
 
-// What each layer contributes along one ray; the fitter's per-layer quantities (SPEC §4) are
-// formed from these.
+// What each layer contributes along one ray; the fitter's per-layer quantities (docs/model.md,
+// Fitting) are formed from these.
 struct LayerTerms {
     glm::vec3 reflected{0.f};       // Ll_n at the layer's view-warped position
     float attenuation = 1.f;        // a_n sampled there
@@ -56,8 +57,15 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
                        glm::vec2 p, std::span<LayerTerms> terms = {});
 
 // Renders the rectified image of the material for one direction pair (pixel (x, y) is the ray
-// through texel position (x, y)), in parallel over rows. `valid` (optional) receives the mask.
+// through texel position (x, y)), split over rows by `parallel` (empty: on this thread).
+// `valid` (optional) receives the mask. The result does not depend on the split.
 RgbImage render_rectified(const Material& m, const DirectionPair& dirs, const EvalOptions& options,
-                          int threads = 0, ValidityMask* valid = nullptr);
+                          const ParallelFor& parallel = {}, ValidityMask* valid = nullptr);
+
+// Rows [first_row, end_row) of the same image into `image` (m.width x m.height) and `valid`
+// (null, or pixel_count() entries): for callers that schedule rows themselves.
+void render_rectified_rows(const Material& m, const RayGeometry& g, const EvalOptions& options,
+                           int first_row, int end_row, RgbImage& image,
+                           ValidityMask* valid = nullptr);
 
 }  // namespace lvst

@@ -1,6 +1,6 @@
 #pragma once
 // A plain interleaved linear-RGB float image, the currency between the model, the data sets and
-// the tools. Row 0 is the first row stored in a file (SPEC §1).
+// the tools. Row 0 is the first row stored in a file (docs/model.md, Conventions).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -21,7 +21,8 @@ struct RgbImage {
     }
 };
 
-// Per-pixel validity (1 = the pixel's footprint stayed inside the material, SPEC §2).
+// Per-pixel validity (1 = the pixel's footprint stayed inside the material, docs/model.md,
+// Sampling).
 using ValidityMask = std::vector<std::uint8_t>;
 
 }  // namespace lvst

@@ -1,7 +1,8 @@
 #pragma once
 // The LVST material: a stack of layers, each a set of per-texel parameter planes stored as
 // structure-of-arrays (one float plane per parameter, row-major, width*height values), so that
-// loops over texels vectorise and every plane exports straight to an image channel (SPEC §3, §6).
+// loops over texels vectorise and every plane exports straight to an image channel (docs/model.md,
+// docs/format.md).
 #include <array>
 #include <cstddef>
 #include <optional>
@@ -75,6 +76,9 @@ struct Material {
                                 // to its edge and are reported as invalid
     BrdfModel brdf = BrdfModel::Diffuse;
     std::vector<Layer> layers;  // layers[0] is the top layer (n = 1); heights strictly decrease
+    // Where a mesh's surface lies in the stack, in the heights' units (texels above the
+    // capture's reference plane); unset: the bottom layer (see mesh_surface_height()).
+    std::optional<float> surface_height;
     FitInfo fit;
 
     // Texels of the window (each layer holds at least these; see Layer::texel_count()).
@@ -96,13 +100,24 @@ struct Material {
                            bool tileable, std::span<const TexelRect> extents = {});
 };
 
+// The height at which renderers put the mesh surface: Material::surface_height if set, else
+// the bottom layer's height, so that the whole volume stands on the mesh. Heights are
+// measured from the plane the capture was rectified to (a fitted weave may lie 8-10 texels
+// above it); drawing them from the mesh instead would shift every lookup by that much.
+float mesh_surface_height(const Material& m);
+
 // The same material with every layer cut to the window (what synthesis and tiling use: the
 // region every layer holds).
 Material crop_to_window(const Material& m);
 
-// Throws InputError (naming `what`) when the material breaks the model's invariants: sizes,
-// extents (containing the window; equal to it when tileable), plane lengths, heights not strictly decreasing, a out of [0,1], bottom layer not opaque,
-// non-finite values, |N.xy| > 1.
+// The first way the material breaks the model's invariants, in words ("layer 2: channel a
+// holds a non-finite value"), or an empty string when it keeps them all: sizes, extents
+// (containing the window; equal to it when tileable), plane lengths, heights not strictly
+// decreasing, a out of [0, 1], bottom layer not opaque, non-finite values, |N.xy| > 1.
+// Never throws (beyond std::bad_alloc for the message).
+std::string material_problem(const Material& m);
+
+// Throws InputError "<what>: <material_problem(m)>" when the material breaks an invariant.
 void validate(const Material& m, const std::string& what);
 
 // Rounds every parameter to the nearest half float, as stored in `.lvst` files.

@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/material.hpp>
-#include <lvst/runtime/progress.hpp>
 #include <lvst/synth/coord_map.hpp>
 
 namespace lvst::synth {

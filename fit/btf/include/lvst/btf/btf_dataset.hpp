@@ -1,6 +1,6 @@
 #pragma once
-// BTF data sets (SPEC §5): the UBO2003 layout (a folder per view, or the same names flat; .jpg,
-// .png or .exr; angles parsed from the names) and the toolkit's own btf.json manifest.
+// BTF data sets (docs/datasets.md): the UBO2003 layout (a folder per view, or the same names
+// flat; .jpg, .png or .exr; angles parsed from the names) and the toolkit's own btf.json manifest.
 // Opening a data set parses and validates everything but decodes no pixels; SampleStore keeps
 // all images resident in their compact form (8-bit or half) so a paper-scale set (192x192,
 // 10,000 images) fits in ~1.1 GB, and decodes one sample to linear floats on demand.
@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/image.hpp>
-#include <lvst/runtime/progress.hpp>
 
 namespace lvst::btf {
 

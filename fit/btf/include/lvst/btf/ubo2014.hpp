@@ -52,7 +52,8 @@ public:
     const std::string& measurement_setup() const { return setup_; }
     float pixels_per_mm() const { return ppmm_; }
 
-    // Directions in the toolkit's degrees (SPEC §1): theta from Z in [0, 90), phi in [0, 360).
+    // Directions in the toolkit's degrees (docs/model.md, Conventions): theta from Z in [0, 90),
+    // phi in [0, 360).
     // The same light directions serve every view (the file stores them once per view; they
     // must agree in count, and the first view's list is used).
     const std::vector<std::pair<float, float>>& view_directions_deg() const { return view_dirs_; }

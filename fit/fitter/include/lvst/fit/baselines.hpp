@@ -1,5 +1,5 @@
 #pragma once
-// What an LVST is measured against (`lvst eval --baselines`, SPEC §7; docs/fitting.md,
+// What an LVST is measured against (`lvst eval --baselines`; docs/fitting.md,
 // "Evaluation and baselines"): on the same evaluation images and with the same whole-image
 // error figures as evaluate_material(),
 //   kNN       the raw training BTF, interpolated between directions: the k nearest training
@@ -24,10 +24,10 @@
 
 #include <lvst/btf/sample_source.hpp>
 #include <lvst/fit/evaluation.hpp>
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
-#include <lvst/runtime/progress.hpp>
 
 namespace lvst::fit {
 

@@ -1,11 +1,12 @@
 #pragma once
 // Error of a material (or of any other predictor of BTF images, see baselines.hpp) against a
-// set of BTF samples. SPEC §2: error figures are over every pixel of the images; only pixels
-// the data set itself marks as never measured (SampleSource::masks) are left out. A pixel whose
-// render needed a lookup outside what the layers hold (a non-tileable material seen obliquely)
-// still counts with the value the runtime gives it (clamped to the layer's edge): that is what
-// a user sees. How many pixels were fully valid is reported as the coverage, and the figure over
-// those pixels alone is kept apart (EvaluationReport::valid_only), named as such.
+// set of BTF samples. docs/model.md, "Layers beyond the window": error figures are over every
+// pixel of the images; only pixels the data set itself marks as never measured
+// (SampleSource::masks) are left out. A pixel whose render needed a lookup outside what the
+// layers hold (a non-tileable material seen obliquely) still counts with the value the runtime
+// gives it (clamped to the layer's edge): that is what a user sees. How many pixels were fully
+// valid is reported as the coverage, and the figure over those pixels alone is kept apart
+// (EvaluationReport::valid_only), named as such.
 //
 // RMSE in linear units; PSNR on 8-bit sRGB codes at full resolution and at half resolution
 // (both images box-filtered 2x2 in linear RGB first, which forgives sub-texel misalignment and
@@ -17,9 +18,9 @@
 #include <vector>
 
 #include <lvst/btf/sample_source.hpp>
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
-#include <lvst/runtime/progress.hpp>
 
 namespace lvst::fit {
 

@@ -1,6 +1,6 @@
 #pragma once
-// The LVST fitter (the paper's Section 4 and Appendix A; SPEC §4). docs/fitting.md explains
-// the choices below and where they depart from the paper.
+// The LVST fitter (the paper's Section 4 and Appendix A; docs/model.md, Fitting).
+// docs/fitting.md explains the choices below and where they depart from the paper.
 //
 // Layers start transparent and black. Each sweep visits the layers from the deepest up:
 //   first sweep: the layer is made opaque and its BRDF and normal fitted (incremental
@@ -24,10 +24,10 @@
 #include <vector>
 
 #include <lvst/btf/sample_source.hpp>
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/texel_rect.hpp>
-#include <lvst/runtime/progress.hpp>
 
 namespace lvst::fit {
 
@@ -83,8 +83,8 @@ struct FitOptions {
     bool lafortune_diffuse_first = true;  // Lafortune: the first sweep solves Kd and N only
     bool shadowed_refit = true;           // after unshadowed sweeps only: refit every BRDF with
                                           // shadows on before Eq. 14
-    float theta_cap_deg = 85.f;    // parallax cap t(w) (SPEC §2, the runtime's default); samples
-                                   // beyond it are left out
+    float theta_cap_deg = 85.f;    // parallax cap t(w) (docs/model.md, Parallax; the runtime's
+                                   // default); samples beyond it are left out
     float min_visibility = 0.05f;  // samples with T_n below this get no weight (never divided by)
     FitLookup lookup = FitLookup::NearestPixel;
     bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)

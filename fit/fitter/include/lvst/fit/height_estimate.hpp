@@ -2,11 +2,11 @@
 // Defaults for a capture nobody described: real captures come with no thickness, so the height
 // range of the material is estimated from the data itself, from parallax. A point at height h
 // seen at pixel q of a near-normal reference view r appears in view k under the same light at
-// q - h d, d = t(wo_k) - t(wo_r) (SPEC §2). For every candidate h each view is shifted back by
-// h d and compared with the reference by windowed normalised cross correlation (NCC). Each pair
-// picks, per reference pixel, its best h; a pixel votes for the height on which enough distinct
-// views agree; robust percentiles of the votes give the range. A layer count is then chosen to
-// match (see choose_layer_count).
+// q - h d, d = t(wo_k) - t(wo_r) (docs/model.md, Parallax). For every candidate h each view is
+// shifted back by h d and compared with the reference by windowed normalised cross correlation
+// (NCC). Each pair picks, per reference pixel, its best h; a pixel votes for the height on which
+// enough distinct views agree; robust percentiles of the votes give the range. A layer count is
+// then chosen to match (see choose_layer_count).
 //
 // Real captures are windows onto a larger sample whose relief can be a large part of the window
 // (pile, moss, stalks: 2-17 texels on 64-128 texel windows, views to 75 degrees). Hence:

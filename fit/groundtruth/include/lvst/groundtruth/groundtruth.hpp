@@ -1,14 +1,15 @@
 #pragma once
-// Ground truth the toolkit makes for itself (SPEC §8): a small ray tracer of TRUE 3-D materials
-// (fibres, stones, woven tubes over a textured base, with real parallax, occlusion and cast
-// shadows), rectified to the reference plane exactly as SPEC §2 says. Its images are not made by
-// the LVST model, so fitting them is a real test of the fitter; the test scenes `plane` and
-// `holes` are exactly representable by the model and hold the two definitions together.
+// Ground truth the toolkit makes for itself (docs/groundtruth.md): a small ray tracer of TRUE
+// 3-D materials (fibres, stones, woven tubes over a textured base, with real parallax, occlusion
+// and cast shadows), rectified to the reference plane exactly as docs/model.md, Parallax, says.
+// Its images are not made by the LVST model, so fitting them is a real test of the fitter; the
+// test scenes `plane` and `holes` are exactly representable by the model and hold the two
+// definitions together.
 //
-// Conventions (SPEC §1-2): heights in texel units along +Z, the reference plane is z = 0 (the
-// base of every preset). Pixel (x, y) of a rectified image is the parallel-projection camera ray
-// travelling along -wo that meets z = 0 at (x, y) (texel centres at integer positions); it
-// crosses height h at (x, y) + h t(wo).
+// Conventions (docs/model.md, Conventions and Parallax): heights in texel units along +Z, the
+// reference plane is z = 0 (the base of every preset). Pixel (x, y) of a rectified image is the
+// parallel-projection camera ray travelling along -wo that meets z = 0 at (x, y) (texel centres
+// at integer positions); it crosses height h at (x, y) + h t(wo).
 //
 // Captures (CaptureMode): a TILE is a scene periodic with the image size, so its data set is
 // tileable. A WINDOW is how real samples are photographed: the image is a window onto a larger
@@ -36,11 +37,11 @@
 #include <glm/vec3.hpp>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/image.hpp>
 #include <lvst/runtime/material.hpp>
-#include <lvst/runtime/progress.hpp>
 
 namespace lvst::groundtruth {
 
@@ -72,7 +73,7 @@ std::optional<CaptureMode> capture_mode_from_name(std::string_view name);  // ti
 std::string_view capture_mode_name(CaptureMode mode);
 
 // The most oblique direction a window's margin is built for: beyond it |t(w)| grows without
-// bound (SPEC §2 asks for a cap; 85 degrees is its default).
+// bound (docs/model.md, Parallax, caps it; 85 degrees is the default cap).
 inline constexpr float kMaxReachThetaDeg = 85.f;
 
 // Geometry parameters; an empty optional takes the preset's default (see PresetInfo and

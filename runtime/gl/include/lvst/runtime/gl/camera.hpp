@@ -21,14 +21,14 @@ Camera perspective_camera(glm::vec3 eye, glm::vec3 target, glm::vec3 up, float f
 Camera orthographic_camera(glm::vec3 toward_camera, glm::vec3 target, glm::vec3 up,
                            float half_height, float aspect, float depth_range);
 
-// The shear-warp camera of SPEC §2 for the plane mesh (make_plane): a parallel projection
-// along -wo onto the plane z = 0 itself, so that framebuffer pixel (x, y) of a W x H target
-// (y = 0 the bottom row) is the ray meeting the reference plane at texel position (x, y) of a
-// W x H material: exactly the pixels of lvst::render_rectified. `wo.z` must be > 0.
+// The shear-warp camera of docs/model.md, Parallax, for the plane mesh (make_plane): a parallel
+// projection along -wo onto the plane z = 0 itself, so that framebuffer pixel (x, y) of a W x H
+// target (y = 0 the bottom row) is the ray meeting the reference plane at texel position (x, y) of
+// a W x H material: exactly the pixels of lvst::render_rectified. `wo.z` must be > 0.
 Camera rectified_camera(glm::vec3 wo, float depth_range = 4.f);
 
 // A camera on the bounding sphere `bounds` (xyz centre, w radius) of a mesh, looking at its
-// centre from direction (theta, phi) in degrees (SPEC §1 convention in world coordinates, so
+// centre from direction (theta, phi) in degrees (docs/model.md convention in world coordinates, so
 // for the plane mesh it is the material's tangent frame). distance <= 0: orthographic, framing
 // the sphere; otherwise perspective from `distance` bounding radii.
 Camera orbit_camera(glm::vec4 bounds, float theta_deg, float phi_deg, float distance, float aspect);

@@ -1,11 +1,11 @@
 #pragma once
 // Meshes for LVST rendering: indexed triangles with a per-vertex tangent frame (T = dP/du
 // direction, B = tangent.w * cross(N, T) = dP/dv direction), which is the tangent frame of
-// SPEC §1 (X = +column = u, Y = +row = v, Z = normal). Texture coordinates count tiles: uv = 1
-// is one copy of the material, so a tileable material repeats by plain texture wrap.
-// Procedural primitives, OBJ loading, shell and fin geometry. No GL needed.
+// docs/model.md, Conventions (X = +column = u, Y = +row = v, Z = normal). Texture coordinates count
+// tiles: uv = 1 is one copy of the material, so a tileable material repeats by plain texture wrap.
+// Procedural primitives, shell and fin geometry. No GL needed.
 #include <cstdint>
-#include <filesystem>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -36,13 +36,9 @@ MeshData make_cylinder(glm::vec2 tiles = {6.f, 2.f}, int segments = 96, int stac
 // Torus around +Z with radii `major`, `minor`; u around the axis, v around the tube.
 MeshData make_torus(glm::vec2 tiles = {8.f, 2.f}, int segments = 96, int sides = 32,
                     float major = 1.f, float minor = 0.4f);
-// A Wavefront OBJ (through tinyobjloader), texture coordinates scaled by `tiles`; normals are
-// computed when the file has none, tangents always. Throws InputError naming the file when it
-// cannot be read, has no triangles or no texture coordinates.
-MeshData load_obj(const std::filesystem::path& file, glm::vec2 tiles = {1.f, 1.f});
-// "plane" | "sphere" | "cylinder" | "torus" or a path to an .obj; `tiles` = (0, 0) keeps each
-// one's default tiling. Throws InputError for anything else.
-MeshData make_named_mesh(std::string_view name_or_path, glm::vec2 tiles = {0.f, 0.f});
+// "plane" | "sphere" | "cylinder" | "torus" with `tiles` (or, for (0, 0), each one's default
+// tiling); nullopt for any other name (OBJ files: lvst/gl_tools/obj_mesh.hpp).
+std::optional<MeshData> make_primitive_mesh(std::string_view name, glm::vec2 tiles = {0.f, 0.f});
 
 // Per-vertex tangents from positions, normals and uvs (per-triangle dP/du, dP/dv accumulated,
 // Gram-Schmidt against N, handedness from dP/dv). Vertices without a usable gradient get any

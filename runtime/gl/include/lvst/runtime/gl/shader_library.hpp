@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include <lvst/runtime/gl/bindings.hpp>
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::gl {
@@ -45,6 +46,7 @@ struct ShaderFeatures {
     bool shadows = true;                  // LVST_SHADOWS
     bool fins = false;                    // LVST_FINS
     bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
+    Bindings bindings;                    // LVST_*_BINDING, LVST_*_UNIT
 
     static ShaderFeatures of(const Material& m) {
         ShaderFeatures f;

@@ -1,0 +1,60 @@
+#pragma once
+// The uniform blocks of lvst_common.glsl as C++ structs, std140 layout asserted at compile time
+// (and checked against the GL linker's offsets by the GL tests), split by how often they change:
+//   LvstView      once per view (camera and light)
+//   LvstObject    once per drawn object (its transform, the mesh's scale, fin fading)
+//   LvstMaterial  once per material (sizes, parallax cap, layer heights)
+// An engine fills these and uploads them into its own uniform buffers (memcpy of
+// upload_size bytes), bound to the binding points of Bindings; no GL in this header.
+#include <cstddef>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
+
+#include <lvst/runtime/gl/shader_library.hpp>
+
+namespace lvst::gl {
+
+struct LvstViewBlock {
+    glm::mat4 view_proj{1.f};                 // world -> clip
+    glm::vec4 camera{0.f, 0.f, 1.f, 0.f};     // w = 1: position; w = 0: unit direction to camera
+    glm::vec4 light_dir{0.f, 0.f, 1.f, 0.f};  // xyz: unit world direction toward the light
+    glm::vec4 light_radiance{1.f};            // rgb: incident radiance Li
+};
+static_assert(offsetof(LvstViewBlock, view_proj) == 0);
+static_assert(offsetof(LvstViewBlock, camera) == 64);
+static_assert(offsetof(LvstViewBlock, light_dir) == 80);
+static_assert(offsetof(LvstViewBlock, light_radiance) == 96);
+static_assert(sizeof(LvstViewBlock) == 112);
+
+struct LvstObjectBlock {
+    glm::mat4 model{1.f};          // object -> world
+    glm::mat4 normal_matrix{1.f};  // inverse transpose of model (its upper 3x3 is used)
+    // x: object units per texel of height (mesh scale times the engine's height scale),
+    // y: unused, z, w: the |N.V| range over which fins fade (visible below z, gone above w)
+    glm::vec4 params{1.f, 0.f, 0.25f, 0.55f};
+};
+static_assert(offsetof(LvstObjectBlock, model) == 0);
+static_assert(offsetof(LvstObjectBlock, normal_matrix) == 64);
+static_assert(offsetof(LvstObjectBlock, params) == 128);
+static_assert(sizeof(LvstObjectBlock) == 144);
+
+struct LvstMaterialBlock {
+    glm::vec4 size{1.f};    // (width, height, 1/width, 1/height) of the window in texels
+    glm::vec4 extent{0.f};  // xy: window position of the slices' texel (0, 0); zw: 1 / their size
+    glm::vec4 params{0.f};  // x: tan(theta cap) capping |t(w)|; yzw unused
+    // x: the height of layer n above the mesh surface, in texels (see mesh_surface_height()),
+    // n = 0 the top layer. std140 gives every array element a 16-byte stride.
+    glm::vec4 layer_height[kMaxShaderLayers]{};
+    // Bytes to upload for a material of `layers` layers (the GLSL array has LVST_LAYER_COUNT).
+    static constexpr std::size_t upload_size(int layers) {
+        return offsetof(LvstMaterialBlock, layer_height) + 16 * static_cast<std::size_t>(layers);
+    }
+};
+static_assert(offsetof(LvstMaterialBlock, size) == 0);
+static_assert(offsetof(LvstMaterialBlock, extent) == 16);
+static_assert(offsetof(LvstMaterialBlock, params) == 32);
+static_assert(offsetof(LvstMaterialBlock, layer_height) == 48);
+static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
+
+}  // namespace lvst::gl

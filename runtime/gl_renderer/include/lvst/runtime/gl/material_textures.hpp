@@ -1,0 +1,46 @@
+#pragma once
+// The GL textures of one material, uploaded from texture_layout.hpp's data through the
+// application's GL functions (GlApi). Needs a current GL context.
+#include <vector>
+
+#include <lvst/runtime/gl/bindings.hpp>
+#include <lvst/runtime/gl/fin_slices.hpp>
+#include <lvst/runtime/gl/gl_api.hpp>
+#include <lvst/runtime/gl/texture_layout.hpp>
+#include <lvst/runtime/image.hpp>
+#include <lvst/runtime/material.hpp>
+#include <lvst/runtime/texel_rect.hpp>
+
+namespace lvst::gl {
+
+// Owns the GL textures of one material. Move-only; deletes its textures on destruction (the
+// context must still be current then).
+class MaterialTextures {
+public:
+    MaterialTextures() = default;
+    // Uploads the layers, the baseline colour and (when `fins` is non-null) the fin slices.
+    MaterialTextures(const GlApi& gl, const Material& m, TextureFormat format,
+                     const FinSlices* fins);
+    ~MaterialTextures();
+    MaterialTextures(MaterialTextures&& other) noexcept;
+    MaterialTextures& operator=(MaterialTextures&& other) noexcept;
+    MaterialTextures(const MaterialTextures&) = delete;
+    MaterialTextures& operator=(const MaterialTextures&) = delete;
+
+    unsigned layers() const { return layers_; }          // GL_TEXTURE_2D_ARRAY, unit 0
+    unsigned fin_slices() const { return fin_slices_; }  // GL_TEXTURE_2D_ARRAY, unit 1 (or 0)
+    unsigned base_color() const { return base_color_; }  // GL_TEXTURE_2D, unit 2
+    // texture_extent() of the material: what lvst_layers covers (the shaders' lvst_extent).
+    const TexelRect& extent() const { return extent_; }
+    // Binds the three textures to the units of `bindings`.
+    void bind(const Bindings& bindings = {}) const;
+
+private:
+    void release();
+    GlApi api_;
+    const GlFunctionTable* gl_ = nullptr;
+    unsigned layers_ = 0, fin_slices_ = 0, base_color_ = 0;
+    TexelRect extent_;
+};
+
+}  // namespace lvst::gl

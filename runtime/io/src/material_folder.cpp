@@ -1,0 +1,246 @@
+#include <lvst/io/material_folder.hpp>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+#include <lvst/runtime/error.hpp>
+
+namespace lvst {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string layer_file_name(std::size_t index) {
+    char name[32];
+    std::snprintf(name, sizeof name, "layer_%02zu.exr", index);
+    return name;
+}
+
+// A name in the same parent folder that no concurrent writer uses.
+fs::path sibling_temp(const fs::path& target, const char* tag) {
+    static std::atomic<unsigned> counter{0};
+    const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    // Built by appending: GCC 12 reports a false -Wrestrict on chained "." + std::string.
+    std::string name(1, '.');
+    name.append(target.filename().string()).append(".").append(tag).append("-");
+    name.append(std::to_string(::getpid())).append("-").append(std::to_string(counter++));
+    return parent / name;
+}
+
+void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file) {
+    const int channels = m.channels();
+    const TexelRect& e = layer.extent;
+    // The display window is the material's window; the data window is what the layer holds,
+    // which for a capture window reaches beyond it (and may start at negative coordinates).
+    OIIO::ImageSpec spec(e.width, e.height, channels, OIIO::TypeDesc::HALF);
+    spec.x = e.x;
+    spec.y = e.y;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = m.width;
+    spec.full_height = m.height;
+    spec.channelnames.clear();
+    for (int c = 0; c < channels; ++c)
+        spec.channelnames.emplace_back(channel_name(static_cast<Channel>(c)));
+    spec.alpha_channel = -1;  // "a" is attenuation, not an alpha to premultiply by
+    spec.attribute("compression", "zip");
+    spec.attribute("lvst:height", layer.height);
+    // OIIO stamps EXRs with the current time unless DateTime is set; an empty one is not
+    // written, so the same material always gives the same bytes.
+    spec.attribute("DateTime", "");
+    // Interleave the SoA planes for the writer (it converts float -> half).
+    const std::size_t texels = layer.texel_count();
+    std::vector<float> pixels(texels * channels);
+    for (std::size_t t = 0; t < texels; ++t)
+        for (int c = 0; c < channels; ++c) pixels[t * channels + c] = layer.planes[c][t];
+    auto out = OIIO::ImageOutput::create(file.string());
+    if (!out || !out->open(file.string(), spec) ||
+        !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close())
+        throw InputError(file,
+                         "cannot write layer image: " + (out ? out->geterror() : OIIO::geterror()));
+}
+
+void read_layer_exr(const Material& m, Layer& layer, const fs::path& file) {
+    auto in = OIIO::ImageInput::open(file.string());
+    if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.full_width != m.width || spec.full_height != m.height || spec.full_x != 0 ||
+        spec.full_y != 0)
+        throw InputError(file, "layer image's display window is " +
+                                   std::to_string(spec.full_width) + "x" +
+                                   std::to_string(spec.full_height) + ", material.json says " +
+                                   std::to_string(m.width) + "x" + std::to_string(m.height));
+    layer.extent = {spec.x, spec.y, spec.width, spec.height};
+    if (!layer.extent.contains(m.window()))
+        throw InputError(file, "layer image's data window does not contain the display window");
+    if (spec.width > 16 * m.width + 4096 || spec.height > 16 * m.height + 4096)
+        throw InputError(file, "layer image's data window is implausibly large");
+    std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
+        throw InputError(file, "cannot read layer image: " + in->geterror());
+    for (int c = 0; c < m.channels(); ++c) {
+        const std::string name(channel_name(static_cast<Channel>(c)));
+        const int index = spec.channelindex(name);
+        if (index < 0) throw InputError(file, "missing channel '" + name + "'");
+        auto& plane = layer.planes[c];
+        plane.resize(layer.texel_count());
+        for (std::size_t t = 0; t < plane.size(); ++t)
+            plane[t] = pixels[t * spec.nchannels + index];
+    }
+}
+
+template <class T>
+T field(const json& j, const char* key, const fs::path& file) {
+    const auto it = j.find(key);
+    if (it == j.end()) throw InputError(file, std::string("missing field '") + key + "'");
+    try {
+        return it->get<T>();
+    } catch (const json::exception&) {
+        throw InputError(file, std::string("field '") + key + "' has the wrong type");
+    }
+}
+
+}  // namespace
+
+std::size_t material_parameter_bytes(const Material& m) { return m.stored_floats() * 2; }
+
+void write_material(const Material& m, const fs::path& folder) {
+    validate(m, folder.string());
+    if (fs::exists(folder) && !fs::exists(folder / "material.json"))
+        throw InputError(folder, "exists and is not an .lvst material folder; not overwriting it");
+
+    json doc;
+    doc["format"] = "lvst";
+    doc["version"] = kLvstFormatVersion;
+    doc["width"] = m.width;
+    doc["height"] = m.height;
+    doc["tileable"] = m.tileable;
+    doc["brdf"] = std::string(brdf_model_name(m.brdf));
+    doc["color_space"] = "linear";
+    doc["channels"] = json::array();
+    for (int c = 0; c < m.channels(); ++c)
+        doc["channels"].push_back(std::string(channel_name(static_cast<Channel>(c))));
+    doc["layers"] = json::array();
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        const TexelRect& e = m.layers[l].extent;
+        // The extent repeats the EXR's data window for readers that look at the JSON first.
+        doc["layers"].push_back({{"file", layer_file_name(l)},
+                                 {"height", m.layers[l].height},
+                                 {"extent", {e.x, e.y, e.width, e.height}}});
+    }
+    if (m.surface_height) doc["surface_height"] = *m.surface_height;
+    doc["fit"] = {{"source", m.fit.source},
+                  {"rmse", m.fit.rmse},
+                  {"psnr_srgb", m.fit.psnr_srgb},
+                  {"seconds", m.fit.seconds},
+                  {"samples", m.fit.samples}};
+
+    const fs::path temp = sibling_temp(folder, "tmp");
+    std::error_code ec;
+    try {
+        fs::create_directories(temp);
+        for (std::size_t l = 0; l < m.layers.size(); ++l)
+            write_layer_exr(m, m.layers[l], temp / layer_file_name(l));
+        std::ofstream json_out(temp / "material.json");
+        json_out << doc.dump(2) << "\n";
+        json_out.close();
+        if (!json_out) throw InputError(temp / "material.json", "cannot write");
+    } catch (...) {
+        fs::remove_all(temp, ec);
+        throw;
+    }
+    // Swap the finished folder in. A directory cannot replace a non-empty one by rename, so
+    // the old one is moved aside first and restored if the second rename fails.
+    fs::path backup;
+    if (fs::exists(folder)) {
+        backup = sibling_temp(folder, "old");
+        fs::rename(folder, backup, ec);
+        if (ec) {
+            const std::string why = ec.message();  // before the clean-up reuses ec
+            fs::remove_all(temp, ec);
+            throw InputError(folder, "cannot replace existing material: " + why);
+        }
+    }
+    fs::rename(temp, folder, ec);
+    if (ec) {
+        const std::string why = ec.message();
+        if (!backup.empty()) fs::rename(backup, folder, ec);
+        fs::remove_all(temp, ec);
+        throw InputError(folder, "cannot write material: " + why);
+    }
+    if (!backup.empty()) fs::remove_all(backup, ec);
+}
+
+Material read_material(const fs::path& folder) {
+    const fs::path json_file = folder / "material.json";
+    if (!fs::is_directory(folder))
+        throw InputError(folder, "not an .lvst material folder (no such directory)");
+    std::ifstream in(json_file);
+    if (!in) throw InputError(json_file, "cannot open (is this an .lvst folder?)");
+    json doc;
+    try {
+        doc = json::parse(in);
+    } catch (const json::exception& e) {
+        throw InputError(json_file, std::string("invalid JSON: ") + e.what());
+    }
+    if (doc.value("format", std::string()) != "lvst")
+        throw InputError(json_file, "not an lvst material (field 'format' is not \"lvst\")");
+    const int version = field<int>(doc, "version", json_file);
+    if (version > kLvstFormatVersion)
+        throw InputError(json_file, "format version " + std::to_string(version) +
+                                        " is newer than this build reads (" +
+                                        std::to_string(kLvstFormatVersion) + ")");
+    Material m;
+    m.width = field<int>(doc, "width", json_file);
+    m.height = field<int>(doc, "height", json_file);
+    m.tileable = field<bool>(doc, "tileable", json_file);
+    const auto brdf = brdf_model_from_name(field<std::string>(doc, "brdf", json_file));
+    if (!brdf) throw InputError(json_file, "field 'brdf' must be \"diffuse\" or \"lafortune\"");
+    m.brdf = *brdf;
+    if (m.width <= 0 || m.height <= 0 || m.width > 65536 || m.height > 65536)
+        throw InputError(json_file, "invalid size");
+    const json layers = field<json>(doc, "layers", json_file);
+    if (!layers.is_array() || layers.empty())
+        throw InputError(json_file, "field 'layers' must be a non-empty array");
+    for (const auto& entry : layers) {
+        Layer layer;
+        layer.height = field<float>(entry, "height", json_file);
+        const auto file = field<std::string>(entry, "file", json_file);
+        if (file.find("..") != std::string::npos || fs::path(file).is_absolute())
+            throw InputError(json_file, "layer file '" + file + "' must lie inside the folder");
+        read_layer_exr(m, layer, folder / file);
+        if (const auto it = entry.find("extent"); it != entry.end()) {
+            const TexelRect& e = layer.extent;
+            if (!it->is_array() || it->size() != 4 || *it != json{e.x, e.y, e.width, e.height})
+                throw InputError(
+                    json_file, "layer '" + file + "': extent disagrees with the EXR's data window");
+        }
+        m.layers.push_back(std::move(layer));
+    }
+    if (const auto it = doc.find("surface_height"); it != doc.end()) {
+        if (!it->is_number())
+            throw InputError(json_file, "field 'surface_height' must be a number (texels)");
+        m.surface_height = it->get<float>();
+    }
+    if (const auto it = doc.find("fit"); it != doc.end() && it->is_object()) {
+        m.fit.source = it->value("source", std::string());
+        m.fit.rmse = it->value("rmse", -1.0);
+        m.fit.psnr_srgb = it->value("psnr_srgb", -1.0);
+        m.fit.seconds = it->value("seconds", -1.0);
+        m.fit.samples = it->value("samples", std::size_t{0});
+    }
+    validate(m, folder.string());
+    return m;
+}
+
+}  // namespace lvst

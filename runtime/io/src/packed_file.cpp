@@ -1,0 +1,71 @@
+#include <lvst/io/packed_file.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <lvst/runtime/error.hpp>
+
+namespace lvst {
+
+namespace fs = std::filesystem;
+
+bool is_packed_material_file(const fs::path& file) {
+    std::FILE* f = std::fopen(file.string().c_str(), "rb");
+    if (!f) return false;
+    char magic[8] = {};
+    const bool ok = std::fread(magic, 1, 8, f) == 8 && std::memcmp(magic, "LVSTPACK", 8) == 0;
+    std::fclose(f);
+    return ok;
+}
+
+Material read_packed_material(const fs::path& file) {
+    std::error_code ec;
+    const auto size = fs::file_size(file, ec);
+    if (ec) throw InputError(file, "cannot read: " + ec.message());
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+    std::FILE* f = std::fopen(file.string().c_str(), "rb");
+    if (!f) throw InputError(file, "cannot open for reading");
+    const std::size_t got = std::fread(bytes.data(), 1, bytes.size(), f);
+    std::fclose(f);
+    if (got != bytes.size()) throw InputError(file, "read error");
+    Material m;
+    std::string detail;
+    const PackStatus s = unpack_material(bytes, m, &detail);
+    if (s != PackStatus::Ok) {
+        std::string message(pack_status_text(s));
+        if (!detail.empty()) message += ": " + detail;
+        throw InputError(file, message);
+    }
+    return m;
+}
+
+void write_packed_material(const Material& m, const fs::path& file, PackScalar scalar) {
+    std::vector<std::uint8_t> bytes;
+    try {
+        bytes = pack_material(m, scalar);
+    } catch (const std::exception& e) {
+        throw InputError(file, e.what());
+    }
+    std::mt19937_64 rng(std::random_device{}());
+    const fs::path temp = file.parent_path() /
+                          (file.filename().string() + ".tmp-" + std::to_string(rng() % 100000000));
+    std::FILE* f = std::fopen(temp.string().c_str(), "wb");
+    if (!f) throw InputError(file, "cannot create " + temp.filename().string());
+    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    const bool closed = std::fclose(f) == 0;
+    std::error_code ec;
+    if (!written || !closed) {
+        fs::remove(temp, ec);
+        throw InputError(file, "write error");
+    }
+    fs::rename(temp, file, ec);
+    if (ec) {
+        fs::remove(temp, ec);
+        throw InputError(file, "cannot replace: " + ec.message());
+    }
+}
+
+}  // namespace lvst
