@@ -17,16 +17,30 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <new>
 #include <random>
 #include <string>
 #include <vector>
 
+#include <lvst/gl_tools/gl_call_counter.hpp>
 #include <lvst/gl_tools/gl_loader.hpp>
 #include <lvst/gl_tools/obj_mesh.hpp>
 #include <lvst/gl_tools/offscreen_context.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
+
+// Every C++ allocation of the process is counted, to show what a draw costs beyond the GPU.
+namespace {
+std::size_t g_allocations = 0;
+}
+void* operator new(std::size_t size) {
+    ++g_allocations;
+    if (void* p = std::malloc(size ? size : 1)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace lvst;
 using namespace lvst::gl;
@@ -116,7 +130,8 @@ int main(int argc, char** argv) {
     }
     OffscreenContext context;
     const MeshData mesh = make_named_mesh(mesh_name);
-    const GlApi gl = context.gl_api();
+    // Through the counting loader: the per-draw line below reports what the renderer creates.
+    const GlApi gl = GlApi::load(counting_loader(OffscreenContext::proc_loader()));
     Framebuffer fb(gl, width, height);
     fb.bind();
     // The mesh fills most of the frame; light from the upper right.
@@ -182,6 +197,18 @@ int main(int argc, char** argv) {
             std::printf("%-10s %-20s %10.2f %8.2f\n", std::string(brdf_model_name(brdf)).c_str(),
                         cases[c].name, median(ms[c]), c == 0 ? 1.0 : median(ratio[c]));
         }
+        // Steady state of the last case: draws with nothing changed but the frame.
+        reset_gl_call_counts();
+        const std::size_t before = g_allocations;
+        constexpr int kCounted = 10;
+        for (int i = 0; i < kCounted; ++i) r.draw(cam, light);
+        const GlCallCounts counts = gl_call_counts();
+        std::printf("%-10s per draw: %.1f C++ allocations, %.1f GL objects created, %.1f storage "
+                    "(re)specified, %.1f block updates\n",
+                    std::string(brdf_model_name(brdf)).c_str(),
+                    double(g_allocations - before) / kCounted,
+                    double(counts.creations) / kCounted, double(counts.storage) / kCounted,
+                    double(counts.updates) / kCounted);
     }
     return 0;
 }

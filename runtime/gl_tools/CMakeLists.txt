@@ -20,6 +20,7 @@ target_include_directories(lvst_glad PUBLIC ${LVST_GLAD_DIR}/include)
 set_target_properties(lvst_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(lvst_gl_tools
+  src/gl_call_counter.cpp
   src/gl_loader.cpp
   src/obj_mesh.cpp
   src/offscreen_context.cpp

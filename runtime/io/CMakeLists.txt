@@ -1,6 +1,7 @@
 # lvst::io: the `.lvst` material folder through OpenImageIO, progress reporting and a oneTBB
 # thread pool (with the runtime's ParallelFor hook over it).
 add_library(lvst_io
+  src/image_file.cpp
   src/material_folder.cpp
   src/packed_file.cpp
   src/parallel.cpp

@@ -11,11 +11,10 @@
 #include <string>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
-
 #include <lvst/gl_tools/gl_loader.hpp>
 #include <lvst/gl_tools/obj_mesh.hpp>
 #include <lvst/gl_tools/offscreen_context.hpp>
+#include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/direction.hpp>
@@ -94,17 +93,10 @@ Material tufts_material(int size) {
 }
 
 void write_png(const fs::path& file, const std::vector<float>& rgba, int w, int h) {
-    std::vector<unsigned char> px(static_cast<std::size_t>(w) * h * 3);
-    for (std::size_t i = 0; i < px.size() / 3; ++i) {
-        for (int c = 0; c < 3; ++c) px[i * 3 + c] = linear_to_srgb8(rgba[i * 4 + c]);
-    }
-    const fs::path tmp = file.string() + ".tmp.png";
-    auto out = OIIO::ImageOutput::create(tmp.string());
-    if (!out || !out->open(tmp.string(), OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)) ||
-        !out->write_image(OIIO::TypeDesc::UINT8, px.data()) || !out->close()) {
-        throw InputError(file, "cannot write PNG");
-    }
-    fs::rename(tmp, file);
+    RgbImage image(w, h);
+    for (std::size_t i = 0; i < image.pixel_count(); ++i)
+        for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = rgba[i * 4 + c];
+    write_image(file, image);
     std::printf("wrote %s\n", file.string().c_str());
 }
 

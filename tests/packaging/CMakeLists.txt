@@ -44,3 +44,9 @@ if(TARGET lvst::gl_renderer AND TARGET lvst_sample_headless_render)
   set_tests_properties("package: an installed lvst serves a standalone consumer (runtime and GL)"
                        PROPERTIES TIMEOUT 600)
 endif()
+
+# The walkthrough in docs/integration.md shows the code the consumer test builds.
+add_test(NAME "package: the integration guide's code is the consumer sample's code"
+         COMMAND ${CMAKE_COMMAND} -DDOC=${PROJECT_SOURCE_DIR}/docs/integration.md
+                 -DSAMPLE_DIR=${PROJECT_SOURCE_DIR}/samples/engine_consumer
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_snippets.cmake)

@@ -11,12 +11,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 
-#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/gl_tools/gl_loader.hpp>
 #include <lvst/gl_tools/obj_mesh.hpp>
 #include <lvst/gl_tools/offscreen_context.hpp>
+#include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/error.hpp>
@@ -42,6 +43,7 @@ struct RenderArgs {
     bool fins = false;
     bool no_shadows = false;
     float height_scale = 1.f;
+    std::optional<float> surface_height;  // unset: the material's (mesh_surface_height)
     float background = 0.02f;
     float intensity = 1.f;
     int samples = 0;
@@ -90,6 +92,8 @@ void run_render(const RenderArgs& a) {
             throw InputError("--tiles '" + a.tiles + "': both counts must be positive");
         }
     }
+    if (a.surface_height && !std::isfinite(*a.surface_height))
+        throw InputError("--surface-height: must be a finite number of texels");
     if (!(a.height_scale >= 0.f) || !std::isfinite(a.height_scale)) {
         throw InputError("--height-scale: must be a finite number >= 0");
     }
@@ -110,6 +114,7 @@ void run_render(const RenderArgs& a) {
     }
     ro.shadows = !a.no_shadows;
     ro.height_scale = a.height_scale;
+    ro.surface_height = a.surface_height;
     ro.shell_coverage = a.shell_alpha == "coverage";
     if (a.shell_alpha != "blend" && a.shell_alpha != "coverage") {
         throw InputError("--shell-alpha '" + a.shell_alpha + "': expected blend or coverage");
@@ -164,8 +169,7 @@ void run_render(const RenderArgs& a) {
     for (std::size_t i = 0; i < img.pixel_count(); ++i) {
         for (int c = 0; c < 3; ++c) img.rgb[i * 3 + c] = rgba[i * 4 + c];
     }
-    btf::write_sample_image(out, img,
-                            ext == ".exr" ? btf::ColorSpace::Linear : btf::ColorSpace::Srgb);
+    write_image(out, img);
     auto progress = tool::make_progress();
     progress->note(
         "rendered " + out.string() + ": " + std::to_string(size.x) + "x" + std::to_string(size.y) +
@@ -196,6 +200,9 @@ LVST_COMMAND(70, [](CLI::App& app) {
     sub->add_flag("--no-shadows", args->no_shadows, "no shadows from the layers above");
     sub->add_option("--tiles", args->tiles,
                     "texture repeats U,V over the mesh (default: per mesh)");
+    sub->add_option("--surface-height", args->surface_height,
+                    "height (texels) of the stack that lies on the mesh (default: the material's "
+                    "surface_height, else its bottom layer)");
     sub->add_option("--height-scale", args->height_scale, "scales the height of shells and fins")
         ->capture_default_str();
     sub->add_option("--intensity", args->intensity, "light radiance Li")->capture_default_str();

@@ -69,9 +69,10 @@ void OffscreenContext::make_current() {
     }
 }
 
-GlApi OffscreenContext::gl_api() const {
-    return GlApi::load(
-        [](const char* name) { return reinterpret_cast<GlProc>(OSMesaGetProcAddress(name)); });
+GlProcLoader OffscreenContext::proc_loader() {
+    return [](const char* name) { return reinterpret_cast<GlProc>(OSMesaGetProcAddress(name)); };
 }
+
+GlApi OffscreenContext::gl_api() const { return GlApi::load(proc_loader()); }
 
 }  // namespace lvst::gl

@@ -17,7 +17,9 @@ public:
     OffscreenContext& operator=(const OffscreenContext&) = delete;
 
     void make_current();
-    // The context's functions for lvst::gl_renderer, through OSMesaGetProcAddress.
+    // OSMesaGetProcAddress, as a loader (to wrap, e.g. with counting_loader()).
+    static GlProcLoader proc_loader();
+    // The context's functions for lvst::gl_renderer: GlApi::load(proc_loader()).
     GlApi gl_api() const;
 
 private:

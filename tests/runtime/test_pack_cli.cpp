@@ -1,0 +1,87 @@
+// `lvst pack` and packed files through lvst::io: the file an engine ships reads back as the
+// material, and a damaged one is one clear error line naming the file.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include <lvst/io/material_folder.hpp>
+#include <lvst/io/packed_file.hpp>
+
+#include "fit/cli_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace lvst;
+using namespace lvst::test_cli;
+
+namespace {
+
+Material small_material() {
+    const float heights[] = {2.f, 1.f, 0.f};
+    const TexelRect extents[] = {{-2, -2, 12, 12}, {-1, -1, 10, 10}, {0, 0, 8, 8}};
+    Material m = Material::create(8, 8, BrdfModel::Diffuse, heights, false, extents);
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    for (std::size_t l = 0; l + 1 < m.layers.size(); ++l)
+        for (float& v : m.layers[l].plane(Channel::A)) v = u(rng);
+    for (Layer& layer : m.layers)
+        for (float& v : layer.plane(Channel::KdG)) v = u(rng);
+    m.surface_height = 0.5f;
+    quantize_to_half(m);
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("lvst pack writes the material's packed form, which reads back exactly", "[pack][cli]") {
+    const fs::path dir = scratch_dir("pack", "roundtrip");
+    const Material m = small_material();
+    write_material(m, dir / "m.lvst");
+    const Run r = lvst_run("pack " + quoted(dir / "m.lvst") + " -o " + quoted(dir / "m.lvstpack"),
+                           dir / "log.txt");
+    REQUIRE(r.status == 0);
+    REQUIRE(is_packed_material_file(dir / "m.lvstpack"));
+    const Material back = read_packed_material(dir / "m.lvstpack");
+    REQUIRE(back.surface_height == m.surface_height);
+    REQUIRE(back.layers.size() == m.layers.size());
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        REQUIRE(back.layers[l].extent == m.layers[l].extent);
+        REQUIRE(back.layers[l].planes == m.layers[l].planes);
+    }
+    const Run info = lvst_run("info " + quoted(dir / "m.lvstpack"), dir / "info.txt");
+    REQUIRE(info.status == 0);
+    CHECK(info.output.find("(packed)") != std::string::npos);
+    CHECK(info.output.find("mesh surface at height +0.500") != std::string::npos);
+}
+
+TEST_CASE("a damaged packed file is one error line naming it, and pack keeps what exists",
+          "[pack][cli]") {
+    const fs::path dir = scratch_dir("pack", "damaged");
+    write_material(small_material(), dir / "m.lvst");
+    REQUIRE(lvst_quiet("pack " + quoted(dir / "m.lvst") + " -o " + quoted(dir / "m.lvstpack")) ==
+            0);
+    // Flip one byte in the middle of the planes.
+    {
+        std::FILE* f = std::fopen((dir / "m.lvstpack").string().c_str(), "r+b");
+        REQUIRE(f);
+        std::fseek(f, 400, SEEK_SET);
+        const int c = std::fgetc(f);
+        std::fseek(f, 400, SEEK_SET);
+        std::fputc(c ^ 0x10, f);
+        std::fclose(f);
+    }
+    const Run r = lvst_run("info " + quoted(dir / "m.lvstpack"), dir / "log.txt");
+    CHECK(r.status != 0);
+    CHECK(r.output.find((dir / "m.lvstpack").string()) != std::string::npos);
+    CHECK(r.output.find("checksum mismatch") != std::string::npos);
+    // A failed pack (unreadable input) leaves an existing output as it was.
+    const auto before = fs::file_size(dir / "m.lvstpack");
+    const Run bad = lvst_run("pack " + quoted(dir / "missing.lvst") + " -o " +
+                                 quoted(dir / "m.lvstpack"),
+                             dir / "bad.txt");
+    CHECK(bad.status != 0);
+    CHECK(fs::file_size(dir / "m.lvstpack") == before);
+    // The output may not be a folder.
+    CHECK(lvst_quiet("pack " + quoted(dir / "m.lvst") + " -o " + quoted(dir)) != 0);
+}
