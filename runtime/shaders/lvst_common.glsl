@@ -17,6 +17,8 @@
 //                                      direction toward the camera (orthographic)
 //                 lvst_light_dir       xyz: unit world direction toward the directional light
 //                 lvst_light_radiance  rgb: incident radiance Li of the light
+//                 lvst_ambient         rgb: uniform ambient light from above (0: none); each
+//                                      layer adds Kd * ambient through the layers above it
 //   LvstObject    lvst_model           object -> world
 //                 lvst_normal_matrix   inverse transpose of lvst_model (its upper 3x3 is used)
 //                 lvst_object_params   x: object units per texel (turns texel heights into
@@ -100,6 +102,7 @@ LVST_BLOCK_LAYOUT(LVST_VIEW_BINDING) uniform LvstView {
     vec4 lvst_camera;
     vec4 lvst_light_dir;
     vec4 lvst_light_radiance;
+    vec4 lvst_ambient;
 };
 LVST_BLOCK_LAYOUT(LVST_OBJECT_BINDING) uniform LvstObject {
     mat4 lvst_model;

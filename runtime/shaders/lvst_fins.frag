@@ -17,7 +17,7 @@ void main() {
     float fade = 1.0 - smoothstep(lvst_object_params.z, lvst_object_params.w, abs(dot(n, v)));
     vec4 slice = textureLod(lvst_fin_slices, vec3(lvst_v_fin.x, lvst_v_fin.y, lvst_v_fin.z), 0.0);
     float cos_i = max(dot(n, lvst_light_dir.xyz), 0.0);
-    vec4 c = vec4(slice.rgb * lvst_light_radiance.rgb * cos_i, slice.a) * fade;
+    vec4 c = vec4(slice.rgb * (lvst_light_radiance.rgb * cos_i + lvst_ambient.rgb), slice.a) * fade;
     if (c.a < 1.0 / 512.0) discard;
     lvst_out_color = c;
 }

@@ -86,6 +86,8 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
         // fully opaque layer nothing is seen (the CPU adds exact zeros there). On a mesh the
         // light can also sink below the base surface (wi.z <= 0), a case the model (fitted to
         // directions above the surface) does not cover: the macro-surface shadows it.
+        if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
+            lo += transmittance * t.kd * lvst_ambient.rgb * lvst_light_transmittance(n, q, vec2(0.0));
         vec3 nn = lvst_normal(t.nxy);
         float cos_i = dot(nn, wi);
         if (cos_i > 0.0 && transmittance > 0.0 && wi.z > 0.0) {

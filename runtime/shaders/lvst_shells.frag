@@ -41,6 +41,8 @@ void main() {
     // lvst_shade_layers().
     vec3 ll = wi.z > 0.0 ? lvst_layer_radiance(texel, wi, wo, lvst_light_radiance.rgb * shadow)
                          : vec3(0.0);
+    if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))))
+        ll += texel.kd * lvst_ambient.rgb * lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
 #if LVST_SHELL_COVERAGE
     float opacity = 1.0 - texel.a;
     if (opacity <= 1.0 - LVST_SHELL_ALPHA_CUTOFF) discard;

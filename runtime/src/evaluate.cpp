@@ -46,7 +46,16 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
                 if (light <= 0.f && wrap) break;
             }
         }
-        const glm::vec3 reflected = layer_radiance(m.brdf, params, g.dirs.wi, g.dirs.wo, light);
+        glm::vec3 reflected = layer_radiance(m.brdf, params, g.dirs.wi, g.dirs.wo, light);
+        if (options.ambient != glm::vec3(0.f)) {
+            // Ambient light reaches q through the layers straight above it.
+            float open = 1.f;
+            for (int above = 0; above < n; ++above) {
+                const BilinearFootprint fa = bilinear_footprint(m.layers[above].extent, wrap, q);
+                open *= sample_plane(m.layers[above].planes[static_cast<int>(Channel::A)].data(), fa);
+            }
+            reflected += params.kd * options.ambient * open;
+        }
         if (!terms.empty()) {
             // Field by field: an aggregate built on the stack and copied as a whole stalls on
             // store-to-load forwarding (measured: a sixth of this function's time in a fit).

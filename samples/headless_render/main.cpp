@@ -130,6 +130,7 @@ int main(int argc, char** argv) try {
     Light light;
     light.direction = direction_from_degrees(50.f, 20.f);
     light.radiance = glm::vec3(1.6f);
+    light.ambient = glm::vec3(0.3f * 1.6f);  // a fill from above: no black side
     Framebuffer fb(gl, size, size, 4);
 
     struct Shot {

@@ -193,6 +193,7 @@ TEST_CASE("the C++ uniform blocks have the offsets the GL linker gives the shade
         {"lvst_camera", offsetof(LvstViewBlock, camera)},
         {"lvst_light_dir", offsetof(LvstViewBlock, light_dir)},
         {"lvst_light_radiance", offsetof(LvstViewBlock, light_radiance)},
+        {"lvst_ambient", offsetof(LvstViewBlock, ambient)},
         {"lvst_model", offsetof(LvstObjectBlock, model)},
         {"lvst_normal_matrix", offsetof(LvstObjectBlock, normal_matrix)},
         {"lvst_object_params", offsetof(LvstObjectBlock, params)},

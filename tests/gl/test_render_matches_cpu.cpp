@@ -27,7 +27,8 @@ struct Match {
 // the controls that check the comparison can fail).
 Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dirs,
                        TextureFormat format, DrawMode mode = DrawMode::Parallax,
-                       bool cpu_shadows_differ = false, const Material* gpu_material = nullptr) {
+                       bool cpu_shadows_differ = false, const Material* gpu_material = nullptr,
+                       glm::vec3 ambient = glm::vec3(0.f)) {
     test::context();
     RendererOptions ro;
     ro.mode = mode;
@@ -39,11 +40,13 @@ Match compare_with_cpu(const Material& m, bool shadows, const DirectionPair& dir
     r.set_mesh(make_plane());
     Light light;
     light.direction = dirs.wi;
+    light.ambient = ambient;
     const std::vector<float> gpu =
         test::render(r, rectified_camera(dirs.wo), light, m.width, m.height);
 
     EvalOptions eo;
     eo.shadows = cpu_shadows_differ ? !shadows : shadows;
+    eo.ambient = ambient;
     const RgbImage cpu = render_rectified(m, dirs, eo);
     Match result;
     std::size_t good = 0;
@@ -96,6 +99,33 @@ TEST_CASE("parallax layers on a flat quad match render_rectified", "[gl][render]
                 CHECK(r.fraction_within >= 0.99);
             }
         }
+    }
+}
+
+TEST_CASE("ambient light through the layers above matches render_rectified", "[gl][render]") {
+    // Same tolerance as above. Ambient 0.3 is what `lvst render` uses by default.
+    const glm::vec3 ambient(0.3f);
+    for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        const Material m = test::random_material(24, 20, brdf, {2.5f, 1.2f, 0.f}, false, 17u);
+        for (const DirectionPair& d : kPairs) {
+            const Match r = compare_with_cpu(m, true, d, TextureFormat::Float, DrawMode::Parallax,
+                                             false, nullptr, ambient);
+            INFO("brdf " << brdf_model_name(brdf) << " within " << r.fraction_within);
+            CHECK(r.fraction_within >= 0.99);
+        }
+        const Match shells = compare_with_cpu(m, true, kPairs[0], TextureFormat::Float,
+                                              DrawMode::Shells, false, nullptr, ambient);
+        CHECK(shells.fraction_within >= 0.99);
+        // Control: the ambient term changes the image (so matching it means something):
+        // on the CPU, a quarter of the pixels or more move by more than 2 codes.
+        EvalOptions with;
+        with.ambient = ambient;
+        const RgbImage a = render_rectified(m, kPairs[1], with);
+        const RgbImage b = render_rectified(m, kPairs[1], {});
+        std::size_t moved = 0;
+        for (std::size_t i = 0; i < a.rgb.size(); i += 3)
+            moved += std::abs(int(linear_to_srgb8(a.rgb[i])) - int(linear_to_srgb8(b.rgb[i]))) > 2;
+        CHECK(moved * 4 >= a.pixel_count());
     }
 }
 

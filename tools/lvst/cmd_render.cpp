@@ -46,6 +46,7 @@ struct RenderArgs {
     std::optional<float> surface_height;  // unset: the material's (mesh_surface_height)
     float background = 0.02f;
     float intensity = 1.f;
+    float ambient = 0.3f;  // no side turned from the key light is black
     int samples = 0;
 };
 
@@ -158,6 +159,7 @@ void run_render(const RenderArgs& a) {
     Light light;
     light.direction = direction_from_degrees(light_tp.x, light_tp.y);
     light.radiance = glm::vec3(a.intensity);
+    light.ambient = glm::vec3(a.ambient * a.intensity);
     const Camera cam = orbit_camera(bounding_sphere(mesh), cam_theta, cam_phi, cam_distance,
                                     float(size.x) / float(size.y));
     renderer.draw(cam, light);
@@ -206,6 +208,10 @@ LVST_COMMAND(70, [](CLI::App& app) {
     sub->add_option("--height-scale", args->height_scale, "scales the height of shells and fins")
         ->capture_default_str();
     sub->add_option("--intensity", args->intensity, "light radiance Li")->capture_default_str();
+    sub->add_option("--ambient", args->ambient,
+                    "ambient light from above, as a fraction of the key light (0: key light only)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.f, 10.f));
     sub->add_option("--background", args->background, "background grey (linear)")
         ->capture_default_str();
     sub->add_option("--samples", args->samples, "MSAA samples (0: none)")

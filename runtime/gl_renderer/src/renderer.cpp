@@ -276,6 +276,7 @@ void Renderer::draw(const Camera& camera, const Light& light, const glm::mat4& m
     view_.camera = camera.eye;
     view_.light_dir = glm::vec4(glm::normalize(light.direction), 0.f);
     view_.light_radiance = glm::vec4(light.radiance, 1.f);
+    view_.ambient = glm::vec4(light.ambient, 0.f);
     object_.model = model;
     object_.normal_matrix = glm::inverseTranspose(model);
     object_.params = {units_per_texel_ * options_.height_scale, 0.f, options_.fin_fade_full,

@@ -149,6 +149,7 @@ void run_viewer(const Material& material, const MeshData& mesh, const ViewerOpti
             glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
             Light light;
             light.direction = direction_from_degrees(state.light_theta, state.light_phi);
+            light.ambient = glm::vec3(0.3f);  // as lvst render: no black side
             const Camera cam =
                 orbit_camera(bounds, state.cam_theta, state.cam_phi, state.cam_distance,
                              float(std::max(w, 1)) / float(std::max(h, 1)));

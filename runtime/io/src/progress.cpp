@@ -11,8 +11,12 @@ void StderrProgress::begin(std::string_view stage, double total) {
     std::lock_guard lock(mutex_);
     stage_ = stage;
     total_ = total > 0 ? total : 1.0;
-    last_decile_ = -1;
     start_ = last_print_ = Clock::now();
+    // A log gets one line when a stage starts, so that a long stage is visible at once.
+    if (!quiet_ && !tty_) {
+        std::fprintf(stderr, "%s: started\n", stage_.c_str());
+        std::fflush(stderr);
+    }
 }
 
 void StderrProgress::update(double done) {
@@ -20,11 +24,11 @@ void StderrProgress::update(double done) {
     std::lock_guard lock(mutex_);
     const auto now = Clock::now();
     const double fraction = done / total_;
-    const int decile = static_cast<int>(fraction * 10.0);
-    // On a terminal: redraw at most 5 times a second. In a log: one line per 10%.
-    if (tty_ ? now - last_print_ < std::chrono::milliseconds(200) : decile <= last_decile_) return;
+    // On a terminal: redraw one line at most 5 times a second. In a log: a line every 10 s
+    // (a stage shorter than that shows only its start and its end).
+    if (now - last_print_ < (tty_ ? std::chrono::milliseconds(200) : std::chrono::seconds(10)))
+        return;
     last_print_ = now;
-    last_decile_ = decile;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double eta = fraction > 1e-6 ? elapsed * (1.0 - fraction) / fraction : 0.0;
     std::fprintf(stderr, "%s%s: %3.0f%% (%.1f s, eta %.1f s)%s", tty_ ? "\r" : "", stage_.c_str(),

@@ -6,7 +6,7 @@
 // For a rectified pixel p and directions (wi, wo):
 //   layer n is seen at q_n = p + h_n t(wo)                      (docs/model.md, Parallax)
 //   light reaching it  Li_n = Li * prod_{m<n} a_m(q_n + (h_m - h_n) t(wi))  (shadows)
-//   Ll_n = f_n(wi, wo) (Li_n + Ld_n) max(0, N_n . wi)
+//   Ll_n = f_n(wi, wo) (Li_n + Ld_n) max(0, N_n . wi)  [+ Kd_n ambient prod_{m<n} a_m(q_n)]
 //   Lo   = sum_n Ll_n(q_n) prod_{m<n} a_m(q_m)
 #include <cstddef>
 #include <span>
@@ -25,6 +25,10 @@ struct EvalOptions {
     bool shadows = true;              // layers above attenuate the light (off while fitting)
     float theta_cap_deg = 85.f;       // |t(w)| is capped at tan(cap) (docs/model.md)
     float incident_radiance = 1.f;    // Li of the sample
+    // Uniform ambient light from above, for display (0 for BTF samples and fitting): each layer
+    // adds Kd * ambient times the transmittance of the layers straight above it, so relief
+    // keeps its depth and no surface turned from the key light is black.
+    glm::vec3 ambient{0.f};
 };
 
 // What each layer contributes along one ray; the fitter's per-layer quantities (docs/model.md,

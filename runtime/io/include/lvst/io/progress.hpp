@@ -30,8 +30,9 @@ public:
     void note(std::string_view) override {}
 };
 
-// Writes "stage: 42% (eta 12 s)" to stderr, at most a few times a second, with '\r' on a
-// terminal and one line per 10% otherwise (logs stay readable).
+// Writes "stage: 42% (eta 12 s)" to stderr: on a terminal one line redrawn with '\r' at most
+// five times a second; into a log (stderr not a terminal) a line when a stage starts, one every
+// 10 s while it runs and one at its end, so a whole demo logs tens of lines, not thousands.
 class StderrProgress final : public Progress {
 public:
     explicit StderrProgress(bool quiet = false);
@@ -47,7 +48,6 @@ private:
     bool tty_ = false;
     std::string stage_;
     double total_ = 1.0;
-    int last_decile_ = -1;
     Clock::time_point start_{};
     Clock::time_point last_print_{};
 };

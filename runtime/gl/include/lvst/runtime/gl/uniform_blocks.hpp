@@ -20,12 +20,14 @@ struct LvstViewBlock {
     glm::vec4 camera{0.f, 0.f, 1.f, 0.f};     // w = 1: position; w = 0: unit direction to camera
     glm::vec4 light_dir{0.f, 0.f, 1.f, 0.f};  // xyz: unit world direction toward the light
     glm::vec4 light_radiance{1.f};            // rgb: incident radiance Li
+    glm::vec4 ambient{0.f};                   // rgb: uniform ambient light from above (0: none)
 };
 static_assert(offsetof(LvstViewBlock, view_proj) == 0);
 static_assert(offsetof(LvstViewBlock, camera) == 64);
 static_assert(offsetof(LvstViewBlock, light_dir) == 80);
 static_assert(offsetof(LvstViewBlock, light_radiance) == 96);
-static_assert(sizeof(LvstViewBlock) == 112);
+static_assert(offsetof(LvstViewBlock, ambient) == 112);
+static_assert(sizeof(LvstViewBlock) == 128);
 
 struct LvstObjectBlock {
     glm::mat4 model{1.f};          // object -> world

@@ -56,6 +56,7 @@ struct RendererOptions {
 struct Light {
     glm::vec3 direction{0.f, 0.f, 1.f};  // world, toward the light (normalised by draw)
     glm::vec3 radiance{1.f};             // Li
+    glm::vec3 ambient{0.f};              // uniform ambient light from above (0: key light only)
 };
 
 class Renderer {
