@@ -8,9 +8,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <lvst/runtime/error.hpp>
 
@@ -36,8 +40,15 @@ fs::path self_executable() {
     return p;
 }
 
+// Every step run, with its wall-clock time, for the report.
+std::vector<std::pair<std::string, double>>& step_log() {
+    static std::vector<std::pair<std::string, double>> log;
+    return log;
+}
+
 // Runs `lvst <args...>`; throws when it fails, quoting the command.
 void run_step(const fs::path& exe, const std::vector<std::string>& args) {
+    const auto t0 = std::chrono::steady_clock::now();
     std::string line = "lvst";
     for (const auto& a : args) line += " " + (a.find(' ') == std::string::npos ? a : "'" + a + "'");
     std::fprintf(stderr, "\n$ %s\n", line.c_str());
@@ -60,6 +71,95 @@ void run_step(const fs::path& exe, const std::vector<std::string>& args) {
     waitpid(pid, &status, 0);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
         throw lvst::InputError("demo step failed: " + line);
+    step_log().emplace_back(
+        line, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+std::string fixed(double v, int digits) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+    return buf;
+}
+
+std::string thousands(double v) {
+    // Built by appending (GCC 12 reports a false -Wrestrict for std::string::insert here).
+    const std::string digits = std::to_string(static_cast<long long>(v + 0.5));
+    std::string out;
+    for (std::size_t i = 0; i < digits.size(); ++i) {
+        if (i > 0 && (digits.size() - i) % 3 == 0) out.push_back(',');
+        out.push_back(digits[i]);
+    }
+    return out;
+}
+
+std::uintmax_t bytes_of(const fs::path& p) {
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) return fs::file_size(p, ec);
+    std::uintmax_t total = 0;
+    for (const auto& e : fs::recursive_directory_iterator(p, ec))
+        if (e.is_regular_file(ec)) total += e.file_size(ec);
+    return total;
+}
+
+nlohmann::json read_json(const fs::path& file) {
+    std::ifstream in(file);
+    if (!in) throw lvst::InputError(file, "cannot read");
+    return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/true);
+}
+
+// report.md: the figures of the run (errors against the baselines, storage, times) and its
+// pictures, written atomically next to them.
+void write_report(const fs::path& dir, const std::string& preset, const fs::path& material,
+                  const std::vector<std::pair<std::string, std::string>>& pictures,
+                  double seconds) {
+    const nlohmann::json held = read_json(dir / "eval-held-out.json");
+    const nlohmann::json grazing = read_json(dir / "eval-grazing.json");
+    const nlohmann::json fitted = read_json(material / "material.json");
+    std::string md = "# lvst demo: " + preset + "\n\n";
+    md += "A ray-traced capture window onto a deep `" + preset +
+          "` sample (`btf/`, 81 x 81 directions, JPEG), fitted with the defaults (" +
+          std::to_string(fitted["layers"].size()) + " layers, " +
+          fixed(fitted["fit"].value("seconds", -1.0), 1) +
+          " s), and judged on the same sample seen from directions the fit never saw: "
+          "`held-out/` (interpolated, off-grid) and `grazing/` (views at 76-80 degrees, beyond "
+          "the capture's 75). Whole images, PSNR on 8-bit sRGB (higher is better), against "
+          "k-nearest-neighbour interpolation of the raw BTF (k = 4), PCA at the LVST's storage "
+          "and a one-layer fit.\n\n";
+    md += "| set | method | PSNR dB | half-res PSNR dB | floats stored | build s |\n";
+    md += "|---|---|---|---|---|---|\n";
+    for (const auto& [name, doc] :
+         {std::pair<std::string, const nlohmann::json*>{"interpolated", &held},
+          {"grazing", &grazing}}) {
+        const nlohmann::json& methods = (*doc)["baselines"]["methods"];
+        for (const char* key : {"lvst", "knn", "pca", "one_layer"}) {
+            if (!methods.contains(key)) continue;
+            const nlohmann::json& m = methods[key];
+            md += "| " + name + " | " + m.value("label", std::string(key)) + " | " +
+                  fixed(m.value("psnr_srgb", 0.0), 2) + " | " +
+                  fixed(m.value("psnr_srgb_half", 0.0), 2) + " | " +
+                  thousands(m.value("floats", 0.0)) + " | " +
+                  fixed(m.value("build_seconds", 0.0), 2) + " |\n";
+        }
+    }
+    md += "\nStorage on disk: `" + material.filename().string() + "` " +
+          thousands(double(bytes_of(material))) + " bytes (half-float OpenEXR, zip), `" +
+          material.stem().string() + ".lvstpack` " +
+          thousands(double(bytes_of(dir / (material.stem().string() + ".lvstpack")))) +
+          " bytes (the packed form an engine loads from memory), the capture `btf/` " +
+          thousands(double(bytes_of(dir / "btf"))) + " bytes.\n\n";
+    md += "## Pictures\n\n";
+    for (const auto& [file, caption] : pictures)
+        md += "![" + caption + "](" + file + ")\n\n*" + caption + "*\n\n";
+    md += "## Steps\n\n| command | s |\n|---|---|\n";
+    for (const auto& [line, s] : step_log()) md += "| `" + line + "` | " + fixed(s, 1) + " |\n";
+    md += "\nTotal " + fixed(seconds, 1) + " s.\n";
+    const fs::path tmp = dir / "report.md.tmp";
+    {
+        std::ofstream out(tmp);
+        out << md;
+        if (!out) throw lvst::InputError(tmp, "cannot write");
+    }
+    fs::rename(tmp, dir / "report.md");
 }
 
 bool has_command(CLI::App& app, const std::string& name) {
@@ -104,19 +204,50 @@ void run(CLI::App& app, const DemoOptions& o) {
     run_step(exe, {"eval", material, grazing, "--baselines", "--train", btf, "--json",
                    (dir / "eval-grazing.json").string()});
     run_step(exe, {"render-btf", material, "--like", btf, "-o", (dir / "rendered").string()});
-    if (has_command(app, "synth"))
-        run_step(exe, {"synth", material, "-o", (dir / (o.preset + "-big.lvst")).string(),
-                       "--size", "512x512", "--tileable", "--seed", "1"});
-    if (has_command(app, "render"))
-        run_step(exe, {"render", material, "-o", (dir / (o.preset + "-sphere.png")).string(),
-                       "--mesh", "sphere", "--size", "512x512"});
+    run_step(exe, {"pack", material, "-o", (dir / (o.preset + ".lvstpack")).string()});
+    // The synthesized tile, drawn tiled on meshes: parallax layers with fins at the silhouettes,
+    // shells, and the plain diffuse texture of the same material for comparison.
+    std::vector<std::pair<std::string, std::string>> pictures;
+    const std::string big = (dir / (o.preset + "-big.lvst")).string();
+    if (has_command(app, "synth")) {
+        run_step(exe, {"synth", material, "-o", big, "--size", "256x256", "--tileable", "--seed",
+                       "1"});
+        if (has_command(app, "render")) {
+            const struct {
+                const char* file;
+                const char* mesh;
+                const char* mode;
+                bool fins;
+                const char* caption;
+            } views[] = {
+                {"sphere-parallax-fins.png", "sphere", "parallax", true,
+                 "synthesized 256x256 tile on a sphere: parallax layers + fins"},
+                {"cylinder-shells.png", "cylinder", "shells", false,
+                 "the same on a cylinder: shells"},
+                {"torus-parallax-fins.png", "torus", "parallax", true,
+                 "the same on a torus: parallax layers + fins"},
+                {"sphere-diffuse.png", "sphere", "diffuse", false,
+                 "baseline: a plain diffuse texture of the same material"},
+            };
+            for (const auto& v : views) {
+                std::vector<std::string> args{"render", big, "-o", (dir / v.file).string(),
+                                              "--mesh", v.mesh, "--mode", v.mode, "--size",
+                                              "512x512", "--camera", "60,-90,3", "--samples", "4"};
+                if (v.fins) args.push_back("--fins");
+                run_step(exe, args);
+                pictures.emplace_back(v.file, v.caption);
+            }
+        }
+    }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    write_report(dir, o.preset, material, pictures, seconds);
     std::fprintf(stderr,
                  "\ndemo: done in %.1f s. Results in %s: btf/ (the capture), held-out/ and grazing/ "
                  "(directions the fit never saw), %s (fitted material), rendered/ (the material "
                  "re-rendered for every sample of btf/), eval-held-out.json and eval-grazing.json "
-                 "(errors against kNN, PCA and one layer).\n",
+                 "(errors against kNN, PCA and one layer), meshes rendered from a synthesized tile; "
+                 "report.md shows the figures and pictures.\n",
                  seconds, dir.string().c_str(), fs::path(material).filename().string().c_str());
 }
 
