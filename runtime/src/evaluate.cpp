@@ -2,6 +2,11 @@
 
 #include <array>
 #include <cassert>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <glm/geometric.hpp>
 
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/parallel.hpp>
@@ -14,6 +19,14 @@ RayGeometry make_ray_geometry(const DirectionPair& dirs, const EvalOptions& opti
     g.dirs = dirs;
     g.view_shift = parallax_per_height(dirs.wo, options.theta_cap_deg);
     g.light_shift = parallax_per_height(dirs.wi, options.theta_cap_deg);
+    g.view_exponent = std::sqrt(1.f + glm::dot(g.view_shift, g.view_shift));
+    g.light_exponent = std::sqrt(1.f + glm::dot(g.light_shift, g.light_shift));
+    g.shift_gap = glm::length(g.view_shift - g.light_shift);
+    // Lambert sphere: (sin g + (pi - g) cos g) / pi.
+    const float c = std::clamp(glm::dot(dirs.wi, dirs.wo), -1.f, 1.f);
+    const float angle = std::acos(c);
+    g.phase = std::fmax(0.f, (std::sqrt(1.f - c * c) + (std::numbers::pi_v<float> - angle) * c) /
+                                 std::numbers::pi_v<float>);
     return g;
 }
 
@@ -24,6 +37,9 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
     const bool wrap = m.tileable;
     const int layer_count = m.layer_count();
     float transmittance = 1.f;  // prod_{m<n} a_m along the view ray
+    const bool slab = m.transmittance == Transmittance::Slab;
+    const bool correlated = m.shadow_correlation > 0.f;
+    const float inv_correlation = correlated ? 1.f / m.shadow_correlation : 0.f;
     for (int n = 0; n < layer_count; ++n) {
         const Layer& layer = m.layers[n];
         const glm::vec2 q = p + layer.height * g.view_shift;
@@ -37,23 +53,36 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
         if (options.shadows) {
             for (int above = 0; above < n; ++above) {
                 const Layer& occluder = m.layers[above];
-                const glm::vec2 s = q + (occluder.height - layer.height) * g.light_shift;
+                const float dh = occluder.height - layer.height;
+                const glm::vec2 s = q + dh * g.light_shift;
                 const BilinearFootprint fs = bilinear_footprint(occluder.extent, wrap, s);
                 valid = valid && fs.valid;
-                light *= sample_plane(occluder.planes[static_cast<int>(Channel::A)].data(), fs);
+                float a = sample_plane(occluder.planes[static_cast<int>(Channel::A)].data(), fs);
+                if (slab) a = slab_transmittance(a, g.light_exponent);
+                if (correlated) {
+                    // The view ray met this occluder at q_above = q - dh t(wo), dh |t(wo) - t(wi)|
+                    // from the light lookup; having passed there, the light passes with
+                    // P(pass y | pass x) = a + rho (1 - a) for a field of correlation rho.
+                    // Written as 1 - (1 - rho)(1 - a): exactly 1 where the lookups coincide.
+                    const float rho = 1.f - dh * g.shift_gap * inv_correlation;
+                    if (rho > 0.f) a = 1.f - (1.f - rho) * (1.f - a);
+                }
+                light *= a;
                 // Fully shadowed: the remaining occluders cannot change the light (a >= 0).
                 // A tileable material's lookups are all valid, so nothing else depends on
                 // them; a clamped one still checks every lookup's validity.
                 if (light <= 0.f && wrap) break;
             }
         }
-        const glm::vec3 reflected = layer_radiance(m.brdf, params, g.dirs.wi, g.dirs.wo, light);
+        const glm::vec3 reflected = layer_reflected(m, params, g, light);
+        const float through = slab ? slab_transmittance(params.a, g.view_exponent) : params.a;
         if (!terms.empty()) {
             // Field by field: an aggregate built on the stack and copied as a whole stalls on
             // store-to-load forwarding (measured: a sixth of this function's time in a fit).
             LayerTerms& t = terms[n];
             t.reflected = reflected;
             t.attenuation = params.a;
+            t.view_attenuation = through;
             t.view_transmittance = transmittance;
             t.light_reaching = light;
             t.position = q;
@@ -62,7 +91,7 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
         result.radiance += reflected * transmittance;
         // Only layers that are visible along the ray decide whether the pixel is valid.
         if (transmittance > 0.f) result.valid = result.valid && valid;
-        transmittance *= params.a;
+        transmittance *= through;
         // Below an (almost) opaque point nothing is visible; stop early. The bottom layer is
         // opaque by construction, so this also ends every ray there.
         if (transmittance <= 0.f && terms.empty()) break;

@@ -58,6 +58,16 @@ bool Material::extends_beyond_window() const {
     return false;
 }
 
+std::string_view transmittance_name(Transmittance t) {
+    return t == Transmittance::Slab ? "slab" : "discrete";
+}
+
+std::optional<Transmittance> transmittance_from_name(std::string_view name) {
+    if (name == "discrete") return Transmittance::Discrete;
+    if (name == "slab") return Transmittance::Slab;
+    return std::nullopt;
+}
+
 Material Material::create(int width, int height, BrdfModel brdf, std::span<const float> heights,
                           bool tileable, std::span<const TexelRect> extents) {
     Material m;
@@ -90,6 +100,11 @@ void validate(const Material& m, const std::string& what) {
         throw InputError(what + ": invalid size " + std::to_string(m.width) + "x" +
                          std::to_string(m.height));
     if (m.layers.empty()) throw InputError(what + ": material has no layers");
+    if (!std::isfinite(m.shadow_correlation) || m.shadow_correlation < 0.f ||
+        m.shadow_correlation > 1e4f)
+        throw InputError(what + ": shadow correlation length must be finite and >= 0");
+    if (!(m.phase_weight >= 0.f && m.phase_weight <= 1.f))
+        throw InputError(what + ": phase weight must lie in [0, 1]");
     for (std::size_t l = 0; l < m.layers.size(); ++l) {
         const Layer& layer = m.layers[l];
         const std::string where = what + ": layer " + std::to_string(l);
@@ -148,6 +163,9 @@ Material crop_to_window(const Material& m) {
     out.height = m.height;
     out.tileable = m.tileable;
     out.brdf = m.brdf;
+    out.transmittance = m.transmittance;
+    out.shadow_correlation = m.shadow_correlation;
+    out.phase_weight = m.phase_weight;
     out.fit = m.fit;
     out.layers.resize(m.layers.size());
     const TexelRect w = m.window();

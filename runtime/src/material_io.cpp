@@ -128,6 +128,9 @@ void write_material(const Material& m, const fs::path& folder) {
     doc["height"] = m.height;
     doc["tileable"] = m.tileable;
     doc["brdf"] = std::string(brdf_model_name(m.brdf));
+    doc["transmittance"] = std::string(transmittance_name(m.transmittance));
+    doc["shadow_correlation"] = m.shadow_correlation;
+    doc["phase_weight"] = m.phase_weight;
     doc["color_space"] = "linear";
     doc["channels"] = json::array();
     for (int c = 0; c < m.channels(); ++c)
@@ -208,6 +211,16 @@ Material read_material(const fs::path& folder) {
     m.brdf = *brdf;
     if (m.width <= 0 || m.height <= 0 || m.width > 65536 || m.height > 65536)
         throw InputError(json_file, "invalid size");
+    // Files written before these fields existed hold the discrete, independent model.
+    if (doc.contains("transmittance")) {
+        const auto t = transmittance_from_name(field<std::string>(doc, "transmittance", json_file));
+        if (!t)
+            throw InputError(json_file, "field 'transmittance' must be \"discrete\" or \"slab\"");
+        m.transmittance = *t;
+    }
+    if (doc.contains("shadow_correlation"))
+        m.shadow_correlation = field<float>(doc, "shadow_correlation", json_file);
+    if (doc.contains("phase_weight")) m.phase_weight = field<float>(doc, "phase_weight", json_file);
     const json layers = field<json>(doc, "layers", json_file);
     if (!layers.is_array() || layers.empty())
         throw InputError(json_file, "field 'layers' must be a non-empty array");

@@ -45,6 +45,9 @@ Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool 
     out.height = map.height;
     out.tileable = tileable;
     out.brdf = exemplar.brdf;
+    out.transmittance = exemplar.transmittance;
+    out.shadow_correlation = exemplar.shadow_correlation;
+    out.phase_weight = exemplar.phase_weight;
     out.fit = exemplar.fit;
     out.layers.resize(exemplar.layers.size());
     const std::size_t n = map.texel_count();

@@ -8,7 +8,10 @@
 #include <thread>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include <lvst/runtime/error.hpp>
+#include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/material_io.hpp>
 
@@ -176,4 +179,46 @@ TEST_CASE("writing the same material twice gives byte-identical layer files", "[
         REQUIRE(!bytes_a.empty());
         REQUIRE(bytes_a == bytes_b);  // no time stamp or other run-dependent header
     }
+}
+
+TEST_CASE("the attenuation reading round-trips, and files without it read as discrete", "[io]") {
+    const fs::path dir = scratch("reading");
+    Material m = sample_material(BrdfModel::Diffuse);
+    m.transmittance = Transmittance::Slab;
+    m.shadow_correlation = 1.5f;
+    m.phase_weight = 0.75f;
+    quantize_to_half(m);
+    write_material(m, dir / "slab.lvst");
+    const Material back = read_material(dir / "slab.lvst");
+    CHECK(back.transmittance == Transmittance::Slab);
+    CHECK(back.shadow_correlation == 1.5f);
+    CHECK(back.phase_weight == 0.75f);
+    CHECK(same_bits(m, back));
+
+    // A material written before the fields existed: the same file without them.
+    Material old = sample_material(BrdfModel::Lafortune);
+    write_material(old, dir / "old.lvst");
+    nlohmann::json doc;
+    std::ifstream(dir / "old.lvst" / "material.json") >> doc;
+    REQUIRE(doc.at("transmittance") == "discrete");
+    REQUIRE(doc.at("shadow_correlation") == 0.0);
+    REQUIRE(doc.at("phase_weight") == 0.0);
+    doc.erase("transmittance");
+    doc.erase("shadow_correlation");
+    doc.erase("phase_weight");
+    std::ofstream(dir / "old.lvst" / "material.json") << doc.dump(2) << "\n";
+    const Material read = read_material(dir / "old.lvst");
+    CHECK(read.transmittance == Transmittance::Discrete);
+    CHECK(read.shadow_correlation == 0.f);
+    CHECK(read.phase_weight == 0.f);
+    // ...and renders bit for bit as the material it was written from.
+    quantize_to_half(old);
+    for (float vt : {0.f, 60.f, 84.f}) {
+        const auto dirs = DirectionPair::from_degrees(55.f, 20.f, vt, 200.f);
+        CHECK(render_rectified(read, dirs, {}, 1).rgb == render_rectified(old, dirs, {}, 1).rgb);
+    }
+
+    doc["transmittance"] = "thick";
+    std::ofstream(dir / "old.lvst" / "material.json") << doc.dump(2) << "\n";
+    CHECK_THROWS_WITH(read_material(dir / "old.lvst"), Catch::Contains("transmittance"));
 }

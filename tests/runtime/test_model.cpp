@@ -219,3 +219,134 @@ TEST_CASE("bilinear footprints put texel centres at integer positions", "[sampli
     REQUIRE(half.fx == Approx(0.5f));
     REQUIRE(!bilinear_footprint(4, 4, false, {3.5f, 0.f}).valid);
 }
+
+// ---- The discrete, independent reading is the model as it was before the slab and the
+// correlated shadows existed: the evaluation below is the previous evaluate_ray verbatim
+// (radiance and validity), and every render of the default reading must equal it bit for bit.
+namespace {
+
+RayResult discrete_reference(const Material& m, const RayGeometry& g, const EvalOptions& options,
+                             glm::vec2 p) {
+    RayResult result;
+    const bool wrap = m.tileable;
+    float transmittance = 1.f;
+    for (int n = 0; n < m.layer_count(); ++n) {
+        const Layer& layer = m.layers[n];
+        const glm::vec2 q = p + layer.height * g.view_shift;
+        const BilinearFootprint f = bilinear_footprint(layer.extent, wrap, q);
+        bool valid = f.valid;
+        const TexelParams params = sample_layer(layer, m.brdf, f);
+        float light = options.incident_radiance;
+        if (options.shadows) {
+            for (int above = 0; above < n; ++above) {
+                const Layer& occluder = m.layers[above];
+                const glm::vec2 s = q + (occluder.height - layer.height) * g.light_shift;
+                const BilinearFootprint fs = bilinear_footprint(occluder.extent, wrap, s);
+                valid = valid && fs.valid;
+                light *= sample_plane(occluder.planes[static_cast<int>(Channel::A)].data(), fs);
+                if (light <= 0.f && wrap) break;
+            }
+        }
+        const glm::vec3 reflected = layer_radiance(m.brdf, params, g.dirs.wi, g.dirs.wo, light);
+        result.radiance += reflected * transmittance;
+        if (transmittance > 0.f) result.valid = result.valid && valid;
+        transmittance *= params.a;
+        if (transmittance <= 0.f) break;
+    }
+    return result;
+}
+
+// Partly transparent upper layers with structure, so that shadows and compositing matter.
+Material translucent(int w, int h, bool tileable, BrdfModel brdf) {
+    Material m = textured(w, h, {2.5f, 1.f, -0.5f}, tileable, brdf);
+    for (std::size_t l = 0; l + 1 < m.layers.size(); ++l)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                m.layers[l].plane(Channel::A)[static_cast<std::size_t>(y) * w + x] =
+                    0.5f + 0.45f * std::sin(1.3f * x + 0.7f * y + float(l));
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("the default reading renders bit-identically to the discrete model", "[model]") {
+    for (bool tileable : {true, false})
+        for (BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+            const Material m = translucent(11, 9, tileable, brdf);
+            REQUIRE(m.transmittance == Transmittance::Discrete);
+            REQUIRE(m.shadow_correlation == 0.f);
+            for (float vt : {0.f, 35.f, 70.f, 84.f, 89.f})
+                for (float lt : {0.f, 50.f, 80.f}) {
+                    const auto dirs = DirectionPair::from_degrees(lt, 30.f, vt, 250.f);
+                    for (bool shadows : {true, false}) {
+                        EvalOptions o;
+                        o.shadows = shadows;
+                        const RayGeometry g = make_ray_geometry(dirs, o);
+                        ValidityMask valid;
+                        const RgbImage img = render_rectified(m, dirs, o, 2, &valid);
+                        for (int y = 0; y < m.height; ++y)
+                            for (int x = 0; x < m.width; ++x) {
+                                const RayResult r = discrete_reference(
+                                    m, g, o, {static_cast<float>(x), static_cast<float>(y)});
+                                const float* px = img.pixel(x, y);
+                                REQUIRE(px[0] == r.radiance.r);
+                                REQUIRE(px[1] == r.radiance.g);
+                                REQUIRE(px[2] == r.radiance.b);
+                                REQUIRE(bool(valid[static_cast<std::size_t>(y) * m.width + x]) ==
+                                        r.valid);
+                            }
+                    }
+                }
+        }
+}
+
+TEST_CASE("a slab layer transmits a^(1/cos theta) along the view and the light rays", "[model]") {
+    Material m = textured(8, 8, {1.f, 0.f}, true);
+    std::fill(m.layers[0].plane(Channel::A).begin(), m.layers[0].plane(Channel::A).end(), 0.6f);
+    // A black top layer: what is seen is the bottom layer through the top one.
+    for (Channel c : {Channel::KdR, Channel::KdG, Channel::KdB})
+        std::fill(m.layers[0].plane(c).begin(), m.layers[0].plane(c).end(), 0.f);
+    Material slab = m;
+    slab.transmittance = Transmittance::Slab;
+    const auto dirs = DirectionPair::from_degrees(60.f, 0.f, 45.f, 90.f);
+    const EvalOptions o;
+    const RayGeometry g = make_ray_geometry(dirs, o);
+    CHECK(g.view_exponent == Approx(1.f / std::cos(45.f * kDegToRad)));
+    CHECK(g.light_exponent == Approx(2.f));
+    const glm::vec2 p{3.f, 4.f};
+    const glm::vec3 discrete = evaluate_ray(m, g, o, p).radiance;
+    const glm::vec3 thick = evaluate_ray(slab, g, o, p).radiance;
+    // discrete: 0.6 (view) * 0.6 (light); slab: 0.6^sqrt2 * 0.6^2.
+    const float ratio = std::pow(0.6f, std::sqrt(2.f) + 2.f) / (0.6f * 0.6f);
+    for (int c = 0; c < 3; ++c) CHECK(thick[c] == Approx(discrete[c] * ratio).epsilon(1e-5));
+    // At normal incidence both readings agree.
+    const RayGeometry g0 = make_ray_geometry(DirectionPair::from_degrees(0.f, 0.f, 0.f, 0.f), o);
+    CHECK(evaluate_ray(slab, g0, o, p).radiance == evaluate_ray(m, g0, o, p).radiance);
+}
+
+TEST_CASE("correlated shadows vanish where light and view coincide", "[model]") {
+    Material m = translucent(10, 10, true, BrdfModel::Diffuse);
+    m.shadow_correlation = 1.f;
+    const EvalOptions o;
+    std::vector<LayerTerms> terms(m.layers.size());
+    // Light along the view ray: every point seen is lit (the hot spot).
+    const RayGeometry same = make_ray_geometry(DirectionPair::from_degrees(70.f, 40.f, 70.f, 40.f), o);
+    evaluate_ray(m, same, o, {4.f, 5.f}, terms);
+    for (const LayerTerms& t : terms) CHECK(t.light_reaching == 1.f);
+    // Lookups further apart than the correlation length: independent, as in the discrete model.
+    Material independent = m;
+    independent.shadow_correlation = 0.f;
+    const RayGeometry apart = make_ray_geometry(DirectionPair::from_degrees(60.f, 0.f, 60.f, 180.f), o);
+    REQUIRE(apart.shift_gap * (m.layers[1].height - m.layers[2].height) > 1.f);
+    std::vector<LayerTerms> reference(m.layers.size());
+    evaluate_ray(m, apart, o, {4.f, 5.f}, terms);
+    evaluate_ray(independent, apart, o, {4.f, 5.f}, reference);
+    for (std::size_t n = 0; n < terms.size(); ++n)
+        CHECK(terms[n].light_reaching == reference[n].light_reaching);
+    // In between the light factor lies between the independent product and 1.
+    const RayGeometry near = make_ray_geometry(DirectionPair::from_degrees(60.f, 0.f, 60.f, 10.f), o);
+    evaluate_ray(m, near, o, {4.f, 5.f}, terms);
+    evaluate_ray(independent, near, o, {4.f, 5.f}, reference);
+    CHECK(terms[2].light_reaching > reference[2].light_reaching);
+    CHECK(terms[2].light_reaching <= 1.f);
+}

@@ -36,6 +36,9 @@ struct FitArgs {
     int sweeps = 0;               // 0: the fitter's default
     std::size_t max_samples = 0;  // 0: the fitter's default
     bool window_only = false;     // layers hold the window only, even for a capture window
+    std::string transmittance = "discrete";
+    float shadow_correlation = 0.f;  // texels; 0: independent shadow lookups
+    float phase_weight = 0.f;
 };
 
 // The training samples only, as a source of their own (so that nothing the fit decides, the
@@ -68,6 +71,13 @@ void run(const FitArgs& a) {
     const int threads = a.threads >= 0 ? a.threads : tool::global_options().threads;
     const auto brdf = brdf_model_from_name(a.brdf);
     if (!brdf) throw InputError("--brdf '" + a.brdf + "': expected diffuse or lafortune");
+    const auto transmittance = transmittance_from_name(a.transmittance);
+    if (!transmittance)
+        throw InputError("--transmittance '" + a.transmittance + "': expected discrete or slab");
+    if (!(a.shadow_correlation >= 0.f && a.shadow_correlation <= 1e4f))
+        throw InputError("--shadow-correlation: expected a length in texels >= 0");
+    if (!(a.phase_weight >= 0.f && a.phase_weight <= 1.f))
+        throw InputError("--phase-weight: expected a share in [0, 1]");
     if (a.layers < 0 || a.layers > 16) throw InputError("--layers: expected 1..16");
     const fs::path out(a.output);
     if (out.empty()) throw InputError("fit: -o M.lvst is required");
@@ -157,6 +167,9 @@ void run(const FitArgs& a) {
     options.seed = a.seed;
     if (a.sweeps > 0) options.sweeps = a.sweeps;
     options.extend_beyond_window = !a.window_only;
+    options.transmittance = *transmittance;
+    options.shadow_correlation = a.shadow_correlation;
+    options.phase_weight = a.phase_weight;
     if (a.max_samples > 0) {
         options.max_samples = a.max_samples;
         options.min_samples = std::min(options.min_samples, a.max_samples);
@@ -226,6 +239,21 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--sweeps", args->sweeps, "sweeps over the layers (default: the fitter's)");
     sub->add_option("--max-samples", args->max_samples,
                     "samples per layer solve (default: the fitter's)");
+    sub->add_option("--transmittance", args->transmittance,
+                    "how a layer's attenuation a is read along a ray: discrete (a thin sheet, a "
+                    "along every ray) | slab (a slab as thick as the layer spacing, "
+                    "a^(1/cos theta) along the view and the light rays)")
+        ->capture_default_str();
+    sub->add_option("--shadow-correlation", args->shadow_correlation,
+                    "correlated shadowing: length in texels over which a light lookup through a "
+                    "layer the view ray passed nearby is blocked together with it (the hot "
+                    "spot); 0: independent lookups")
+        ->capture_default_str();
+    sub->add_option("--phase-weight", args->phase_weight,
+                    "share of each layer's diffuse reflection that scatters as diffuse particles "
+                    "(Lambert-sphere phase function of the light-view angle, backscattering) "
+                    "instead of by the cosine law; 0: the cosine law only")
+        ->capture_default_str();
     sub->add_flag("--window-only", args->window_only,
                   "layers hold the window only, also for a capture that does not tile (less "
                   "storage; oblique views clamp at the window's edge)");

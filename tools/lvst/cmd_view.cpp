@@ -4,6 +4,7 @@
 
 #ifdef LVST_HAVE_GL
 
+#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -49,6 +50,15 @@ void run_view(const ViewArgs& a) {
         throw InputError(problem);
     }
     const Material material = read_material(a.material);
+    if (material.transmittance != Transmittance::Discrete || material.shadow_correlation > 0.f ||
+        material.phase_weight > 0.f)
+        std::fprintf(stderr,
+                     "note: %s is fitted in the %s reading (shadow correlation %g texels, phase "
+                     "weight %g); the GLSL library draws the discrete reading with independent "
+                     "shadows and the cosine law\n",
+                     a.material.c_str(), std::string(transmittance_name(material.transmittance)).c_str(),
+                     static_cast<double>(material.shadow_correlation),
+                     static_cast<double>(material.phase_weight));
     if (material.layer_count() > kMaxShaderLayers) {
         throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
                                          " layers; the GLSL library draws at most " +

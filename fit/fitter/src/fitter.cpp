@@ -270,7 +270,7 @@ public:
                 const LayerTerms& t = terms_[j];
                 if (!t.valid) return false;
                 c.below += t.reflected * through;
-                through *= t.attenuation;
+                through *= t.view_attenuation;
             }
         }
         return true;
@@ -357,6 +357,10 @@ struct ParamScales {
 };
 
 constexpr double kAttenuationPrior = 0.05;  // prior variance of a in a joint solve (sd 0.22)
+// A slab's d(a^s)/da = s a^(s-1) vanishes at a = 0 for s > 1, where a joint solve would stay
+// for good: the EKF's Jacobian takes it at a >= this floor (the residual uses the true a^s).
+constexpr float kSlabDerivativeFloor = 0.02f;
+constexpr int kSlabGrid = 33;  // candidate a of the slab's Eq. 13 (spacing 1/32, then a parabola)
 
 ParamScales param_scales() {
     ParamScales s;
@@ -401,8 +405,14 @@ public:
         if (options.initial) {
             m_ = *options.initial;
             m_.fit = {};
-            return;
         }
+        // The reading of the model the whole fit works in (the forward model is
+        // evaluate_ray's, so this is all the solvers need to know of it, apart from the
+        // derivatives, which fit_gradient.hpp and the slab's Eq. 13 below provide).
+        m_.transmittance = options.transmittance;
+        m_.shadow_correlation = options.shadow_correlation;
+        m_.phase_weight = options.phase_weight;
+        if (options.initial) return;
         // All layers start transparent and black (they add nothing until they are fitted);
         // the bottom layer is opaque by definition.
         for (Layer& layer : m_.layers) {
@@ -610,6 +620,7 @@ private:
         }
 
         const EvalOptions eval = eval_options(options_, shadows);
+        const bool slab = m_.transmittance == Transmittance::Slab;
         const double l0 = options_.lambda_initial;
         const double tau = sweep_ == options_.sweeps - 1 ? options_.final_lambda_time
                                                          : options_.lambda_time;
@@ -663,8 +674,18 @@ private:
                         unpack_params(model, v, p);
                         float a = opaque ? 0.f : c.at_lookup.a;
                         if constexpr (JointA) a += wq * (theta[NB] - start_a);
-                        const glm::vec3 ll =
-                            layer_radiance_jacobian(model, p, g.dirs.wi, g.dirs.wo, c.light, jac);
+                        // The layer's transmittance along the view ray and its derivative
+                        // with respect to a at the lookup (1 for the discrete reading).
+                        float da = 1.f;
+                        if (slab) {
+                            const float s_o = g.view_exponent;
+                            if constexpr (JointA)
+                                da = slab_transmittance_derivative(a, s_o, kSlabDerivativeFloor);
+                            a = slab_transmittance(a, s_o);
+                        }
+                        // NB may be a prefix (diffuse part of a Lafortune layer): the entries
+                        // beyond it are computed and not used.
+                        const glm::vec3 ll = layer_reflected_jacobian(m_, p, g, c.light, jac);
                         // A lobe base above 1 with a large exponent overflows: such a sample
                         // says nothing usable about the parameters.
                         if (!all_finite(ll, jac, NB)) continue;
@@ -682,7 +703,7 @@ private:
                         for (int ch = 0; ch < 3; ++ch) {
                             Vec gv;
                             for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
-                            if constexpr (JointA) gv[NB] = scale * c.below[ch];
+                            if constexpr (JointA) gv[NB] = scale * da * c.below[ch];
                             const double r = double(c.visibility) * (ll[ch] + a * c.below[ch]) +
                                              c.above[ch] - c.measured[ch];
                             // Sherman-Morrison: (C + h h^T)^-1 = P - (P h)(P h)^T / (1 + h^T P h).
@@ -797,6 +818,7 @@ private:
 
     // ---- Eq. 13: a_n from min over (alpha1, alpha2) of sum [alpha1 Ll + alpha2 Lo_n+1 - Lo_n]^2
     double solve_attenuation(int n, bool shadows) {
+        if (m_.transmittance == Transmittance::Slab) return solve_attenuation_slab(n, shadows);
         const BrdfModel model = options_.brdf;
         Layer& layer = m_.layers[n];
         const std::size_t texels = layer.texel_count();
@@ -809,7 +831,7 @@ private:
         for_each_valid_sample(n, eval, options_.attenuation_samples,
                               [&](std::size_t t, const LayerContext& c, const RayGeometry& g) {
             auto& ne = normal[t];
-            const glm::vec3 ll = layer_radiance(model, c.at_lookup, g.dirs.wi, g.dirs.wo, c.light);
+            const glm::vec3 ll = layer_reflected(m_, c.at_lookup, g, c.light);
             const double rest = double(c.at_lookup.a) - double(c.own_weight) * a_now[t];
             for (int ch = 0; ch < 3; ++ch) {
                 const double u = double(c.visibility) * ll[ch];
@@ -837,6 +859,84 @@ private:
             double alpha2 = det > 0.0 ? (a11 * b2 - a12 * b1) / det : a_now[t];
             if (!std::isfinite(alpha2)) alpha2 = a_now[t];
             solved[t] = static_cast<float>(std::clamp(alpha2, 0.0, 1.0));
+            sum += solved[t];
+        }
+        std::copy(solved.begin(), solved.end(), a_now.begin());
+        return sum / double(std::max<std::size_t>(texels, 1));
+    }
+
+    // ---- Eq. 13 for a slab: the layer's share of the residual is alpha1 Ll + a^s Lo_n+1 with
+    // s = 1/cos theta_o varying per sample, so the problem is nonlinear in a. For fixed a the
+    // best alpha1 is closed form, so the reduced objective J(a) is evaluated on a grid of
+    // candidate a, all accumulated in one pass over the samples (the same samples the discrete
+    // Eq. 13 uses), and the minimum refined by a parabola through its neighbours.
+    double solve_attenuation_slab(int n, bool shadows) {
+        constexpr int K = kSlabGrid;
+        const BrdfModel model = options_.brdf;
+        Layer& layer = m_.layers[n];
+        const std::size_t texels = layer.texel_count();
+        // Per texel: uu, vv (the ridge's scale), then for every candidate k:
+        // sum u r_k and sum r_k^2, with r_k = y - a_k^s v, u = T Ll, v = T Lo_n+1.
+        constexpr int stride = 3 + 2 * K;
+        std::vector<double> acc(texels * stride, 0.0);
+        const EvalOptions eval = eval_options(options_, shadows);
+        const auto a_now = layer.plane(Channel::A);
+        for_each_valid_sample(n, eval, options_.attenuation_samples,
+                              [&](std::size_t t, const LayerContext& c, const RayGeometry& g) {
+            double* e = acc.data() + t * stride;
+            const glm::vec3 ll = layer_reflected(m_, c.at_lookup, g, c.light);
+            const double rest = double(c.at_lookup.a) - double(c.own_weight) * a_now[t];
+            double uu = 0, uv = 0, vv = 0, uy = 0, vy = 0, yy = 0;
+            for (int ch = 0; ch < 3; ++ch) {
+                const double u = double(c.visibility) * ll[ch];
+                const double v = double(c.visibility) * c.below[ch];
+                const double y = double(c.measured[ch]) - c.above[ch];
+                uu += u * u;
+                uv += u * v;
+                vv += v * v;
+                uy += u * y;
+                vy += v * y;
+                yy += y * y;
+            }
+            e[0] += uu;
+            e[1] += vv * double(c.own_weight) * double(c.own_weight);
+            e[2] += yy;
+            for (int k = 0; k < K; ++k) {
+                const double a = rest + double(c.own_weight) * (double(k) / double(K - 1));
+                const double pw = slab_transmittance(float(std::max(a, 0.0)), g.view_exponent);
+                e[3 + 2 * k] += uy - pw * uv;
+                e[4 + 2 * k] += pw * (pw * vv - 2.0 * vy);
+            }
+        });
+        std::vector<float> solved(texels);
+        double sum = 0.0;
+        for (std::size_t t = 0; t < texels; ++t) {
+            const double* e = acc.data() + t * stride;
+            if (!(e[0] > 0.0)) {
+                solved[t] = a_now[t];
+                sum += solved[t];
+                continue;
+            }
+            // The same ridge as the discrete Eq. 13: towards alpha1 = 1 and the current a.
+            const double ridge = 1e-3 * (e[0] + e[1]) + 1e-12;
+            std::array<double, K> j{};
+            int best = 0;
+            for (int k = 0; k < K; ++k) {
+                const double sur = e[3 + 2 * k] + ridge;
+                const double a = double(k) / double(K - 1);
+                j[k] = e[2] + e[4 + 2 * k] + ridge - sur * sur / (e[0] + ridge) +
+                       ridge * (a - a_now[t]) * (a - a_now[t]);
+                if (j[k] < j[best]) best = k;
+            }
+            double a = double(best) / double(K - 1);
+            if (best > 0 && best < K - 1) {
+                const double curv = j[best - 1] - 2.0 * j[best] + j[best + 1];
+                if (curv > 0.0)
+                    a += std::clamp(0.5 * (j[best - 1] - j[best + 1]) / curv, -0.5, 0.5) /
+                         double(K - 1);
+            }
+            if (!std::isfinite(a)) a = a_now[t];
+            solved[t] = static_cast<float>(std::clamp(a, 0.0, 1.0));
             sum += solved[t];
         }
         std::copy(solved.begin(), solved.end(), a_now.begin());
@@ -909,12 +1009,13 @@ private:
             TexelParams p = c.at_lookup;
             const double ld_rest = double(p.ld) - double(c.own_weight) * ld_now[t];
             p.ld = 0.f;
-            const glm::vec3 fcos = layer_radiance(model, p, g.dirs.wi, g.dirs.wo, 1.f);
+            const float a_view = view_attenuation(m_, g, c.at_lookup.a);
+            const glm::vec3 fcos = layer_reflected(m_, p, g, 1.f);
             for (int ch = 0; ch < 3; ++ch) {
                 const double u = double(c.visibility) * c.own_weight * fcos[ch];
                 const double y = double(c.measured[ch]) - c.above[ch] -
                                  double(c.visibility) *
-                                     (fcos[ch] * (c.light + ld_rest) + c.at_lookup.a * c.below[ch]);
+                                     (fcos[ch] * (c.light + ld_rest) + a_view * c.below[ch]);
                 ne[0] += u * u;
                 ne[1] += u * y;
             }

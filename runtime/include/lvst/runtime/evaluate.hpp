@@ -8,12 +8,19 @@
 //   light reaching it  Li_n = Li * prod_{m<n} a_m(q_n + (h_m - h_n) t(wi))  (shadows)
 //   Ll_n = f_n(wi, wo) (Li_n + Ld_n) max(0, N_n . wi)
 //   Lo   = sum_n Ll_n(q_n) prod_{m<n} a_m(q_m)
+// Material::transmittance = Slab reads every a along a ray of polar angle theta as
+// a^(1/cos theta) (view ray: theta_o, light ray: theta_i; the capped angle of the parallax);
+// Material::shadow_correlation = r > 0 replaces each shadow factor a_m(y), y the light lookup,
+// by a_m(y) + rho (1 - a_m(y)), rho = max(0, 1 - |x - y| / r), x the view ray's lookup on
+// layer m: light and view rays through the same texels are blocked together (the hot spot).
+#include <cmath>
 #include <cstddef>
 #include <span>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/image.hpp>
 #include <lvst/runtime/material.hpp>
@@ -31,6 +38,8 @@ struct EvalOptions {
 struct LayerTerms {
     glm::vec3 reflected{0.f};       // Ll_n at the layer's view-warped position
     float attenuation = 1.f;        // a_n sampled there
+    float view_attenuation = 1.f;   // layer n's transmittance along the view ray (a_n, or
+                                    // a_n^(1/cos theta_o) for a slab material)
     float view_transmittance = 1.f; // prod_{m<n} a_m along the view ray (the visibility w_n)
     float light_reaching = 1.f;     // Li_n (incident radiance after shadowing by layers above)
     glm::vec2 position{0.f};        // q_n, the continuous texel position of the lookup
@@ -42,7 +51,34 @@ struct RayGeometry {
     DirectionPair dirs;
     glm::vec2 view_shift{0.f};   // t(wo), capped
     glm::vec2 light_shift{0.f};  // t(wi), capped
+    // 1 / cos of the capped polar angles, sqrt(1 + |t|^2): the slab exponents (Transmittance).
+    float view_exponent = 1.f;
+    float light_exponent = 1.f;
+    float phase = 1.f;      // the Lambert-sphere phase function P(g), g = angle(wi, wo)
+    float shift_gap = 0.f;  // |t(wo) - t(wi)|: the view and light lookups of a layer dh above
+                            // the point lit lie dh * shift_gap apart
 };
+
+// a^s, a slab's transmittance along a ray whose exponent is s = 1/cos theta (>= 1).
+inline float slab_transmittance(float a, float s) { return a > 0.f ? std::pow(a, s) : 0.f; }
+// Its derivative d(a^s)/da = s a^(s-1), evaluated at max(a, floor) so that a solve started
+// at (or driven to) a = 0 can leave it (the true derivative vanishes there for s > 1).
+inline float slab_transmittance_derivative(float a, float s, float floor = 0.f) {
+    const float x = std::fmax(a, floor);
+    return x > 0.f ? s * std::pow(x, s - 1.f) : (s == 1.f ? 1.f : 0.f);
+}
+// Ll_n, the radiance a layer reflects: layer_radiance() (the cosine law), or with a particle
+// phase (Material::phase_weight w > 0) (1 - w) layer_radiance() + w Kd (Li_n + Ld) P(g).
+inline glm::vec3 layer_reflected(const Material& m, const TexelParams& p, const RayGeometry& g,
+                                 float light) {
+    const glm::vec3 surface = layer_radiance(m.brdf, p, g.dirs.wi, g.dirs.wo, light);
+    if (!(m.phase_weight > 0.f)) return surface;
+    return (1.f - m.phase_weight) * surface + (m.phase_weight * g.phase * (light + p.ld)) * p.kd;
+}
+// The transmittance along the view ray of a layer whose (bilinearly sampled) attenuation is a.
+inline float view_attenuation(const Material& m, const RayGeometry& g, float a) {
+    return m.transmittance == Transmittance::Slab ? slab_transmittance(a, g.view_exponent) : a;
+}
 RayGeometry make_ray_geometry(const DirectionPair& dirs, const EvalOptions& options);
 
 struct RayResult {

@@ -16,6 +16,17 @@ namespace lvst {
 
 enum class BrdfModel { Diffuse, Lafortune };
 
+// How a layer's attenuation a is read along a ray (SPEC §2-3 give the discrete reading).
+//   Discrete: the paper's model, a layer is an infinitely thin sheet that transmits a along
+//     every ray.
+//   Slab: a layer stands for a slab as thick as the layer spacing with a the transmittance
+//     along its normal, so a ray of polar angle theta (capped as the parallax is) crosses it
+//     with a^(1/cos theta) (Beer-Lambert), along the view ray for compositing and along the
+//     light ray for shadows. a is bilinearly sampled first, then raised to the power.
+enum class Transmittance { Discrete, Slab };
+std::string_view transmittance_name(Transmittance t);  // "discrete" | "slab"
+std::optional<Transmittance> transmittance_from_name(std::string_view name);
+
 // Parameter planes of a layer. The first kDiffuseChannelCount exist for every model; the
 // Lafortune lobe adds the rest. Names are the OpenEXR channel names of the `.lvst` format.
 enum class Channel : int {
@@ -74,6 +85,17 @@ struct Material {
     bool tileable = false;      // sampling wraps; otherwise lookups outside a layer's extent clamp
                                 // to its edge and are reported as invalid
     BrdfModel brdf = BrdfModel::Diffuse;
+    Transmittance transmittance = Transmittance::Discrete;
+    // Correlated shadowing (the hot spot): the light factor of a layer above a point, looked
+    // up at y on its way to the light, given that the view ray passed the same layer at x,
+    // is a(y) + rho (1 - a(y)) with rho = max(0, 1 - |x - y| / r) (r in texels, a material
+    // constant). 0: independent lookups, the paper's model.
+    float shadow_correlation = 0.f;
+    // Particle phase: the share w of every layer's diffuse reflection that scatters as a cloud
+    // of diffuse spheres, Kd (Li_n + Ld) P(g) with P the Lambert-sphere phase function of the
+    // angle g between wi and wo (1 at g = 0, backscattering), instead of f (Li_n + Ld) N.wi.
+    // 0: the cosine law only, the paper's model.
+    float phase_weight = 0.f;
     std::vector<Layer> layers;  // layers[0] is the top layer (n = 1); heights strictly decrease
     FitInfo fit;
 

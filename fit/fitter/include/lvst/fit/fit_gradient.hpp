@@ -14,6 +14,7 @@
 #include <glm/vec3.hpp>
 
 #include <lvst/runtime/brdf.hpp>
+#include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::fit {
@@ -166,6 +167,25 @@ inline glm::vec3 layer_radiance_jacobian(BrdfModel model, const TexelParams& p, 
         jac[ch][4] = e * (f[ch] * dcos_dy + ks * dlobe_dy * cos_i);
     }
     return value;
+}
+
+// The same for the material's reading of the layer radiance, evaluate.hpp's layer_reflected():
+// with a particle phase w, (1 - w) Ll_surface + w P(g) (Li_n + Ld) Kd, whose Kd entries gain
+// w P (Li_n + Ld). The value is layer_reflected()'s, bit for bit.
+inline glm::vec3 layer_reflected_jacobian(const Material& m, const TexelParams& p,
+                                          const RayGeometry& g, float light_reaching,
+                                          std::array<std::array<float, kMaxParamCount>, 3>& jac) {
+    const glm::vec3 surface =
+        layer_radiance_jacobian(m.brdf, p, g.dirs.wi, g.dirs.wo, light_reaching, jac);
+    const float w = m.phase_weight;
+    if (!(w > 0.f)) return surface;
+    const float share = w * g.phase * (light_reaching + p.ld);
+    const int np = param_count(m.brdf);
+    for (int ch = 0; ch < 3; ++ch) {
+        for (int j = 0; j < np; ++j) jac[ch][j] *= 1.f - w;
+        jac[ch][ch] += share;
+    }
+    return layer_reflected(m, p, g, light_reaching);
 }
 
 }  // namespace lvst::fit

@@ -87,6 +87,11 @@ struct FitOptions {
                                    // beyond it are left out
     float min_visibility = 0.05f;  // samples with T_n below this get no weight (never divided by)
     FitLookup lookup = FitLookup::NearestPixel;
+    // The reading of the attenuation the material is fitted in (Material::transmittance,
+    // Material::shadow_correlation; the defaults are the paper's discrete, independent model).
+    Transmittance transmittance = Transmittance::Discrete;
+    float shadow_correlation = 0.f;
+    float phase_weight = 0.f;  // Material::phase_weight
     bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
