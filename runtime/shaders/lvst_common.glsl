@@ -30,7 +30,9 @@
 //                                      lvst_layers slices (<= 0: the union of the layers'
 //                                      extents may start before the window), zw: 1 / (width,
 //                                      height) of the slices
-//                 lvst_material_params x: tan(theta cap) capping |t(w)| (docs/model.md)
+//                 lvst_material_params x: tan(theta cap) capping |t(w)| (docs/model.md);
+//                                      y: 1 slab transmittance; z: shadow correlation
+//                                      length (texels, 0: off); w: phase weight
 //                 lvst_layer_height    x: height of layer n above the mesh surface in texels,
 //                                      n = 0 the top layer (docs/format.md, mesh surface)
 //

@@ -69,6 +69,52 @@ float lvst_light_transmittance(int n, vec2 q, vec2 light_shift) {
     return s;
 }
 
+// The material's reading of the stack (lvst_material_params, docs/format.md, the runtime's
+// evaluate.hpp): y = 1 slab transmittance, a^(1/cos theta) along a ray; z > 0 the correlation
+// length of correlated shadowing in texels; w the particle phase weight.
+bool lvst_slab() { return lvst_material_params.y > 0.5; }
+
+// 1 / cos of the capped polar angle whose parallax per height is t: the slab exponent.
+float lvst_slab_exponent(vec2 t) { return sqrt(1.0 + dot(t, t)); }
+
+// A layer's transmittance along a ray with slab exponent s.
+float lvst_ray_attenuation(float a, float s) { return lvst_slab() ? (a > 0.0 ? pow(a, s) : 0.0) : a; }
+
+// The shadow of the layers above layer n at q for the key light: lvst_light_transmittance
+// with each factor read as the material says (slab exponent `s_i` of the light ray; with
+// correlated shadowing, factors whose light lookup lies within the correlation length of the
+// view ray's lookup on the same layer, dh * shift_gap apart, pass more light).
+float lvst_shadow(int n, vec2 q, vec2 light_shift, float s_i, float shift_gap) {
+    float s = 1.0;
+#if LVST_SHADOWS
+    float hn = lvst_layer_height_of(n);
+    for (int m = 0; m < n; ++m) {
+        float dh = lvst_layer_height_of(m) - hn;
+        float a = lvst_ray_attenuation(lvst_attenuation(m, q + dh * light_shift), s_i);
+        if (lvst_material_params.z > 0.0) {
+            float rho = 1.0 - dh * shift_gap / lvst_material_params.z;
+            if (rho > 0.0) a = 1.0 - (1.0 - rho) * (1.0 - a);
+        }
+        s *= a;
+    }
+#endif
+    return s;
+}
+
+// The Lambert-sphere phase function of the angle between wi and wo (1 when they coincide).
+float lvst_sphere_phase(vec3 wi, vec3 wo) {
+    float c = clamp(dot(wi, wo), -1.0, 1.0);
+    return max(0.0, (sqrt(1.0 - c * c) + (3.14159265358979 - acos(c)) * c) / 3.14159265358979);
+}
+
+// Ll_n with the particle phase: (1 - w) f (light + Ld) max(0, N.wi) + w Kd (light + Ld) P.
+vec3 lvst_layer_reflected(LvstTexel t, vec3 wi, vec3 wo, vec3 light, float phase) {
+    vec3 surface = lvst_layer_radiance(t, wi, wo, light);
+    float w = lvst_material_params.w;
+    if (w <= 0.0) return surface;
+    return (1.0 - w) * surface + (w * phase) * (light + vec3(t.ld)) * t.kd;
+}
+
 // Entry point 1 (parallax layers): the radiance leaving the material at texel position p
 // toward wo, lit from wi (both in the tangent frame) with radiance li. Layer n is looked up at
 // p + h_n t(wo), lit through the layers above along wi, and the layers are composited front
@@ -76,6 +122,10 @@ float lvst_light_transmittance(int n, vec2 q, vec2 light_shift) {
 vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
     vec2 view_shift = lvst_parallax_per_height(wo);
     vec2 light_shift = lvst_parallax_per_height(wi);
+    float s_o = lvst_slab_exponent(view_shift), s_i = lvst_slab_exponent(light_shift);
+    float shift_gap = length(view_shift - light_shift);
+    float phase = lvst_sphere_phase(wi, wo);
+    bool phased = lvst_material_params.w > 0.0;
     vec3 lo = vec3(0.0);
     float transmittance = 1.0;
     for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
@@ -90,11 +140,11 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
             lo += transmittance * t.kd * lvst_ambient.rgb * lvst_light_transmittance(n, q, vec2(0.0));
         vec3 nn = lvst_normal(t.nxy);
         float cos_i = dot(nn, wi);
-        if (cos_i > 0.0 && transmittance > 0.0 && wi.z > 0.0) {
-            vec3 light = li * lvst_light_transmittance(n, q, light_shift);
-            lo += transmittance * (lvst_brdf(t, nn, wi, wo) * ((light + vec3(t.ld)) * cos_i));
+        if ((cos_i > 0.0 || phased) && transmittance > 0.0 && wi.z > 0.0) {
+            vec3 light = li * lvst_shadow(n, q, light_shift, s_i, shift_gap);
+            lo += transmittance * lvst_layer_reflected(t, wi, wo, light, phase);
         }
-        transmittance *= t.a;
+        transmittance *= lvst_ray_attenuation(t.a, s_o);
     }
     coverage = 1.0 - transmittance;
     return lo;

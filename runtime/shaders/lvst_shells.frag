@@ -36,11 +36,17 @@ void main() {
     vec3 wi = lvst_to_tangent(lvst_light_dir.xyz, t, b, n);
     vec2 p = lvst_texel_position(lvst_v_uv);
     LvstTexel texel = lvst_sample_layer(lvst_v_layer, p);
-    float shadow = lvst_light_transmittance(lvst_v_layer, p, lvst_parallax_per_height(wi));
+    vec2 view_shift = lvst_parallax_per_height(wo);
+    vec2 light_shift = lvst_parallax_per_height(wi);
+    float shadow = lvst_shadow(lvst_v_layer, p, light_shift, lvst_slab_exponent(light_shift),
+                               length(view_shift - light_shift));
     // Light below the base surface (wi.z <= 0) is shadowed by the macro-surface, as in
     // lvst_shade_layers().
-    vec3 ll = wi.z > 0.0 ? lvst_layer_radiance(texel, wi, wo, lvst_light_radiance.rgb * shadow)
+    vec3 ll = wi.z > 0.0 ? lvst_layer_reflected(texel, wi, wo, lvst_light_radiance.rgb * shadow,
+                                                lvst_sphere_phase(wi, wo))
                          : vec3(0.0);
+    // The slab reading: the layer's transmittance along the view ray.
+    texel.a = lvst_ray_attenuation(texel.a, lvst_slab_exponent(view_shift));
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))))
         ll += texel.kd * lvst_ambient.rgb * lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
 #if LVST_SHELL_COVERAGE

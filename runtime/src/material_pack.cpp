@@ -13,7 +13,7 @@ namespace lvst {
 namespace {
 
 constexpr char kMagic[8] = {'L', 'V', 'S', 'T', 'P', 'A', 'C', 'K'};
-constexpr std::size_t kHeaderBytes = 32;
+constexpr std::size_t kHeaderBytes = 40;
 constexpr std::size_t kLayerRecordBytes = 20;
 constexpr std::size_t kChecksumBytes = 8;
 // Far beyond any material a renderer holds; keeps hostile headers from asking for more
@@ -166,9 +166,11 @@ std::vector<std::uint8_t> pack_material(const Material& m, PackScalar scalar) {
     w.u8(m.tileable ? 1 : 0);
     w.u8(m.brdf == BrdfModel::Lafortune ? 1 : 0);
     w.u8(static_cast<std::uint8_t>(scalar));
-    w.u8(0);
+    w.u8(m.transmittance == Transmittance::Slab ? 1 : 0);
     w.u32(static_cast<std::uint32_t>(m.layers.size()));
     w.f32(m.surface_height ? *m.surface_height : std::numeric_limits<float>::quiet_NaN());
+    w.f32(m.shadow_correlation);
+    w.f32(m.phase_weight);
     for (const Layer& layer : m.layers) {
         w.f32(layer.height);
         w.i32(layer.extent.x);
@@ -206,13 +208,16 @@ PackStatus unpack_material(std::span<const std::uint8_t> bytes, Material& out,
                         "version " + std::to_string(version) + ", this reader knows up to " +
                             std::to_string(kPackVersion));
         const std::uint32_t width = r.u32(), height = r.u32();
-        const std::uint8_t tileable = r.u8(), brdf = r.u8(), scalar = r.u8(), reserved = r.u8();
+        const std::uint8_t tileable = r.u8(), brdf = r.u8(), scalar = r.u8(),
+                           transmittance = r.u8();
         const std::uint32_t layers = r.u32();
         const float surface = r.f32();
+        const float shadow_correlation = r.f32();
+        const float phase_weight = r.f32();
         if (width == 0 || height == 0 || width > 65536 || height > 65536)
             return fail(PackStatus::BadHeader, detail,
                         "size " + std::to_string(width) + "x" + std::to_string(height));
-        if (tileable > 1 || brdf > 1 || scalar > 1 || reserved != 0)
+        if (tileable > 1 || brdf > 1 || scalar > 1 || transmittance > 1)
             return fail(PackStatus::BadHeader, detail, "unknown flag values");
         if (layers == 0 || layers > kMaxLayers)
             return fail(PackStatus::BadHeader, detail,
@@ -228,6 +233,9 @@ PackStatus unpack_material(std::span<const std::uint8_t> bytes, Material& out,
         m.tileable = tileable == 1;
         m.brdf = brdf == 1 ? BrdfModel::Lafortune : BrdfModel::Diffuse;
         if (!std::isnan(surface)) m.surface_height = surface;
+        m.transmittance = transmittance == 1 ? Transmittance::Slab : Transmittance::Discrete;
+        m.shadow_correlation = shadow_correlation;  // ranges: material_problem() below
+        m.phase_weight = phase_weight;
         const PackScalar s = static_cast<PackScalar>(scalar);
         // Every record first: the planes' total size is known before anything is allocated.
         std::size_t planes_total = 0;

@@ -38,6 +38,9 @@ void require_equal(const Material& a, const Material& b) {
     REQUIRE(a.tileable == b.tileable);
     REQUIRE(a.brdf == b.brdf);
     REQUIRE(a.surface_height == b.surface_height);
+    REQUIRE(a.transmittance == b.transmittance);
+    REQUIRE(a.shadow_correlation == b.shadow_correlation);
+    REQUIRE(a.phase_weight == b.phase_weight);
     REQUIRE(a.layers.size() == b.layers.size());
     for (std::size_t l = 0; l < a.layers.size(); ++l) {
         REQUIRE(a.layers[l].height == b.layers[l].height);
@@ -52,7 +55,12 @@ void require_equal(const Material& a, const Material& b) {
 TEST_CASE("pack: a float32 round trip reproduces every value bit for bit", "[pack]") {
     for (BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         Material m = sample_material(brdf);
-        if (brdf == BrdfModel::Lafortune) m.surface_height = 0.75f;
+        if (brdf == BrdfModel::Lafortune) {
+            m.surface_height = 0.75f;
+            m.transmittance = Transmittance::Slab;
+            m.shadow_correlation = 8.f;
+            m.phase_weight = 0.5f;
+        }
         const std::vector<std::uint8_t> bytes = pack_material(m, PackScalar::Float32);
         REQUIRE(bytes.size() == packed_size(m, PackScalar::Float32));
         Material back;
@@ -127,7 +135,7 @@ TEST_CASE("pack: hostile headers are refused before anything is allocated", "[pa
         REQUIRE(detail.find("layers") != std::string::npos);
     }
     SECTION("a layer extent of 4 billion texels per side") {
-        put_u32(32 + 12, 0xffffffffu);
+        put_u32(40 + 12, 0xffffffffu);
         REQUIRE(unpack_material(bytes, out, &detail) == PackStatus::BadHeader);
         REQUIRE(detail.find("layer 0") != std::string::npos);
     }
@@ -152,7 +160,7 @@ TEST_CASE("pack: a well-formed buffer of an invalid material says which invarian
     const Material m = sample_material(BrdfModel::Diffuse);
     std::vector<std::uint8_t> bytes = pack_material(m, PackScalar::Float32);
     // The first value of the bottom layer's attenuation plane.
-    std::size_t at = 32 + 20 * m.layers.size();
+    std::size_t at = 40 + 20 * m.layers.size();
     for (std::size_t l = 0; l + 1 < m.layers.size(); ++l)
         at += m.layers[l].texel_count() * m.channels() * 4;
     at += static_cast<std::size_t>(Channel::A) * m.layers.back().texel_count() * 4;

@@ -4,6 +4,7 @@
 
 #ifdef LVST_HAVE_GL
 
+#include <cstdio>
 #include <memory>
 #include <string>
 

@@ -258,7 +258,9 @@ void Renderer::update_material_block() {
     b.size = {float(m.width), float(m.height), 1.f / float(m.width), 1.f / float(m.height)};
     const TexelRect& e = textures_.extent();
     b.extent = {float(e.x), float(e.y), 1.f / float(e.width), 1.f / float(e.height)};
-    b.params = {std::tan(options_.theta_cap_deg * kDegToRad), 0.f, 0.f, 0.f};
+    b.params = {std::tan(options_.theta_cap_deg * kDegToRad),
+                m.transmittance == Transmittance::Slab ? 1.f : 0.f, m.shadow_correlation,
+                m.phase_weight};
     const float surface = options_.surface_height.value_or(mesh_surface_height(m));
     for (int n = 0; n < m.layer_count(); ++n)
         b.layer_height[n] = {m.layers[n].height - surface, 0.f, 0.f, 0.f};

@@ -3,16 +3,18 @@
 // that an engine stores in its own archives, streams, memory-maps or embeds, and reads back
 // without files, OpenImageIO or exceptions. It carries exactly what the model evaluates (the
 // window, tiling, BRDF model, and per layer its height, extent and parameter planes); the
-// informational FitInfo of a `.lvst` folder is not part of it; the mesh surface height is.
+// informational FitInfo of a `.lvst` folder is not part of it; the mesh surface height and the
+// model's reading (transmittance, shadow correlation, phase weight) are.
 //
 // Layout (all integers little-endian, every field at a fixed offset; docs/format.md):
 //   0   char[8]  magic "LVSTPACK"
 //   8   u32      version (kPackVersion)
 //   12  u32      width            16  u32  height
 //   20  u8       tileable (0|1)   21  u8   brdf (0 diffuse, 1 lafortune)
-//   22  u8       scalar (0 half, 1 float32)                  23  u8   reserved (0)
+//   22  u8       scalar (0 half, 1 float32)   23  u8  transmittance (0 discrete, 1 slab)
 //   24  u32      layer count      28  f32  surface height (NaN: unset, the bottom layer)
-//   32  per layer, 20 bytes: f32 height, i32 extent.x, i32 extent.y, u32 extent.width,
+//   32  f32      shadow correlation (texels)  36  f32  phase weight
+//   40  per layer, 20 bytes: f32 height, i32 extent.x, i32 extent.y, u32 extent.width,
 //       u32 extent.height
 //   ..  per layer, per channel in Channel order (channel_count(brdf) of them), extent.count()
 //       scalars, row-major from the extent's first texel

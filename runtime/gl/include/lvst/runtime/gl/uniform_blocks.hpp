@@ -44,7 +44,9 @@ static_assert(sizeof(LvstObjectBlock) == 144);
 struct LvstMaterialBlock {
     glm::vec4 size{1.f};    // (width, height, 1/width, 1/height) of the window in texels
     glm::vec4 extent{0.f};  // xy: window position of the slices' texel (0, 0); zw: 1 / their size
-    glm::vec4 params{0.f};  // x: tan(theta cap) capping |t(w)|; yzw unused
+    // x: tan(theta cap) capping |t(w)|; y: 1 for Transmittance::Slab; z: shadow_correlation;
+    // w: phase_weight (the material's reading, Material)
+    glm::vec4 params{0.f};
     // x: the height of layer n above the mesh surface, in texels (see mesh_surface_height()),
     // n = 0 the top layer. std140 gives every array element a 16-byte stride.
     glm::vec4 layer_height[kMaxShaderLayers]{};
