@@ -149,12 +149,15 @@ TEST_CASE("on ray-traced presets the layered fit beats a one-layer fit, clearly 
     //   pebbles  held out +3.9, +3.7, +3.7   grazing +3.3, +3.1, +2.7  (layered ~17 dB there)
     //   carpet   held out +0.9, +1.0, +1.1   grazing +1.3, +1.4, +1.6  (layered ~15.8 dB)
     //   weave    held out +2.7, +2.7, +2.7   grazing +5.1, +5.1, +5.0  (layered ~19 dB)
+    // With the phase weight fitted (lvst fit's default), the one-layer fit gains most at grazing
+    // views (it holds the backscatter too): pebbles grazing +1.9 (layered 17.07, one layer
+    // 15.15 dB), held out +3.2.
     // Neither fit comes close to the ray-traced truth, so each threshold sits 0.3-1.5 dB below
     // the smallest measured gain. The carpet's thin fibres are what an LVST holds worst (a
     // texel cannot hold a fibre's silhouette), and a flat texture at the right height already
     // reproduces much of its fuzz: its gains are the smallest.
     const Case cases[] = {
-        {"pebbles", "--height 4", 2.5, 2.0},
+        {"pebbles", "--height 4", 2.5, 1.5},
         {"carpet", "", 0.6, 0.9},
         {"weave", "", 2.0, 3.5},
     };

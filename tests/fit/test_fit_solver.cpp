@@ -22,6 +22,7 @@ struct Recovery {
     double holdout_rmse = 0.0;
     double a_mae = 0.0;   // mean |a - a_true| over the layers above the bottom
     double kd_mae = 0.0;  // mean |Kd - Kd_true| over texels that are visible (opaque enough)
+    double phase_weight = 0.0;
 };
 
 Recovery fit_known(const Material& truth, int light_stride, int view_stride,
@@ -38,6 +39,7 @@ Recovery fit_known(const Material& truth, int light_stride, int view_stride,
     Recovery r;
     r.holdout_psnr = held.overall.psnr_srgb();
     r.holdout_rmse = held.overall.rmse();
+    r.phase_weight = fit.material.phase_weight;
     const std::size_t texels = truth.texel_count();
     std::size_t a_count = 0, kd_count = 0;
     for (int n = 0; n < truth.layer_count(); ++n) {
@@ -94,6 +96,28 @@ TEST_CASE("three diffuse layers are fitted back to 40 dB with attenuation and al
     // the soft edges of the opaque blobs, where radiance and attenuation trade off (measured
     // ~0.04-0.08).
     CHECK(r.kd_mae < 0.1);
+}
+
+TEST_CASE("a fitted phase weight recovers the particle share of a known material, and none "
+          "where there is none",
+          "[fit][solver]") {
+    for (const float truth_weight : {0.6f, 0.f}) {
+        Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
+        truth.phase_weight = truth_weight;
+        FitOptions o;
+        o.sweeps = 8;  // as for three diffuse layers above
+        o.max_samples = 512;
+        o.min_samples = 256;
+        o.fit_phase_weight = true;
+        o.phase_weight = 0.3f;  // a start away from both answers
+        const Recovery r = fit_known(truth, 2, 1, o);
+        INFO("truth " << truth_weight << " fitted " << r.phase_weight << ", held-out PSNR "
+                      << r.holdout_psnr << " dB");
+        // 0.1: the weight trades off against Kd and N where the phase function and the cosine
+        // law look alike (near normal light and view); the renders must still match closely.
+        CHECK(std::abs(r.phase_weight - truth_weight) < 0.1);
+        CHECK(r.holdout_psnr >= 35.0);
+    }
 }
 
 TEST_CASE("one lafortune layer is fitted back to 40 dB with its albedo", "[fit][solver]") {

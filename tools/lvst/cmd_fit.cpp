@@ -39,7 +39,7 @@ struct FitArgs {
     bool window_only = false;     // layers hold the window only, even for a capture window
     std::string transmittance = "discrete";
     float shadow_correlation = 0.f;  // texels; 0: independent shadow lookups
-    float phase_weight = 0.f;
+    std::string phase_weight = "auto";  // a share in [0, 1], or "auto": fitted (default)
 };
 
 // The training samples only, as a source of their own (so that nothing the fit decides, the
@@ -77,8 +77,15 @@ void run(const FitArgs& a) {
         throw InputError("--transmittance '" + a.transmittance + "': expected discrete or slab");
     if (!(a.shadow_correlation >= 0.f && a.shadow_correlation <= 1e4f))
         throw InputError("--shadow-correlation: expected a length in texels >= 0");
-    if (!(a.phase_weight >= 0.f && a.phase_weight <= 1.f))
-        throw InputError("--phase-weight: expected a share in [0, 1]");
+    float phase_weight = 0.f;  // a fitted weight starts from the cosine law (sweep 1 as without it)
+    const bool fit_phase = a.phase_weight == "auto";
+    if (!fit_phase) {
+        char* end = nullptr;
+        phase_weight = std::strtof(a.phase_weight.c_str(), &end);
+        if (a.phase_weight.empty() || *end != '\0' || !(phase_weight >= 0.f && phase_weight <= 1.f))
+            throw InputError("--phase-weight '" + a.phase_weight +
+                             "': expected a share in [0, 1] or auto");
+    }
     if (a.layers < 0 || a.layers > 16) throw InputError("--layers: expected 1..16");
     const fs::path out(a.output);
     if (out.empty()) throw InputError("fit: -o M.lvst is required");
@@ -170,7 +177,8 @@ void run(const FitArgs& a) {
     options.extend_beyond_window = !a.window_only;
     options.transmittance = *transmittance;
     options.shadow_correlation = a.shadow_correlation;
-    options.phase_weight = a.phase_weight;
+    options.phase_weight = phase_weight;
+    options.fit_phase_weight = fit_phase;
     if (a.max_samples > 0) {
         options.max_samples = a.max_samples;
         options.min_samples = std::min(options.min_samples, a.max_samples);
@@ -253,7 +261,8 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--phase-weight", args->phase_weight,
                     "share of each layer's diffuse reflection that scatters as diffuse particles "
                     "(Lambert-sphere phase function of the light-view angle, backscattering) "
-                    "instead of by the cosine law; 0: the cosine law only")
+                    "instead of by the cosine law; 0: the cosine law only; auto: fitted by least "
+                    "squares after every sweep")
         ->capture_default_str();
     sub->add_flag("--window-only", args->window_only,
                   "layers hold the window only, also for a capture that does not tile (less "

@@ -504,6 +504,11 @@ public:
                 }
                 note(line);
             }
+            if (options_.fit_phase_weight) {
+                m_.phase_weight = static_cast<float>(solve_phase_weight());
+                note("sweep " + std::to_string(sweep + 1) + ": phase weight " +
+                     format(m_.phase_weight, 3));
+            }
         }
         sweep_ = options_.sweeps;
         if (options_.shadowed_refit && !shadowed) {
@@ -816,6 +821,42 @@ private:
             drawn += block.ids.size();
             advance(double(block.ids.size()));
         }
+    }
+
+    // ---- The particle phase weight, by least squares over whole samples ----------------------
+    // Ll_n = (1 - w) S_n + w P_n for every layer and no transmittance depends on w, so the
+    // model's render is Lo(w) = Lo(0) + w (Lo(1) - Lo(0)) and the best w for a set of samples
+    // is sum (Lo(1) - Lo(0)) (measured - Lo(0)) / sum (Lo(1) - Lo(0))^2, clamped to [0, 1].
+    // Every valid, unmasked pixel of `attenuation_samples` samples counts, shadows on.
+    double solve_phase_weight() {
+        const SampleStream::Block& block = stream_.next(options_.attenuation_samples);
+        const EvalOptions eval = eval_options(options_, true);
+        const float keep = m_.phase_weight;
+        const ParallelFor parallel = parallel_over(options_.threads);
+        double num = 0.0, den = 0.0;
+        ValidityMask valid0, valid1;
+        for (std::size_t s = 0; s < block.ids.size(); ++s) {
+            const DirectionPair& dirs = block.geometry[s].dirs;
+            m_.phase_weight = 0.f;
+            const RgbImage lo0 = render_rectified(m_, dirs, eval, parallel, &valid0);
+            m_.phase_weight = 1.f;
+            const RgbImage lo1 = render_rectified(m_, dirs, eval, parallel, &valid1);
+            const float* measured = block.pixels.data() + s * pixels_ * 3;
+            const ValidityMask* mask =
+                source_.masks.empty() ? nullptr : &source_.masks[block.ids[s]];
+            for (std::size_t i = 0; i < pixels_; ++i) {
+                if (!valid0[i] || !valid1[i] || (mask && !(*mask)[i])) continue;
+                for (int c = 0; c < 3; ++c) {
+                    const double d = double(lo1.rgb[i * 3 + c]) - lo0.rgb[i * 3 + c];
+                    num += d * (double(measured[i * 3 + c]) - lo0.rgb[i * 3 + c]);
+                    den += d * d;
+                }
+            }
+        }
+        m_.phase_weight = keep;
+        advance(double(block.ids.size()));
+        const double w = den > 0.0 ? num / den : double(keep);
+        return std::clamp(std::isfinite(w) ? w : double(keep), 0.0, 1.0);
     }
 
     // ---- Eq. 13: a_n from min over (alpha1, alpha2) of sum [alpha1 Ll + alpha2 Lo_n+1 - Lo_n]^2

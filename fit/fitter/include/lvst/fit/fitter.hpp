@@ -91,7 +91,10 @@ struct FitOptions {
     // Material::shadow_correlation; the defaults are the paper's discrete, independent model).
     Transmittance transmittance = Transmittance::Discrete;
     float shadow_correlation = 0.f;
-    float phase_weight = 0.f;  // Material::phase_weight
+    float phase_weight = 0.f;  // Material::phase_weight (the start value when fitted)
+    // Fit the phase weight too: after every sweep, the w in [0, 1] that minimises the squared
+    // error of whole rendered samples (the model's output is linear in w), by least squares.
+    bool fit_phase_weight = false;
     bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
