@@ -4,9 +4,9 @@
 #include <cmath>
 #include <string>
 
-#include <glm/gtc/packing.hpp>
 
 #include <lvst/runtime/error.hpp>
+#include <lvst/runtime/half_float.hpp>
 
 namespace lvst {
 
@@ -216,7 +216,7 @@ Material crop_to_window(const Material& m) {
 void quantize_to_half(Material& m) {
     for (auto& layer : m.layers)
         for (auto& plane : layer.planes)
-            for (float& v : plane) v = glm::unpackHalf1x16(glm::packHalf1x16(v));
+            for (float& v : plane) v = round_to_half(v);
 }
 
 }  // namespace lvst

@@ -6,7 +6,7 @@
 #include <new>
 #include <stdexcept>
 
-#include <glm/gtc/packing.hpp>
+#include <lvst/runtime/half_float.hpp>
 
 namespace lvst {
 
@@ -182,7 +182,7 @@ std::vector<std::uint8_t> pack_material(const Material& m, PackScalar scalar) {
         for (int c = 0; c < m.channels(); ++c)
             for (float v : layer.planes[c]) {
                 if (scalar == PackScalar::Half)
-                    w.u16(glm::packHalf1x16(v));
+                    w.u16(float_to_half(v));
                 else
                     w.f32(v);
             }
@@ -279,7 +279,7 @@ PackStatus unpack_material(std::span<const std::uint8_t> bytes, Material& out,
                 std::vector<float>& plane = layer.planes[c];
                 plane.resize(layer.texel_count());
                 for (float& v : plane)
-                    v = s == PackScalar::Half ? glm::unpackHalf1x16(r.u16()) : r.f32();
+                    v = s == PackScalar::Half ? half_to_float(r.u16()) : r.f32();
             }
         m.layers = std::move(read_layers);
         const std::string problem = material_problem(m);

@@ -7,10 +7,14 @@
 #include <cstdio>
 #include <thread>
 #include <fstream>
+#include <random>
+#include <cstring>
 
+#include <Imath/half.h>
 #include <nlohmann/json.hpp>
 
 #include <lvst/io/material_folder.hpp>
+#include <lvst/runtime/half_float.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/material.hpp>
@@ -221,4 +225,30 @@ TEST_CASE("the attenuation reading round-trips, and files without it read as dis
     doc["transmittance"] = "thick";
     std::ofstream(dir / "old.lvst" / "material.json") << doc.dump(2) << "\n";
     CHECK_THROWS_WITH(read_material(dir / "old.lvst"), Catch::Contains("transmittance"));
+}
+
+TEST_CASE("round_to_half rounds exactly as the OpenEXR files store (Imath::half)", "[io]") {
+    // quantize_to_half() and the packed form must hold what a written layer holds, bit for bit.
+    std::mt19937 rng(13);
+    std::vector<float> values = {0.f,      -0.f,    1.f,        -1.f,     0.5f,    65504.f,
+                                 65519.f,  65520.f, 1e6f,       -1e6f,    6.1e-5f, 6.0e-8f,
+                                 2.9e-8f,  3.0e-8f, 1.00048828f, 1.00146484f};
+    std::uniform_int_distribution<std::uint32_t> bits;
+    for (int i = 0; i < 200000; ++i) {
+        std::uint32_t b = bits(rng);
+        // Mostly the range the parameters use, plus every exponent now and then.
+        if (i % 4) b = (b & 0x807fffffu) | ((100u + b % 45u) << 23);
+        float v;
+        std::memcpy(&v, &b, 4);
+        if (std::isfinite(v)) values.push_back(v);
+    }
+    for (float v : values) {
+        const float ours = round_to_half(v);
+        const float imath = static_cast<float>(Imath::half(v));
+        std::uint32_t a, b;
+        std::memcpy(&a, &ours, 4);
+        std::memcpy(&b, &imath, 4);
+        INFO("value " << v);
+        REQUIRE(a == b);
+    }
 }
