@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <lvst/btf/btf_dataset.hpp>
+#include <lvst/io/image_file.hpp>
+#include <lvst/io/material_folder.hpp>
+#include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
@@ -25,6 +31,8 @@ extern char** environ;
 namespace fs = std::filesystem;
 
 namespace {
+
+using namespace lvst;
 
 struct DemoOptions {
     std::string output = "lvst-demo";
@@ -99,6 +107,84 @@ std::uintmax_t bytes_of(const fs::path& p) {
     for (const auto& e : fs::recursive_directory_iterator(p, ec))
         if (e.is_regular_file(ec)) total += e.file_size(ec);
     return total;
+}
+
+// A sheet of tiles (rows of equally sized linear images), each magnified `zoom` times by
+// pixel replication, `gap` pixels apart on a dark grey ground.
+RgbImage make_sheet(const std::vector<std::vector<RgbImage>>& rows, int zoom, int gap) {
+    int tile_w = 0, tile_h = 0, columns = 0;
+    for (const auto& row : rows) {
+        columns = std::max(columns, static_cast<int>(row.size()));
+        for (const RgbImage& t : row) {
+            tile_w = std::max(tile_w, t.width);
+            tile_h = std::max(tile_h, t.height);
+        }
+    }
+    RgbImage sheet(gap + columns * (tile_w * zoom + gap),
+                   gap + static_cast<int>(rows.size()) * (tile_h * zoom + gap));
+    std::fill(sheet.rgb.begin(), sheet.rgb.end(), 0.02f);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+        for (std::size_t c = 0; c < rows[r].size(); ++c) {
+            const RgbImage& t = rows[r][c];
+            const int x0 = gap + static_cast<int>(c) * (tile_w * zoom + gap);
+            const int y0 = gap + static_cast<int>(r) * (tile_h * zoom + gap);
+            for (int y = 0; y < t.height * zoom; ++y)
+                for (int x = 0; x < t.width * zoom; ++x) {
+                    const float* s = t.pixel(x / zoom, y / zoom);
+                    float* d = sheet.pixel(x0 + x, y0 + y);
+                    d[0] = s[0];
+                    d[1] = s[1];
+                    d[2] = s[2];
+                }
+        }
+    return sheet;
+}
+
+// The paper's Figure 5: captured images (top row) over the LVST's renders of the same
+// directions (bottom row), for `count` samples spread over a set. Returns the caption.
+std::string write_comparison_sheet(const fs::path& captured, const fs::path& rendered,
+                                   const fs::path& file, int count) {
+    const btf::BtfDataset truth = btf::open_dataset(captured);
+    const btf::BtfDataset model = btf::open_dataset(rendered);
+    const std::size_t n = std::min(truth.samples.size(), model.samples.size());
+    std::vector<std::vector<RgbImage>> rows(2);
+    std::string views;
+    for (int i = 0; i < count && n > 0; ++i) {
+        const std::size_t k = (n - 1) * static_cast<std::size_t>(i) / std::max(1, count - 1);
+        rows[0].push_back(btf::load_sample_linear(truth, k));
+        rows[1].push_back(btf::load_sample_linear(model, k));
+        const btf::BtfSample& s = truth.samples[k];
+        views += (views.empty() ? "" : ", ") + fixed(s.view_theta, 0) + "/" +
+                 fixed(s.light_theta, 0);
+    }
+    write_image(file, make_sheet(rows, 2, 4));
+    return "view/light theta in degrees, left to right: " + views;
+}
+
+// The paper's Figure 4: every layer's parameters over the window, one row per layer (top
+// layer first): Kd, attenuation a, the normal as (N + 1) / 2, the diffuse radiance term Ld.
+void write_layer_sheet(const fs::path& material, const fs::path& file) {
+    const Material m = crop_to_window(read_material(material));
+    std::vector<std::vector<RgbImage>> rows;
+    for (const Layer& layer : m.layers) {
+        std::vector<RgbImage> row(4, RgbImage(m.width, m.height));
+        for (std::size_t t = 0; t < m.texel_count(); ++t) {
+            const float nx = layer.plane(Channel::Nx)[t], ny = layer.plane(Channel::Ny)[t];
+            const float nz = std::sqrt(std::max(0.f, 1.f - nx * nx - ny * ny));
+            const float a = layer.plane(Channel::A)[t], ld = layer.plane(Channel::Ld)[t];
+            for (int c = 0; c < 3; ++c) {
+                row[0].rgb[t * 3 + c] = layer.plane(static_cast<Channel>(c))[t];
+                row[1].rgb[t * 3 + c] = a;
+                row[3].rgb[t * 3 + c] = ld;
+            }
+            // The normal map is stored as codes, not radiance: undo the sRGB curve write_image
+            // applies so the picture shows (N + 1) / 2.
+            const float n3[3] = {nx, ny, nz};
+            for (int c = 0; c < 3; ++c) row[2].rgb[t * 3 + c] = srgb_to_linear(0.5f * (n3[c] + 1.f));
+        }
+        rows.push_back(std::move(row));
+    }
+    write_image(file, make_sheet(rows, 2, 4));
 }
 
 nlohmann::json read_json(const fs::path& file) {
@@ -204,6 +290,10 @@ void run(CLI::App& app, const DemoOptions& o) {
     run_step(exe, {"eval", material, grazing, "--baselines", "--train", btf, "--json",
                    (dir / "eval-grazing.json").string()});
     run_step(exe, {"render-btf", material, "--like", btf, "-o", (dir / "rendered").string()});
+    run_step(exe, {"render-btf", material, "--like", held, "-o",
+                   (dir / "rendered-held-out").string()});
+    run_step(exe, {"render-btf", material, "--like", grazing, "-o",
+                   (dir / "rendered-grazing").string()});
     run_step(exe, {"pack", material, "-o", (dir / (o.preset + ".lvstpack")).string()});
     // The synthesized tile, drawn tiled on meshes: parallax layers with fins at the silhouettes,
     // shells, and the plain diffuse texture of the same material for comparison.
@@ -241,6 +331,21 @@ void run(CLI::App& app, const DemoOptions& o) {
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // Sheets: captured against rendered (held out and grazing), and the fitted layers.
+    std::vector<std::pair<std::string, std::string>> sheets;
+    sheets.emplace_back("sheet-held-out.png",
+                        "held-out directions, captured (top) and the LVST (bottom); " +
+                            write_comparison_sheet(held, dir / "rendered-held-out",
+                                                   dir / "sheet-held-out.png", 8));
+    sheets.emplace_back("sheet-grazing.png",
+                        "grazing views beyond the capture, captured (top) and the LVST (bottom); " +
+                            write_comparison_sheet(grazing, dir / "rendered-grazing",
+                                                   dir / "sheet-grazing.png", 8));
+    write_layer_sheet(material, dir / "sheet-layers.png");
+    sheets.emplace_back("sheet-layers.png",
+                        "the fitted layers over the window, top layer first: Kd, attenuation a "
+                        "(white: transparent), normal ((N + 1) / 2), diffuse radiance term Ld");
+    pictures.insert(pictures.begin(), sheets.begin(), sheets.end());
     write_report(dir, o.preset, material, pictures, seconds);
     std::fprintf(stderr,
                  "\ndemo: done in %.1f s. Results in %s: btf/ (the capture), held-out/ and grazing/ "
