@@ -32,7 +32,7 @@ lvst_add_test_suite(fit
           test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp test_fit_solver.cpp
           test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
           test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp
-          test_height_estimate_window.cpp test_ubo2014.cpp
+          test_height_estimate_window.cpp test_ubo2014.cpp test_capture_targets.cpp
   LIBS lvst::fit lvst::groundtruth lvst::btf lvst::runtime lvst::io nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 lvst_add_test_suite(synth

@@ -1,0 +1,69 @@
+// The captures' promise, on scenes the tuning did not use: with the fitter's defaults (no
+// --heights, no --layers), a 64x64 windowed capture (81 x 81 directions, JPEG) is reproduced
+// better than k-nearest-neighbour interpolation of its raw BTF, over whole images, on
+// off-grid held-out directions and at grazing views beyond the capture (76-80 degrees).
+// Tuned on seed 11 (docs/fitting.md); these use seed 5.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "fit/cli_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace lvst::test_cli;
+
+namespace {
+
+struct Gains {
+    double interpolated = 0.0;  // LVST - kNN, dB (8-bit sRGB PSNR, whole images)
+    double grazing = 0.0;
+};
+
+Gains gains_over_knn(const std::string& preset) {
+    const fs::path dir = scratch_dir("capture_targets", preset);
+    const std::string gen = "gen " + preset + " --size 64 --format jpg --seed 5 -o ";
+    REQUIRE(lvst_quiet(gen + quoted(dir / "btf")) == 0);
+    REQUIRE(lvst_quiet(gen + quoted(dir / "held") + " --views random:16 --lights random:16") ==
+            0);
+    REQUIRE(lvst_quiet(gen + quoted(dir / "grazing") + " --grazing --lights random:12") == 0);
+    const Run fit = lvst_run("--threads 2 fit " + quoted(dir / "btf") + " -o " +
+                                 quoted(dir / "m.lvst"),
+                             dir / "fit.log");
+    INFO(fit.output);
+    REQUIRE(fit.status == 0);
+    Gains g;
+    for (const char* set : {"held", "grazing"}) {
+        const fs::path json = dir / (std::string(set) + ".json");
+        REQUIRE(lvst_quiet("--threads 2 eval " + quoted(dir / "m.lvst") + " " + quoted(dir / set) +
+                           " --baselines --train " + quoted(dir / "btf") + " --json " +
+                           quoted(json)) == 0);
+        const auto methods = read_json(json).at("baselines").at("methods");
+        const double gain = methods.at("lvst").at("psnr_srgb").get<double>() -
+                            methods.at("knn").at("psnr_srgb").get<double>();
+        (std::string(set) == "held" ? g.interpolated : g.grazing) = gain;
+    }
+    return g;
+}
+
+}  // namespace
+
+TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing views",
+          "[fit][captures]") {
+    // The captures issue's targets. Measured +1.50 / +2.72 dB on this seed (+1.42 / +3.10 on
+    // the tuning seed): the margins are what the fit has to spare.
+    const Gains g = gains_over_knn("carpet");
+    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
+    CHECK(g.interpolated >= 1.0);
+    CHECK(g.grazing >= 2.0);
+}
+
+TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, and above it at grazing views",
+          "[fit][captures]") {
+    // Interpolated: the target (+1.27 measured on this seed). Grazing: +1.49 measured, short
+    // of the +2 dB target, which is not met yet; 1 dB guards what the phase weight gained
+    // (the paper's model was 0.85 dB below kNN there on the tuning seed).
+    const Gains g = gains_over_knn("pile");
+    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
+    CHECK(g.interpolated >= 1.0);
+    CHECK(g.grazing >= 1.0);
+}
