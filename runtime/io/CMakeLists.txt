@@ -5,7 +5,8 @@ add_library(lvst_io
   src/material_folder.cpp
   src/packed_file.cpp
   src/parallel.cpp
-  src/progress.cpp)
+  src/progress.cpp
+  src/temporary_file.cpp)
 add_library(lvst::io ALIAS lvst_io)
 set_target_properties(lvst_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 target_include_directories(lvst_io PUBLIC

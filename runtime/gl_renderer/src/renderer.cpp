@@ -209,13 +209,7 @@ void Renderer::set_options(const RendererOptions& options) {
     const bool reload = options.format != options_.format ||
                         options.fin_slices.slices_per_axis != options_.fin_slices.slices_per_axis ||
                         options.fin_slices.depth != options_.fin_slices.depth;
-    const bool new_bindings =
-        options.bindings.view_block != options_.bindings.view_block ||
-        options.bindings.object_block != options_.bindings.object_block ||
-        options.bindings.material_block != options_.bindings.material_block ||
-        options.bindings.layers_unit != options_.bindings.layers_unit ||
-        options.bindings.fin_slices_unit != options_.bindings.fin_slices_unit ||
-        options.bindings.base_color_unit != options_.bindings.base_color_unit;
+    const bool new_bindings = options.bindings != options_.bindings;
     options_ = options;
     material_block_stale_ = true;
     if (new_bindings) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -10,6 +9,8 @@
 
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
+
+#include "temporary_file.hpp"
 
 namespace lvst {
 
@@ -38,11 +39,8 @@ void write_image(const fs::path& file, const RgbImage& linear) {
         throw InputError(file, "image buffer does not match its size");
     std::error_code ec;
     if (!file.parent_path().empty()) fs::create_directories(file.parent_path(), ec);
-    std::mt19937_64 rng(std::random_device{}());
     // The temporary keeps the extension: OpenImageIO picks the format by it.
-    const fs::path tmp = file.parent_path() / (file.stem().string() + ".tmp-" +
-                                               std::to_string(rng() % 100000000) +
-                                               file.extension().string());
+    const fs::path tmp = io_detail::sibling_temp(file, "tmp", /*keep_extension=*/true);
     const bool exr = lower_extension(file) == ".exr";
     OIIO::ImageSpec spec(linear.width, linear.height, 3,
                          exr ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
@@ -59,11 +57,11 @@ void write_image(const fs::path& file, const RgbImage& linear) {
                    : out->write_image(OIIO::TypeDesc::UINT8, srgb.data()));
     const std::string why = out ? out->geterror() : OIIO::geterror();
     if (out) ok = out->close() && ok;
-    if (ok) fs::rename(tmp, file, ec);
-    if (!ok || ec) {
+    if (!ok) {
         fs::remove(tmp, ec);
-        throw InputError(file, "cannot write image (" + (why.empty() ? ec.message() : why) + ")");
+        throw InputError(file, "cannot write image (" + why + ")");
     }
+    io_detail::replace_with(tmp, file);
 }
 
 }  // namespace lvst

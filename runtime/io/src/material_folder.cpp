@@ -1,17 +1,17 @@
 #include <lvst/io/material_folder.hpp>
 
-#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
 
-#include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include <lvst/runtime/error.hpp>
+
+#include "temporary_file.hpp"
 
 namespace lvst {
 
@@ -26,16 +26,7 @@ std::string layer_file_name(std::size_t index) {
     return name;
 }
 
-// A name in the same parent folder that no concurrent writer uses.
-fs::path sibling_temp(const fs::path& target, const char* tag) {
-    static std::atomic<unsigned> counter{0};
-    const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    // Built by appending: GCC 12 reports a false -Wrestrict on chained "." + std::string.
-    std::string name(1, '.');
-    name.append(target.filename().string()).append(".").append(tag).append("-");
-    name.append(std::to_string(::getpid())).append("-").append(std::to_string(counter++));
-    return parent / name;
-}
+using io_detail::sibling_temp;
 
 void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file) {
     const int channels = m.channels();

@@ -2,11 +2,12 @@
 
 #include <cstdio>
 #include <cstring>
-#include <random>
 #include <string>
 #include <vector>
 
 #include <lvst/runtime/error.hpp>
+
+#include "temporary_file.hpp"
 
 namespace lvst {
 
@@ -49,9 +50,7 @@ void write_packed_material(const Material& m, const fs::path& file, PackScalar s
     } catch (const std::exception& e) {
         throw InputError(file, e.what());
     }
-    std::mt19937_64 rng(std::random_device{}());
-    const fs::path temp = file.parent_path() /
-                          (file.filename().string() + ".tmp-" + std::to_string(rng() % 100000000));
+    const fs::path temp = io_detail::sibling_temp(file, "tmp");
     std::FILE* f = std::fopen(temp.string().c_str(), "wb");
     if (!f) throw InputError(file, "cannot create " + temp.filename().string());
     const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
@@ -61,11 +60,7 @@ void write_packed_material(const Material& m, const fs::path& file, PackScalar s
         fs::remove(temp, ec);
         throw InputError(file, "write error");
     }
-    fs::rename(temp, file, ec);
-    if (ec) {
-        fs::remove(temp, ec);
-        throw InputError(file, "cannot replace: " + ec.message());
-    }
+    io_detail::replace_with(temp, file);
 }
 
 }  // namespace lvst

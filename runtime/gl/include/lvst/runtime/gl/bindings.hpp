@@ -14,6 +14,8 @@ struct Bindings {
     int layers_unit = 0;      // sampler2DArray lvst_layers
     int fin_slices_unit = 1;  // sampler2DArray lvst_fin_slices
     int base_color_unit = 2;  // sampler2D lvst_base_color
+
+    bool operator==(const Bindings&) const = default;
 };
 
 }  // namespace lvst::gl
