@@ -4,6 +4,7 @@ add_library(lvst_fit
   src/baselines.cpp
   src/evaluation.cpp
   src/fitter.cpp
+  src/texel_fill.cpp
   src/height_estimate.cpp)
 add_library(lvst::fit ALIAS lvst_fit)
 target_include_directories(lvst_fit PUBLIC

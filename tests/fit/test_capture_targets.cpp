@@ -49,7 +49,7 @@ Gains gains_over_knn(const std::string& preset) {
 
 TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
-    // The captures issue's targets. Measured +1.50 / +2.72 dB on this seed (+1.42 / +3.10 on
+    // The captures issue's targets. Measured +1.45 / +3.04 dB on this seed (+1.42 / +3.10 on
     // the tuning seed): the margins are what the fit has to spare.
     const Gains g = gains_over_knn("carpet");
     INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
@@ -57,13 +57,22 @@ TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing v
     CHECK(g.grazing >= 2.0);
 }
 
-TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, and above it at grazing views",
+TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
-    // Interpolated: the target (+1.27 measured on this seed). Grazing: +1.49 measured, short
-    // of the +2 dB target, which is not met yet; 1 dB guards what the phase weight gained
-    // (the paper's model was 0.85 dB below kNN there on the tuning seed).
+    // Measured +1.27 / +2.18 dB on this seed. The grazing margin is the push-pull fill of the
+    // texels beyond what the training rays saw: copying the nearest seen texel gave +1.49.
     const Gains g = gains_over_knn("pile");
     INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
     CHECK(g.interpolated >= 1.0);
-    CHECK(g.grazing >= 1.0);
+    CHECK(g.grazing >= 2.0);
+}
+
+TEST_CASE("a windowed weave capture is fitted 1 dB above kNN, 2 dB at grazing views",
+          "[fit][captures]") {
+    // Measured +3.42 / +2.48 dB on this seed (+3.24 / +2.67 on the tuning seed): threads over
+    // gaps down to a felt base, about 10 texels of relief.
+    const Gains g = gains_over_knn("weave");
+    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
+    CHECK(g.interpolated >= 1.0);
+    CHECK(g.grazing >= 2.0);
 }

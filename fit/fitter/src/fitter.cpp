@@ -23,6 +23,7 @@
 
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fit_gradient.hpp>
+#include <lvst/fit/texel_fill.hpp>
 #include <lvst/io/parallel.hpp>
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/error.hpp>
@@ -986,50 +987,47 @@ private:
 
     // ---- Texels beyond the window that (almost) no training ray met -------------------------
     // A layer's extent is the bounding box of what the training rays reach, so its corners and
-    // the texels only the most oblique views meet are seen by few samples or none; their solves
-    // stayed at (or near) the prior. Each texel whose last solve used fewer than
-    // FitOptions::min_texel_samples samples takes all parameters of the nearest well-seen texel
-    // of the same layer (Euclidean distance), the same value a clamped lookup at the edge of
-    // the seen region would return, so renders beyond it continue the fitted texture's edge
-    // rather than showing a grey prior.
+    // the texels only the most oblique views meet are seen by few samples or none: their solves
+    // stayed at (or near) the prior, or fitted the noise of a handful of samples. Views more
+    // oblique than any training view read exactly these texels. Each one is blended with the
+    // push-pull average of the well-seen texels around it (texel_fill.hpp), in proportion to
+    // the samples behind it: none below FitOptions::min_texel_samples, fully from
+    // confident_sample_share of the solve's budget on. The average is the least-error guess
+    // for what the data does not determine; copying the nearest seen texel, the earlier rule,
+    // showed as streaks and cost 0.4-0.6 dB at grazing views (docs/fitting.md).
     void fill_rarely_seen_texels() {
         for (int n = 0; n < m_.layer_count(); ++n) {
             Layer& layer = m_.layers[n];
             const std::vector<std::uint32_t>& seen = seen_[static_cast<std::size_t>(n)];
             if (seen.size() != layer.texel_count()) continue;
             const TexelRect& e = layer.extent;
-            cv::Mat rare(e.height, e.width, CV_8U);
-            std::size_t rare_count = 0;
+            // Confidence grows with the samples behind the texel's last solve: 0 below
+            // min_texel_samples, 1 from confident_sample_share of the solve's budget on.
+            const double confident = std::max(
+                double(options_.min_texel_samples),
+                options_.confident_sample_share * double(options_.max_samples));
+            std::vector<float> confidence(seen.size());
+            std::size_t rare_count = 0, blended = 0;
             for (std::size_t t = 0; t < seen.size(); ++t) {
-                const bool r = seen[t] < options_.min_texel_samples;
-                rare.data[t] = r ? 255 : 0;
-                rare_count += r;
+                const bool rare = seen[t] < options_.min_texel_samples;
+                confidence[t] =
+                    rare ? 0.f : static_cast<float>(std::min(1.0, double(seen[t]) / confident));
+                rare_count += rare;
+                blended += confidence[t] < 1.f;
             }
-            if (rare_count == 0 || rare_count == seen.size()) {
-                if (rare_count) note("layer " + std::to_string(n + 1) + ": no texel well seen");
+            if (rare_count == seen.size()) {
+                note("layer " + std::to_string(n + 1) + ": no texel well seen");
                 continue;
             }
-            // distanceTransform labels every pixel with the nearest zero (well-seen) pixel;
-            // DIST_LABEL_PIXEL numbers the zero pixels in scan order from 1.
-            cv::Mat distance, labels;
-            cv::distanceTransform(rare, distance, labels, cv::DIST_L2, cv::DIST_MASK_5,
-                                  cv::DIST_LABEL_PIXEL);
-            std::vector<std::size_t> seen_texel;  // label - 1 -> texel index
-            seen_texel.reserve(seen.size() - rare_count);
-            for (std::size_t t = 0; t < seen.size(); ++t)
-                if (!rare.data[t]) seen_texel.push_back(t);
-            const int* label = labels.ptr<int>();
-            for (std::size_t t = 0; t < seen.size(); ++t) {
-                if (!rare.data[t]) continue;
-                const std::size_t from = seen_texel[static_cast<std::size_t>(label[t] - 1)];
-                for (auto& plane : layer.planes)
-                    if (!plane.empty()) plane[t] = plane[from];
-            }
+            for (auto& plane : layer.planes)
+                if (!plane.empty()) push_pull_fill(plane, confidence, e.width, e.height);
             note("layer " + std::to_string(n + 1) + ": holds " + std::to_string(e.width) + "x" +
                  std::to_string(e.height) + " texels from (" + std::to_string(e.x) + ", " +
                  std::to_string(e.y) + "); " + std::to_string(rare_count) +
                  " seen by fewer than " + std::to_string(options_.min_texel_samples) +
-                 " samples take the nearest well-seen texel");
+                 " samples take the average of their surroundings, " +
+                 std::to_string(blended - rare_count) + " seen by fewer than " +
+                 std::to_string(static_cast<long>(confident)) + " are blended with it");
         }
     }
 

@@ -58,10 +58,14 @@ struct FitOptions {
     // sample: oblique rays see each layer shifted by h t(wo), so a layer holds every texel a
     // training ray meets (layer_extents()) and the fitter fits them all. Texels whose last
     // solve saw fewer than min_texel_samples samples (the corners of the bounding box, what
-    // only the most oblique views meet) take the parameters of the nearest well-seen texel.
+    // only the most oblique views meet) take the push-pull average of the well-seen texels
+    // around them; texels seen by fewer than confident_sample_share x max_samples are blended
+    // with that average in proportion to their samples (a third of the budget: at a full
+    // budget the held-out error rose, docs/fitting.md).
     bool extend_beyond_window = true;  // false: every layer holds the window only
     std::vector<TexelRect> extents;    // one per layer; empty: layer_extents() (or the window)
     std::uint32_t min_texel_samples = 8;
+    double confident_sample_share = 1.0 / 3.0;  // in [0, 1]; 0: only the rare texels change
 
     int threads = 0;         // <= 0: all hardware threads
     std::uint64_t seed = 1;  // sample order
