@@ -2,4 +2,6 @@
 #   headless_render  renders materials on meshes offscreen, as an application would
 #   engine_consumer  a standalone project built against the installed package (see its README);
 #                    the tests build it, it is not part of this tree's build
+#   asset_pipeline   a standalone project that fits, synthesizes and packs a folder of BTF data
+#                    sets with the lvst command (see its README.md); tests/samples builds it
 add_subdirectory(headless_render)

@@ -19,7 +19,10 @@ function(lvst_add_test_suite part)
     LVST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${exe} lvst)
   lvst_target_defaults(${exe})
-  catch_discover_tests(${exe} TEST_PREFIX "${part}: " PROPERTIES TIMEOUT 600)
+  # A case that cannot run here (e.g. no xvfb-run for a window) prints LVST_TEST_SKIPPED and
+  # returns; ctest reports it as skipped rather than passed.
+  catch_discover_tests(${exe} TEST_PREFIX "${part}: "
+                       PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED")
 endfunction()
 
 lvst_add_test_suite(runtime
@@ -33,6 +36,7 @@ lvst_add_test_suite(fit
           test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
           test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp
           test_height_estimate_window.cpp test_ubo2014.cpp test_capture_targets.cpp
+          test_texel_fill.cpp
   LIBS lvst::fit lvst::groundtruth lvst::btf lvst::runtime lvst::io nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)
 lvst_add_test_suite(synth
@@ -42,7 +46,9 @@ if(TARGET lvst::gl_tools)
   lvst_add_test_suite(gl
     SOURCES test_cli.cpp test_geometry.cpp test_layer_extents.cpp test_render_geometry.cpp
             test_render_matches_cpu.cpp test_renderer_resources.cpp test_shader_library.cpp
+            test_view_cli.cpp
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
          lvst::groundtruth lvst::btf)
 endif()
 add_subdirectory(packaging)
+add_subdirectory(samples)

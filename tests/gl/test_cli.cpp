@@ -1,6 +1,7 @@
 // `lvst render` and `lvst view` from the command line.
 #include <catch2/catch.hpp>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -186,7 +187,9 @@ TEST_CASE("lvst view without a display fails with one clear line", "[gl][cli]") 
 
 TEST_CASE("lvst view opens a window and draws under Xvfb", "[gl][cli][xvfb]") {
     if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) {
-        WARN("xvfb-run not installed: the windowed path is not exercised");
+        // ctest reports the case as skipped on this text (tests/CMakeLists.txt).
+        std::printf("LVST_TEST_SKIPPED: xvfb-run not found (scripts/setup.sh installs xvfb and "
+                    "xauth); lvst view's window is not exercised\n");
         return;
     }
     const Run r = run("-q view \"" + material_file().string() + "\" --size 64x48 --frames 3 --fins",

@@ -50,29 +50,6 @@ struct RenderArgs {
     int samples = 0;
 };
 
-// "T,P" or "T,P,D" for --camera.
-void parse_camera(const std::string& text, float& theta, float& phi, float& distance) {
-    const auto second = text.find(',', text.find(',') + 1);
-    glm::vec2 tp;
-    distance = 0.f;
-    if (second == std::string::npos) {
-        tp = lvst::tool::parse_pair(text, "--camera");
-    } else {
-        tp = lvst::tool::parse_pair(text.substr(0, second), "--camera");
-        const glm::vec2 d = lvst::tool::parse_pair("0," + text.substr(second + 1), "--camera");
-        distance = d.y;
-        if (!(distance > 1.f)) {
-            throw lvst::InputError("--camera '" + text +
-                                   "': the distance D (in bounding radii) must be > 1");
-        }
-    }
-    theta = tp.x;
-    phi = tp.y;
-    if (theta < 0.f || theta > 180.f) {
-        throw lvst::InputError("--camera '" + text + "': theta must be in [0, 180] degrees");
-    }
-}
-
 void run_render(const RenderArgs& a) {
     using namespace lvst;
     using namespace lvst::gl;
@@ -84,8 +61,8 @@ void run_render(const RenderArgs& a) {
     if (light_tp.x < 0.f || light_tp.x > 180.f) {
         throw InputError("--light '" + a.light + "': theta must be in [0, 180] degrees");
     }
-    float cam_theta = 0, cam_phi = 0, cam_distance = 0;
-    parse_camera(a.camera, cam_theta, cam_phi, cam_distance);
+    const glm::vec3 camera = tool::parse_camera(a.camera, "--camera");
+    const float cam_theta = camera.x, cam_phi = camera.y, cam_distance = camera.z;
     glm::vec2 tiles{0.f, 0.f};
     if (!a.tiles.empty()) {
         tiles = tool::parse_pair(a.tiles, "--tiles");

@@ -63,6 +63,27 @@ glm::vec2 parse_pair(const std::string& text, const std::string& option) {
     return {a, b};
 }
 
+glm::vec3 parse_camera(const std::string& text, const std::string& option) {
+    const auto second = text.find(',', text.find(',') + 1);
+    glm::vec2 tp;
+    float distance = 0.f;
+    if (second == std::string::npos) {
+        tp = parse_pair(text, option);
+    } else {
+        tp = parse_pair(text.substr(0, second), option);
+        float d = 0.f;
+        if (!parse_float(std::string_view(text).substr(second + 1), d) || !(d > 1.f)) {
+            throw InputError(option + " '" + text +
+                             "': the distance D (in bounding radii) must be a number > 1");
+        }
+        distance = d;
+    }
+    if (tp.x < 0.f || tp.x > 180.f) {
+        throw InputError(option + " '" + text + "': theta must be in [0, 180] degrees");
+    }
+    return {tp.x, tp.y, distance};
+}
+
 glm::vec2 parse_range(const std::string& text, const std::string& option) {
     const auto c = text.find(':');
     float a = 0, b = 0;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
 
 #include <lvst/io/progress.hpp>
 
@@ -18,6 +19,9 @@ std::unique_ptr<Progress> make_progress();
 glm::ivec2 parse_size(const std::string& text, const std::string& option);
 // "A,B" as two floats (e.g. "45,90"). Throws InputError naming `option`.
 glm::vec2 parse_pair(const std::string& text, const std::string& option);
+// "T,P" or "T,P,D" for a camera: theta in [0, 180] and phi in degrees, D the distance in
+// bounding radii (> 1; 0 in the result when omitted). Throws InputError naming `option`.
+glm::vec3 parse_camera(const std::string& text, const std::string& option);
 // "BOTTOM:TOP" heights. Throws InputError naming `option`.
 glm::vec2 parse_range(const std::string& text, const std::string& option);
 
