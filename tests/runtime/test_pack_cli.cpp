@@ -85,3 +85,20 @@ TEST_CASE("a damaged packed file is one error line naming it, and pack keeps wha
     // The output may not be a folder.
     CHECK(lvst_quiet("pack " + quoted(dir / "m.lvst") + " -o " + quoted(dir)) != 0);
 }
+
+TEST_CASE("lvst info states the compression against the raw BTF the material was fitted on",
+          "[info][cli]") {
+    const fs::path dir = scratch_dir("info", "compression");
+    Material m = small_material();
+    m.fit.samples = 100;  // 100 RGB images of the 8 x 8 window: 19,200 values
+    m.fit.rmse = 0.05;
+    m.fit.psnr_srgb = 25.0;
+    m.fit.source = "captures/sample";
+    write_material(m, dir / "m.lvst");
+    const Run info = lvst_run("info " + quoted(dir / "m.lvst"), dir / "info.txt");
+    REQUIRE(info.status == 0);
+    // Stored: (12^2 + 10^2 + 8^2) texels x 7 channels = 2,156 values, 4,312 bytes as halves.
+    INFO(info.output);
+    CHECK(info.output.find("8.9x fewer values than the raw BTF of the fit (100 images of 8 x 8 "
+                           "RGB, 19200 values), 4.5x fewer bytes") != std::string::npos);
+}

@@ -41,6 +41,21 @@ void print_material(const fs::path& path) {
     if (m.fit.rmse >= 0)
         std::printf("fit        rmse %.5f, psnr %.2f dB (sRGB), %.1f s, %zu samples\n", m.fit.rmse,
                     m.fit.psnr_srgb, m.fit.seconds, m.fit.samples);
+    if (m.fit.samples > 0) {
+        // The raw BTF the fit read: one RGB image of the window per training sample. Its
+        // values against the stored parameters; its bytes as 8-bit images (what a capture
+        // stores at the least) against the half floats.
+        const double raw_values =
+            double(m.fit.samples) * double(m.texel_count()) * 3.0;
+        const double stored = double(m.stored_floats());
+        const double stored_bytes = double(lvst::material_parameter_bytes(m));
+        if (stored > 0 && stored_bytes > 0)
+            std::printf("compression %.1fx fewer values than the raw BTF of the fit (%zu images of "
+                        "%d x %d RGB, %.0f values), %.1fx fewer bytes than it holds as 8-bit "
+                        "images\n",
+                        raw_values / stored, m.fit.samples, m.width, m.height, raw_values,
+                        raw_values / stored_bytes);
+    }
 }
 
 // A UBO2014 .btf: header facts only (opening reads the factors, which also validates them).
