@@ -269,6 +269,39 @@ TEST_CASE("lvst fit, eval and info read a .btf end to end", "[btf][ubo2014][cli]
     REQUIRE(info.status == 0);
     REQUIRE(info.output.find("12 x 10 texels") != std::string::npos);
     REQUIRE(info.output.find("12 (3 views x 4 lights)") != std::string::npos);
+    // render-btf takes the file's directions: one linear EXR per sample, named as UBO2003
+    // does, with a manifest; the material evaluated on its own renders is exact up to the
+    // half floats of EXR (11-bit mantissa: > 45 dB on values of order 1).
+    const fs::path renders = dir / "renders";
+    const Run render = lvst_run("-q render-btf \"" + model.string() + "\" --like \"" +
+                                    file.string() + "\" -o \"" + renders.string() + "\"",
+                                dir / "render.log");
+    INFO(render.output);
+    REQUIRE(render.status == 0);
+    const btf::BtfDataset rendered = btf::open_dataset(renders);
+    REQUIRE(rendered.samples.size() == 12);
+    REQUIRE(rendered.color_space == btf::ColorSpace::Linear);
+    const btf::Ubo2014File opened = btf::Ubo2014File::open(file);
+    for (std::size_t k = 0; k < rendered.samples.size(); ++k) {
+        const btf::BtfSample& r = rendered.samples[k];
+        REQUIRE(r.file.extension() == ".exr");
+        const auto [light, view] = opened.light_view(k);
+        CHECK(std::abs(r.light_theta - opened.light_directions_deg()[light].first) < 1e-3f);
+        CHECK(std::abs(r.view_phi - opened.view_directions_deg()[view].second) < 1e-3f);
+    }
+    const fs::path self_json = dir / "self.json";
+    REQUIRE(lvst_run("-q eval \"" + model.string() + "\" \"" + renders.string() + "\" --json \"" +
+                         self_json.string() + "\"",
+                     dir / "self.log")
+                .status == 0);
+    CHECK(test_cli::read_json(self_json).at("overall").at("psnr_srgb").get<double>() > 45.0);
+    // The baselines trained on the .btf itself, evaluated on another set.
+    const Run baselines = lvst_run("-q eval \"" + model.string() + "\" \"" + renders.string() +
+                                       "\" --baselines --train \"" + file.string() + "\"",
+                                   dir / "baselines.log");
+    INFO(baselines.output);
+    REQUIRE(baselines.status == 0);
+    CHECK(baselines.output.find("kNN") != std::string::npos);
     // A broken file is one line naming it and a non-zero exit.
     const fs::path bad = dir / "bad.btf";
     test::write_bytes(bad, {'!', 'D', 'F', 'M', 'F'});

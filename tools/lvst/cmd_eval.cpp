@@ -161,6 +161,7 @@ void run(const EvalArgs& a) {
     // The training set of the baselines: --train, or the training part of the --holdout split
     // of DIR (also when --train names DIR itself: the material never saw the held-out part).
     std::optional<btf::BtfDataset> train_set;
+    std::optional<btf::Ubo2014File> train_ubo;
     std::optional<btf::SampleStore> train_store;
     std::optional<btf::SampleSource> train_source;
     std::vector<std::size_t> train_ids;
@@ -172,14 +173,28 @@ void run(const EvalArgs& a) {
             if (split) train_ids = split->train;
         } else {
             train_name = a.train;
-            train_set = btf::open_dataset(a.train, open_options, progress.get());
-            if (train_set->width != m.width || train_set->height != m.height)
-                throw InputError(a.train, "training set is " + std::to_string(train_set->width) +
-                                              "x" + std::to_string(train_set->height) +
+            int train_width = 0, train_height = 0;
+            if (btf::is_ubo2014_file(a.train)) {
+                // Decoded on demand from the file's resident factors, like the evaluated set.
+                train_ubo = btf::Ubo2014File::open(a.train);
+                train_width = train_ubo->width();
+                train_height = train_ubo->height();
+            } else {
+                train_set = btf::open_dataset(a.train, open_options, progress.get());
+                train_width = train_set->width;
+                train_height = train_set->height;
+            }
+            if (train_width != m.width || train_height != m.height)
+                throw InputError(a.train, "training set is " + std::to_string(train_width) + "x" +
+                                              std::to_string(train_height) +
                                               " but the material is " + std::to_string(m.width) +
                                               "x" + std::to_string(m.height));
-            train_store = btf::SampleStore::load(*train_set, threads, progress.get());
-            train_source = btf::make_sample_source(*train_set, *train_store);
+            if (train_ubo) {
+                train_source = btf::make_sample_source(*train_ubo);
+            } else {
+                train_store = btf::SampleStore::load(*train_set, threads, progress.get());
+                train_source = btf::make_sample_source(*train_set, *train_store);
+            }
         }
         if (same && train_ids.empty()) {
             train_ids.resize(source.size());

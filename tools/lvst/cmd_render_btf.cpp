@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/btf/ubo2014.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
@@ -146,9 +147,12 @@ void render_into(const RenderBtfOptions& o, const lvst::Material& m,
 void run(const RenderBtfOptions& o) {
     // The output is checked before anything is read or rendered: a refused run costs nothing.
     const fs::path out = lvst::tool::resolved(o.output);
-    // --like may name the manifest itself; its folder is what must not be written into.
+    // --like may name the manifest itself; its folder is what must not be written into. A
+    // UBO2014 .btf is one file: only the file itself must stay out of the output.
+    const bool like_is_btf_file = lvst::btf::is_ubo2014_file(o.like);
     const fs::path like_folder = lvst::tool::resolved(
-        fs::is_regular_file(o.like) ? fs::path(o.like).parent_path() : fs::path(o.like));
+        fs::is_regular_file(o.like) && !like_is_btf_file ? fs::path(o.like).parent_path()
+                                                         : fs::path(o.like));
     for (const auto& [path, what] : {std::pair{like_folder, "--like data set"},
                                      std::pair{lvst::tool::resolved(o.material), "material"}}) {
         if (lvst::tool::is_within(out, path))
@@ -172,7 +176,11 @@ void run(const RenderBtfOptions& o) {
     auto progress = lvst::tool::make_progress();
     lvst::btf::OpenOptions open_options;
     open_options.threads = lvst::tool::global_options().threads;
-    lvst::btf::BtfDataset set = lvst::btf::open_dataset(o.like, open_options, progress.get());
+    // A UBO2014 .btf gives its directions; the renders are linear EXR, as its data are HDR.
+    lvst::btf::BtfDataset set =
+        lvst::btf::is_ubo2014_file(o.like)
+            ? lvst::btf::describe_as_dataset(lvst::btf::Ubo2014File::open(o.like), ".exr")
+            : lvst::btf::open_dataset(o.like, open_options, progress.get());
     if (set.width != m.width || set.height != m.height)
         progress->note("note: material is " + std::to_string(m.width) + "x" +
                        std::to_string(m.height) + ", data set " + std::to_string(set.width) + "x" +

@@ -399,4 +399,25 @@ SampleSource make_sample_source(const Ubo2014File& file) {
     return s;
 }
 
+BtfDataset describe_as_dataset(const Ubo2014File& file, const std::string& extension) {
+    BtfDataset set;
+    set.root = file.file().parent_path();
+    set.width = file.width();
+    set.height = file.height();
+    set.color_space = ColorSpace::Linear;  // the factors decode to linear radiance
+    set.tileable = false;
+    set.samples.reserve(file.sample_count());
+    for (std::size_t k = 0; k < file.sample_count(); ++k) {
+        const auto [light, view] = file.light_view(k);
+        BtfSample s;
+        s.light_theta = file.light_directions_deg()[static_cast<std::size_t>(light)].first;
+        s.light_phi = file.light_directions_deg()[static_cast<std::size_t>(light)].second;
+        s.view_theta = file.view_directions_deg()[static_cast<std::size_t>(view)].first;
+        s.view_phi = file.view_directions_deg()[static_cast<std::size_t>(view)].second;
+        s.file = ubo2003_file_name(k, s, extension);
+        set.samples.push_back(s);
+    }
+    return set;
+}
+
 }  // namespace lvst::btf

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include <lvst/btf/btf_dataset.hpp>
 #include <lvst/btf/sample_source.hpp>
 #include <lvst/runtime/image.hpp>
 
@@ -94,5 +95,11 @@ bool is_ubo2014_file(const std::filesystem::path& path);
 
 // A source over an opened file (which must outlive it); decode is callable from several threads.
 SampleSource make_sample_source(const Ubo2014File& file);
+
+// The file's samples as a data set description without images: its size, linear colour, not
+// tileable, and per sample k (the file's order) its directions and a UBO2003 name
+// (ubo2003_file_name(k, ..., extension)). What tools that write one image per sample of a data
+// set (`lvst render-btf --like file.btf`) need of it.
+BtfDataset describe_as_dataset(const Ubo2014File& file, const std::string& extension = ".exr");
 
 }  // namespace lvst::btf
