@@ -192,9 +192,6 @@ Material crop_to_window(const Material& m) {
     out.phase_weight = m.phase_weight;
     out.fit = m.fit;
     out.surface_height = m.surface_height;
-    out.transmittance = m.transmittance;
-    out.shadow_correlation = m.shadow_correlation;
-    out.phase_weight = m.phase_weight;
     out.layers.resize(m.layers.size());
     const TexelRect w = m.window();
     for (std::size_t l = 0; l < m.layers.size(); ++l) {

@@ -49,8 +49,8 @@ Gains gains_over_knn(const std::string& preset) {
 
 TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
-    // The captures issue's targets. Measured +1.45 / +3.04 dB on this seed (+1.42 / +3.10 on
-    // the tuning seed): the margins are what the fit has to spare.
+    // Measured +1.45 / +3.04 dB on this seed (+1.38 / +3.29 on the tuning seed): the margins
+    // are what the fit has to spare.
     const Gains g = gains_over_knn("carpet");
     INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
     CHECK(g.interpolated >= 1.0);
@@ -69,7 +69,7 @@ TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, 2 dB at grazing vie
 
 TEST_CASE("a windowed weave capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
-    // Measured +3.42 / +2.48 dB on this seed (+3.24 / +2.67 on the tuning seed): threads over
+    // Measured +3.41 / +2.48 dB on this seed (+3.24 / +2.67 on the tuning seed): threads over
     // gaps down to a felt base, about 10 texels of relief.
     const Gains g = gains_over_knn("weave");
     INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");

@@ -4,15 +4,19 @@
 // fit when nothing can be measured.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/btf/sample_source.hpp>
+#include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
 #include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/io/material_folder.hpp>
@@ -189,4 +193,49 @@ TEST_CASE("fit --layers 3 on a capture with nothing to measure fits over the fal
     CHECK(r.output.find("no height range could be measured") != std::string::npos);
     CHECK(r.output.find("needs no range") != std::string::npos);
     CHECK(read_material(dir / "m.lvst").layer_count() == 1);
+}
+
+TEST_CASE("the bottom layer goes on the reference plane when the estimate stops well above it",
+          "[fit][height]") {
+    // 10:15 with 8 layers: 7 over the range, the opaque one on the ground at h = 0.
+    const fit::LayerPlacement deep = fit::place_layers_over_ground(10.f, 15.f, 8);
+    REQUIRE(deep.on_ground);
+    REQUIRE(deep.heights.size() == 8);
+    CHECK(deep.heights.back() == 0.f);
+    const std::vector<float> range = fit::layer_heights(10.f, 15.f, 7);
+    CHECK(std::equal(range.begin(), range.end(), deep.heights.begin()));
+    // A range that starts within one spacing of the plane, or below it, or too few layers to
+    // spare one: the layers stay evenly over the range.
+    for (const auto& [bottom, top, layers] :
+         {std::tuple{0.5f, 5.f, 8}, std::tuple{-1.f, 15.f, 8}, std::tuple{10.f, 15.f, 2}}) {
+        const fit::LayerPlacement p = fit::place_layers_over_ground(bottom, top, layers);
+        CHECK_FALSE(p.on_ground);
+        CHECK(p.heights == fit::layer_heights(bottom, top, layers));
+    }
+}
+
+TEST_CASE("fit --ground-layer puts the opaque layer on the reference plane, the mesh above it",
+          "[fit][height][cli]") {
+    // A weave tile: the estimate stops at the threads, several texels above the felt.
+    const fs::path dir = fs::path(LVST_TEST_TMP) / "ground_layer";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    REQUIRE(lvst_run("-q gen weave --capture tile --size 16 --views 27 --lights 9 -o \"" +
+                         (dir / "btf").string() + "\"",
+                     dir / "gen.log")
+                .status == 0);
+    const Run r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" +
+                               (dir / "m.lvst").string() +
+                               "\" --ground-layer --layers 4 --sweeps 1 --threads 2",
+                           dir / "fit.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const Material m = read_material(dir / "m.lvst");
+    REQUIRE(m.layers.size() == 4);
+    CHECK(m.layers.back().height == 0.f);
+    // The mesh keeps the range's bottom, the lowest layer above the ground.
+    REQUIRE(m.surface_height.has_value());
+    CHECK(*m.surface_height > 0.f);
+    CHECK(*m.surface_height < m.layers.front().height);
+    CHECK(r.output.find("the bottom layer on the reference plane") != std::string::npos);
 }

@@ -315,3 +315,19 @@ TEST_CASE("options that do not fit the exemplar are rejected", "[synth]") {
     o.height = 3;
     CHECK(is_valid(synthesize(ex, o, quiet).map));
 }
+
+TEST_CASE("synthesis keeps the exemplar's model readings and where a mesh carries it",
+          "[synth]") {
+    // A fit with a ground layer stores the mesh surface above its bottom layer; a synthesized
+    // material without it would put the mesh on the ground and raise the relief above it.
+    Material ex = make_exemplar({32, 32, 3, true, BrdfModel::Diffuse, 4});
+    ex.surface_height = 0.75f;
+    ex.phase_weight = 0.4f;
+    ex.shadow_correlation = 3.f;
+    const SynthResult r = run(ex, 48, 40, true, 9);
+    REQUIRE(r.material.surface_height.has_value());
+    CHECK(*r.material.surface_height == 0.75f);
+    CHECK(mesh_surface_height(r.material) == 0.75f);
+    CHECK(r.material.phase_weight == 0.4f);
+    CHECK(r.material.shadow_correlation == 3.f);
+}

@@ -30,6 +30,7 @@ struct FitArgs {
     std::string output;
     int layers = 0;  // 0: choose
     std::string heights;
+    bool ground_layer = false;
     std::string brdf = "diffuse";
     int threads = -1;  // -1: the global --threads
     double holdout = 0.0;
@@ -170,7 +171,14 @@ void run(const FitArgs& a) {
 
     fit::FitOptions options;
     options.brdf = *brdf;
-    options.heights = fit::layer_heights(bottom, top, layers);
+    fit::LayerPlacement placement;
+    if (a.ground_layer) {
+        placement = fit::place_layers_over_ground(bottom, top, layers);
+        progress->note("layers: " + placement.explanation);
+    } else {
+        placement.heights = fit::layer_heights(bottom, top, layers);
+    }
+    options.heights = placement.heights;
     options.threads = threads;
     options.seed = a.seed;
     if (a.sweeps > 0) options.sweeps = a.sweeps;
@@ -193,6 +201,9 @@ void run(const FitArgs& a) {
 
     fit::FitResult result = fit::fit_material(source, split.train, options, progress.get());
     Material& m = result.material;
+    // A mesh carries the material at the lowest surface the estimate tracked, as it would
+    // without the ground layer; the ground then lies below the mesh, seen through the gaps.
+    if (placement.on_ground) m.surface_height = bottom;
 
     // Training error on an even subset of the training samples (a full render of every sample
     // would cost as much as the fit).
@@ -236,6 +247,10 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("-o,--output", args->output, "output material folder (M.lvst)")->required();
     sub->add_option("--layers", args->layers,
                     "number of layers (default: chosen from the heights)");
+    sub->add_flag("--ground-layer", args->ground_layer,
+                  "put the bottom (opaque) layer on the reference plane h = 0 when the height "
+                  "range stops more than a layer spacing above it (the ground seen through gaps), "
+                  "the other layers over the range; the mesh surface stays at the range's bottom");
     sub->add_option("--heights", args->heights,
                     "BOTTOM:TOP height range in texels (default: estimated from parallax)");
     sub->add_option("--brdf", args->brdf, "diffuse | lafortune")->capture_default_str();

@@ -430,7 +430,9 @@ std::vector<BaselineReport> evaluate_with_baselines(
         out.push_back(evaluate_pca(train, ids, eval, eval_ids, po, threads, progress));
     }
     if (options.one_layer) {
-        const float middle = 0.5f * (m.layers.front().height + m.layers.back().height);
+        // Between the top layer and the mesh surface: the visible range, without a ground
+        // layer the fitter may have put further down (place_layers_over_ground).
+        const float middle = 0.5f * (m.layers.front().height + mesh_surface_height(m));
         out.push_back(evaluate_one_layer(train, ids, eval, eval_ids, middle, options.eval, threads,
                                          options.seed, progress));
     }

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <lvst/fit/fitter.hpp>
 #include <lvst/io/parallel.hpp>
 #include <lvst/runtime/direction.hpp>
 
@@ -486,6 +487,24 @@ LayerChoice choose_layer_count(float bottom, float top, int max_layers) {
                     fmt(" (spacing %.2f texels), at most %.0f",
                         double(thickness / float(c.layers - 1)), double(max_layers));
     return c;
+}
+
+LayerPlacement place_layers_over_ground(float bottom, float top, int layers) {
+    LayerPlacement p;
+    const float spacing = layers > 1 ? (top - bottom) / float(layers - 1) : 0.f;
+    if (layers >= 3 && bottom > 0.f && bottom > spacing) {
+        p.heights = layer_heights(bottom, top, layers - 1);
+        p.heights.push_back(0.f);
+        p.on_ground = true;
+        p.explanation = fmt("the bottom layer on the reference plane (h = 0), the ground seen "
+                            "through gaps %.2f texels below the estimated range; the other %.0f "
+                            "over the range",
+                            double(bottom), double(layers - 1));
+    } else {
+        p.heights = layer_heights(bottom, top, layers);
+        p.explanation = "evenly over the range";
+    }
+    return p;
 }
 
 }  // namespace lvst::fit

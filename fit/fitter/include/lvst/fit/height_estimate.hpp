@@ -31,6 +31,7 @@
 //   less than a pixel per quarter texel there anyway).
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include <lvst/btf/sample_source.hpp>
 
@@ -111,5 +112,23 @@ struct LayerChoice {
 // 0.6-1.7 dB; beyond 8 the gains stop on two of the three presets while the fit time grows
 // with the count (docs/fitting.md).
 LayerChoice choose_layer_count(float bottom, float top, int max_layers = 8);
+
+// Layer heights for a range, with the ground under it (`lvst fit --ground-layer`). Parallax
+// tracks what several views see alike, so the ground a deep material stands on, seen only
+// through its gaps and only by the steeper views, is missing from the estimate (on the windowed
+// pile, carpet and weave it covered 65-88% of the visible heights). A capture is rectified to
+// the plane the sample lies on, h = 0. So when the bottom lies above that plane by more than one
+// layer spacing and there are 3 layers or more, the bottom layer (the opaque one) goes on the
+// plane and the others spread evenly over the range; otherwise layer_heights(bottom, top,
+// layers). Not the default: measured within 0.1 dB on interpolated directions and -0.2 to +0.1
+// dB at grazing views on the windowed presets, but on a weave tile the gain over one layer at
+// grazing views fell from +5.0 to +3.5 dB: the bottom layer had stood for the threads' lower
+// half (docs/fitting.md).
+struct LayerPlacement {
+    std::vector<float> heights;  // top first
+    bool on_ground = false;      // the bottom layer was put on the reference plane
+    std::string explanation;
+};
+LayerPlacement place_layers_over_ground(float bottom, float top, int layers);
 
 }  // namespace lvst::fit
