@@ -19,13 +19,22 @@ option(LVST_BUILD_TESTS "Build the Catch2 test suite (needs OFFLINE)" ON)
 option(LVST_BUILD_BENCH "Build the benchmarks in bench/ (needs OFFLINE)" ON)
 option(LVST_INSTALL "Generate install rules and the lvst CMake package" ON)
 option(LVST_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
-option(LVST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Sanitizers for every project target (cmake/LvstWarnings.cmake), a list as -fsanitize takes
+# it (scripts/sanitize.sh: address,undefined,float-cast-overflow); ON means address,undefined;
+# empty or OFF: none.
+set(LVST_SANITIZE "" CACHE STRING "Sanitizers for every project target, e.g. address,undefined")
+# libFuzzer targets of the readers of untrusted files (tests/fuzz, scripts/fuzz.sh): clang only,
+# with LVST_SANITIZE naming address.
+option(LVST_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang, LVST_SANITIZE)" OFF)
 if(LVST_BUILD_OFFLINE AND NOT LVST_BUILD_IO)
   message(FATAL_ERROR "LVST_BUILD_OFFLINE needs LVST_BUILD_IO")
 endif()
 if(NOT LVST_BUILD_OFFLINE)
   set(LVST_BUILD_TESTS OFF)
   set(LVST_BUILD_BENCH OFF)
+  if(LVST_BUILD_FUZZERS)
+    message(FATAL_ERROR "LVST_BUILD_FUZZERS needs LVST_BUILD_OFFLINE (the data set readers)")
+  endif()
 endif()
 
 find_program(CCACHE_PROGRAM ccache)
@@ -72,6 +81,9 @@ if(LVST_BUILD_TESTS)
   find_package(Catch2 CONFIG REQUIRED)
   enable_testing()
   add_subdirectory(tests)
+elseif(LVST_BUILD_FUZZERS)
+  # A fuzzing build needs none of the Catch2 suites, only the fuzz targets.
+  add_subdirectory(tests/fuzz)
 endif()
 if(LVST_BUILD_BENCH)
   add_subdirectory(bench)

@@ -50,5 +50,7 @@ if(TARGET lvst::gl_tools)
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
          lvst::groundtruth lvst::btf)
 endif()
+# The fuzz targets' seed checks and saved crash inputs, replayed without libFuzzer.
+add_subdirectory(fuzz)
 add_subdirectory(packaging)
 add_subdirectory(samples)

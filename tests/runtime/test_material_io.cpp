@@ -148,6 +148,48 @@ TEST_CASE("reading rejects broken material folders with a message naming the fil
     }
 }
 
+TEST_CASE("material.json of the wrong shape or with numbers out of range is an InputError",
+          "[io]") {
+    const fs::path dir = scratch("shape");
+    write_material(sample_material(BrdfModel::Diffuse), dir / "m.lvst");
+    const fs::path json_file = dir / "m.lvst" / "material.json";
+    nlohmann::json doc;
+    std::ifstream(json_file) >> doc;
+    REQUIRE_NOTHROW(read_material(dir / "m.lvst"));
+    const auto rejects = [&](const std::string& text, const std::string& message) {
+        std::ofstream(json_file, std::ios::trunc) << text;
+        REQUIRE_THROWS_AS(read_material(dir / "m.lvst"), InputError);
+        REQUIRE_THROWS_WITH(read_material(dir / "m.lvst"),
+                            Catch::Contains("material.json") && Catch::Contains(message));
+    };
+    const auto with = [&](const nlohmann::json::json_pointer& at, const nlohmann::json& value) {
+        nlohmann::json changed = doc;
+        changed[at] = value;
+        return changed.dump();
+    };
+    using ptr = nlohmann::json::json_pointer;
+    SECTION("not an object") {
+        rejects("1", "not a JSON object");
+        rejects("[" + doc.dump() + "]", "not a JSON object");
+        rejects(with(ptr("/format"), 5), "field 'format'");
+    }
+    SECTION("integers that do not fit, or are not integers") {
+        // 2^32 + 13 once read as the window's 13 texels through a plain cast.
+        rejects(with(ptr("/width"), 4294967309ull), "field 'width'");
+        rejects(with(ptr("/width"), 1e20), "field 'width'");
+        rejects(with(ptr("/height"), 7.5), "field 'height'");
+        rejects(with(ptr("/height"), -7), "field 'height'");
+        rejects(with(ptr("/version"), 0), "field 'version'");
+        rejects(with(ptr("/version"), 2.5), "field 'version'");
+    }
+    SECTION("a fit record of the wrong types") {
+        rejects(with(ptr("/fit/source"), 5), "field 'fit.source'");
+        rejects(with(ptr("/fit/rmse"), "low"), "field 'fit.rmse'");
+        rejects(with(ptr("/fit/samples"), -1), "field 'fit.samples'");
+        rejects(with(ptr("/fit/samples"), 1.5), "field 'fit.samples'");
+    }
+}
+
 TEST_CASE("validation rejects materials that break the model's invariants", "[io]") {
     Material m = sample_material(BrdfModel::Diffuse);
     SECTION("heights must decrease") {

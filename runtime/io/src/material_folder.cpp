@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -101,6 +102,50 @@ T field(const json& j, const char* key, const fs::path& file) {
     }
 }
 
+// An integer field within [lo, hi] (hi >= 0), named `shown` in messages. Not field<int>:
+// nlohmann's get<int>() converts any number with a plain cast, so 4294967300 would read as 4,
+// 2.5 as 2, and 1e20 is undefined behaviour. The parser stores every integer >= 0 as unsigned.
+long long integer_field(const json& j, const char* key, const fs::path& file, long long lo,
+                        long long hi, const std::string& shown) {
+    const auto it = j.find(key);
+    if (it == j.end()) throw InputError(file, "missing field '" + shown + "'");
+    bool in_range = false;
+    if (it->is_number_unsigned()) {
+        const auto u = it->get<unsigned long long>();
+        in_range = u <= static_cast<unsigned long long>(hi) && static_cast<long long>(u) >= lo;
+    } else if (it->is_number_integer()) {
+        const auto v = it->get<long long>();
+        in_range = v >= lo && v <= hi;
+    }
+    if (!in_range)
+        throw InputError(file, "field '" + shown + "' must be an integer from " +
+                                   std::to_string(lo) + " to " + std::to_string(hi));
+    return it->get<long long>();
+}
+
+// The informational fit record: every entry optional, but of the type the writer gives it.
+FitInfo read_fit_info(const json& fit, const fs::path& file) {
+    FitInfo info;
+    const auto number = [&](const char* key, double fallback) {
+        const auto it = fit.find(key);
+        if (it == fit.end()) return fallback;
+        if (!it->is_number())
+            throw InputError(file, std::string("field 'fit.") + key + "' must be a number");
+        return it->get<double>();
+    };
+    if (const auto it = fit.find("source"); it != fit.end()) {
+        if (!it->is_string()) throw InputError(file, "field 'fit.source' must be a string");
+        info.source = it->get<std::string>();
+    }
+    info.rmse = number("rmse", -1.0);
+    info.psnr_srgb = number("psnr_srgb", -1.0);
+    info.seconds = number("seconds", -1.0);
+    if (fit.contains("samples"))
+        info.samples = static_cast<std::size_t>(integer_field(
+            fit, "samples", file, 0, std::numeric_limits<long long>::max(), "fit.samples"));
+    return info;
+}
+
 }  // namespace
 
 std::size_t material_parameter_bytes(const Material& m) { return m.stored_floats() * 2; }
@@ -187,22 +232,26 @@ Material read_material(const fs::path& folder) {
     } catch (const json::exception& e) {
         throw InputError(json_file, std::string("invalid JSON: ") + e.what());
     }
-    if (doc.value("format", std::string()) != "lvst")
+    // Every lookup below assumes an object: value() and find() on a number or an array would
+    // throw nlohmann's own exception instead of naming the file.
+    if (!doc.is_object())
+        throw InputError(json_file, "not an lvst material (not a JSON object)");
+    if (const auto format = doc.find("format");
+        format == doc.end() || !format->is_string() || *format != "lvst")
         throw InputError(json_file, "not an lvst material (field 'format' is not \"lvst\")");
-    const int version = field<int>(doc, "version", json_file);
+    const long long version = integer_field(doc, "version", json_file, 1,
+                                            std::numeric_limits<long long>::max(), "version");
     if (version > kLvstFormatVersion)
         throw InputError(json_file, "format version " + std::to_string(version) +
                                         " is newer than this build reads (" +
                                         std::to_string(kLvstFormatVersion) + ")");
     Material m;
-    m.width = field<int>(doc, "width", json_file);
-    m.height = field<int>(doc, "height", json_file);
+    m.width = static_cast<int>(integer_field(doc, "width", json_file, 1, 65536, "width"));
+    m.height = static_cast<int>(integer_field(doc, "height", json_file, 1, 65536, "height"));
     m.tileable = field<bool>(doc, "tileable", json_file);
     const auto brdf = brdf_model_from_name(field<std::string>(doc, "brdf", json_file));
     if (!brdf) throw InputError(json_file, "field 'brdf' must be \"diffuse\" or \"lafortune\"");
     m.brdf = *brdf;
-    if (m.width <= 0 || m.height <= 0 || m.width > 65536 || m.height > 65536)
-        throw InputError(json_file, "invalid size");
     // Files written before these fields existed hold the discrete, independent model.
     if (doc.contains("transmittance")) {
         const auto t = transmittance_from_name(field<std::string>(doc, "transmittance", json_file));
@@ -236,13 +285,8 @@ Material read_material(const fs::path& folder) {
             throw InputError(json_file, "field 'surface_height' must be a number (texels)");
         m.surface_height = it->get<float>();
     }
-    if (const auto it = doc.find("fit"); it != doc.end() && it->is_object()) {
-        m.fit.source = it->value("source", std::string());
-        m.fit.rmse = it->value("rmse", -1.0);
-        m.fit.psnr_srgb = it->value("psnr_srgb", -1.0);
-        m.fit.seconds = it->value("seconds", -1.0);
-        m.fit.samples = it->value("samples", std::size_t{0});
-    }
+    if (const auto it = doc.find("fit"); it != doc.end() && it->is_object())
+        m.fit = read_fit_info(*it, json_file);
     validate(m, folder.string());
     return m;
 }
