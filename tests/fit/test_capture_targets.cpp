@@ -45,34 +45,33 @@ Gains gains_over_knn(const std::string& preset) {
     return g;
 }
 
+// The targets: kNN + 1 dB on interpolated directions, kNN + 2 dB at grazing views.
+void check_targets(const std::string& preset) {
+    const Gains g = gains_over_knn(preset);
+    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
+    CHECK(g.interpolated >= 1.0);
+    CHECK(g.grazing >= 2.0);
+}
+
 }  // namespace
 
 TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
     // Measured +1.45 / +3.04 dB on this seed (+1.38 / +3.29 on the tuning seed): the margins
     // are what the fit has to spare.
-    const Gains g = gains_over_knn("carpet");
-    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
-    CHECK(g.interpolated >= 1.0);
-    CHECK(g.grazing >= 2.0);
+    check_targets("carpet");
 }
 
 TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
     // Measured +1.27 / +2.18 dB on this seed. The grazing margin is the push-pull fill of the
     // texels beyond what the training rays saw: copying the nearest seen texel gave +1.49.
-    const Gains g = gains_over_knn("pile");
-    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
-    CHECK(g.interpolated >= 1.0);
-    CHECK(g.grazing >= 2.0);
+    check_targets("pile");
 }
 
 TEST_CASE("a windowed weave capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
     // Measured +3.41 / +2.48 dB on this seed (+3.24 / +2.67 on the tuning seed): threads over
     // gaps down to a felt base, about 10 texels of relief.
-    const Gains g = gains_over_knn("weave");
-    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
-    CHECK(g.interpolated >= 1.0);
-    CHECK(g.grazing >= 2.0);
+    check_targets("weave");
 }
