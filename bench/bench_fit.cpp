@@ -152,7 +152,9 @@ int main(int argc, char** argv) {
             FitOptions o;
             o.brdf = *brdf;
             o.threads = threads;
-            o.heights = layer_heights(bottom, top, layers);
+            // As `lvst fit` places them: the ground layer for an estimated range of a window.
+            o.heights = set.tileable ? layer_heights(bottom, top, layers)
+                                     : place_layers_over_ground(bottom, top, layers).heights;
             if (sweeps > 0) o.sweeps = sweeps;
             const FitResult r = fit_material(source, split.train, o, &quiet);
             const EvaluationReport e =

@@ -32,10 +32,12 @@ lvst_add_test_suite(runtime
 lvst_add_test_suite(fit
   SOURCES test_bad_input_cli.cpp test_dataset_layout.cpp test_dataset_store.cpp
           test_dataset_validation.cpp test_eval_baselines.cpp test_eval_cli.cpp
-          test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp test_fit_solver.cpp
+          test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp test_fit_hard_cases.cpp
+          test_fit_solver.cpp
           test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
           test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp
-          test_height_estimate_window.cpp test_ubo2014.cpp test_capture_targets.cpp
+          test_height_estimate_window.cpp test_interrupt_cli.cpp test_ubo2014.cpp
+          test_capture_targets.cpp
           test_texel_fill.cpp
   LIBS lvst::fit lvst::groundtruth lvst::btf lvst::runtime lvst::io nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO)

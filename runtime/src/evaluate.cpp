@@ -30,16 +30,22 @@ RayGeometry make_ray_geometry(const DirectionPair& dirs, const EvalOptions& opti
 }
 
 RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOptions& options,
-                       glm::vec2 p, std::span<LayerTerms> terms) {
+                       glm::vec2 p, std::span<LayerTerms> terms, const TermsNeeded& needed) {
     assert(terms.empty() || terms.size() == m.layers.size());
     RayResult result;
     const bool wrap = m.tileable;
     const int layer_count = m.layer_count();
     float transmittance = 1.f;  // prod_{m<n} a_m along the view ray
+    float below_through = 1.f;  // the same product over the layers below needed.layer
     const bool slab = m.transmittance == Transmittance::Slab;
     const bool correlated = m.shadow_correlation > 0.f;
     const float inv_correlation = correlated ? 1.f / m.shadow_correlation : 0.f;
     for (int n = 0; n < layer_count; ++n) {
+        if (n == needed.layer && transmittance < needed.min_visibility && !terms.empty()) {
+            // The caller drops this ray: say so in the one entry it reads first.
+            terms[n].view_transmittance = transmittance;
+            break;
+        }
         const Layer& layer = m.layers[n];
         const glm::vec2 q = p + layer.height * g.view_shift;
         const BilinearFootprint f = bilinear_footprint(layer.extent, wrap, q);
@@ -56,6 +62,13 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
                 const glm::vec2 s = q + dh * g.light_shift;
                 const BilinearFootprint fs = bilinear_footprint(occluder.extent, wrap, s);
                 valid = valid && fs.valid;
+                // Fully shadowed: the remaining occluders cannot change the light (a >= 0).
+                // A tileable material's lookups are all valid, so nothing else depends on
+                // them; a clamped one still checks every lookup's validity.
+                if (light <= 0.f) {
+                    if (wrap) break;
+                    continue;
+                }
                 float a = sample_plane(occluder.planes[static_cast<int>(Channel::A)].data(), fs);
                 if (slab) a = slab_transmittance(a, g.light_exponent);
                 if (correlated) {
@@ -67,10 +80,6 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
                     if (rho > 0.f) a = 1.f - (1.f - rho) * (1.f - a);
                 }
                 light *= a;
-                // Fully shadowed: the remaining occluders cannot change the light (a >= 0).
-                // A tileable material's lookups are all valid, so nothing else depends on
-                // them; a clamped one still checks every lookup's validity.
-                if (light <= 0.f && wrap) break;
             }
         }
         glm::vec3 reflected = layer_reflected(m, params, g, light);
@@ -104,6 +113,11 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
         // Below an (almost) opaque point nothing is visible; stop early. The bottom layer is
         // opaque by construction, so this also ends every ray there.
         if (transmittance <= 0.f && terms.empty()) break;
+        if (needed.layer >= 0 && n >= needed.layer) {
+            if (!needed.below) break;
+            if (n > needed.layer) below_through *= through;
+            if (below_through <= 0.f) break;
+        }
     }
     return result;
 }

@@ -2,10 +2,16 @@
 // --heights, no --layers), a 64x64 windowed capture (81 x 81 directions, JPEG) is reproduced
 // better than k-nearest-neighbour interpolation of its raw BTF, over whole images, on
 // off-grid held-out directions and at grazing views beyond the capture (76-80 degrees).
-// Tuned on seed 11 (docs/fitting.md); these use seed 5.
+// The layers also span at least 90% of the heights the capture's rays first meet (the truth
+// `gen` records, which the fitter never reads). Tuned on seed 11 (docs/fitting.md); these use
+// seed 5.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
+
+#include <lvst/groundtruth/groundtruth.hpp>
+#include <lvst/io/material_folder.hpp>
 
 #include "fit/cli_support.hpp"
 
@@ -17,6 +23,7 @@ namespace {
 struct Gains {
     double interpolated = 0.0;  // LVST - kNN, dB (8-bit sRGB PSNR, whole images)
     double grazing = 0.0;
+    double coverage = 0.0;      // share of the true visible heights the layers span
 };
 
 Gains gains_over_knn(const std::string& preset) {
@@ -32,6 +39,13 @@ Gains gains_over_knn(const std::string& preset) {
     INFO(fit.output);
     REQUIRE(fit.status == 0);
     Gains g;
+    const lvst::Material m = lvst::read_material(dir / "m.lvst");
+    float lowest = m.layers.front().height, highest = lowest;
+    for (const lvst::Layer& layer : m.layers) {
+        lowest = std::min(lowest, layer.height);
+        highest = std::max(highest, layer.height);
+    }
+    g.coverage = lvst::groundtruth::truth_height_coverage(dir / "btf", lowest, highest);
     for (const char* set : {"held", "grazing"}) {
         const fs::path json = dir / (std::string(set) + ".json");
         REQUIRE(lvst_quiet("--threads 2 eval " + quoted(dir / "m.lvst") + " " + quoted(dir / set) +
@@ -45,12 +59,16 @@ Gains gains_over_knn(const std::string& preset) {
     return g;
 }
 
-// The targets: kNN + 1 dB on interpolated directions, kNN + 2 dB at grazing views.
+// The targets: kNN + 1 dB on interpolated directions, kNN + 2 dB at grazing views, layers
+// over 90% of the visible heights.
 void check_targets(const std::string& preset) {
     const Gains g = gains_over_knn(preset);
-    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing << " dB");
+    INFO("LVST - kNN: interpolated " << g.interpolated << " dB, grazing " << g.grazing
+                                     << " dB; layers span " << 100.0 * g.coverage
+                                     << "% of the visible heights");
     CHECK(g.interpolated >= 1.0);
     CHECK(g.grazing >= 2.0);
+    CHECK(g.coverage >= 0.9);
 }
 
 }  // namespace

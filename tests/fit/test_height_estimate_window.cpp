@@ -216,7 +216,8 @@ TEST_CASE("the bottom layer goes on the reference plane when the estimate stops 
 
 TEST_CASE("fit --ground-layer puts the opaque layer on the reference plane, the mesh above it",
           "[fit][height][cli]") {
-    // A weave tile: the estimate stops at the threads, several texels above the felt.
+    // A weave tile with a range given well above its felt: the flag alone places the ground
+    // layer (on tiles and given ranges it is off unless asked for).
     const fs::path dir = fs::path(LVST_TEST_TMP) / "ground_layer";
     fs::remove_all(dir);
     fs::create_directories(dir);
@@ -224,9 +225,9 @@ TEST_CASE("fit --ground-layer puts the opaque layer on the reference plane, the 
                          (dir / "btf").string() + "\"",
                      dir / "gen.log")
                 .status == 0);
-    const Run r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" +
-                               (dir / "m.lvst").string() +
-                               "\" --ground-layer --layers 4 --sweeps 1 --threads 2",
+    const std::string fit = "fit \"" + (dir / "btf").string() + "\" --heights 6:10 --layers 4 "
+                            "--sweeps 1 --threads 2 -o ";
+    const Run r = lvst_run(fit + "\"" + (dir / "m.lvst").string() + "\" --ground-layer",
                            dir / "fit.log");
     INFO(r.output);
     REQUIRE(r.status == 0);
@@ -235,7 +236,39 @@ TEST_CASE("fit --ground-layer puts the opaque layer on the reference plane, the 
     CHECK(m.layers.back().height == 0.f);
     // The mesh keeps the range's bottom, the lowest layer above the ground.
     REQUIRE(m.surface_height.has_value());
-    CHECK(*m.surface_height > 0.f);
-    CHECK(*m.surface_height < m.layers.front().height);
+    CHECK(*m.surface_height == Approx(6.f));
     CHECK(r.output.find("the bottom layer on the reference plane") != std::string::npos);
+    // Without the flag the given range is taken as it is.
+    const Run plain = lvst_run(fit + "\"" + (dir / "plain.lvst").string() + "\"", dir / "plain.log");
+    REQUIRE(plain.status == 0);
+    CHECK(read_material(dir / "plain.lvst").layers.back().height == Approx(6.f));
+}
+
+TEST_CASE("the ground layer is the default for an estimated range of a capture window",
+          "[fit][height][cli]") {
+    // A windowed pile: the estimate stops at the fibres, texels above the ground between them.
+    const fs::path dir = fs::path(LVST_TEST_TMP) / "ground_layer_default";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    REQUIRE(lvst_run("-q gen pile --size 32 --views 27 --lights 9 -o \"" + (dir / "btf").string() +
+                         "\"",
+                     dir / "gen.log")
+                .status == 0);
+    const std::string fit = "fit \"" + (dir / "btf").string() +
+                            "\" --layers 4 --sweeps 1 --threads 2 -o ";
+    const Run r = lvst_run(fit + "\"" + (dir / "m.lvst").string() + "\"", dir / "fit.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const Material m = read_material(dir / "m.lvst");
+    CHECK(m.layers.back().height == 0.f);
+    REQUIRE(m.surface_height.has_value());
+    CHECK(*m.surface_height > 1.f);
+    CHECK(r.output.find("the default for an estimated range") != std::string::npos);
+    // --no-ground-layer spreads the layers over the estimated range.
+    const Run off = lvst_run(fit + "\"" + (dir / "off.lvst").string() + "\" --no-ground-layer",
+                             dir / "off.log");
+    REQUIRE(off.status == 0);
+    const Material spread = read_material(dir / "off.lvst");
+    CHECK(spread.layers.back().height == Approx(*m.surface_height));
+    CHECK_FALSE(spread.surface_height.has_value());
 }

@@ -10,6 +10,7 @@ add_executable(lvst
   cmd_render_btf.cpp
   cmd_synth.cpp
   cmd_view.cpp
+  interrupt.cpp
   main.cpp
   tool_common.cpp)
 target_link_libraries(lvst PRIVATE lvst::runtime lvst::io lvst::btf lvst::groundtruth lvst::fit

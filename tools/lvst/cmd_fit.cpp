@@ -30,7 +30,7 @@ struct FitArgs {
     std::string output;
     int layers = 0;  // 0: choose
     std::string heights;
-    bool ground_layer = false;
+    int ground_layer = 0;  // +1 --ground-layer, -1 --no-ground-layer, 0: auto
     std::string brdf = "diffuse";
     int threads = -1;  // -1: the global --threads
     double holdout = 0.0;
@@ -172,9 +172,18 @@ void run(const FitArgs& a) {
     fit::FitOptions options;
     options.brdf = *brdf;
     fit::LayerPlacement placement;
-    if (a.ground_layer) {
+    // The ground layer by default where the ground seen through gaps is what the estimate
+    // misses: a capture window onto a larger sample whose range was estimated (see
+    // fit::place_layers_over_ground for the measurements).
+    const bool ground = a.ground_layer > 0 ||
+                        (a.ground_layer == 0 && a.heights.empty() && !train.tileable);
+    if (ground) {
         placement = fit::place_layers_over_ground(bottom, top, layers);
-        progress->note("layers: " + placement.explanation);
+        progress->note("layers: " + placement.explanation +
+                       (a.ground_layer == 0 && placement.on_ground
+                            ? " (the default for an estimated range of a capture that does not "
+                              "tile; --no-ground-layer spreads them over the range)"
+                            : ""));
     } else {
         placement.heights = fit::layer_heights(bottom, top, layers);
     }
@@ -247,10 +256,11 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("-o,--output", args->output, "output material folder (M.lvst)")->required();
     sub->add_option("--layers", args->layers,
                     "number of layers (default: chosen from the heights)");
-    sub->add_flag("--ground-layer", args->ground_layer,
+    sub->add_flag("--ground-layer,!--no-ground-layer", args->ground_layer,
                   "put the bottom (opaque) layer on the reference plane h = 0 when the height "
                   "range stops more than a layer spacing above it (the ground seen through gaps), "
-                  "the other layers over the range; the mesh surface stays at the range's bottom");
+                  "the other layers over the range; the mesh surface stays at the range's bottom "
+                  "(default: on for an estimated range of a capture that does not tile)");
     sub->add_option("--heights", args->heights,
                     "BOTTOM:TOP height range in texels (default: estimated from parallax)");
     sub->add_option("--brdf", args->brdf, "diffuse | lafortune")->capture_default_str();

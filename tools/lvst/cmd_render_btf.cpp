@@ -12,12 +12,12 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/btf/ubo2014.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/io/parallel.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
 
@@ -48,23 +48,13 @@ bool replaceable(const fs::path& folder) {
     return j.is_object() && j.contains("rendered_from");
 }
 
-// A hidden name beside `target`, unique among concurrent runs: renames within one folder are
-// atomic, and the UBO2003 scan skips hidden names.
-fs::path sibling_temp(const fs::path& target, const char* tag) {
-    static std::atomic<unsigned> counter{0};
-    std::string name(1, '.');
-    name.append(target.filename().string()).append(".").append(tag).append("-");
-    name.append(std::to_string(::getpid())).append("-").append(std::to_string(counter++));
-    return target.parent_path() / name;
-}
-
 // Puts the finished `temp` folder at `out`: a folder cannot be renamed onto a non-empty one,
 // so an old output is moved aside first and put back if the second rename fails.
 void swap_into_place(const fs::path& temp, const fs::path& out, const std::string& shown) {
     std::error_code ec;
     fs::path backup;
     if (fs::exists(out, ec)) {
-        backup = sibling_temp(out, "old");
+        backup = lvst::io::sibling_temp(out, "old");
         fs::rename(out, backup, ec);
         if (ec) {
             const std::string why = ec.message();  // before remove_all resets ec
@@ -190,7 +180,8 @@ void run(const RenderBtfOptions& o) {
     std::error_code ec;
     fs::create_directories(out.parent_path(), ec);
     if (ec) throw lvst::InputError(out.parent_path(), "cannot create folder (" + ec.message() + ")");
-    const fs::path temp = sibling_temp(out, "render-tmp");
+    lvst::io::remove_stale_temporaries(out);
+    const fs::path temp = lvst::io::sibling_temp(out, "render-tmp");
     try {
         render_into(o, m, set, temp, *progress, o.output);
     } catch (...) {

@@ -19,6 +19,7 @@
 #include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
 
+#include "interrupt.hpp"
 #include "tool_common.hpp"
 
 namespace fs = std::filesystem;
@@ -86,6 +87,8 @@ std::vector<lvst::gl::ViewerMesh> make_meshes(const std::string& chosen) {
 }
 
 void run_view(const ViewArgs& a) {
+    // Nothing to clean up while the window waits: Ctrl-C closes it at once.
+    lvst::tool::restore_default_signal_actions();
     using namespace lvst;
     using namespace lvst::gl;
     const glm::ivec2 size = tool::parse_size(a.size, "--size");

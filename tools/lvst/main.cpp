@@ -11,6 +11,7 @@
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "tool_common.hpp"
 
 namespace lvst::tool {
@@ -42,6 +43,8 @@ int main(int argc, char** argv) {
               [](const CommandEntry& a, const CommandEntry& b) { return a.order < b.order; });
     for (const auto& entry : registry) entry.add(app);
 
+    // The commands run inside parse(), so the handlers come first.
+    install_interrupt_handlers();
     try {
         app.parse(argc, argv);
     } catch (const CLI::RequiredError& e) {
@@ -65,6 +68,15 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
         std::fprintf(stderr, "lvst: error: %s\n", e.what());
         return 2;
+    } catch (const Interrupted& i) {
+        std::fprintf(stderr, "lvst: interrupted (signal %d): the outputs of this run were not "
+                             "written, existing ones are unchanged\n", i.signal);
+        return 128 + i.signal;
+    }
+    if (const int sig = pending_interrupt(); sig != 0) {
+        std::fprintf(stderr, "lvst: interrupted (signal %d) after the run had finished; its "
+                             "outputs are complete\n", sig);
+        return 128 + sig;
     }
     return 0;
 }

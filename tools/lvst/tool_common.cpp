@@ -9,11 +9,36 @@
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 
 namespace lvst::tool {
 
+namespace {
+
+// StderrProgress that stops the run when a signal came (interrupt.hpp). Only begin() and
+// update() throw: end() and note() are also called on the way out of a failed run.
+class InterruptibleProgress final : public Progress {
+public:
+    explicit InterruptibleProgress(bool quiet) : out_(quiet) {}
+    void begin(std::string_view stage, double total) override {
+        throw_if_interrupted();
+        out_.begin(stage, total);
+    }
+    void update(double done) override {
+        throw_if_interrupted();
+        out_.update(done);
+    }
+    void end(std::string_view summary) override { out_.end(summary); }
+    void note(std::string_view line) override { out_.note(line); }
+
+private:
+    StderrProgress out_;
+};
+
+}  // namespace
+
 std::unique_ptr<Progress> make_progress() {
-    return std::make_unique<StderrProgress>(global_options().quiet);
+    return std::make_unique<InterruptibleProgress>(global_options().quiet);
 }
 
 namespace {

@@ -12,7 +12,8 @@
 
 namespace lvst::tool {
 
-// A progress sink on stderr that honours --quiet.
+// A progress sink on stderr that honours --quiet and stops the run at its next call after
+// SIGINT, SIGTERM or SIGHUP (interrupt.hpp).
 std::unique_ptr<Progress> make_progress();
 
 // "WxH" (e.g. "512x256") or a single "N" meaning NxN. Throws InputError naming `option`.

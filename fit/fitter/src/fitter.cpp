@@ -241,7 +241,13 @@ public:
                                                           : sample_bilinear(image, f);
         }
 
-        evaluate_ray(m_, g, eval_, p, terms_);
+        // Only layer n, those above it and, when they matter, those below it down to where
+        // the view ray stops: the sums below read nothing else.
+        // A ray that reaches layer n with a visibility below min_visibility is dropped before
+        // the layers from n on are evaluated.
+        evaluate_ray(m_, g, eval_, p, terms_, TermsNeeded{n, need_below, min_visibility});
+        c.visibility = terms_[n].view_transmittance;
+        if (c.visibility < min_visibility) return false;
         c.above = glm::vec3{0.f};
         for (int j = 0; j < n; ++j) {
             const LayerTerms& t = terms_[j];
@@ -250,8 +256,6 @@ public:
                 c.above += t.reflected * t.view_transmittance;
             }
         }
-        c.visibility = terms_[n].view_transmittance;
-        if (c.visibility < min_visibility) return false;
         c.light = terms_[n].light_reaching;
         // Where the ray meets layer n, and texel q's share of that bilinear lookup.
         const glm::vec2 at = terms_[n].position;
@@ -650,110 +654,141 @@ private:
                 LayerContext c;
                 std::array<std::array<float, kMaxParamCount>, 3> jac;
                 std::size_t local_updates = 0;
-                for (std::size_t t = b; t < e; ++t) {
-                    touched[t] = 0;
-                    if (st.converged[t]) continue;
-                    const glm::ivec2 q = ctx.texel_position(t);
-                    bool seen = false;
-                    for (std::size_t s = 0; s < block.ids.size() && !seen; ++s)
-                        seen = ctx.may_see(offsets, q, s);
-                    if (!seen) continue;
-                    touched[t] = 1;
-                    float* theta = st.theta.data() + t * NP;
+                // Chunks of texels, each sample of the block over the whole chunk in turn: the
+                // rays of neighbouring texels for one sample read neighbouring texels of every
+                // layer, so the planes stream through the cache once per sample instead of once
+                // per texel and sample. Each texel still sees the samples in stream order, so
+                // the result is the same as texel by texel.
+                constexpr std::size_t kChunk = 64;
+                struct ChunkTexel {
+                    glm::ivec2 q{0};
                     float start[kMaxParamCount] = {};
-                    const TexelParams start_params = texel_params(layer, model, t);
-                    pack_params(model, start_params, start);
-                    const float start_a = start_params.a;
-                    Eigen::Map<Mat> P(st.inverse.data() + t * NP * NP);
-                    Eigen::Map<Vec> gsum(st.gradient_sum.data() + t * NP);
+                    float start_a = 0.f;
+                    bool active = false;
+                };
+                std::array<ChunkTexel, kChunk> chunk;
+                for (std::size_t c0 = b; c0 < e; c0 += kChunk) {
+                    const std::size_t c1 = std::min(e, c0 + kChunk);
+                    for (std::size_t t = c0; t < c1; ++t) {
+                        ChunkTexel& ct = chunk[t - c0];
+                        ct.active = false;
+                        touched[t] = 0;
+                        if (st.converged[t]) continue;
+                        ct.q = ctx.texel_position(t);
+                        bool seen = false;
+                        for (std::size_t s = 0; s < block.ids.size() && !seen; ++s)
+                            seen = ctx.may_see(offsets, ct.q, s);
+                        if (!seen) continue;
+                        touched[t] = 1;
+                        ct.active = true;
+                        const TexelParams start_params = texel_params(layer, model, t);
+                        std::fill(ct.start, ct.start + kMaxParamCount, 0.f);
+                        pack_params(model, start_params, ct.start);
+                        ct.start_a = start_params.a;
+                    }
                     for (std::size_t s = 0; s < block.ids.size(); ++s) {
-                        if (!ctx.may_see(offsets, q, s)) continue;
-                        const RayGeometry& g = block.geometry[s];
-                        if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
-                                       !opaque, options_.min_visibility, c))
-                            continue;
-                        // Layer n where the ray meets it, with this texel's share moved to its
-                        // running estimate.
-                        const float wq = c.own_weight;
-                        TexelParams p = c.at_lookup;
-                        float v[kMaxParamCount] = {};
-                        pack_params(model, p, v);
-                        for (int j = 0; j < NB; ++j) v[j] += wq * (theta[j] - start[j]);
-                        unpack_params(model, v, p);
-                        float a = opaque ? 0.f : c.at_lookup.a;
-                        if constexpr (JointA) a += wq * (theta[NB] - start_a);
-                        // The layer's transmittance along the view ray and its derivative
-                        // with respect to a at the lookup (1 for the discrete reading).
-                        float da = 1.f;
-                        if (slab) {
-                            const float s_o = g.view_exponent;
-                            if constexpr (JointA)
-                                da = slab_transmittance_derivative(a, s_o, kSlabDerivativeFloor);
-                            a = slab_transmittance(a, s_o);
-                        }
-                        // NB may be a prefix (diffuse part of a Lafortune layer): the entries
-                        // beyond it are computed and not used.
-                        const glm::vec3 ll = layer_reflected_jacobian(m_, p, g, c.light, jac);
-                        // A lobe base above 1 with a large exponent overflows: such a sample
-                        // says nothing usable about the parameters.
-                        if (!all_finite(ll, jac, NB)) continue;
-                        // Forgetting (Eq. 11), moved smoothly from l0 towards 1.
-                        const double lambda =
-                            1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
-                        P /= lambda;
-                        const double scale = double(c.visibility) * double(wq);
-                        // The texel shares this residual with the neighbours in its lookup,
-                        // which all correct it at once. Counting the curvature as if the whole
-                        // lookup moved with the texel (g g^T / w_q) makes the simultaneous
-                        // steps add up to one correction instead of 1 / w_q of them.
-                        const double curvature =
-                            options_.coupled_curvature ? 1.0 / std::sqrt(double(wq)) : 1.0;
-                        for (int ch = 0; ch < 3; ++ch) {
-                            Vec gv;
-                            for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
-                            if constexpr (JointA) gv[NB] = scale * da * c.below[ch];
-                            const double r = double(c.visibility) * (ll[ch] + a * c.below[ch]) +
-                                             c.above[ch] - c.measured[ch];
-                            // Sherman-Morrison: (C + h h^T)^-1 = P - (P h)(P h)^T / (1 + h^T P h).
-                            const Vec h = gv * curvature;
-                            const Vec ph = P * h;
-                            const double denom = 1.0 + h.dot(ph);
-                            P.noalias() -= (ph / denom) * ph.transpose();
-                            gsum += gv * r;
-                        }
-                        ++local_updates;
-                        if (++st.count[t] % every == 0) {
-                            // Eq. 12: one Gauss-Newton step from the batch's gradient.
-                            const Vec step = P * gsum;
-                            gsum.setZero();
-                            if (!step.allFinite()) {
-                                // Numerical breakdown: restart this texel's curvature.
-                                P.setZero();
-                                for (int j = 0; j < NB; ++j)
-                                    P(j, j) = prior_scale_ * scales.prior[j];
-                                if constexpr (JointA) P(NB, NB) = prior_scale_ * kAttenuationPrior;
+                        for (std::size_t t = c0; t < c1; ++t) {
+                            ChunkTexel& ct = chunk[t - c0];
+                            if (!ct.active) continue;
+                            const glm::ivec2 q = ct.q;
+                            float* theta = st.theta.data() + t * NP;
+                            const float* start = ct.start;
+                            const float start_a = ct.start_a;
+                            Eigen::Map<Mat> P(st.inverse.data() + t * NP * NP);
+                            Eigen::Map<Vec> gsum(st.gradient_sum.data() + t * NP);
+                            if (!ctx.may_see(offsets, q, s)) continue;
+                            const RayGeometry& g = block.geometry[s];
+                            if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
+                                           !opaque, options_.min_visibility, c))
                                 continue;
+                            // Layer n where the ray meets it, with this texel's share moved to its
+                            // running estimate.
+                            const float wq = c.own_weight;
+                            TexelParams p = c.at_lookup;
+                            float v[kMaxParamCount] = {};
+                            pack_params(model, p, v);
+                            for (int j = 0; j < NB; ++j) v[j] += wq * (theta[j] - start[j]);
+                            unpack_params(model, v, p);
+                            float a = opaque ? 0.f : c.at_lookup.a;
+                            if constexpr (JointA) a += wq * (theta[NB] - start_a);
+                            // The layer's transmittance along the view ray and its derivative
+                            // with respect to a at the lookup (1 for the discrete reading).
+                            float da = 1.f;
+                            if (slab) {
+                                const float s_o = g.view_exponent;
+                                if constexpr (JointA)
+                                    da =
+                                        slab_transmittance_derivative(a, s_o, kSlabDerivativeFloor);
+                                a = slab_transmittance(a, s_o);
                             }
-                            double largest = 0.0;
-                            for (int j = 0; j < NP; ++j) {
-                                theta[j] -= static_cast<float>(step[j]);
-                                largest = std::max(
-                                    largest, std::abs(step[j]) / (j < NB ? scales.unit[j] : 1.0));
+                            // NB may be a prefix (diffuse part of a Lafortune layer): the entries
+                            // beyond it are computed and not used.
+                            const glm::vec3 ll = layer_reflected_jacobian(m_, p, g, c.light, jac);
+                            // A lobe base above 1 with a large exponent overflows: such a sample
+                            // says nothing usable about the parameters.
+                            if (!all_finite(ll, jac, NB)) continue;
+                            // Forgetting (Eq. 11), moved smoothly from l0 towards 1.
+                            const double lambda =
+                                1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
+                            P /= lambda;
+                            const double scale = double(c.visibility) * double(wq);
+                            // The texel shares this residual with the neighbours in its lookup,
+                            // which all correct it at once. Counting the curvature as if the whole
+                            // lookup moved with the texel (g g^T / w_q) makes the simultaneous
+                            // steps add up to one correction instead of 1 / w_q of them.
+                            const double curvature =
+                                options_.coupled_curvature ? 1.0 / std::sqrt(double(wq)) : 1.0;
+                            for (int ch = 0; ch < 3; ++ch) {
+                                Vec gv;
+                                for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
+                                if constexpr (JointA) gv[NB] = scale * da * c.below[ch];
+                                const double r = double(c.visibility) * (ll[ch] + a * c.below[ch]) +
+                                                 c.above[ch] - c.measured[ch];
+                                // Sherman-Morrison: (C + h h^T)^-1 = P - (P h)(P h)^T / (1 + h^T P
+                                // h).
+                                const Vec h = gv * curvature;
+                                const Vec ph = P * h;
+                                const double denom = 1.0 + h.dot(ph);
+                                P.noalias() -= (ph / denom) * ph.transpose();
+                                gsum += gv * r;
                             }
-                            float full[kMaxParamCount];
-                            std::copy(start, start + kMaxParamCount, full);
-                            std::copy(theta, theta + NB, full);
-                            clamp_params(model, full);
-                            std::copy(full, full + NB, theta);
-                            if constexpr (JointA) theta[NB] = std::clamp(theta[NB], 0.f, 1.f);
-                            P = 0.5 * (P + P.transpose()).eval();  // keep symmetric in rounding
-                            st.quiet[t] = largest < options_.tolerance
-                                              ? static_cast<std::uint16_t>(st.quiet[t] + 1)
-                                              : std::uint16_t{0};
-                            if (st.count[t] >= options_.min_samples &&
-                                st.quiet[t] >= options_.patience) {
-                                st.converged[t] = 1;
-                                break;
+                            ++local_updates;
+                            if (++st.count[t] % every == 0) {
+                                // Eq. 12: one Gauss-Newton step from the batch's gradient.
+                                const Vec step = P * gsum;
+                                gsum.setZero();
+                                if (!step.allFinite()) {
+                                    // Numerical breakdown: restart this texel's curvature.
+                                    P.setZero();
+                                    for (int j = 0; j < NB; ++j)
+                                        P(j, j) = prior_scale_ * scales.prior[j];
+                                    if constexpr (JointA)
+                                        P(NB, NB) = prior_scale_ * kAttenuationPrior;
+                                    continue;
+                                }
+                                double largest = 0.0;
+                                for (int j = 0; j < NP; ++j) {
+                                    theta[j] -= static_cast<float>(step[j]);
+                                    largest =
+                                        std::max(largest, std::abs(step[j]) /
+                                                              (j < NB ? scales.unit[j] : 1.0));
+                                }
+                                float full[kMaxParamCount];
+                                std::copy(start, start + kMaxParamCount, full);
+                                std::copy(theta, theta + NB, full);
+                                clamp_params(model, full);
+                                std::copy(full, full + NB, theta);
+                                if constexpr (JointA) theta[NB] = std::clamp(theta[NB], 0.f, 1.f);
+                                P = 0.5 * (P + P.transpose()).eval();  // keep symmetric in rounding
+                                st.quiet[t] = largest < options_.tolerance
+                                                  ? static_cast<std::uint16_t>(st.quiet[t] + 1)
+                                                  : std::uint16_t{0};
+                                if (st.count[t] >= options_.min_samples &&
+                                    st.quiet[t] >= options_.patience) {
+                                    st.converged[t] = 1;
+                                    ct.active = false;  // the rest of the block passes it by
+                                    continue;
+                                }
                             }
                         }
                     }

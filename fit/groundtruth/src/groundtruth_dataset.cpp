@@ -12,11 +12,11 @@
 #include <string>
 #include <system_error>
 
-#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/io/parallel.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/error.hpp>
 
 namespace lvst::groundtruth {
@@ -203,13 +203,9 @@ fs::path begin_output(const fs::path& out) {
             throw InputError(out, "exists and is not a BTF data set (no btf.json); refusing to "
                                   "replace it");
     }
-    static std::atomic<unsigned> counter{0};
-    char tag[40];
-    std::snprintf(tag, sizeof tag, ".tmp-%d-%u", int(::getpid()), counter.fetch_add(1));
-    fs::path name = out.filename();
-    if (name.empty()) name = out.parent_path().filename();  // "dir/"
-    const fs::path base = out.filename().empty() ? out.parent_path() : out;
-    const fs::path tmp = base.parent_path() / (name.string() + tag);
+    const fs::path base = out.filename().empty() ? out.parent_path() : out;  // "dir/"
+    io::remove_stale_temporaries(base);
+    const fs::path tmp = io::sibling_temp(base, "tmp");
     fs::create_directories(tmp, ec);
     if (ec) throw InputError(tmp, "cannot create folder (" + ec.message() + ")");
     return tmp;
@@ -222,8 +218,7 @@ void commit_output(const fs::path& tmp, const fs::path& out_in) {
     std::error_code ec;
     fs::path old;
     if (fs::exists(out, ec)) {
-        const std::string tag = tmp.filename().string().substr(out.filename().string().size());
-        old = out.parent_path() / (out.filename().string() + ".old" + tag);
+        old = io::sibling_temp(out, "old");
         fs::rename(out, old, ec);
         if (ec) throw InputError(out, "cannot replace (" + ec.message() + ")");
     }

@@ -10,7 +10,7 @@
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
 
-#include "temporary_file.hpp"
+#include <lvst/io/temporary_names.hpp>
 
 namespace lvst {
 
@@ -40,7 +40,7 @@ void write_image(const fs::path& file, const RgbImage& linear) {
     std::error_code ec;
     if (!file.parent_path().empty()) fs::create_directories(file.parent_path(), ec);
     // The temporary keeps the extension: OpenImageIO picks the format by it.
-    const fs::path tmp = io_detail::sibling_temp(file, "tmp", /*keep_extension=*/true);
+    const fs::path tmp = io::sibling_temp(file, "tmp", /*keep_extension=*/true);
     const bool exr = lower_extension(file) == ".exr";
     OIIO::ImageSpec spec(linear.width, linear.height, 3,
                          exr ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
@@ -61,7 +61,7 @@ void write_image(const fs::path& file, const RgbImage& linear) {
         fs::remove(tmp, ec);
         throw InputError(file, "cannot write image (" + why + ")");
     }
-    io_detail::replace_with(tmp, file);
+    io::replace_with(tmp, file);
 }
 
 }  // namespace lvst

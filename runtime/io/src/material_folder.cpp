@@ -12,7 +12,7 @@
 
 #include <lvst/runtime/error.hpp>
 
-#include "temporary_file.hpp"
+#include <lvst/io/temporary_names.hpp>
 
 namespace lvst {
 
@@ -27,7 +27,7 @@ std::string layer_file_name(std::size_t index) {
     return name;
 }
 
-using io_detail::sibling_temp;
+using io::sibling_temp;
 
 void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file) {
     const int channels = m.channels();
@@ -184,6 +184,7 @@ void write_material(const Material& m, const fs::path& folder) {
                   {"seconds", m.fit.seconds},
                   {"samples", m.fit.samples}};
 
+    io::remove_stale_temporaries(folder);
     const fs::path temp = sibling_temp(folder, "tmp");
     std::error_code ec;
     try {

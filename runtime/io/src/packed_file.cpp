@@ -7,7 +7,7 @@
 
 #include <lvst/runtime/error.hpp>
 
-#include "temporary_file.hpp"
+#include <lvst/io/temporary_names.hpp>
 
 namespace lvst {
 
@@ -50,7 +50,8 @@ void write_packed_material(const Material& m, const fs::path& file, PackScalar s
     } catch (const std::exception& e) {
         throw InputError(file, e.what());
     }
-    const fs::path temp = io_detail::sibling_temp(file, "tmp");
+    io::remove_stale_temporaries(file);
+    const fs::path temp = io::sibling_temp(file, "tmp");
     std::FILE* f = std::fopen(temp.string().c_str(), "wb");
     if (!f) throw InputError(file, "cannot create " + temp.filename().string());
     const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
@@ -60,7 +61,7 @@ void write_packed_material(const Material& m, const fs::path& file, PackScalar s
         fs::remove(temp, ec);
         throw InputError(file, "write error");
     }
-    io_detail::replace_with(temp, file);
+    io::replace_with(temp, file);
 }
 
 }  // namespace lvst

@@ -91,10 +91,25 @@ struct RayResult {
     bool valid = true;
 };
 
+// Which layers' terms a caller of evaluate_ray needs: every layer (layer < 0), or layers
+// 0..layer and, when `below`, the layers under it only while the view ray still passes all
+// layers between `layer` and them. When the view ray reaches `layer` with a transmittance
+// below `min_visibility`, only terms[layer].view_transmittance is written (that transmittance)
+// and the layers from `layer` on are not evaluated. A fitter solving one layer reads nothing
+// else and drops such rays, and skipping the layers under an opaque point saves their O(n)
+// shadow lookups each.
+struct TermsNeeded {
+    int layer = -1;
+    bool below = true;
+    float min_visibility = 0.f;
+};
+
 // Evaluates the ray that meets the reference plane at continuous position `p`. When `terms`
-// is non-empty it must hold layer_count() entries and receives the per-layer breakdown.
+// is non-empty it must hold layer_count() entries and receives the per-layer breakdown; with
+// `needed` set, only the entries it names are written and the result covers those layers only.
 RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOptions& options,
-                       glm::vec2 p, std::span<LayerTerms> terms = {});
+                       glm::vec2 p, std::span<LayerTerms> terms = {},
+                       const TermsNeeded& needed = {});
 
 // Renders the rectified image of the material for one direction pair (pixel (x, y) is the ray
 // through texel position (x, y)), split over rows by `parallel` (empty: on this thread).

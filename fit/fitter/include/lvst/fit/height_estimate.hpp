@@ -29,6 +29,17 @@
 // - Candidates are a quarter texel apart near the reference plane and `relative_step` of the
 //   height apart further out (only pairs of small parallax test deep candidates, and they move
 //   less than a pixel per quarter texel there anyway).
+// - The layers must hold what every view sees, and the view nearest the normal sees mostly the
+//   tops: oblique reference views (near 55 degrees at four azimuths, each paired with views
+//   within 40 degrees of it) vote too, each on its own pixels, searching the heights the
+//   near-normal group found (widened). On the windowed weave (81 x 81 views) they raised the
+//   estimate's top from 9.85 to 10.9 texels, the thread crowns the oblique views see most
+//   (coverage of the true visible heights 65% -> 93%); two angles (45, 65) with 12 pairs each
+//   covered 95% at 2.3x the time (83 s instead of 15 s on a 192x192 window).
+// - A window's best match is the height that dominates it, so crowns and narrow gaps pull
+//   towards the window's bulk: a second pass with 3x3 windows searches each pixel only within
+//   max(1.5, 0.15 |h|) texels of its first height (small windows alone match falsely far off:
+//   3x3 over the whole search put the pile's bottom at -13 texels).
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -48,7 +59,21 @@ struct HeightEstimateOptions {
     float min_view_theta = 10.f;   // views closer to the reference than this show no parallax
     float max_reference_theta = 20.f;  // the reference view of a light lies within this of Z
     int max_pairs = 24;            // (reference, view) pairs, spread over view angles and lights
+    // Oblique reference views: near each of these view angles at four azimuths (none: the
+    // near-normal reference only), each with up to `max_oblique_pairs` pairs with views within
+    // `oblique_pair_angle` degrees of it.
+    std::vector<float> oblique_reference_thetas{55.f};
+    int max_oblique_pairs = 8;
+    float oblique_pair_angle = 40.f;
+    // The oblique groups search the near-normal group's 1%-99% heights widened by this share
+    // of their spread (at least 2 texels) on both sides.
+    float oblique_search_margin = 0.25f;
     int window = 7;                // NCC window side in pixels
+    // The refining pass: windows of this side (0: no refinement), each pixel searched within
+    // max(refine_band, refine_relative_band |h|) texels of its first-pass height.
+    int refine_window = 3;
+    float refine_band = 1.5f;
+    float refine_relative_band = 0.15f;
     float min_overlap = 0.5f;      // share of the window a pair's shifted overlap must keep
     float min_score = 0.5f;        // NCC a pair's best height at a pixel needs to count
     // Two pairs agree on a pixel's height when their best heights differ by less than the sum of
@@ -113,17 +138,19 @@ struct LayerChoice {
 // with the count (docs/fitting.md).
 LayerChoice choose_layer_count(float bottom, float top, int max_layers = 8);
 
-// Layer heights for a range, with the ground under it (`lvst fit --ground-layer`). Parallax
-// tracks what several views see alike, so the ground a deep material stands on, seen only
-// through its gaps and only by the steeper views, is missing from the estimate (on the windowed
-// pile, carpet and weave it covered 65-88% of the visible heights). A capture is rectified to
-// the plane the sample lies on, h = 0. So when the bottom lies above that plane by more than one
-// layer spacing and there are 3 layers or more, the bottom layer (the opaque one) goes on the
-// plane and the others spread evenly over the range; otherwise layer_heights(bottom, top,
-// layers). Not the default: measured within 0.1 dB on interpolated directions and -0.2 to +0.1
-// dB at grazing views on the windowed presets, but on a weave tile the gain over one layer at
-// grazing views fell from +5.0 to +3.5 dB: the bottom layer had stood for the threads' lower
-// half (docs/fitting.md).
+// Layer heights for a range, with the ground under it (`lvst fit --ground-layer`, the default
+// for an estimated range of a capture that does not tile). Parallax tracks what several views
+// see alike, so the ground a deep material stands on, seen only through its gaps and only by
+// the steeper views, is missing from the estimate (on the windowed pile and carpet, 81 x 81
+// views, the estimate covers 81-87% of the true visible heights; the layers over the ground
+// 99-100%). A capture is rectified to the plane the sample lies on, h = 0. So when the bottom
+// lies above that plane by more than one layer spacing and there are 3 layers or more, the
+// bottom layer (the opaque one) goes on the plane and the others spread evenly over the range;
+// otherwise layer_heights(bottom, top, layers). Measured on the windowed presets (seed 5)
+// within -0.12 to +0.03 dB of the even spread on interpolated and grazing views, with less
+// storage (the ground layer holds just the window). On tiles it is off by default: on a 24x24
+// weave tile the gain over one layer at grazing views fell from +5.0 to +3.5 dB, the bottom
+// layer having stood for the threads' lower half (docs/fitting.md).
 struct LayerPlacement {
     std::vector<float> heights;  // top first
     bool on_ground = false;      // the bottom layer was put on the reference plane
