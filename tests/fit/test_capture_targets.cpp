@@ -75,21 +75,24 @@ void check_targets(const std::string& preset) {
 
 TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
-    // Measured +1.45 / +3.04 dB on this seed (+1.38 / +3.29 on the tuning seed): the margins
-    // are what the fit has to spare.
+    // Measured +1.40 / +2.92 dB on this seed (+1.24 / +3.07 on the tuning seed), layers over
+    // 100% of the visible heights (the ground layer on the backing): the margins are what the
+    // fit has to spare.
     check_targets("carpet");
 }
 
 TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
-    // Measured +1.27 / +2.18 dB on this seed. The grazing margin is the push-pull fill of the
-    // texels beyond what the training rays saw: copying the nearest seen texel gave +1.49.
+    // Measured +1.31 / +2.19 dB on this seed, layers over 100%. The grazing margin is the
+    // push-pull fill of the texels beyond what the training rays saw: copying the nearest seen
+    // texel gave +1.49.
     check_targets("pile");
 }
 
 TEST_CASE("a windowed weave capture is fitted 1 dB above kNN, 2 dB at grazing views",
           "[fit][captures]") {
-    // Measured +3.41 / +2.48 dB on this seed (+3.24 / +2.67 on the tuning seed): threads over
+    // Measured +3.16 / +2.35 dB on this seed (+2.86 / +2.56 on the tuning seed), layers over
+    // 100% (the estimate reaches the crowns at 10.9, the ground layer the felt): threads over
     // gaps down to a felt base, about 10 texels of relief.
     check_targets("weave");
 }

@@ -174,6 +174,16 @@ TEST_CASE("lvst render rejects bad input with one line and keeps existing output
         CHECK(r.err.find("error") != std::string::npos);
     }
     CHECK(gl::test::read_text_file(out) == "existing");
+    // More MSAA samples than the implementation has (llvmpipe: 4; CLI range 0-16): the option
+    // and the limit are named, not an incomplete framebuffer.
+    const Run msaa = run("render \"" + m.string() + "\" -o \"" + out.string() + "\" --samples 16");
+    INFO(msaa.err);
+    if (msaa.status != 0) {
+        CHECK(count_lines(msaa.err) == 1);
+        CHECK(msaa.err.find("--samples 16") != std::string::npos);
+        CHECK(msaa.err.find("at most") != std::string::npos);
+        CHECK(gl::test::read_text_file(out) == "existing");
+    }
 }
 
 TEST_CASE("lvst view without a display fails with one clear line", "[gl][cli]") {

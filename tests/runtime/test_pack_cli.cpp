@@ -84,6 +84,12 @@ TEST_CASE("a damaged packed file is one error line naming it, and pack keeps wha
     CHECK(fs::file_size(dir / "m.lvstpack") == before);
     // The output may not be a folder.
     CHECK(lvst_quiet("pack " + quoted(dir / "m.lvst") + " -o " + quoted(dir)) != 0);
+    // A folder named like a material without its material.json: info says which file is
+    // missing (not "an empty data set").
+    fs::create_directories(dir / "empty.lvst");
+    const Run empty = lvst_run("info " + quoted(dir / "empty.lvst"), dir / "empty.txt");
+    CHECK(empty.status != 0);
+    CHECK(empty.output.find("material.json") != std::string::npos);
 }
 
 TEST_CASE("lvst info states the compression against the raw BTF the material was fitted on",

@@ -3,6 +3,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include <lvst/io/material_folder.hpp>
@@ -71,6 +73,20 @@ TEST_CASE("lvst synth rejects bad input and leaves existing output alone", "[syn
                    " --size 0x5") != 0);
     CHECK(run_lvst("synth " + (dir / "ex.lvst").string() + " -o " + (dir / "keep.lvst").string() +
                    " --size 32 --patch 40") != 0);
+    // An output no machine of today holds (65536^2 texels of 2 layers, about 335 GB) is refused
+    // before any work, not swapped for minutes.
+    // (An allocation failure would also end it non-zero, so the message is checked.)
+    const std::string huge = std::string(LVST_EXE) + " --quiet synth " +
+                             (dir / "ex.lvst").string() + " -o " + (dir / "keep.lvst").string() +
+                             " --size 65536 2> " + (dir / "huge.log").string();
+    CHECK(std::system(huge.c_str()) != 0);
+    std::ifstream log(dir / "huge.log");
+    std::stringstream text;
+    text << log.rdbuf();
+    const std::string message = text.str();
+    INFO(message);
+    CHECK(message.find("--size 65536") != std::string::npos);
+    CHECK(message.find("needs about") != std::string::npos);
     CHECK(fs::last_write_time(dir / "keep.lvst" / "material.json") == before);
     CHECK(read_material(dir / "keep.lvst").width == 16);
 }

@@ -100,7 +100,11 @@ LVST_COMMAND(50, [](CLI::App& app) {
     sub->add_option("path", *path, "an .lvst folder, a packed material or a data set")->required();
     sub->callback([path] {
         const fs::path p(*path);
-        if (fs::exists(p / "material.json") || lvst::is_packed_material_file(p))
+        // A folder named like a material is read as one, so that a missing material.json is
+        // reported as such rather than as an empty data set.
+        const bool named_material = p.extension() == ".lvst" ||
+                                    (p.filename().empty() && p.parent_path().extension() == ".lvst");
+        if (fs::exists(p / "material.json") || lvst::is_packed_material_file(p) || named_material)
             print_material(p);
         else
             print_dataset(p);

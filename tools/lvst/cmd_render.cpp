@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include <lvst/gl_tools/gl_loader.hpp>
@@ -129,7 +130,13 @@ void run_render(const RenderArgs& a) {
     const GlApi gl = context.gl_api();
     Renderer renderer(gl, material, ro);
     renderer.set_mesh(mesh);
-    Framebuffer fb(gl, size.x, size.y, a.samples);
+    Framebuffer fb = [&] {
+        try {
+            return Framebuffer(gl, size.x, size.y, a.samples);
+        } catch (const std::invalid_argument& e) {
+            throw InputError("--samples " + std::to_string(a.samples), e.what());
+        }
+    }();
     fb.bind();
     glClearColor(a.background, a.background, a.background, 1.f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);

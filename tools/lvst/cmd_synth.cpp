@@ -11,6 +11,8 @@
 #include <lvst/synth/coord_map.hpp>
 #include <lvst/synth/synthesize.hpp>
 
+#include <unistd.h>
+
 #include "commands.hpp"
 #include "tool_common.hpp"
 
@@ -54,6 +56,22 @@ void run(const SynthArgs& a) {
                                               ", or choose a path outside it");
     }
     const lvst::Material exemplar = lvst::read_material(in);
+    // The output lives in memory while it is made and written (its planes, the map, the write's
+    // half-float copy of a layer): refuse up front what this machine cannot hold, rather than
+    // swap for minutes and fail.
+    const double texels = double(size.x) * double(size.y);
+    const double needed =
+        texels * (double(exemplar.layer_count()) * exemplar.channels() * 4.0 + 2.0 * 4.0) +
+        texels * exemplar.channels() * 2.0;
+    const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGE_SIZE));
+    if (physical > 0.0 && needed > 0.75 * physical) {
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      "a %dx%d material of %d layer(s) needs about %.1f GB while it is made; this "
+                      "machine has %.1f GB (at most 3/4 of it is used)",
+                      size.x, size.y, exemplar.layer_count(), needed / 1e9, physical / 1e9);
+        throw lvst::InputError("--size " + a.size, line);
+    }
 
     lvst::synth::SynthOptions o;
     o.width = size.x;

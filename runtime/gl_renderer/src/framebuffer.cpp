@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "gl_function_table.hpp"
 
@@ -12,6 +13,15 @@ Framebuffer::Framebuffer(const GlApi& gl, int width, int height, int samples)
     if (!gl.ok()) throw std::invalid_argument("Framebuffer: the GlApi is not loaded");
     gl_ = &api_.table();
     if (width < 1 || height < 1) throw std::invalid_argument("framebuffer size must be positive");
+    if (samples > 0) {
+        // Asking for more than the implementation has only shows as an incomplete framebuffer.
+        GLint most = 0;
+        gl_->GetIntegerv(GL_MAX_SAMPLES, &most);
+        if (samples > most)
+            throw std::invalid_argument("this OpenGL implementation supports at most " +
+                                        std::to_string(most) + " MSAA samples, not " +
+                                        std::to_string(samples));
+    }
     gl_->GenFramebuffers(1, &fbo_);
     gl_->BindFramebuffer(GL_FRAMEBUFFER, fbo_);
     gl_->GenRenderbuffers(1, &color_);
