@@ -324,17 +324,13 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source, const Heig
     // band's edge is no measurement, like one at the end of what the pair could test.
     // Only the pairs `selected` says, and only candidates within [z_min, z_max]; the others'
     // peaks stay empty.
-    auto pair_peaks = [&](int window, const std::function<bool(const Pair&)>& selected,
-                          float z_min, float z_max, std::vector<PairPeak>& peaks) {
-        const cv::Mat inside = box_mean(valid, window, tileable) > 1.f - 1e-4f;
-        cv::Mat inside_f;
-        inside.convertTo(inside_f, CV_32F, 1.0 / 255.0);
-        std::vector<cv::Mat> ref_mean(refs.size()), ref_var(refs.size());
-        for (std::size_t r = 0; r < refs.size(); ++r) {
-            ref_mean[r] = box_mean(refs[r].lum, window, tileable);
-            ref_var[r] = box_mean(refs[r].lum.mul(refs[r].lum), window, tileable) -
-                         ref_mean[r].mul(ref_mean[r]);
-        }
+    // First pass, on `win` windows: the references' window statistics and the map of whole
+    // windows were made with them above.
+    cv::Mat window_ok_f;
+    window_ok.convertTo(window_ok_f, CV_32F, 1.0 / 255.0);
+    auto pair_peaks = [&](const std::function<bool(const Pair&)>& selected, float z_min,
+                          float z_max, std::vector<PairPeak>& peaks) {
+        const int window = win;
         std::vector<std::size_t> todo;
         for (std::size_t i = 0; i < pairs.size(); ++i)
             if (selected(pairs[i])) todo.push_back(i);
@@ -343,8 +339,8 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source, const Heig
                 const std::size_t i = todo[j];
                 const Pair& p = pairs[i];
                 const cv::Mat& r_lum = refs[p.reference].lum;
-                const cv::Mat& r_mean = ref_mean[p.reference];
-                const cv::Mat& r_var = ref_var[p.reference];
+                const cv::Mat& r_mean = refs[p.reference].mean;
+                const cv::Mat& r_var = refs[p.reference].var;
                 cv::Mat best_s(h, w, CV_32F, cv::Scalar(-2.f));
                 cv::Mat best_c(h, w, CV_32S, cv::Scalar(-1));
                 cv::Mat left_ok = cv::Mat::zeros(h, w, CV_8U), right_ok = cv::Mat::zeros(h, w, CV_8U);
@@ -365,9 +361,9 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source, const Heig
                     // The shifted window must lie inside the view's valid pixels too: the
                     // bilinear lookup of the 0/1 window map is 1 only where every pixel it
                     // reads is.
-                    cv::warpAffine(inside_f, reach_ok, m, inside_f.size(),
+                    cv::warpAffine(window_ok_f, reach_ok, m, window_ok_f.size(),
                                    cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, border);
-                    const cv::Mat ok = (reach_ok > 1.f - 1e-4f) & inside;
+                    const cv::Mat ok = (reach_ok > 1.f - 1e-4f) & window_ok;
                     const cv::Mat mean = box_mean(warped, window, tileable);
                     const cv::Mat var =
                         box_mean(warped.mul(warped), window, tileable) - mean.mul(mean);
@@ -504,7 +500,7 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source, const Heig
     std::vector<cv::Mat> maps(groups.size());
     float oblique_min = -inf, oblique_max = inf;
     if (have_normal) {
-        pair_peaks(win, [](const Pair& p) { return p.group == 0; }, -inf, inf, coarse_peaks);
+        pair_peaks([](const Pair& p) { return p.group == 0; }, -inf, inf, coarse_peaks);
         maps[0] = consensus(coarse_peaks, 0);
         std::vector<float> found_heights;
         for (int y = 0; y < h; ++y)
@@ -519,8 +515,7 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source, const Heig
             oblique_max = hi + widen;
         }
     }
-    pair_peaks(win, [](const Pair& p) { return p.group != 0; }, oblique_min, oblique_max,
-               coarse_peaks);
+    pair_peaks([](const Pair& p) { return p.group != 0; }, oblique_min, oblique_max, coarse_peaks);
     for (std::size_t g = have_normal ? 1 : 0; g < groups.size(); ++g)
         maps[g] = consensus(coarse_peaks, int(g));
     const int fine_win = std::max(3, o.refine_window | 1);
