@@ -5,7 +5,8 @@ add_library(lvst_fit
   src/evaluation.cpp
   src/fitter.cpp
   src/texel_fill.cpp
-  src/height_estimate.cpp)
+  src/height_estimate.cpp
+  src/outlier_screen.cpp)
 add_library(lvst::fit ALIAS lvst_fit)
 target_include_directories(lvst_fit PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

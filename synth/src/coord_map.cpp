@@ -28,7 +28,7 @@ bool is_valid(const CoordMap& map) {
 }
 
 Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool tileable,
-                         int threads, const std::string& what) {
+                         int threads, const std::string& what, Progress* progress) {
     if (map.exemplar_width != exemplar_in.width || map.exemplar_height != exemplar_in.height)
         throw InputError(what + ": made for a " + std::to_string(map.exemplar_width) + "x" +
                          std::to_string(map.exemplar_height) + " exemplar, the material is " +
@@ -37,7 +37,7 @@ Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool 
     // Map coordinates address the exemplar's window, the region every layer holds.
     if (exemplar_in.extends_beyond_window()) {
         const Material cropped = crop_to_window(exemplar_in);
-        return apply_coord_map(cropped, map, tileable, threads, what);
+        return apply_coord_map(cropped, map, tileable, threads, what, progress);
     }
     const Material& exemplar = exemplar_in;
     Material out;
@@ -62,6 +62,10 @@ Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool 
                 dst.planes[static_cast<std::size_t>(c)].resize(n);
     }
     // One pass over texels gathering every plane: the map is read once per texel.
+    if (progress)
+        progress->begin("synth: gathering " + std::to_string(exemplar.layers.size()) + " layer(s)",
+                        double(n));
+    std::atomic<std::size_t> gathered{0};
     parallel_for(n, threads, 1 << 13, [&](std::size_t begin, std::size_t end) {
         // The chunk's source indices once, then a gather per plane.
         std::vector<std::uint32_t> idx(end - begin);
@@ -77,7 +81,10 @@ Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool 
                 for (std::size_t i = 0; i < idx.size(); ++i) dp[i] = s[idx[i]];
             }
         }
+        const std::size_t now = gathered += end - begin;
+        if (progress) progress->update(double(now));
     });
+    if (progress) progress->end();
     return out;
 }
 

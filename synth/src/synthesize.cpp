@@ -20,6 +20,7 @@
 #include <lvst/synth/synthesize.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -775,8 +776,16 @@ CoordMap synthesize_map(const Material& exemplar, const SynthOptions& options, P
     // window's layers also hold what oblique rays saw beyond it, which differs per layer).
     std::optional<Material> cropped;
     if (exemplar.extends_beyond_window()) cropped = crop_to_window(exemplar);
+    // The feature space (per-layer features, their PCA and projection) grows with the layer
+    // count: a stage of its own, so that a deep exemplar does not sit silent before placing.
+    progress.begin("synth: features of " + std::to_string(exemplar.layer_count()) + " layer(s)",
+                   1.0);
     Synthesizer s(cropped ? *cropped : exemplar, options, st);
     const double setup = seconds_since(t0);
+    char summary[128];
+    std::snprintf(summary, sizeof summary, "%d feature dimensions (%.0f%% of the variance), %.2f s",
+                  st.feature_dims, 100.0 * st.feature_variance_kept, setup);
+    progress.end(summary);
     const auto t1 = Clock::now();
     CoordMap map = s.run(progress);
     // Shape indices are built lazily while placing; account them as indexing.
@@ -790,7 +799,7 @@ SynthResult synthesize(const Material& exemplar, const SynthOptions& options, Pr
     result.map = synthesize_map(exemplar, options, progress, &result.stats);
     const auto t0 = Clock::now();
     result.material = apply_coord_map(exemplar, result.map, options.tileable, options.threads,
-                                      "synthesized map");
+                                      "synthesized map", &progress);
     result.stats.seconds_apply = seconds_since(t0);
     return result;
 }

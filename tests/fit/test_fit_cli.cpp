@@ -241,3 +241,49 @@ TEST_CASE("fit and eval reject bad input with one line naming the problem", "[fi
     CHECK(r.status != 0);
     CHECK(r.output.find("lvst: error:") != std::string::npos);
 }
+
+// The outlier screen as a user meets it: a capture with a flashed and a misregistered frame
+// has both left out, named on stderr; a clean capture loses nothing; --keep-outliers fits all.
+TEST_CASE("fit leaves out a flashed and a misregistered frame, and says so", "[fit][cli]") {
+    const fs::path dir = scratch("outliers");
+    REQUIRE(lvst_run("-q gen pile --size 32 --views 27 --lights 27 -o \"" +
+                         (dir / "btf").string() + "\"",
+                     dir / "gen.log")
+                .status == 0);
+    const std::string quick = " --layers 1 --sweeps 1 --max-samples 16 --threads 2 -o ";
+    const Run clean = lvst_run("fit \"" + (dir / "btf").string() + "\"" + quick + "\"" +
+                                   (dir / "clean.lvst").string() + "\"",
+                               dir / "clean.log");
+    INFO(clean.output);
+    REQUIRE(clean.status == 0);
+    CHECK(clean.output.find("outliers: none among 729 samples") != std::string::npos);
+
+    // Spoil two frames in place: sample 100 x 8 (clipped where the PNG saturates), sample 400
+    // shifted 3 texels along x (wrapping round).
+    const btf::BtfDataset set = btf::open_dataset(dir / "btf");
+    RgbImage flash = btf::load_sample_linear(set, 100);
+    for (float& v : flash.rgb) v = std::min(v * 8.f, 1.f);
+    btf::write_sample_image(set.root / set.samples[100].file, flash, set.color_space);
+    const RgbImage frame = btf::load_sample_linear(set, 400);
+    RgbImage moved = frame;
+    for (int y = 0; y < frame.height; ++y)
+        for (int x = 0; x < frame.width; ++x)
+            for (int c = 0; c < 3; ++c)
+                moved.pixel(x, y)[c] = frame.pixel((x + 3) % frame.width, y)[c];
+    btf::write_sample_image(set.root / set.samples[400].file, moved, set.color_space);
+
+    const Run spoiled = lvst_run("fit \"" + (dir / "btf").string() + "\"" + quick + "\"" +
+                                     (dir / "spoiled.lvst").string() + "\"",
+                                 dir / "spoiled.log");
+    INFO(spoiled.output);
+    REQUIRE(spoiled.status == 0);
+    CHECK(spoiled.output.find("outliers: 2 of 729 samples left out of the fit: 1 brighter, 0 "
+                              "darker than their neighbours, 1 shifted") != std::string::npos);
+    CHECK(spoiled.output.find("to 727 samples") != std::string::npos);
+    const Run all = lvst_run("fit \"" + (dir / "btf").string() + "\"" + quick + "\"" +
+                                 (dir / "all.lvst").string() + "\" --keep-outliers",
+                             dir / "all.log");
+    REQUIRE(all.status == 0);
+    CHECK(all.output.find("outliers:") == std::string::npos);
+    CHECK(all.output.find("to 729 samples") != std::string::npos);
+}

@@ -18,6 +18,7 @@
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fit_gradient.hpp>
 #include <lvst/fit/fitter.hpp>
+#include <lvst/fit/outlier_screen.hpp>
 
 #include "test_fit_support.hpp"
 
@@ -210,31 +211,81 @@ TEST_CASE("hard case: very dark, saturated and black data", "[fit][hard]") {
 }
 
 TEST_CASE("hard case: a few outlier images (a flash, a misregistered frame)", "[fit][hard]") {
-    const Material truth = test::known_material(kSize, {1.f, 0.f}, BrdfModel::Diffuse, 13);
-    const auto pairs = test::ubo_pairs(9, 9);
+    // A denser, larger set than the other cases (24x24 texels, 41 x 41 directions): the
+    // screen compares each image with those of nearby directions, which a 9 x 9 set lacks.
+    constexpr int size = 24;
+    const Material truth = test::known_material(size, {1.f, 0.f}, BrdfModel::Diffuse, 13);
+    const auto pairs = test::ubo_pairs(2, 2);
     const SampleSource clean = test::render_source(truth, pairs);
     std::vector<RgbImage> images;
     for (const DirectionPair& d : pairs) images.push_back(render_rectified(truth, d, EvalOptions{}));
     // Three flashes (x 8) and two frames shifted by 3 texels.
-    for (std::size_t i : {5u, 40u, 70u})
+    const std::vector<std::size_t> flashes = {5, 400, 1200}, misregistered = {300, 900};
+    for (std::size_t i : flashes)
         for (float& v : images[i].rgb) v *= 8.f;
-    for (std::size_t i : {20u, 55u}) {
+    for (std::size_t i : misregistered) {
         const RgbImage copy = images[i];
-        for (int y = 0; y < kSize; ++y)
-            for (int x = 0; x < kSize; ++x)
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x)
                 for (int c = 0; c < 3; ++c)
-                    images[i].pixel(x, y)[c] = copy.pixel((x + 3) % kSize, y)[c];
+                    images[i].pixel(x, y)[c] = copy.pixel((x + 3) % size, y)[c];
     }
     const SampleSource spoiled =
         make_sample_source(std::move(images), pairs, truth.tileable, {}, "outliers");
+
+    // The screen finds exactly the spoiled images, each for its reason, and none of the clean.
+    OutlierScreenOptions so;
+    so.threads = 2;
+    const OutlierScreen screen = screen_outlier_samples(spoiled, so);
+    INFO(screen.explanation);
+    std::vector<std::size_t> bright, shifted;
+    for (const RejectedSample& r : screen.rejected)
+        (r.reason == RejectedSample::Reason::Brightness ? bright : shifted).push_back(r.index);
+    CHECK(bright == flashes);
+    CHECK(shifted == misregistered);
+    CHECK(screen.kept.size() == pairs.size() - 5);
+    CHECK(screen_outlier_samples(clean, so).rejected.empty());
+
     const Outcome good = fit_checked(clean, quick_options({1.f, 0.f}));
-    const Outcome o = fit_checked(spoiled, quick_options({1.f, 0.f}), &clean);
-    // Against the clean images, 5 of 81 spoiled samples cost a few dB (measured 3.2 dB below
-    // the clean fit's 22.0 dB; the bound leaves room, it catches a fit thrown off entirely).
-    // The solver weighs every residual alike: robust weights (Huber or Cauchy, scaled by the
-    // median residual) won back 0.3-0.4 dB here and cost 0.7-5 dB on the other hard cases
-    // (docs/fitting.md).
-    CHECK(o.psnr > good.psnr - 5.0);
+    // Least squares over every sample, spoiled ones included (--keep-outliers): the bound
+    // catches a fit thrown off entirely (measured on the clean images: clean fit 22.6 dB, with
+    // the 5 spoiled of 1681 samples 22.2 dB; on a 9 x 9 set, 5 of 81 cost 3.2 dB).
+    const Outcome all = fit_checked(spoiled, quick_options({1.f, 0.f}), &clean);
+    CHECK(all.psnr > good.psnr - 5.0);
+    // Without the screened images the fit is as good as the clean one (measured 23.1 dB; within
+    // 1 dB: other samples, another solver path) and better than with them.
+    std::vector<RgbImage> kept_images;
+    std::vector<DirectionPair> kept_pairs;
+    for (std::size_t k : screen.kept) {
+        RgbImage im(size, size);
+        spoiled.decode(k, im.rgb);
+        kept_images.push_back(std::move(im));
+        kept_pairs.push_back(pairs[k]);
+    }
+    const Outcome screened = fit_checked(
+        make_sample_source(std::move(kept_images), kept_pairs, truth.tileable, {}, "screened"),
+        quick_options({1.f, 0.f}), &clean);
+    CHECK(screened.psnr > good.psnr - 1.0);
+    CHECK(screened.psnr > all.psnr);
+}
+
+// Clean data must lose nothing: highlights, deep shadows and grazing light change a sample's
+// brightness fast between neighbouring directions, and shading moves with the light, without
+// any sample being an outlier. The sets: a two-layer Lafortune material (sharp lobes) and a
+// three-layer one, 24x24 texels, under all 81 x 81 UBO2003 directions.
+TEST_CASE("the outlier screen keeps every sample of clean renders", "[fit][hard]") {
+    for (std::uint64_t seed : {3u, 8u}) {
+        const Material truth = test::known_material(
+            24, seed == 3 ? std::vector<float>{2.f, 0.f} : std::vector<float>{3.f, 1.5f, 0.f},
+            BrdfModel::Lafortune, seed);
+        const SampleSource clean = test::render_source(truth, test::ubo_pairs(1, 1));
+        OutlierScreenOptions so;
+        so.threads = 2;
+        const OutlierScreen screen = screen_outlier_samples(clean, so);
+        INFO("seed " << seed << ": " << screen.explanation);
+        CHECK(screen.rejected.empty());
+        CHECK(screen.kept.size() == clean.size());
+    }
 }
 
 TEST_CASE("hard case: few views and few lights", "[fit][hard]") {

@@ -169,6 +169,56 @@ TEST_CASE("UBO2014 sample source decodes the same from several threads", "[btf][
     REQUIRE(par == serial);
 }
 
+// The batched decode (the fitter's stream uses it) must give what the file holds, for any set of
+// samples in any order, across the texel slices the product is computed in (4096 texels: the
+// 80x60 image spans two). Tolerance: float sums of 5 products against a double reference, as in
+// the round-trip test.
+TEST_CASE("UBO2014 batched decoding gives every sample's values, in the order asked",
+          "[btf][ubo2014]") {
+    const fs::path dir = scratch("batch");
+    for (std::int32_t model : {0, 11}) {
+        Ubo2014Spec s = small_spec(model, 2, false, true);
+        s.width = 80;
+        s.height = 60;
+        s.ranks = {5, 4, 3};
+        test::fill_random_factors(s, 91 + static_cast<std::uint64_t>(model));
+        std::string name = "b";  // appended, not concatenated: GCC 12's false -Wrestrict
+        name += std::to_string(model);
+        name += ".btf";
+        const fs::path file = dir / name;
+        test::write_ubo2014(file, s);
+        const btf::Ubo2014File f = btf::Ubo2014File::open(file);
+        const btf::SampleSource src = btf::make_sample_source(f);
+        REQUIRE(src.decode_batch);
+        const std::vector<std::size_t> ids = {11, 0, 5, 5, 7};  // unordered, one repeated
+        const std::size_t image = s.cols() * 3;
+        std::vector<float> batch(ids.size() * image);
+        src.decode_many(ids, batch);
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            INFO("model " << model << " sample " << ids[i]);
+            const std::size_t l = ids[i] % 4, v = ids[i] / 4;
+            for (std::size_t t = 0; t < s.cols(); t += 37) {
+                const auto e = expected_rgb(s, l, v, t);
+                for (int c = 0; c < 3; ++c)
+                    REQUIRE(batch[i * image + t * 3 + static_cast<std::size_t>(c)] ==
+                            Approx(e[c]).epsilon(1e-5).margin(1e-6));
+            }
+            // And what decode() gives one sample at a time (other summation order: 1e-6).
+            const RgbImage one = f.decode(ids[i]);
+            for (std::size_t j = 0; j < image; ++j)
+                REQUIRE(batch[i * image + j] == Approx(one.rgb[j]).epsilon(1e-6).margin(1e-7));
+        }
+        std::vector<float> none;
+        REQUIRE_NOTHROW(src.decode_many({}, none));
+        std::vector<float> short_destination(image);
+        REQUIRE_THROWS_AS(src.decode_many(ids, short_destination), InputError);
+        const std::vector<std::size_t> out_of_range = {12};
+        std::vector<float> one_image(image);
+        REQUIRE_THROWS_WITH(src.decode_many(out_of_range, one_image),
+                            Catch::Contains("out of range") && Catch::Contains(file.string()));
+    }
+}
+
 TEST_CASE("UBO2014 meta blocks of every version, with padding, are skipped by their size",
           "[btf][ubo2014]") {
     const fs::path dir = scratch("meta");

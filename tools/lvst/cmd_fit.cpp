@@ -15,6 +15,7 @@
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
+#include <lvst/fit/outlier_screen.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/error.hpp>
 
@@ -38,6 +39,7 @@ struct FitArgs {
     int sweeps = 0;               // 0: the fitter's default
     std::size_t max_samples = 0;  // 0: the fitter's default
     bool window_only = false;     // layers hold the window only, even for a capture window
+    bool keep_outliers = false;   // fit every sample, also those the outlier screen rejects
     std::string transmittance = "discrete";
     float shadow_correlation = 0.f;  // texels; 0: independent shadow lookups
     std::string phase_weight = "auto";  // a share in [0, 1], or "auto": fitted (default)
@@ -59,6 +61,14 @@ lvst::btf::SampleSource subset_source(const lvst::btf::SampleSource& all,
     }
     auto decode = all.decode;
     s.decode = [decode, ids](std::size_t k, std::span<float> rgb) { decode(ids[k], rgb); };
+    if (all.decode_batch) {
+        auto batch = all.decode_batch;
+        s.decode_batch = [batch, ids](std::span<const std::size_t> local, std::span<float> rgb) {
+            std::vector<std::size_t> global(local.size());
+            for (std::size_t i = 0; i < local.size(); ++i) global[i] = ids[local[i]];
+            batch(global, rgb);
+        };
+    }
     return s;
 }
 
@@ -122,7 +132,22 @@ void run(const FitArgs& a) {
                        std::to_string(source.size()) +
                        " (light, view) pairs kept out of the fit (seed " + std::to_string(a.seed) +
                        ")");
-    const btf::SampleSource train = subset_source(source, split.train);
+    std::vector<std::size_t> train_ids = split.train;
+    if (!a.keep_outliers) {
+        fit::OutlierScreenOptions so;
+        so.threads = threads;
+        const fit::OutlierScreen screen =
+            fit::screen_outlier_samples(subset_source(source, train_ids), so, progress.get());
+        progress->note("outliers: " + screen.explanation +
+                       (screen.rejected.empty() ? "" : "; --keep-outliers fits them too"));
+        std::vector<std::size_t> kept;
+        for (std::size_t i : screen.kept) kept.push_back(train_ids[i]);
+        train_ids = std::move(kept);
+        if (train_ids.empty())
+            throw InputError(a.dataset, "every sample was screened out as an outlier "
+                                        "(--keep-outliers fits them)");
+    }
+    const btf::SampleSource train = subset_source(source, train_ids);
 
     // Height range and layer count: given, or chosen from the data.
     float bottom = 0.f, top = 0.f;
@@ -205,10 +230,10 @@ void run(const FitArgs& a) {
         heights_text += (heights_text.empty() ? "" : " ") + format("%.2f", h);
     progress->note("fitting " + std::to_string(layers) + " " + std::string(brdf_model_name(*brdf)) +
                    " layer(s) at heights " + heights_text + " to " +
-                   std::to_string(split.train.size()) + " samples of " + std::to_string(set.width) +
+                   std::to_string(train_ids.size()) + " samples of " + std::to_string(set.width) +
                    "x" + std::to_string(set.height));
 
-    fit::FitResult result = fit::fit_material(source, split.train, options, progress.get());
+    fit::FitResult result = fit::fit_material(source, train_ids, options, progress.get());
     Material& m = result.material;
     // A mesh carries the material at the lowest surface the estimate tracked, as it would
     // without the ground layer; the ground then lies below the mesh, seen through the gaps.
@@ -217,9 +242,9 @@ void run(const FitArgs& a) {
     // Training error on an even subset of the training samples (a full render of every sample
     // would cost as much as the fit).
     std::vector<std::size_t> probe;
-    const std::size_t probes = std::min<std::size_t>(split.train.size(), 256);
+    const std::size_t probes = std::min<std::size_t>(train_ids.size(), 256);
     for (std::size_t i = 0; i < probes; ++i)
-        probe.push_back(split.train[i * split.train.size() / probes]);
+        probe.push_back(train_ids[i * train_ids.size() / probes]);
     const fit::EvaluationReport train_error =
         fit::evaluate_material(m, source, probe, {}, threads, nullptr);
     m.fit.source = fs::absolute(set.root).lexically_normal().string();
@@ -289,6 +314,9 @@ LVST_COMMAND(20, [](CLI::App& app) {
                     "instead of by the cosine law; 0: the cosine law only; auto: fitted by least "
                     "squares after every sweep")
         ->capture_default_str();
+    sub->add_flag("--keep-outliers", args->keep_outliers,
+                  "fit every sample: no screen for images far brighter or darker than those of "
+                  "nearby directions, or shifted against the other images of their view");
     sub->add_flag("--window-only", args->window_only,
                   "layers hold the window only, also for a capture that does not tile (less "
                   "storage; oblique views clamp at the window's edge)");

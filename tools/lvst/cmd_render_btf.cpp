@@ -48,30 +48,6 @@ bool replaceable(const fs::path& folder) {
     return j.is_object() && j.contains("rendered_from");
 }
 
-// Puts the finished `temp` folder at `out`: a folder cannot be renamed onto a non-empty one,
-// so an old output is moved aside first and put back if the second rename fails.
-void swap_into_place(const fs::path& temp, const fs::path& out, const std::string& shown) {
-    std::error_code ec;
-    fs::path backup;
-    if (fs::exists(out, ec)) {
-        backup = lvst::io::sibling_temp(out, "old");
-        fs::rename(out, backup, ec);
-        if (ec) {
-            const std::string why = ec.message();  // before remove_all resets ec
-            fs::remove_all(temp, ec);
-            throw lvst::InputError(shown, "cannot replace the previous render (" + why + ")");
-        }
-    }
-    fs::rename(temp, out, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        if (!backup.empty()) fs::rename(backup, out, ec);
-        fs::remove_all(temp, ec);
-        throw lvst::InputError(shown, "cannot write the output folder (" + why + ")");
-    }
-    if (!backup.empty()) fs::remove_all(backup, ec);
-}
-
 // Renders every sample of `set` into the new folder `out`, with its btf.json.
 void render_into(const RenderBtfOptions& o, const lvst::Material& m,
                  const lvst::btf::BtfDataset& set, const fs::path& out, lvst::Progress& progress,
@@ -188,7 +164,7 @@ void run(const RenderBtfOptions& o) {
         fs::remove_all(temp, ec);
         throw;
     }
-    swap_into_place(temp, out, o.output);
+    lvst::io::replace_folder_with(temp, out, o.output);
 }
 
 }  // namespace

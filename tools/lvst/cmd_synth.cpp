@@ -94,7 +94,9 @@ void run(const SynthArgs& a) {
                             (o.tileable ? " --tileable" : "") + " --seed " + std::to_string(o.seed) +
                             (exemplar.fit.source.empty() ? "" : " (exemplar from " + exemplar.fit.source + ")");
 
+    progress->begin("synth: writing " + std::to_string(r.material.layer_count()) + " layer(s)", 1.0);
     lvst::write_material(r.material, out);
+    progress->end();
     const fs::path map = a.map.empty() ? default_map : fs::path(a.map);
     lvst::synth::write_coord_map(r.map, map);
 

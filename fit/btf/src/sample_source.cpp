@@ -10,6 +10,18 @@
 
 namespace lvst::btf {
 
+void SampleSource::decode_many(std::span<const std::size_t> ids, std::span<float> rgb) const {
+    const std::size_t image = static_cast<std::size_t>(width) * height * 3;
+    if (rgb.size() != ids.size() * image)
+        throw InputError(name, "decode_many: destination has " + std::to_string(rgb.size()) +
+                                   " floats, " + std::to_string(ids.size() * image) + " needed");
+    if (decode_batch) {
+        decode_batch(ids, rgb);
+        return;
+    }
+    for (std::size_t i = 0; i < ids.size(); ++i) decode(ids[i], rgb.subspan(i * image, image));
+}
+
 SampleSource make_sample_source(const BtfDataset& set, const SampleStore& store) {
     SampleSource s;
     s.width = set.width;

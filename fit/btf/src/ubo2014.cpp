@@ -329,13 +329,36 @@ DirectionPair Ubo2014File::directions(std::size_t k) const {
                                        view_dirs_[v].first, view_dirs_[v].second);
 }
 
-void Ubo2014File::decode(std::size_t k, std::span<float> rgb) const {
+void Ubo2014File::undo_color_model(std::size_t k, std::span<float> rgb) const {
+    const float scale = inv_cos_light_[k % light_dirs_.size()];
+    if (color_model_ == Ubo2014ColorModel::YlogUVoverY) {
+        for (std::size_t i = 0; i + 2 < rgb.size(); i += 3) {
+            float* p = rgb.data() + i;
+            const float ye = std::exp(p[0]);  // Y + eps
+            const float y = ye - kYuvEps, u = p[1] * ye, v = p[2] * ye;
+            p[0] = (y + 1.13983f * v) * scale;
+            p[1] = (y - 0.39465f * u - 0.5806f * v) * scale;
+            p[2] = (y + 2.03211f * u) * scale;
+        }
+    } else if (scale != 1.f) {
+        for (float& x : rgb) x *= scale;
+    }
+}
+
+void Ubo2014File::check_decode(std::span<const std::size_t> ids, std::size_t floats) const {
     const std::size_t texels = static_cast<std::size_t>(width_) * height_;
-    if (k >= sample_count())
-        throw InputError(file_, "sample " + std::to_string(k) + " out of range");
-    if (rgb.size() != texels * 3)
-        throw InputError(file_, "decode: destination has " + std::to_string(rgb.size()) +
-                                    " floats, " + std::to_string(texels * 3) + " needed");
+    for (std::size_t k : ids)
+        if (k >= sample_count())
+            throw InputError(file_, "sample " + std::to_string(k) + " out of range");
+    if (floats != ids.size() * texels * 3)
+        throw InputError(file_, "decode: destination has " + std::to_string(floats) +
+                                    " floats, " + std::to_string(ids.size() * texels * 3) +
+                                    " needed");
+}
+
+void Ubo2014File::decode(std::size_t k, std::span<float> rgb) const {
+    check_decode(std::span<const std::size_t>(&k, 1), rgb.size());
+    const std::size_t texels = static_cast<std::size_t>(width_) * height_;
     using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     // One matrix-vector product per channel (SxV: texels x rank, times row k of U), written
     // straight into the interleaved destination.
@@ -348,19 +371,42 @@ void Ubo2014File::decode(std::size_t k, std::span<float> rgb) const {
             rgb.data() + c, static_cast<Eigen::Index>(texels));
         out.noalias() = sxv * u;
     }
-    const float scale = inv_cos_light_[k % light_dirs_.size()];
-    if (color_model_ == Ubo2014ColorModel::YlogUVoverY) {
-        for (std::size_t i = 0; i < texels; ++i) {
-            float* p = rgb.data() + 3 * i;
-            const float ye = std::exp(p[0]);  // Y + eps
-            const float y = ye - kYuvEps, u = p[1] * ye, v = p[2] * ye;
-            p[0] = (y + 1.13983f * v) * scale;
-            p[1] = (y - 0.39465f * u - 0.5806f * v) * scale;
-            p[2] = (y + 2.03211f * u) * scale;
+    undo_color_model(k, rgb);
+}
+
+void Ubo2014File::decode_many(std::span<const std::size_t> ids, std::span<float> rgb) const {
+    check_decode(ids, rgb.size());
+    if (ids.empty()) return;
+    const std::size_t texels = static_cast<std::size_t>(width_) * height_;
+    const auto n = static_cast<Eigen::Index>(ids.size());
+    using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    // Per channel: the batch's rows of U (n x rank), then SxV * U_batch^T (texels x n, one
+    // column per sample), scattered into the interleaved images. The product is computed in
+    // slices of texels so that its temporary stays small (a few MB) whatever the texture size.
+    constexpr Eigen::Index kSlice = 4096;
+    Eigen::MatrixXf slice;
+    for (int c = 0; c < 3; ++c) {
+        const Ubo2014Channel& ch = channels_[static_cast<std::size_t>(c)];
+        RowMajor u_batch(n, ch.rank);
+        for (Eigen::Index i = 0; i < n; ++i)
+            u_batch.row(i) = Eigen::Map<const Eigen::RowVectorXf>(
+                ch.u.data() + ids[static_cast<std::size_t>(i)] * ch.rank, ch.rank);
+        const Eigen::Map<const RowMajor> sxv(ch.sxv.data(), static_cast<Eigen::Index>(texels),
+                                             ch.rank);
+        for (Eigen::Index t0 = 0; t0 < static_cast<Eigen::Index>(texels); t0 += kSlice) {
+            const Eigen::Index rows = std::min(kSlice, static_cast<Eigen::Index>(texels) - t0);
+            slice.noalias() = sxv.middleRows(t0, rows) * u_batch.transpose();
+            for (Eigen::Index i = 0; i < n; ++i) {
+                float* image = rgb.data() + static_cast<std::size_t>(i) * texels * 3;
+                const float* col = slice.col(i).data();
+                for (Eigen::Index t = 0; t < rows; ++t)
+                    image[static_cast<std::size_t>(t0 + t) * 3 + static_cast<std::size_t>(c)] =
+                        col[t];
+            }
         }
-    } else if (scale != 1.f) {
-        for (float& x : rgb) x *= scale;
     }
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        undo_color_model(ids[i], rgb.subspan(i * texels * 3, texels * 3));
 }
 
 RgbImage Ubo2014File::decode(std::size_t k) const {
@@ -396,6 +442,9 @@ SampleSource make_sample_source(const Ubo2014File& file) {
     }
     const Ubo2014File* f = &file;
     s.decode = [f](std::size_t k, std::span<float> rgb) { f->decode(k, rgb); };
+    s.decode_batch = [f](std::span<const std::size_t> ids, std::span<float> rgb) {
+        f->decode_many(ids, rgb);
+    };
     return s;
 }
 

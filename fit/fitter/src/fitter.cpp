@@ -112,11 +112,16 @@ public:
         }
         used_ = std::max(used_, std::min(position_, order_.size()));
         block_.pixels.resize(block_.ids.size() * texels_ * 3);
-        parallel_for(block_.ids.size(), threads_, 1, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i)
-                source_.decode(
-                    block_.ids[i],
-                    std::span<float>(block_.pixels.data() + i * texels_ * 3, texels_ * 3));
+        // A source that decodes faster in batches (UBO2014 factors) gets one batch per thread;
+        // others one sample at a time, so that slow files do not hold up a whole batch.
+        const std::size_t workers =
+            static_cast<std::size_t>(threads_ > 0 ? threads_ : default_thread_count());
+        const std::size_t grain =
+            source_.decode_batch ? (block_.ids.size() + workers - 1) / workers : 1;
+        parallel_for(block_.ids.size(), threads_, grain, [&](std::size_t b, std::size_t e) {
+            source_.decode_many(
+                std::span<const std::size_t>(block_.ids).subspan(b, e - b),
+                std::span<float>(block_.pixels).subspan(b * texels_ * 3, (e - b) * texels_ * 3));
         });
         return block_;
     }

@@ -211,23 +211,9 @@ fs::path begin_output(const fs::path& out) {
     return tmp;
 }
 
-// Moves the finished set into place: the old set (if any) is renamed aside first, so `out`
-// is never missing a complete set for longer than between two renames.
-void commit_output(const fs::path& tmp, const fs::path& out_in) {
-    const fs::path out = out_in.filename().empty() ? out_in.parent_path() : out_in;
-    std::error_code ec;
-    fs::path old;
-    if (fs::exists(out, ec)) {
-        old = io::sibling_temp(out, "old");
-        fs::rename(out, old, ec);
-        if (ec) throw InputError(out, "cannot replace (" + ec.message() + ")");
-    }
-    fs::rename(tmp, out, ec);
-    if (ec) {
-        if (!old.empty()) fs::rename(old, out, ec);
-        throw InputError(out, "cannot move the new data set into place");
-    }
-    if (!old.empty()) fs::remove_all(old, ec);
+// Moves the finished set into place (the old set, if any, renamed aside first).
+void commit_output(const fs::path& tmp, const fs::path& out) {
+    io::replace_folder_with(tmp, out.filename().empty() ? out.parent_path() : out);
 }
 
 // `after_manifest(set)` may add to the manifest before the set is moved into place.

@@ -1,11 +1,13 @@
 #include <lvst/io/material_folder.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
-
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
@@ -25,6 +27,164 @@ std::string layer_file_name(std::size_t index) {
     char name[32];
     std::snprintf(name, sizeof name, "layer_%02zu.exr", index);
     return name;
+}
+
+std::string layer_group_file_name(std::size_t index, int group) {
+    char name[40];
+    std::snprintf(name, sizeof name, "layer_%02zu_%d.png", index, group);
+    return name;
+}
+
+// ----- Quantised planes (PNG) -----
+
+int group_count(const Material& m) { return (m.channels() + 2) / 3; }
+
+// One channel's even grid over [lo, hi] (in log space for the Lafortune exponent, whose
+// useful precision is relative). Codes 0 and max_code decode to lo and hi exactly.
+struct ChannelGrid {
+    float lo = 0.f, hi = 0.f;
+    bool log_scale = false;
+    int max_code = 255;
+
+    static ChannelGrid over(std::span<const float> plane, Channel c, int max_code) {
+        ChannelGrid g;
+        g.max_code = max_code;
+        g.log_scale = c == Channel::K;
+        const auto [lo, hi] = std::minmax_element(plane.begin(), plane.end());
+        g.lo = *lo;
+        g.hi = *hi;
+        if (g.log_scale && !(g.lo > 0.f)) g.log_scale = false;  // never for a valid material
+        return g;
+    }
+    double to_grid(float v) const { return log_scale ? std::log(double(v)) : double(v); }
+    double from_grid(double v) const { return log_scale ? std::exp(v) : v; }
+    std::uint16_t encode(float v) const {
+        if (!(hi > lo)) return 0;
+        const double x = (to_grid(v) - to_grid(lo)) / (to_grid(hi) - to_grid(lo));
+        return static_cast<std::uint16_t>(std::lround(std::clamp(x, 0.0, 1.0) * max_code));
+    }
+    float decode(std::uint16_t code) const {
+        if (code == 0 || !(hi > lo)) return lo;
+        if (code >= max_code) return hi;
+        const double t = double(code) / double(max_code);
+        return static_cast<float>(from_grid(to_grid(lo) + t * (to_grid(hi) - to_grid(lo))));
+    }
+};
+
+void write_layer_png(const Material& m, const Layer& layer, std::size_t index,
+                     const fs::path& folder, int bits, json& entry) {
+    const int max_code = bits == 8 ? 255 : 65535;
+    const TexelRect& e = layer.extent;
+    const std::size_t texels = layer.texel_count();
+    json ranges = json::array(), files = json::array();
+    std::vector<ChannelGrid> grids;
+    for (int c = 0; c < m.channels(); ++c) {
+        grids.push_back(ChannelGrid::over(layer.plane(static_cast<Channel>(c)),
+                                          static_cast<Channel>(c), max_code));
+        ranges.push_back({grids.back().lo, grids.back().hi});
+    }
+    for (int g = 0; g < group_count(m); ++g) {
+        std::vector<std::uint16_t> pixels(texels * 3, 0);
+        for (int k = 0; k < 3; ++k) {
+            const int c = 3 * g + k;
+            if (c >= m.channels()) break;  // the last image's unused channels stay 0
+            const auto plane = layer.plane(static_cast<Channel>(c));
+            for (std::size_t t = 0; t < texels; ++t)
+                pixels[t * 3 + static_cast<std::size_t>(k)] =
+                    grids[static_cast<std::size_t>(c)].encode(plane[t]);
+        }
+        const std::string name = layer_group_file_name(index, g);
+        const fs::path file = folder / name;
+        OIIO::ImageSpec spec(e.width, e.height, 3,
+                             bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
+        auto out = OIIO::ImageOutput::create(file.string());
+        if (!out || !out->open(file.string(), spec) ||
+            !out->write_image(OIIO::TypeDesc::UINT16, pixels.data()) || !out->close())
+            throw InputError(file, "cannot write layer image: " +
+                                       (out ? out->geterror() : OIIO::geterror()));
+        files.push_back(name);
+    }
+    entry["files"] = files;
+    entry["ranges"] = ranges;
+}
+
+void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs::path& folder,
+                    int bits, const fs::path& json_file) {
+    const auto files = entry.find("files");
+    const auto ranges = entry.find("ranges");
+    if (files == entry.end() || !files->is_array() ||
+        files->size() != static_cast<std::size_t>(group_count(m)))
+        throw InputError(json_file, "a layer's 'files' must list " +
+                                        std::to_string(group_count(m)) + " images");
+    if (ranges == entry.end() || !ranges->is_array() ||
+        ranges->size() != static_cast<std::size_t>(m.channels()))
+        throw InputError(json_file, "a layer's 'ranges' must hold " +
+                                        std::to_string(m.channels()) + " [min, max] pairs");
+    const int max_code = bits == 8 ? 255 : 65535;
+    std::vector<ChannelGrid> grids;
+    for (int c = 0; c < m.channels(); ++c) {
+        const json& r = (*ranges)[static_cast<std::size_t>(c)];
+        if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number())
+            throw InputError(json_file, "a layer's range " + std::to_string(c) +
+                                            " must be [min, max]");
+        ChannelGrid g;
+        g.lo = r[0].get<float>();
+        g.hi = r[1].get<float>();
+        g.max_code = max_code;
+        g.log_scale = static_cast<Channel>(c) == Channel::K && g.lo > 0.f;
+        if (!std::isfinite(g.lo) || !std::isfinite(g.hi) || g.hi < g.lo)
+            throw InputError(json_file, "a layer's range " + std::to_string(c) +
+                                            " is not a finite [min, max]");
+        grids.push_back(g);
+    }
+    const TexelRect& e = layer.extent;
+    const std::size_t texels = layer.texel_count();
+    for (int c = 0; c < m.channels(); ++c) layer.planes[static_cast<std::size_t>(c)].resize(texels);
+    for (int g = 0; g < group_count(m); ++g) {
+        const json& name = (*files)[static_cast<std::size_t>(g)];
+        if (!name.is_string()) throw InputError(json_file, "a layer's file name is not a string");
+        const std::string file_name = name.get<std::string>();
+        if (file_name.find("..") != std::string::npos || fs::path(file_name).is_absolute())
+            throw InputError(json_file, "layer file '" + file_name + "' must lie inside the folder");
+        const fs::path file = folder / file_name;
+        auto in = OIIO::ImageInput::open(file.string());
+        if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
+        const OIIO::ImageSpec& spec = in->spec();
+        if (spec.width != e.width || spec.height != e.height || spec.nchannels != 3)
+            throw InputError(file, "is " + std::to_string(spec.width) + "x" +
+                                       std::to_string(spec.height) + " with " +
+                                       std::to_string(spec.nchannels) + " channels; the layer's "
+                                       "extent needs " + std::to_string(e.width) + "x" +
+                                       std::to_string(e.height) + " RGB");
+        if (spec.format.size() * 8 != static_cast<std::size_t>(bits))
+            throw InputError(file, "holds " + std::to_string(spec.format.size() * 8) +
+                                       "-bit values, material.json says " +
+                                       std::to_string(bits));
+        std::vector<std::uint16_t> pixels(texels * 3);
+        if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT16, pixels.data()))
+            throw InputError(file, "cannot read layer image: " + in->geterror());
+        for (int k = 0; k < 3; ++k) {
+            const int c = 3 * g + k;
+            if (c >= m.channels()) break;
+            auto& plane = layer.planes[static_cast<std::size_t>(c)];
+            const ChannelGrid& grid = grids[static_cast<std::size_t>(c)];
+            // Read as 16 bits: OIIO widens 8-bit codes by x 257.
+            for (std::size_t t = 0; t < texels; ++t) {
+                const std::uint16_t v = pixels[t * 3 + static_cast<std::size_t>(k)];
+                plane[t] = grid.decode(bits == 8 ? static_cast<std::uint16_t>(v / 257) : v);
+            }
+        }
+    }
+    // Rounded normals may step just past the unit disc: back onto it.
+    auto nx = layer.plane(Channel::Nx), ny = layer.plane(Channel::Ny);
+    for (std::size_t t = 0; t < texels; ++t) {
+        const float r2 = nx[t] * nx[t] + ny[t] * ny[t];
+        if (r2 > 1.f) {
+            const float s = 1.f / std::sqrt(r2);
+            nx[t] *= s;
+            ny[t] *= s;
+        }
+    }
 }
 
 using io::sibling_temp;
@@ -148,16 +308,41 @@ FitInfo read_fit_info(const json& fit, const fs::path& file) {
 
 }  // namespace
 
-std::size_t material_parameter_bytes(const Material& m) { return m.stored_floats() * 2; }
+std::string_view plane_encoding_name(PlaneEncoding e) {
+    switch (e) {
+        case PlaneEncoding::Png8: return "png8";
+        case PlaneEncoding::Png16: return "png16";
+        case PlaneEncoding::ExrHalf: break;
+    }
+    return "exr-half";
+}
+
+std::optional<PlaneEncoding> plane_encoding_from_name(std::string_view name) {
+    for (PlaneEncoding e : {PlaneEncoding::ExrHalf, PlaneEncoding::Png8, PlaneEncoding::Png16})
+        if (plane_encoding_name(e) == name) return e;
+    return std::nullopt;
+}
+
+std::size_t material_parameter_bytes(const Material& m, PlaneEncoding encoding) {
+    if (encoding == PlaneEncoding::ExrHalf) return m.stored_floats() * 2;
+    const std::size_t bytes = encoding == PlaneEncoding::Png8 ? 1 : 2;
+    return m.stored_texels() * static_cast<std::size_t>(group_count(m)) * 3 * bytes;
+}
 
 void write_material(const Material& m, const fs::path& folder) {
+    write_material(m, folder, PlaneEncoding::ExrHalf);
+}
+
+void write_material(const Material& m, const fs::path& folder, PlaneEncoding encoding) {
     validate(m, folder.string());
     if (fs::exists(folder) && !fs::exists(folder / "material.json"))
         throw InputError(folder, "exists and is not an .lvst material folder; not overwriting it");
 
+    const bool png = encoding != PlaneEncoding::ExrHalf;
     json doc;
     doc["format"] = "lvst";
-    doc["version"] = kLvstFormatVersion;
+    doc["version"] = png ? 3 : 2;  // the oldest version that reads it
+    if (png) doc["encoding"] = std::string(plane_encoding_name(encoding));
     doc["width"] = m.width;
     doc["height"] = m.height;
     doc["tileable"] = m.tileable;
@@ -172,10 +357,11 @@ void write_material(const Material& m, const fs::path& folder) {
     doc["layers"] = json::array();
     for (std::size_t l = 0; l < m.layers.size(); ++l) {
         const TexelRect& e = m.layers[l].extent;
-        // The extent repeats the EXR's data window for readers that look at the JSON first.
-        doc["layers"].push_back({{"file", layer_file_name(l)},
-                                 {"height", m.layers[l].height},
-                                 {"extent", {e.x, e.y, e.width, e.height}}});
+        // The extent repeats the EXR's data window for readers that look at the JSON first
+        // (PNGs have none: there it is the only record of where the layer lies).
+        json entry = {{"height", m.layers[l].height}, {"extent", {e.x, e.y, e.width, e.height}}};
+        if (!png) entry["file"] = layer_file_name(l);
+        doc["layers"].push_back(entry);
     }
     if (m.surface_height) doc["surface_height"] = *m.surface_height;
     doc["fit"] = {{"source", m.fit.source},
@@ -189,8 +375,13 @@ void write_material(const Material& m, const fs::path& folder) {
     std::error_code ec;
     try {
         fs::create_directories(temp);
-        for (std::size_t l = 0; l < m.layers.size(); ++l)
-            write_layer_exr(m, m.layers[l], temp / layer_file_name(l));
+        for (std::size_t l = 0; l < m.layers.size(); ++l) {
+            if (png)
+                write_layer_png(m, m.layers[l], l, temp, encoding == PlaneEncoding::Png8 ? 8 : 16,
+                                doc["layers"][l]);
+            else
+                write_layer_exr(m, m.layers[l], temp / layer_file_name(l));
+        }
         std::ofstream json_out(temp / "material.json");
         json_out << doc.dump(2) << "\n";
         json_out.close();
@@ -199,29 +390,10 @@ void write_material(const Material& m, const fs::path& folder) {
         fs::remove_all(temp, ec);
         throw;
     }
-    // Swap the finished folder in. A directory cannot replace a non-empty one by rename, so
-    // the old one is moved aside first and restored if the second rename fails.
-    fs::path backup;
-    if (fs::exists(folder)) {
-        backup = sibling_temp(folder, "old");
-        fs::rename(folder, backup, ec);
-        if (ec) {
-            const std::string why = ec.message();  // before the clean-up reuses ec
-            fs::remove_all(temp, ec);
-            throw InputError(folder, "cannot replace existing material: " + why);
-        }
-    }
-    fs::rename(temp, folder, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        if (!backup.empty()) fs::rename(backup, folder, ec);
-        fs::remove_all(temp, ec);
-        throw InputError(folder, "cannot write material: " + why);
-    }
-    if (!backup.empty()) fs::remove_all(backup, ec);
+    io::replace_folder_with(temp, folder);
 }
 
-Material read_material(const fs::path& folder) {
+Material read_material(const fs::path& folder, PlaneEncoding* encoding_out) {
     const fs::path json_file = folder / "material.json";
     if (!fs::is_directory(folder))
         throw InputError(folder, "not an .lvst material folder (no such directory)");
@@ -246,6 +418,16 @@ Material read_material(const fs::path& folder) {
         throw InputError(json_file, "format version " + std::to_string(version) +
                                         " is newer than this build reads (" +
                                         std::to_string(kLvstFormatVersion) + ")");
+    PlaneEncoding encoding = PlaneEncoding::ExrHalf;
+    if (const auto it = doc.find("encoding"); it != doc.end()) {
+        const auto e = it->is_string() ? plane_encoding_from_name(it->get<std::string>())
+                                       : std::nullopt;
+        if (!e)
+            throw InputError(json_file,
+                             "field 'encoding' must be \"exr-half\", \"png8\" or \"png16\"");
+        encoding = *e;
+    }
+    if (encoding_out) *encoding_out = encoding;
     Material m;
     m.width = static_cast<int>(integer_field(doc, "width", json_file, 1, 65536, "width"));
     m.height = static_cast<int>(integer_field(doc, "height", json_file, 1, 65536, "height"));
@@ -269,6 +451,26 @@ Material read_material(const fs::path& folder) {
     for (const auto& entry : layers) {
         Layer layer;
         layer.height = field<float>(entry, "height", json_file);
+        if (encoding != PlaneEncoding::ExrHalf) {
+            // PNGs carry no data window: the extent comes from material.json alone.
+            const auto it = entry.find("extent");
+            if (it == entry.end() || !it->is_array() || it->size() != 4 ||
+                !std::all_of(it->begin(), it->end(), [](const json& v) {
+                    return v.is_number_integer() && std::abs(v.get<long long>()) <= (1 << 20);
+                }))
+                throw InputError(json_file, "a layer's 'extent' must be [x, y, width, height]");
+            layer.extent = {(*it)[0].get<int>(), (*it)[1].get<int>(), (*it)[2].get<int>(),
+                            (*it)[3].get<int>()};
+            if (!(layer.extent.width > 0 && layer.extent.height > 0) ||
+                !layer.extent.contains(m.window()) || layer.extent.width > 16 * m.width + 4096 ||
+                layer.extent.height > 16 * m.height + 4096)
+                throw InputError(json_file, "a layer's extent must contain the window (and be "
+                                            "of plausible size)");
+            read_layer_png(m, layer, entry, folder, encoding == PlaneEncoding::Png8 ? 8 : 16,
+                           json_file);
+            m.layers.push_back(std::move(layer));
+            continue;
+        }
         const auto file = field<std::string>(entry, "file", json_file);
         if (file.find("..") != std::string::npos || fs::path(file).is_absolute())
             throw InputError(json_file, "layer file '" + file + "' must lie inside the folder");

@@ -36,6 +36,29 @@ void replace_with(const fs::path& temp, const fs::path& target) {
     }
 }
 
+void replace_folder_with(const fs::path& temp, const fs::path& target, const fs::path& shown_in) {
+    const fs::path& shown = shown_in.empty() ? target : shown_in;
+    std::error_code ec;
+    fs::path backup;
+    if (fs::exists(target, ec)) {
+        backup = sibling_temp(target, "old");
+        fs::rename(target, backup, ec);
+        if (ec) {
+            const std::string why = ec.message();  // before the clean-up reuses ec
+            fs::remove_all(temp, ec);
+            throw InputError(shown, "cannot move the existing folder aside to replace it: " + why);
+        }
+    }
+    fs::rename(temp, target, ec);
+    if (ec) {
+        const std::string why = ec.message();
+        if (!backup.empty()) fs::rename(backup, target, ec);
+        fs::remove_all(temp, ec);
+        throw InputError(shown, "cannot move the new folder into place: " + why);
+    }
+    if (!backup.empty()) fs::remove_all(backup, ec);
+}
+
 namespace {
 
 // The pid of a sibling_temp() name of `target_name` ("." name "." tag "-" pid "-" n [ext]),

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <lvst/io/progress.hpp>
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::synth {
@@ -37,8 +38,11 @@ bool is_valid(const CoordMap& map);
 // (no interpolation, so every output texel holds exactly one exemplar texel's parameters).
 // Heights, BRDF model and fit information are kept; `tileable` is the output's flag.
 // Throws InputError (naming `what`) when the map does not fit the exemplar.
+// `progress` (may be null) gets a stage over the output texels: with hundreds of layers the
+// gather is most of the work.
 Material apply_coord_map(const Material& exemplar, const CoordMap& map, bool tileable,
-                         int threads = 0, const std::string& what = "coordinate map");
+                         int threads = 0, const std::string& what = "coordinate map",
+                         Progress* progress = nullptr);
 
 // Writes the map atomically (temporary sibling, then rename) as a 32-bit float OpenEXR with
 // channels "x" and "y" holding integer exemplar coordinates (exact up to 2^24) and the

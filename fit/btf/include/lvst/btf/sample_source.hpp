@@ -27,10 +27,18 @@ struct SampleSource {
     // Writes sample k as linear RGB (width*height*3 floats) into `rgb`. Must be callable from
     // several threads at once.
     std::function<void(std::size_t k, std::span<float> rgb)> decode;
+    // Optional: writes samples ids[0], ids[1], ... one image after another into `rgb`
+    // (ids.size()*width*height*3 floats), for sources that decode several samples faster than
+    // one at a time (a UBO2014 file: one matrix-matrix product per channel instead of one
+    // matrix-vector product per sample). Empty: decode_many() calls decode() per sample. Must be
+    // callable from several threads at once.
+    std::function<void(std::span<const std::size_t> ids, std::span<float> rgb)> decode_batch;
     // Optional per-sample validity of the measured pixels (1 = usable); empty means all valid.
     std::vector<ValidityMask> masks;
 
     std::size_t size() const { return directions.size(); }
+    // decode_batch when the source has one, else decode() per sample.
+    void decode_many(std::span<const std::size_t> ids, std::span<float> rgb) const;
 };
 
 // A source backed by a loaded data set. `set` and `store` must outlive the source.

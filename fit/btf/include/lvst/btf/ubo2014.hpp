@@ -72,11 +72,21 @@ public:
     // are kept (no clamping). Thread-safe; k < sample_count() and rgb.size() checked.
     void decode(std::size_t k, std::span<float> rgb) const;
     RgbImage decode(std::size_t k) const;
+    // Samples ids[0], ids[1], ... one image after another (ids.size()*width*height*3 floats),
+    // the same values as decode() per sample (to float rounding: the sums run in another
+    // order). One matrix-matrix product per channel: decode() streams all of SxV through the
+    // cache for 2 flops per value read, which leaves it memory-bound at rank 128; a batch reuses
+    // each SxV row for every sample of the batch (bench/bench_ubo2014.cpp measures both).
+    void decode_many(std::span<const std::size_t> ids, std::span<float> rgb) const;
 
     // Memory held by the factors (floats).
     std::size_t bytes() const;
 
 private:
+    // Colour decorrelation and cosine flag, in place on one decoded sample.
+    void undo_color_model(std::size_t k, std::span<float> rgb) const;
+    void check_decode(std::span<const std::size_t> ids, std::size_t floats) const;
+
     std::filesystem::path file_;
     int width_ = 0, height_ = 0;
     bool rotations_ = false;
@@ -93,7 +103,8 @@ private:
 // True for a path whose extension is ".btf" (any case): the CLI's test for this container.
 bool is_ubo2014_file(const std::filesystem::path& path);
 
-// A source over an opened file (which must outlive it); decode is callable from several threads.
+// A source over an opened file (which must outlive it); decode and decode_batch (decode_many)
+// are callable from several threads.
 SampleSource make_sample_source(const Ubo2014File& file);
 
 // The file's samples as a data set description without images: its size, linear colour, not

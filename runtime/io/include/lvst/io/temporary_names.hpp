@@ -17,6 +17,14 @@ std::filesystem::path sibling_temp(const std::filesystem::path& target, const ch
 // naming `target`.
 void replace_with(const std::filesystem::path& temp, const std::filesystem::path& target);
 
+// Puts the finished folder `temp` at `target`. A folder cannot be renamed onto a non-empty
+// one, so an existing `target` is renamed aside first (a sibling_temp() "old" name), restored
+// if the second rename fails and removed once the new folder is in place: `target` lacks a
+// complete folder only between two renames. On failure removes `temp` and throws InputError
+// naming `shown` (empty: `target`) and what failed.
+void replace_folder_with(const std::filesystem::path& temp, const std::filesystem::path& target,
+                         const std::filesystem::path& shown = {});
+
 // Removes the sibling_temp() names of `target` (any tag) whose writing process no longer
 // runs: what a run killed before its clean-up could run left beside the output. Names of
 // live processes (a concurrent writer) and everything else are left alone; errors are ignored
