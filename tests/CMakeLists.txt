@@ -27,7 +27,7 @@ endfunction()
 
 lvst_add_test_suite(runtime
   SOURCES test_layer_extents.cpp test_material_io.cpp test_material_pack.cpp test_model.cpp
-          test_pack_cli.cpp
+          test_pack_cli.cpp test_material_encodings.cpp
   LIBS lvst::runtime lvst::io nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 lvst_add_test_suite(fit
   SOURCES test_bad_input_cli.cpp test_dataset_layout.cpp test_dataset_store.cpp

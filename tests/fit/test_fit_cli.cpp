@@ -3,6 +3,8 @@
 // thicknesses, where the fit must find its own height range and layer count.
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -286,4 +288,51 @@ TEST_CASE("fit leaves out a flashed and a misregistered frame, and says so", "[f
     REQUIRE(all.status == 0);
     CHECK(all.output.find("outliers:") == std::string::npos);
     CHECK(all.output.find("to 729 samples") != std::string::npos);
+}
+
+// What each export format costs on the material's own data set, as `lvst export` prints it,
+// for a fitted Lafortune material (the fit's source is found from material.json). Bounds: the
+// 8-bit grids of a 64-texel-range channel move renders by well under one sRGB code (measured
+// 53-55 dB against the material's renders and +0.000 to +0.001 dB on the data for the
+// presets' fits); 16 bits by nothing an 8-bit image shows.
+TEST_CASE("lvst export: the cost of each format on the fit's own data set", "[fit][cli][export]") {
+    const fs::path dir = scratch("export");
+    REQUIRE(lvst_run("-q gen weave --size 32 --views 27 --lights 27 -o \"" +
+                         (dir / "btf").string() + "\"",
+                     dir / "gen.log")
+                .status == 0);
+    REQUIRE(lvst_run("fit \"" + (dir / "btf").string() +
+                         "\" --layers 3 --brdf lafortune --sweeps 1 --max-samples 32 --threads 2 "
+                         "-o \"" + (dir / "m.lvst").string() + "\"",
+                     dir / "fit.log")
+                .status == 0);
+    const auto figures = [&](const std::string& format) {
+        const Run r = lvst_run("export \"" + (dir / "m.lvst").string() + "\" -o \"" +
+                                   (dir / (format + ".lvst")).string() + "\" --format " + format +
+                                   " --samples 64",
+                               dir / (format + ".log"));
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        double against = 0, psnr = 0, original = 0, delta = 0;
+        const std::string label = "renders against the material's: ";
+        const auto at = r.output.find(label);
+        REQUIRE(at != std::string::npos);
+        const std::string rest = r.output.substr(at + label.size());
+        against = rest.rfind("identical", 0) == 0 ? 1e9 : std::atof(rest.c_str());
+        const auto on = r.output.find(" samples of ");
+        REQUIRE(on != std::string::npos);
+        const auto p = r.output.find("PSNR ", on);
+        REQUIRE(std::sscanf(r.output.c_str() + p, "PSNR %lf dB, the material %lf dB (%lf dB)",
+                            &psnr, &original, &delta) == 3);
+        return std::array<double, 3>{against, psnr, delta};
+    };
+    const auto png8 = figures("png8");
+    CHECK(png8[0] > 45.0);
+    CHECK(std::abs(png8[2]) < 0.1);
+    const auto png16 = figures("png16");
+    CHECK(png16[0] > 70.0);
+    CHECK(std::abs(png16[2]) < 0.01);
+    const auto half = figures("exr-half");
+    CHECK(half[0] == 1e9);  // the toolkit's own format: the same values
+    CHECK(half[2] == 0.0);
 }

@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
+#include <string>
 #include <vector>
 
+#include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/evaluate.hpp>
 
@@ -15,6 +18,7 @@
 
 using namespace lvst;
 using namespace lvst::gl;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -303,4 +307,31 @@ TEST_CASE("the extended-material comparison sees the texels beyond the window",
                                      DrawMode::Parallax, false, &window);
     INFO("within " << r.fraction_within);
     CHECK(r.fraction_within < 0.8);
+}
+
+TEST_CASE("exported PNG materials render on the GPU like the CPU renders the original",
+          "[gl][render][export]") {
+    // What `lvst export` writes, loaded as an engine would (read_material, then the renderer's
+    // float textures), against the CPU's render of the material it was exported from. png16
+    // grids (1/65535 of each channel's range) are finer than half floats: the tolerance of the
+    // comparisons above. png8 grids (1/255 of the range; here every channel spans its whole
+    // range from texel to texel) move some pixels by a code more: measured 99.6-100% within 2
+    // codes; the bound leaves room for the GPU's own rounding.
+    const fs::path dir = fs::path(LVST_TEST_TMP) / "gl_export";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const Material m =
+        test::random_material(24, 20, BrdfModel::Lafortune, {2.5f, 1.2f, 0.f}, false, 7u);
+    for (PlaneEncoding e : {PlaneEncoding::Png16, PlaneEncoding::Png8}) {
+        const fs::path folder = dir / (std::string(plane_encoding_name(e)) + ".lvst");
+        write_material(m, folder, e);
+        const Material exported = read_material(folder);
+        for (const DirectionPair& d : kPairs) {
+            const Match r = compare_with_cpu(m, true, d, TextureFormat::Float, DrawMode::Parallax,
+                                             false, &exported);
+            INFO(plane_encoding_name(e) << " within " << r.fraction_within << " max error "
+                                        << r.max_code_error);
+            CHECK(r.fraction_within >= (e == PlaneEncoding::Png16 ? 0.99 : 0.98));
+        }
+    }
 }

@@ -2,6 +2,7 @@
 add_executable(lvst
   cmd_demo.cpp
   cmd_eval.cpp
+  cmd_export.cpp
   cmd_fit.cpp
   cmd_gen.cpp
   cmd_info.cpp

@@ -15,7 +15,9 @@ namespace {
 
 void print_material(const fs::path& path) {
     const bool packed = lvst::is_packed_material_file(path);
-    const lvst::Material m = packed ? lvst::read_packed_material(path) : lvst::read_material(path);
+    lvst::PlaneEncoding encoding = lvst::PlaneEncoding::ExrHalf;
+    const lvst::Material m =
+        packed ? lvst::read_packed_material(path) : lvst::read_material(path, &encoding);
     std::printf("material   %s%s\n", path.string().c_str(), packed ? " (packed)" : "");
     std::printf("size       %d x %d texels%s\n", m.width, m.height, m.tileable ? ", tileable" : "");
     std::printf("brdf       %s (%d channels per layer)\n",
@@ -34,9 +36,12 @@ void print_material(const fs::path& path) {
         std::printf("  layer %d  height %+.3f  mean transmittance %.3f  holds %d x %d from (%d, %d)\n",
                     n + 1, m.layers[n].height, mean_a, e.width, e.height, e.x, e.y);
     }
-    std::printf("storage    %.1f KiB of half-float parameters (%zu floats, %.2f per window texel)\n",
-                static_cast<double>(lvst::material_parameter_bytes(m)) / 1024.0,
-                m.stored_floats(), double(m.stored_floats()) / double(m.texel_count()));
+    const char* stored_as = encoding == lvst::PlaneEncoding::Png8    ? "8-bit PNG"
+                            : encoding == lvst::PlaneEncoding::Png16 ? "16-bit PNG"
+                                                                     : "half-float";
+    std::printf("storage    %.1f KiB of %s parameters (%zu values, %.2f per window texel)\n",
+                static_cast<double>(lvst::material_parameter_bytes(m, encoding)) / 1024.0,
+                stored_as, m.stored_floats(), double(m.stored_floats()) / double(m.texel_count()));
     if (!m.fit.source.empty()) std::printf("source     %s\n", m.fit.source.c_str());
     if (m.fit.rmse >= 0)
         std::printf("fit        rmse %.5f, psnr %.2f dB (sRGB), %.1f s, %zu samples\n", m.fit.rmse,
@@ -48,7 +53,7 @@ void print_material(const fs::path& path) {
         const double raw_values =
             double(m.fit.samples) * double(m.texel_count()) * 3.0;
         const double stored = double(m.stored_floats());
-        const double stored_bytes = double(lvst::material_parameter_bytes(m));
+        const double stored_bytes = double(lvst::material_parameter_bytes(m, encoding));
         if (stored > 0 && stored_bytes > 0)
             std::printf("compression %.1fx fewer values than the raw BTF of the fit (%zu images of "
                         "%d x %d RGB, %.0f values), %.1fx fewer bytes than it holds as 8-bit "

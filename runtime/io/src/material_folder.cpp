@@ -95,11 +95,16 @@ void write_layer_png(const Material& m, const Layer& layer, std::size_t index,
         }
         const std::string name = layer_group_file_name(index, g);
         const fs::path file = folder / name;
-        OIIO::ImageSpec spec(e.width, e.height, 3,
-                             bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16);
+        // Handed over in the file's own type: OIIO rescales between integer types (a 16-bit
+        // 255 would be written as the 8-bit 1).
+        const OIIO::TypeDesc type = bits == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+        const std::vector<std::uint8_t> bytes(pixels.begin(), pixels.end());
+        const void* data = bits == 8 ? static_cast<const void*>(bytes.data())
+                                     : static_cast<const void*>(pixels.data());
+        OIIO::ImageSpec spec(e.width, e.height, 3, type);
         auto out = OIIO::ImageOutput::create(file.string());
-        if (!out || !out->open(file.string(), spec) ||
-            !out->write_image(OIIO::TypeDesc::UINT16, pixels.data()) || !out->close())
+        if (!out || !out->open(file.string(), spec) || !out->write_image(type, data) ||
+            !out->close())
             throw InputError(file, "cannot write layer image: " +
                                        (out ? out->geterror() : OIIO::geterror()));
         files.push_back(name);
@@ -161,18 +166,19 @@ void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs
                                        "-bit values, material.json says " +
                                        std::to_string(bits));
         std::vector<std::uint16_t> pixels(texels * 3);
-        if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT16, pixels.data()))
-            throw InputError(file, "cannot read layer image: " + in->geterror());
+        std::vector<std::uint8_t> bytes(bits == 8 ? texels * 3 : 0);
+        const bool read = bits == 8
+                              ? in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, bytes.data())
+                              : in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT16, pixels.data());
+        if (!read) throw InputError(file, "cannot read layer image: " + in->geterror());
+        if (bits == 8) std::copy(bytes.begin(), bytes.end(), pixels.begin());
         for (int k = 0; k < 3; ++k) {
             const int c = 3 * g + k;
             if (c >= m.channels()) break;
             auto& plane = layer.planes[static_cast<std::size_t>(c)];
             const ChannelGrid& grid = grids[static_cast<std::size_t>(c)];
-            // Read as 16 bits: OIIO widens 8-bit codes by x 257.
-            for (std::size_t t = 0; t < texels; ++t) {
-                const std::uint16_t v = pixels[t * 3 + static_cast<std::size_t>(k)];
-                plane[t] = grid.decode(bits == 8 ? static_cast<std::uint16_t>(v / 257) : v);
-            }
+            for (std::size_t t = 0; t < texels; ++t)
+                plane[t] = grid.decode(pixels[t * 3 + static_cast<std::size_t>(k)]);
         }
     }
     // Rounded normals may step just past the unit disc: back onto it.

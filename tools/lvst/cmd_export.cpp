@@ -1,0 +1,205 @@
+// `lvst export M.lvst -o DIR --format png8|png16|exr-half [--data SET] [--samples N]`: the
+// material with its planes in a format engines load as ordinary textures (docs/format.md, Plane
+// encodings), and what that format costs: the largest parameter error per channel, the renders
+// of the export against those of the material, and, on the material's own data set (the fit's
+// source, or --data), the PSNR of both against the measured images.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <lvst/btf/btf_dataset.hpp>
+#include <lvst/btf/sample_source.hpp>
+#include <lvst/btf/ubo2014.hpp>
+#include <lvst/fit/evaluation.hpp>
+#include <lvst/io/material_folder.hpp>
+#include <lvst/io/packed_file.hpp>
+#include <lvst/io/parallel.hpp>
+#include <lvst/runtime/color.hpp>
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/evaluate.hpp>
+
+#include "commands.hpp"
+#include "tool_common.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ExportArgs {
+    std::string input;
+    std::string output;
+    std::string format;
+    std::string data;
+    int samples = 256;
+};
+
+std::string format_number(const char* f, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+// The largest |difference| of each channel over every texel of every layer.
+std::vector<double> max_channel_error(const lvst::Material& a, const lvst::Material& b) {
+    std::vector<double> worst(static_cast<std::size_t>(a.channels()), 0.0);
+    for (std::size_t l = 0; l < a.layers.size(); ++l)
+        for (int c = 0; c < a.channels(); ++c) {
+            const auto pa = a.layers[l].plane(static_cast<lvst::Channel>(c));
+            const auto pb = b.layers[l].plane(static_cast<lvst::Channel>(c));
+            for (std::size_t t = 0; t < pa.size() && t < pb.size(); ++t)
+                worst[static_cast<std::size_t>(c)] =
+                    std::max(worst[static_cast<std::size_t>(c)], double(std::abs(pa[t] - pb[t])));
+        }
+    return worst;
+}
+
+// PSNR (8-bit sRGB) of the export's renders against the material's for the given directions.
+double render_psnr(const lvst::Material& original, const lvst::Material& exported,
+                   const std::vector<lvst::DirectionPair>& dirs, int threads) {
+    const lvst::EvalOptions eo;
+    const auto parallel = lvst::parallel_over(threads);
+    double sum = 0;
+    std::size_t count = 0;
+    for (const lvst::DirectionPair& d : dirs) {
+        const lvst::RgbImage a = lvst::render_rectified(original, d, eo, parallel);
+        const lvst::RgbImage b = lvst::render_rectified(exported, d, eo, parallel);
+        for (std::size_t i = 0; i < a.rgb.size(); ++i) {
+            const double e =
+                double(lvst::linear_to_srgb8(a.rgb[i])) - double(lvst::linear_to_srgb8(b.rgb[i]));
+            sum += e * e;
+        }
+        count += a.rgb.size();
+    }
+    if (sum == 0 || count == 0) return std::numeric_limits<double>::infinity();
+    return 10.0 * std::log10(255.0 * 255.0 / (sum / double(count)));
+}
+
+std::uintmax_t folder_bytes(const fs::path& folder) {
+    std::uintmax_t total = 0;
+    for (const auto& e : fs::directory_iterator(folder))
+        if (e.is_regular_file()) total += e.file_size();
+    return total;
+}
+
+std::string psnr_text(double p) {
+    return std::isinf(p) ? std::string("identical") : format_number("%.2f dB", p);
+}
+
+void run_export(const ExportArgs& a) {
+    using namespace lvst;
+    const auto encoding = plane_encoding_from_name(a.format);
+    if (!encoding)
+        throw InputError("--format '" + a.format + "': expected png8, png16 or exr-half");
+    const fs::path in(a.input), out(a.output);
+    if (fs::exists(out) && fs::weakly_canonical(in) == fs::weakly_canonical(out))
+        throw InputError(out, "would overwrite the input");
+    if (fs::exists(out) && !fs::is_directory(out))
+        throw InputError(out, "exists and is not a folder");
+    tool::check_material_output(out);
+    const int threads = tool::global_options().threads;
+    const bool packed = is_packed_material_file(in);
+    const Material m = packed ? read_packed_material(in) : read_material(in);
+
+    write_material(m, out, *encoding);
+    const Material exported = read_material(out);
+
+    // What the format costs in the parameters themselves.
+    const std::vector<double> worst = max_channel_error(m, exported);
+    std::string params;
+    for (int c = 0; c < m.channels(); ++c)
+        params += (c ? ", " : "") + std::string(channel_name(static_cast<Channel>(c))) + " " +
+                  format_number("%.2g", worst[static_cast<std::size_t>(c)]);
+
+    // The directions to compare renders over: the data set's (an even subset), or the 81 x 81
+    // UBO2003 directions when there is none.
+    fs::path data = a.data;
+    if (data.empty() && !m.fit.source.empty() && fs::exists(m.fit.source) &&
+        (btf::is_ubo2014_file(m.fit.source) || fs::is_directory(m.fit.source)))
+        data = m.fit.source;
+    std::optional<btf::Ubo2014File> ubo;
+    btf::BtfDataset set;
+    btf::SampleStore store;
+    btf::SampleSource source;
+    if (!data.empty()) {
+        auto progress = tool::make_progress();
+        if (btf::is_ubo2014_file(data)) {
+            ubo = btf::Ubo2014File::open(data);
+            source = btf::make_sample_source(*ubo);
+        } else {
+            btf::OpenOptions oo;
+            oo.threads = threads;
+            set = btf::open_dataset(data, oo, progress.get());
+            store = btf::SampleStore::load(set, threads, progress.get());
+            source = btf::make_sample_source(set, store);
+        }
+        if (source.width != m.width || source.height != m.height)
+            throw InputError(data, "is " + std::to_string(source.width) + "x" +
+                                       std::to_string(source.height) + ", the material " +
+                                       std::to_string(m.width) + "x" + std::to_string(m.height));
+    }
+    std::vector<DirectionPair> dirs;
+    std::vector<std::size_t> probe;
+    const auto wanted = static_cast<std::size_t>(std::max(1, a.samples));
+    if (!data.empty()) {
+        const std::size_t n = std::min(wanted, source.size());
+        for (std::size_t i = 0; i < n; ++i) probe.push_back(i * source.size() / n);
+        for (std::size_t k : probe) dirs.push_back(source.directions[k]);
+    } else {
+        const auto grid = btf::ubo2003_directions();
+        const std::size_t total = grid.size() * grid.size(), n = std::min(wanted, total);
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t k = i * total / n;
+            const auto& l = grid[k % grid.size()];
+            const auto& v = grid[k / grid.size()];
+            dirs.push_back(DirectionPair::from_degrees(l.first, l.second, v.first, v.second));
+        }
+    }
+    const double against_original = render_psnr(m, exported, dirs, threads);
+
+    const double bytes = double(material_parameter_bytes(m, *encoding));
+    const double half_bytes = double(material_parameter_bytes(m, PlaneEncoding::ExrHalf));
+    std::printf("export: %s -> %s, %s, %.1f KiB of planes uncompressed (%.2fx the half floats), "
+                "%.1f KiB on disk\n",
+                in.string().c_str(), out.string().c_str(),
+                std::string(plane_encoding_name(*encoding)).c_str(), bytes / 1024.0,
+                bytes / half_bytes, double(folder_bytes(out)) / 1024.0);
+    std::printf("  largest parameter error: %s\n", params.c_str());
+    std::printf("  renders against the material's: %s PSNR (8-bit sRGB) over %zu directions%s\n",
+                psnr_text(against_original).c_str(), dirs.size(),
+                data.empty() ? " (UBO2003 grid; no data set: --data SET compares with one)" : "");
+    if (!data.empty()) {
+        const fit::EvaluationReport before = fit::evaluate_material(m, source, probe, {}, threads);
+        const fit::EvaluationReport after =
+            fit::evaluate_material(exported, source, probe, {}, threads);
+        const double p0 = before.overall.psnr_srgb(), p1 = after.overall.psnr_srgb();
+        std::printf("  on %zu samples of %s: PSNR %.2f dB, the material %.2f dB (%+.3f dB)\n",
+                    probe.size(), data.string().c_str(), p1, p0, p1 - p0);
+    }
+    std::fflush(stdout);
+}
+
+}  // namespace
+
+LVST_COMMAND(56, [](CLI::App& app) {
+    auto* sub = app.add_subcommand(
+        "export", "write a material with its planes as 8- or 16-bit PNGs (or half EXRs) for "
+                  "engines, and print what the format costs");
+    auto a = std::make_shared<ExportArgs>();
+    sub->add_option("material", a->input, "the .lvst material folder (or a packed file)")
+        ->required();
+    sub->add_option("-o,--output", a->output, "the material folder to write")->required();
+    sub->add_option("--format", a->format, "png8 | png16 | exr-half")->required();
+    sub->add_option("--data", a->data,
+                    "data set to measure the error on (default: the fit's source, if present)");
+    sub->add_option("--samples", a->samples, "samples (or directions) compared")
+        ->capture_default_str()
+        ->check(lvst::tool::integer_in(1, 1 << 20, "samples"));
+    sub->callback([a] { run_export(*a); });
+});
