@@ -1,6 +1,7 @@
 // read_material() (lvst/io/material_folder.hpp) on an arbitrary material.json. The layer images
-// stay fixed: prepare() writes a valid three-layer Lafortune material once (whose EXRs hold every
-// channel, so a fuzzed "diffuse" reads too) and each input replaces only its material.json.
+// stay fixed: prepare() writes a valid three-layer Lafortune material once, as EXRs (which hold
+// every channel, so a fuzzed "diffuse" reads too) and as 8-bit PNGs beside them, and each input
+// replaces only its material.json.
 // Decoding the EXRs themselves is OpenImageIO's work, not fuzzed here. The contract: InputError
 // for anything bad, never another exception or a crash; an accepted material passes
 // material_problem().
@@ -25,6 +26,7 @@ namespace {
 
 fs::path g_folder;     // the material folder every input is read from
 std::string g_json;    // material.json as write_material() wrote it
+std::string g_png_json;  // ... and as it wrote the 8-bit PNG encoding, whose images lie beside
 
 Material written_material() {
     const float heights[] = {2.f, 0.5f, -1.f};
@@ -61,6 +63,14 @@ void prepare(const fs::path& scratch) {
     g_folder = scratch / "material.lvst";
     write_material(written_material(), g_folder);
     g_json = text_of(read_file(g_folder / "material.json"));
+    // The PNG planes of the same material in the same folder, so that inputs can name either.
+    const fs::path png = scratch / "png.lvst";
+    write_material(written_material(), png, PlaneEncoding::Png8);
+    for (const auto& e : fs::directory_iterator(png))
+        if (e.path().extension() == ".png")
+            fs::copy_file(e.path(), g_folder / e.path().filename(),
+                          fs::copy_options::overwrite_existing);
+    g_png_json = text_of(read_file(png / "material.json"));
 }
 
 bool run_one(std::span<const std::uint8_t> input) {
@@ -90,6 +100,7 @@ std::vector<Seed> seeds() {
         doc.erase(key);
     for (auto& layer : doc["layers"]) layer.erase("extent");
     out.push_back({"diffuse-minimal.json", to_bytes(doc.dump())});
+    out.push_back({"png8.json", to_bytes(g_png_json)});
     return out;
 }
 
