@@ -336,3 +336,54 @@ TEST_CASE("lvst export: the cost of each format on the fit's own data set", "[fi
     CHECK(half[0] == 1e9);  // the toolkit's own format: the same values
     CHECK(half[2] == 0.0);
 }
+
+// `--layers auto --brdf auto` as the issue states it: a flat textured plane gets one layer, a
+// deep windowed preset more than one, a diffuse-only scene a diffuse BRDF. The candidates run
+// with a short budget (1 sweep, 64 samples per solve) on 24x24 captures of 27 x 27 directions
+// so that the whole case takes seconds; the choice depends on the candidates' held-out errors,
+// which keep their order at this budget (measured: plane 33.2 dB for 1 layer, 28.3 for 4, 32.4
+// for 7; weave 14.2 for 1, 15.3 for 4, 15.2 for 8).
+TEST_CASE("fit --layers auto --brdf auto chooses the smallest model the data needs",
+          "[fit][cli][auto]") {
+    const fs::path dir = scratch("auto");
+    const std::string quick = " --sweeps 1 --max-samples 64 --threads 2";
+    const auto fit_auto = [&](const std::string& set, const std::string& args) {
+        const Run r = lvst_run("fit \"" + (dir / set).string() + "\" -o \"" +
+                                   (dir / (set + ".lvst")).string() + "\" " + args + quick,
+                               dir / (set + ".log"));
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        REQUIRE(r.output.find("auto: chose ") != std::string::npos);
+        return read_material(dir / (set + ".lvst"));
+    };
+    const std::string gen = "-q gen ";
+    const std::string dirs = " --size 24 --views 27 --lights 27 -o ";
+    REQUIRE(lvst_run(gen + "plane" + dirs + "\"" + (dir / "plane").string() + "\"",
+                     dir / "gen-plane.log")
+                .status == 0);
+    CHECK(fit_auto("plane", "--layers auto").layer_count() == 1);
+    REQUIRE(lvst_run(gen + "weave" + dirs + "\"" + (dir / "weave").string() + "\"",
+                     dir / "gen-weave.log")
+                .status == 0);
+    CHECK(fit_auto("weave", "--layers auto").layer_count() > 1);
+    // A diffuse scene rendered by the model itself: the lobe has nothing to explain.
+    write_material(fit::test::known_material(16, {2.f, 0.f}, BrdfModel::Diffuse, 4),
+                   dir / "known.lvst");
+    REQUIRE(lvst_run("-q gen --from \"" + (dir / "known.lvst").string() +
+                         "\" --views 27 --lights 27 -o \"" + (dir / "diffuse").string() + "\"",
+                     dir / "gen-diffuse.log")
+                .status == 0);
+    const Material d = fit_auto("diffuse", "--layers auto --brdf auto");
+    CHECK(d.brdf == BrdfModel::Diffuse);
+    // --target-psnr and --max-bytes need a choice to make.
+    const Run bad = lvst_run("fit \"" + (dir / "plane").string() + "\" -o \"" +
+                                 (dir / "x.lvst").string() + "\" --target-psnr 30",
+                             dir / "bad.log");
+    CHECK(bad.status != 0);
+    CHECK(bad.output.find("need --layers auto or --brdf auto") != std::string::npos);
+    const Run bad_layers = lvst_run("fit \"" + (dir / "plane").string() + "\" -o \"" +
+                                        (dir / "x.lvst").string() + "\" --layers many",
+                                    dir / "bad-layers.log");
+    CHECK(bad_layers.status != 0);
+    CHECK(bad_layers.output.find("--layers 'many': expected 1..16 or auto") != std::string::npos);
+}

@@ -4,8 +4,10 @@
 // and picks a layer count to match, and says what it picked and why. Progress goes to stderr,
 // a one-line summary to stdout.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,7 +31,9 @@ namespace {
 struct FitArgs {
     std::string dataset;
     std::string output;
-    int layers = 0;  // 0: choose
+    std::string layers_text;  // empty: the estimate's choice; "auto": measured (see choose_model)
+    double target_psnr = 0.0;  // --layers/--brdf auto: the smallest model reaching it (0: none)
+    std::size_t max_bytes = 0;  // ... or the best model storing at most this much (0: none)
     std::string heights;
     int ground_layer = 0;  // +1 --ground-layer, -1 --no-ground-layer, 0: auto
     std::string brdf = "diffuse";
@@ -78,11 +82,154 @@ std::string format(const char* f, double v) {
     return buf;
 }
 
+// ----- --layers auto / --brdf auto (docs/fitting.md, Choosing the model) -----
+
+struct AutoRequest {
+    std::vector<int> layer_counts;  // candidates, ascending
+    bool try_lafortune = false;     // --brdf auto: a Lafortune fit at the chosen layer count
+    lvst::BrdfModel brdf = lvst::BrdfModel::Diffuse;  // the BRDF otherwise
+    double target_psnr = 0.0;
+    std::size_t max_bytes = 0;
+    std::uint64_t seed = 1;
+};
+
+struct AutoChoice {
+    int layers = 1;
+    lvst::BrdfModel brdf = lvst::BrdfModel::Diffuse;
+    lvst::fit::LayerPlacement placement;
+    lvst::fit::FitResult result;
+};
+
+// 1 layer, half the estimate's count and the estimate's count (one layer when there is no
+// range): the speed-against-error runs (docs/speed_vs_error.md) found 1 layer within 0.1 dB
+// of 8 on one preset and 1.3-3 dB below on others, with 4 in between, so these three bracket
+// the answer at 1.5x the cost of the default fit.
+std::vector<int> auto_layer_candidates(int estimated, bool have_range) {
+    std::vector<int> c = {1};
+    if (have_range && estimated >= 4) c.push_back((estimated + 1) / 2);
+    if (have_range && estimated > 1) c.push_back(estimated);
+    return c;
+}
+
+// Fits every candidate on 90% of the training samples and judges it on the rest (at most 256
+// samples, whole images, 8-bit sRGB PSNR); returns the chosen fit itself (no refit).
+AutoChoice choose_model(
+    const lvst::btf::SampleSource& source, const std::vector<std::size_t>& train_ids,
+    const AutoRequest& r, const std::function<lvst::fit::LayerPlacement(int)>& place,
+    const std::function<lvst::fit::FitOptions(const lvst::fit::LayerPlacement&, lvst::BrdfModel)>&
+        options_for,
+    int threads, lvst::Progress& progress) {
+    using namespace lvst;
+    constexpr double kTolerance = 0.1;  // dB: below what the held-out part resolves
+    const btf::SampleSplit split = btf::split_samples(train_ids.size(), 0.1, r.seed ^ 0xA5A5u);
+    std::vector<std::size_t> fit_ids, judge_ids;
+    for (std::size_t i : split.train) fit_ids.push_back(train_ids[i]);
+    const std::size_t judged = std::min<std::size_t>(split.holdout.size(), 256);
+    for (std::size_t i = 0; i < judged; ++i)
+        judge_ids.push_back(train_ids[split.holdout[i * split.holdout.size() / judged]]);
+    if (fit_ids.empty() || judge_ids.empty())
+        throw InputError(source.name, "too few samples to choose a model automatically (" +
+                                          std::to_string(train_ids.size()) + ")");
+    struct Candidate {
+        AutoChoice fit;
+        double psnr = 0, seconds = 0;
+        std::size_t bytes = 0;
+    };
+    const auto texels = double(source.width) * source.height;
+    const auto try_one = [&](int layers, BrdfModel model) {
+        Candidate c;
+        c.fit.layers = layers;
+        c.fit.brdf = model;
+        c.fit.placement = place(layers);
+        const auto t0 = std::chrono::steady_clock::now();
+        c.fit.result =
+            fit::fit_material(source, fit_ids, options_for(c.fit.placement, model), &progress);
+        c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        Material m = c.fit.result.material;
+        quantize_to_half(m);  // judged as it will be stored
+        c.psnr = fit::evaluate_material(m, source, judge_ids, {}, threads).overall.psnr_srgb();
+        c.bytes = material_parameter_bytes(m);
+        progress.note("auto: " + std::to_string(layers) + " " +
+                      std::string(brdf_model_name(model)) + " layer(s): " + format("%.2f", c.psnr) +
+                      " dB on " + std::to_string(judge_ids.size()) +
+                      " held-out training samples, " + format("%.1f", c.seconds) + " s, " +
+                      format("%.0f", double(m.stored_floats()) / texels) + " values per texel, " +
+                      format("%.0f", double(c.bytes) / 1024.0) + " KiB");
+        return c;
+    };
+
+    const BrdfModel base = r.try_lafortune ? BrdfModel::Diffuse : r.brdf;
+    std::vector<Candidate> candidates;
+    for (int n : r.layer_counts) candidates.push_back(try_one(n, base));
+    const auto best_psnr = [](const std::vector<Candidate>& cs) {
+        double best = -1e30;
+        for (const Candidate& c : cs) best = std::max(best, c.psnr);
+        return best;
+    };
+    // The fewest layers: that reach the target; within budget and best; or within the tolerance
+    // of the best.
+    std::size_t pick = 0;
+    std::string why;
+    if (r.target_psnr > 0) {
+        pick = candidates.size();
+        for (std::size_t i = 0; i < candidates.size() && pick == candidates.size(); ++i)
+            if (candidates[i].psnr >= r.target_psnr) pick = i;
+        if (pick == candidates.size()) {
+            pick = 0;
+            for (std::size_t i = 1; i < candidates.size(); ++i)
+                if (candidates[i].psnr > candidates[pick].psnr) pick = i;
+            why = "none reached " + format("%.2f", r.target_psnr) + " dB: the best";
+        } else {
+            why = "the fewest layers reaching " + format("%.2f", r.target_psnr) + " dB";
+        }
+    } else if (r.max_bytes > 0) {
+        bool any = false;
+        for (std::size_t i = 0; i < candidates.size(); ++i)
+            if (candidates[i].bytes <= r.max_bytes &&
+                (!any || candidates[i].psnr > candidates[pick].psnr)) {
+                pick = i;
+                any = true;
+            }
+        why = any ? "the best within " + std::to_string(r.max_bytes) + " bytes"
+                  : "none fits in " + std::to_string(r.max_bytes) + " bytes: the smallest";
+    } else {
+        const double best = best_psnr(candidates);
+        while (candidates[pick].psnr < best - kTolerance) ++pick;
+        why = "the fewest layers within " + format("%.1f", kTolerance) + " dB of the best (" +
+              format("%.2f", best) + " dB)";
+    }
+    Candidate chosen = std::move(candidates[pick]);
+    if (r.try_lafortune) {
+        Candidate lobe = try_one(chosen.fit.layers, BrdfModel::Lafortune);
+        const bool fits = r.max_bytes == 0 || lobe.bytes <= r.max_bytes;
+        if (fits && lobe.psnr >= chosen.psnr + kTolerance) {
+            why += "; the Lafortune lobe buys " + format("%.2f", lobe.psnr - chosen.psnr) + " dB";
+            chosen = std::move(lobe);
+        } else {
+            why += "; diffuse: the Lafortune lobe bought " +
+                   format("%+.2f", lobe.psnr - chosen.psnr) + " dB" +
+                   (fits ? "" : " and exceeds the byte budget");
+        }
+    }
+    progress.note("auto: chose " + std::to_string(chosen.fit.layers) + " " +
+                  std::string(brdf_model_name(chosen.fit.brdf)) + " layer(s), " + why +
+                  "; the candidates were fitted on " + std::to_string(fit_ids.size()) +
+                  " of the " + std::to_string(train_ids.size()) +
+                  " training samples, and the chosen fit is the result");
+    return std::move(chosen.fit);
+}
+
 void run(const FitArgs& a) {
     using namespace lvst;
     const int threads = a.threads >= 0 ? a.threads : tool::global_options().threads;
-    const auto brdf = brdf_model_from_name(a.brdf);
-    if (!brdf) throw InputError("--brdf '" + a.brdf + "': expected diffuse or lafortune");
+    const auto brdf = a.brdf == "auto" ? std::optional<BrdfModel>() : brdf_model_from_name(a.brdf);
+    if (!brdf && a.brdf != "auto")
+        throw InputError("--brdf '" + a.brdf + "': expected diffuse, lafortune or auto");
+    if (!(a.target_psnr > 0.0 || a.target_psnr == 0.0) || a.target_psnr > 100.0)
+        throw InputError("--target-psnr: expected a PSNR in dB (0, 100]");
+    if ((a.target_psnr > 0.0 || a.max_bytes > 0) && a.layers_text != "auto" && a.brdf != "auto")
+        throw InputError("--target-psnr and --max-bytes choose among models: they need "
+                         "--layers auto or --brdf auto");
     const auto transmittance = transmittance_from_name(a.transmittance);
     if (!transmittance)
         throw InputError("--transmittance '" + a.transmittance + "': expected discrete or slab");
@@ -97,7 +244,16 @@ void run(const FitArgs& a) {
             throw InputError("--phase-weight '" + a.phase_weight +
                              "': expected a share in [0, 1] or auto");
     }
-    if (a.layers < 0 || a.layers > 16) throw InputError("--layers: expected 1..16");
+    const bool auto_layers = a.layers_text == "auto";
+    const bool auto_brdf = a.brdf == "auto";
+    int requested_layers = 0;  // 0: the estimate's choice
+    if (!auto_layers && !a.layers_text.empty()) {
+        char* end = nullptr;
+        const long n = std::strtol(a.layers_text.c_str(), &end, 10);
+        if (*end != '\0' || n < 1 || n > 16)
+            throw InputError("--layers '" + a.layers_text + "': expected 1..16 or auto");
+        requested_layers = static_cast<int>(n);
+    }
     const fs::path out(a.output);
     if (out.empty()) throw InputError("fit: -o M.lvst is required");
     if (fs::exists(out) && !fs::is_directory(out))
@@ -164,7 +320,7 @@ void run(const FitArgs& a) {
             top = est.top;
             progress->note("heights: " + format("%.2f", bottom) + ":" + format("%.2f", top) +
                            " estimated (" + est.explanation + ")");
-        } else if (a.layers > 1) {
+        } else if (requested_layers > 1) {
             // Several layers asked for: fit them over the documented fallback range rather
             // than refuse (fit::fallback_height_range says why that range).
             const fit::FallbackRange f = fit::fallback_height_range(train.width, train.height);
@@ -172,7 +328,7 @@ void run(const FitArgs& a) {
             top = f.top;
             progress->note("heights: " + format("%.2f", bottom) + ":" + format("%.2f", top) +
                            ", fell back: no height range could be measured (" + est.explanation +
-                           "); the " + std::to_string(a.layers) + " layers span " +
+                           "); the " + std::to_string(requested_layers) + " layers span " +
                            f.explanation + " (--heights BOTTOM:TOP sets it)");
         } else {
             // No layer count asked for: without a measured range any layer heights would be a
@@ -184,56 +340,84 @@ void run(const FitArgs& a) {
                            ", --heights BOTTOM:TOP over a given one)");
         }
     }
-    int layers = a.layers;
+    int layers = requested_layers;  // 0: the estimate's choice
     if (layers == 0) {
         const fit::LayerChoice choice = fit::choose_layer_count(bottom, top);
         layers = choice.layers;
-        progress->note("layers: " + choice.explanation);
+        if (!auto_layers) progress->note("layers: " + choice.explanation);
     }
     if (layers > 1 && !(top > bottom))
         throw InputError("--layers " + std::to_string(layers) +
                          ": several layers need a height range (--heights BOTTOM:TOP)");
 
-    fit::FitOptions options;
-    options.brdf = *brdf;
-    fit::LayerPlacement placement;
     // The ground layer by default where the ground seen through gaps is what the estimate
     // misses: a capture window onto a larger sample whose range was estimated (see
     // fit::place_layers_over_ground for the measurements).
     const bool ground = a.ground_layer > 0 ||
                         (a.ground_layer == 0 && a.heights.empty() && !train.tileable);
-    if (ground) {
-        placement = fit::place_layers_over_ground(bottom, top, layers);
-        progress->note("layers: " + placement.explanation +
-                       (a.ground_layer == 0 && placement.on_ground
-                            ? " (the default for an estimated range of a capture that does not "
-                              "tile; --no-ground-layer spreads them over the range)"
-                            : ""));
-    } else {
-        placement.heights = fit::layer_heights(bottom, top, layers);
-    }
-    options.heights = placement.heights;
-    options.threads = threads;
-    options.seed = a.seed;
-    if (a.sweeps > 0) options.sweeps = a.sweeps;
-    options.extend_beyond_window = !a.window_only;
-    options.transmittance = *transmittance;
-    options.shadow_correlation = a.shadow_correlation;
-    options.phase_weight = phase_weight;
-    options.fit_phase_weight = fit_phase;
-    if (a.max_samples > 0) {
-        options.max_samples = a.max_samples;
-        options.min_samples = std::min(options.min_samples, a.max_samples);
-    }
-    std::string heights_text;
-    for (float h : options.heights)
-        heights_text += (heights_text.empty() ? "" : " ") + format("%.2f", h);
-    progress->note("fitting " + std::to_string(layers) + " " + std::string(brdf_model_name(*brdf)) +
-                   " layer(s) at heights " + heights_text + " to " +
-                   std::to_string(train_ids.size()) + " samples of " + std::to_string(set.width) +
-                   "x" + std::to_string(set.height));
+    const auto place = [&](int n) {
+        fit::LayerPlacement placement;
+        if (ground)
+            placement = fit::place_layers_over_ground(bottom, top, n);
+        else
+            placement.heights = fit::layer_heights(bottom, top, n);
+        return placement;
+    };
+    const auto options_for = [&](const fit::LayerPlacement& placement, BrdfModel model) {
+        fit::FitOptions options;
+        options.brdf = model;
+        options.heights = placement.heights;
+        options.threads = threads;
+        options.seed = a.seed;
+        if (a.sweeps > 0) options.sweeps = a.sweeps;
+        options.extend_beyond_window = !a.window_only;
+        options.transmittance = *transmittance;
+        options.shadow_correlation = a.shadow_correlation;
+        options.phase_weight = phase_weight;
+        options.fit_phase_weight = fit_phase;
+        if (a.max_samples > 0) {
+            options.max_samples = a.max_samples;
+            options.min_samples = std::min(options.min_samples, a.max_samples);
+        }
+        return options;
+    };
 
-    fit::FitResult result = fit::fit_material(source, train_ids, options, progress.get());
+    BrdfModel model = brdf.value_or(BrdfModel::Diffuse);
+    fit::LayerPlacement placement;
+    fit::FitResult result;
+    if (auto_layers || auto_brdf) {
+        AutoRequest request;
+        request.layer_counts = auto_layers ? auto_layer_candidates(layers, top > bottom)
+                                           : std::vector<int>{layers};
+        request.try_lafortune = auto_brdf;
+        request.brdf = model;
+        request.target_psnr = a.target_psnr;
+        request.max_bytes = a.max_bytes;
+        request.seed = a.seed;
+        AutoChoice choice = choose_model(source, train_ids, request, place, options_for, threads,
+                                         *progress);
+        layers = choice.layers;
+        model = choice.brdf;
+        placement = choice.placement;
+        result = std::move(choice.result);
+    } else {
+        placement = place(layers);
+        if (ground)
+            progress->note("layers: " + placement.explanation +
+                           (a.ground_layer == 0 && placement.on_ground
+                                ? " (the default for an estimated range of a capture that does "
+                                  "not tile; --no-ground-layer spreads them over the range)"
+                                : ""));
+        const fit::FitOptions options = options_for(placement, model);
+        std::string heights_text;
+        for (float h : options.heights)
+            heights_text += (heights_text.empty() ? "" : " ") + format("%.2f", h);
+        progress->note("fitting " + std::to_string(layers) + " " +
+                       std::string(brdf_model_name(model)) + " layer(s) at heights " +
+                       heights_text + " to " + std::to_string(train_ids.size()) + " samples of " +
+                       std::to_string(set.width) + "x" + std::to_string(set.height));
+        result = fit::fit_material(source, train_ids, options, progress.get());
+    }
     Material& m = result.material;
     // A mesh carries the material at the lowest surface the estimate tracked, as it would
     // without the ground layer; the ground then lies below the mesh, seen through the gaps.
@@ -266,7 +450,7 @@ void run(const FitArgs& a) {
     std::printf(
         "fit: %s, %d %s layer(s), %.1f s, %zu samples used (%zu texel updates), train RMSE "
         "%.5f PSNR %.2f dB%s\n",
-        out.string().c_str(), layers, std::string(brdf_model_name(*brdf)).c_str(), result.seconds,
+        out.string().c_str(), layers, std::string(brdf_model_name(model)).c_str(), result.seconds,
         result.samples_used, result.updates, m.fit.rmse, m.fit.psnr_srgb, held.c_str());
     std::fflush(stdout);
 }
@@ -279,8 +463,9 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("dataset", args->dataset, "BTF data set folder (btf.json or UBO2003 layout)")
         ->required();
     sub->add_option("-o,--output", args->output, "output material folder (M.lvst)")->required();
-    sub->add_option("--layers", args->layers,
-                    "number of layers (default: chosen from the heights)");
+    sub->add_option("--layers", args->layers_text,
+                    "number of layers 1..16 (default: chosen from the heights), or auto: the "
+                    "fewest that the training data's held-out part says are needed");
     sub->add_flag("--ground-layer,!--no-ground-layer", args->ground_layer,
                   "put the bottom (opaque) layer on the reference plane h = 0 when the height "
                   "range stops more than a layer spacing above it (the ground seen through gaps), "
@@ -288,7 +473,15 @@ LVST_COMMAND(20, [](CLI::App& app) {
                   "(default: on for an estimated range of a capture that does not tile)");
     sub->add_option("--heights", args->heights,
                     "BOTTOM:TOP height range in texels (default: estimated from parallax)");
-    sub->add_option("--brdf", args->brdf, "diffuse | lafortune")->capture_default_str();
+    sub->add_option("--brdf", args->brdf,
+                    "diffuse | lafortune | auto (a specular lobe only where it buys error)")
+        ->capture_default_str();
+    sub->add_option("--target-psnr", args->target_psnr,
+                    "with --layers/--brdf auto: the smallest model reaching this PSNR (dB, 8-bit "
+                    "sRGB) on the held-out part of the training data");
+    sub->add_option("--max-bytes", args->max_bytes,
+                    "with --layers/--brdf auto: the best model storing at most this many bytes "
+                    "of half-float planes");
     sub->add_option("--threads", args->threads, "worker threads (0: all hardware threads)")
         ->check(lvst::tool::integer_in(0, 4096, "(0: all hardware threads)"));
     sub->add_option("--holdout", args->holdout,
