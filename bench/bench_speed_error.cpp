@@ -25,6 +25,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <lvst/io/material_folder.hpp>
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -88,13 +90,13 @@ void run_or_die(const std::string& command) {
     }
 }
 
-std::string lvst(const Args& a) {
+std::string lvst_command(const Args& a) {
     return std::string("\"") + LVST_EXE + "\" --threads " + std::to_string(a.threads) + " ";
 }
 
 // The capture and its two evaluation sets, made with `lvst gen` unless already there.
 void ensure_data(const Args& a, const std::string& preset, const fs::path& dir) {
-    const std::string common = lvst(a) + "-q gen " + preset + " --size " +
+    const std::string common = lvst_command(a) + "-q gen " + preset + " --size " +
                                std::to_string(a.size) + " --format jpg --seed " +
                                std::to_string(a.seed);
     const std::pair<const char*, const char*> sets[] = {
@@ -112,14 +114,9 @@ nlohmann::json read_json(const fs::path& file) {
     return nlohmann::json::parse(in);
 }
 
-// Stored values of a material from its material.json: every layer's extent, 7 or 14 channels.
-double stored_floats(const nlohmann::json& material) {
-    double texels = 0;
-    for (const auto& layer : material["layers"]) {
-        const auto& e = layer["extent"];
-        texels += e[2].get<double>() * e[3].get<double>();
-    }
-    return texels * (material["brdf"] == "lafortune" ? 14 : 7);
+// Stored values of a material (every parameter of every layer's extent), as lvst info counts.
+double stored_floats(const fs::path& model) {
+    return double(lvst::read_material(model).stored_floats());
 }
 
 struct Config {
@@ -176,7 +173,7 @@ int main(int argc, char** argv) {
             const fs::path model = a.out / (preset + "-" + tag + ".lvst");
             fs::remove_all(model);
             const auto t0 = Clock::now();
-            run_or_die(lvst(a) + "fit " + quoted(dir) + " -o " + quoted(model) + " " +
+            run_or_die(lvst_command(a) + "fit " + quoted(dir) + " -o " + quoted(model) + " " +
                        c.fit_args + " 2> " + quoted(a.out / (preset + "-" + tag + ".fit.log")) +
                        " > /dev/null");
             const double fit_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -188,7 +185,7 @@ int main(int argc, char** argv) {
                 const std::string set_name = set == 0 ? "interpolated" : "grazing";
                 const fs::path eval_dir = dir.string() + (set == 0 ? "-held" : "-graz");
                 const fs::path json = a.out / (preset + "-" + tag + "-" + set_name + ".json");
-                run_or_die(lvst(a) + "eval " + quoted(model) + " " + quoted(eval_dir) +
+                run_or_die(lvst_command(a) + "eval " + quoted(model) + " " + quoted(eval_dir) +
                            (c.baselines ? " --baselines --train " + quoted(dir) : "") +
                            " --json " + quoted(json) + " > /dev/null 2>&1");
                 const nlohmann::json j = read_json(json);
@@ -209,7 +206,7 @@ int main(int argc, char** argv) {
                             << method["rmse"].get<double>() << "\n";
                     }
                 } else {
-                    const double floats = stored_floats(mj);
+                    const double floats = stored_floats(model);
                     csv << preset << "," << csv_text(c.name) << ",lvst," << layers << "," << brdf
                         << "," << fit_s << "," << floats << "," << floats / texels << ","
                         << set_name << "," << psnr[set] << ","
@@ -219,7 +216,7 @@ int main(int argc, char** argv) {
             }
             csv.flush();
             std::printf("%-8s %-28s %6d %9.1f %12.1f %9.2f %9.2f\n", preset.c_str(),
-                        c.name.c_str(), layers, fit_s, stored_floats(mj) / texels, psnr[0],
+                        c.name.c_str(), layers, fit_s, stored_floats(model) / texels, psnr[0],
                         psnr[1]);
             std::fflush(stdout);
         }

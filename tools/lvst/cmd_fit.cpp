@@ -474,7 +474,8 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--heights", args->heights,
                     "BOTTOM:TOP height range in texels (default: estimated from parallax)");
     sub->add_option("--brdf", args->brdf,
-                    "diffuse | lafortune | auto (a specular lobe only where it buys error)")
+                    "diffuse | lafortune | auto (a Lafortune lobe, on every layer, only if it gains 0.1 dB "
+                    "on the held-out part of the training data)")
         ->capture_default_str();
     sub->add_option("--target-psnr", args->target_psnr,
                     "with --layers/--brdf auto: the smallest model reaching this PSNR (dB, 8-bit "
