@@ -4,10 +4,17 @@
 // glFinish plus a one-pixel glReadPixels, so no work is skipped or left queued.
 //
 //   lvst_bench_render [--size 1280x720] [--frames 3] [--rounds 5] [--texels 64] [--layers 4]
-//                     [--mesh sphere|plane|cylinder|torus] [--beyond B]
+//                     [--mesh sphere|plane|cylinder|torus] [--beyond B] [--distances D,D,...]
+//                     [--collapse P] [--same-size]
 // --beyond B > 0 benches a capture window instead of a tile: layer n holds B h_n / h_1 texels
 // beyond the window on every side (what a fit of oblique views gives), so the layer textures
 // are larger than the window; default 0, a tileable material.
+// --distances D,... (e.g. 1,2,4,8,16,32) benches level of detail instead: the parallax draw of
+// the diffuse material with and without it, the camera D times farther away (with --same-size
+// the mesh keeps its size on screen and the material repeats D times as often: see
+// bench_distances), frame times and each render's error against the full evaluation
+// supersampled 4 x 4 (the image an ideal filter gives), and against the full evaluation at one
+// sample per pixel. --collapse P: RendererOptions::collapse_pixels.
 // The benchmark needs lvst::runtime_gl (LVST_BUILD_GL=ON); without it, it only says so.
 #if __has_include(<lvst/runtime/gl/renderer.hpp>)
 
@@ -20,12 +27,16 @@
 #include <new>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <glm/trigonometric.hpp>
 
 #include <lvst/gl_tools/gl_call_counter.hpp>
 #include <lvst/gl_tools/gl_loader.hpp>
 #include <lvst/gl_tools/obj_mesh.hpp>
 #include <lvst/gl_tools/offscreen_context.hpp>
+#include <lvst/runtime/color.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
@@ -81,6 +92,39 @@ Material bench_material(int size, int layers, BrdfModel brdf, int beyond) {
     return m;
 }
 
+// Error of `image` against `reference` over the pixels the opaque mesh covers entirely in both
+// (alpha 0: no sample of the supersampled reference saw the background),
+// as 8-bit sRGB PSNR in dB, and the number of those pixels.
+std::pair<double, std::size_t> covered_psnr(const std::vector<float>& image,
+                                            const std::vector<float>& reference) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i + 3 < image.size(); i += 4) {
+        // Inside the silhouette only: edge pixels measure the mesh's own aliasing.
+        if (image[i + 3] > 1e-3f || reference[i + 3] > 1e-3f) continue;
+        for (int c = 0; c < 3; ++c) {
+            const double d = double(linear_to_srgb8(image[i + c])) -
+                             double(linear_to_srgb8(reference[i + c]));
+            sum += d * d;
+        }
+        ++n;
+    }
+    const double mse = n ? sum / double(3 * n) : 0.0;
+    return {mse > 0.0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0, n};
+}
+
+// The box average of a (w s) x (h s) RGBA image down to w x h.
+std::vector<float> box_down(const std::vector<float>& big, int w, int h, int s) {
+    std::vector<float> out(std::size_t(w) * std::size_t(h) * 4, 0.f);
+    const float inv = 1.f / float(s * s);
+    for (int y = 0; y < h * s; ++y)
+        for (int x = 0; x < w * s; ++x)
+            for (int c = 0; c < 4; ++c)
+                out[(std::size_t(y / s) * std::size_t(w) + std::size_t(x / s)) * 4 + c] +=
+                    inv * big[(std::size_t(y) * std::size_t(w * s) + std::size_t(x)) * 4 + c];
+    return out;
+}
+
 double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Framebuffer& fb,
                     int frames) {
     float pixel[4];
@@ -97,13 +141,140 @@ double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Fr
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / frames;
 }
 
+std::vector<float> render_once(Renderer& r, const Camera& cam, const Light& light,
+                               const Framebuffer& fb) {
+    fb.bind();
+    glClearColor(0.f, 0.f, 0.f, 1.f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    r.draw(cam, light);
+    return fb.read_rgba(false);
+}
+
+// Level of detail against distance (--distances).
+// The camera of the draw comparison moved back d times as far, its field of view kept: the
+// mesh covers about 1 / d^2 of the pixels, each texel 1 / d of the width.
+Camera camera_at(const MeshData& mesh, float d, int width, int height) {
+    const glm::vec4 bounds = bounding_sphere(mesh);
+    const float aspect = float(width) / float(height);
+    const Camera near = orbit_camera(bounds, 65.f, -90.f, 2.6f, aspect);
+    if (d == 1.f) return near;
+    const float r = bounds.w > 0.f ? bounds.w : 1.f;
+    const float fit = aspect >= 1.f ? 1.f : 1.f / aspect;
+    // orbit_camera's field of view at 2.6 radii.
+    const float fov = 2.f * glm::degrees(std::atan(std::tan(std::asin(1.05f / 2.6f)) * fit));
+    const glm::vec3 dir = direction_from_degrees(65.f, -90.f);
+    const glm::vec3 centre{bounds};
+    const float dist = 2.6f * d * r;
+    return perspective_camera(centre + dir * dist, centre, default_up(dir), fov, aspect,
+                              dist - 1.5f * r, dist + 1.5f * r);
+}
+
+// Level of detail against distance (--distances). A material seen d times farther away has
+// texels d times smaller on screen; moving the camera (the default) also shrinks the mesh to
+// 1/d^2 of its pixels, which is what a scene gains anyway, and at a few thousand pixels the
+// frame's fixed cost dominates. `same_size` keeps the camera and multiplies the texture
+// coordinates by d instead: every pixel sees d x d times the texels, so the frame time is the
+// cost of shading them at that distance.
+int bench_distances(const GlApi& gl, const MeshData& mesh, const Material& m, int width,
+                    int height, int frames, int rounds, const std::vector<float>& distances,
+                    float collapse_pixels, bool same_size) {
+    constexpr int kSuper = 4;
+    Framebuffer fb(gl, width, height);
+    Framebuffer big(gl, width * kSuper, height * kSuper);
+    Light light;
+    light.direction = direction_from_degrees(45.f, 30.f);
+    RendererOptions full;
+    full.format = TextureFormat::Half;
+    full.level_of_detail = false;
+    RendererOptions lod = full;
+    lod.level_of_detail = true;
+    lod.collapse_pixels = collapse_pixels;
+    RendererOptions mips_only = lod;
+    mips_only.collapse_pixels = 0.f;
+    Renderer r(gl, m, lod);
+    const Camera near = camera_at(mesh, 1.f, width, height);
+    std::printf("level of detail: collapsed layer below %.2g pixels of offset; %s\n",
+                collapse_pixels,
+                same_size ? "the mesh kept at its size, its texture coordinates times the distance"
+                          : "the camera moved back");
+    std::printf("%-9s %8s %10s %10s %10s %8s %8s %8s %10s %10s\n", "distance", "pixels",
+                "full ms", "LOD ms", "mips ms", "LOD/full", "full dB", "LOD dB", "mips dB",
+                "LOD vs full");
+    for (const float d : distances) {
+        MeshData scaled = mesh;
+        if (same_size)
+            for (Vertex& v : scaled.vertices) v.uv *= d;
+        r.set_mesh(scaled);
+        const Camera cam = same_size ? near : camera_at(mesh, d, width, height);
+        r.set_options(full);
+        const std::vector<float> reference =
+            box_down(render_once(r, cam, light, big), width, height, kSuper);
+        const std::vector<float> plain = render_once(r, cam, light, fb);
+        r.set_options(lod);
+        const std::vector<float> with_lod = render_once(r, cam, light, fb);
+        r.set_options(mips_only);
+        const std::vector<float> with_mips = render_once(r, cam, light, fb);
+        std::vector<double> t_full, t_lod, t_mips, ratio;
+        for (int round = 0; round < rounds; ++round) {
+            fb.bind();
+            r.set_options(full);
+            t_full.push_back(ms_per_frame(r, cam, light, fb, frames));
+            r.set_options(lod);
+            t_lod.push_back(ms_per_frame(r, cam, light, fb, frames));
+            r.set_options(mips_only);
+            t_mips.push_back(ms_per_frame(r, cam, light, fb, frames));
+            ratio.push_back(t_lod.back() / t_full.back());
+        }
+        const auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        const auto [e_full, covered] = covered_psnr(plain, reference);
+        std::printf("%-9.0f %8zu %10.2f %10.2f %10.2f %8.2f %8.2f %8.2f %10.2f %10.2f\n", d,
+                    covered, median(t_full), median(t_lod), median(t_mips), median(ratio),
+                    e_full, covered_psnr(with_lod, reference).first,
+                    covered_psnr(with_mips, reference).first,
+                    covered_psnr(with_lod, plain).first);
+    }
+    std::printf("dB: 8-bit sRGB PSNR over the pixels inside the silhouette against the full evaluation "
+                "supersampled %dx%d; 'LOD vs full': against the full evaluation at 1 sample; "
+                "mips: level of detail without the collapsed layer\n",
+                kSuper, kSuper);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     int width = 1280, height = 720, frames = 3, rounds = 5, texels = 64, layers = 4, beyond = 0;
     std::string mesh_name = "sphere";
-    for (int i = 1; i + 1 < argc; i += 2) {
+    std::vector<float> distances;
+    float collapse_pixels = RendererOptions{}.collapse_pixels;
+    bool same_size = false;
+    for (int i = 1; i < argc; i += 2) {
         const std::string a = argv[i];
+        if (a == "--same-size") {
+            same_size = true;
+            --i;  // a flag: no value
+            continue;
+        }
+        if (i + 1 >= argc) {
+            std::fprintf(stderr, "%s needs a value\n", argv[i]);
+            return 2;
+        }
+        if (a == "--collapse") {
+            collapse_pixels = std::strtof(argv[i + 1], nullptr);
+            continue;
+        }
+        if (a == "--distances") {
+            std::string list = argv[i + 1];
+            for (std::size_t at = 0; at < list.size();) {
+                const std::size_t comma = std::min(list.find(',', at), list.size());
+                distances.push_back(std::strtof(list.substr(at, comma - at).c_str(), nullptr));
+                at = comma + 1;
+            }
+            continue;
+        }
         if (a == "--size") {
             if (std::sscanf(argv[i + 1], "%dx%d", &width, &height) != 2) return 2;
         } else if (a == "--frames") {
@@ -124,7 +295,8 @@ int main(int argc, char** argv) {
         }
     }
     if (width < 1 || height < 1 || frames < 1 || rounds < 1 || texels < 2 || layers < 1 ||
-        layers > kMaxShaderLayers || beyond < 0) {
+        layers > kMaxShaderLayers || beyond < 0 ||
+        std::any_of(distances.begin(), distances.end(), [](float d) { return !(d > 0.f); })) {
         std::fprintf(stderr, "bad options\n");
         return 2;
     }
@@ -149,6 +321,11 @@ int main(int argc, char** argv) {
         width, height, mesh_name.c_str(), rounds, frames, texels, texels, layers, kind.c_str());
     std::printf("GL: %s, LP_NUM_THREADS=%s\n", gl_description().c_str(),
                 threads ? threads : "(default)");
+    if (!distances.empty()) {
+        return bench_distances(gl, mesh, bench_material(texels, layers, BrdfModel::Diffuse, beyond),
+                               width, height, frames, rounds, distances, collapse_pixels,
+                               same_size);
+    }
     std::printf("%-10s %-20s %10s %8s\n", "brdf", "draw", "ms/frame", "ratio");
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         const Material m = bench_material(texels, layers, brdf, beyond);
@@ -161,12 +338,14 @@ int main(int argc, char** argv) {
             DrawMode mode;
             bool fins;
             bool shadows;
+            bool lod = true;
         };
         const Case cases[] = {{"plain diffuse", DrawMode::Diffuse, false, true},
                               {"parallax", DrawMode::Parallax, false, true},
                               {"parallax, no shadow", DrawMode::Parallax, false, false},
                               {"shells", DrawMode::Shells, false, true},
-                              {"parallax + fins", DrawMode::Parallax, true, true}};
+                              {"parallax + fins", DrawMode::Parallax, true, true},
+                              {"parallax, no LOD", DrawMode::Parallax, false, true, false}};
         constexpr int kCases = sizeof(cases) / sizeof(cases[0]);
         // On a shared machine the load drifts: every measurement of a draw is paired with a
         // measurement of the baseline right before it, and the figures are the medians over
@@ -175,6 +354,7 @@ int main(int argc, char** argv) {
             ro.mode = c.mode;
             ro.fins = c.fins;
             ro.shadows = c.shadows;
+            ro.level_of_detail = c.lod;
             r.set_options(ro);
         };
         std::vector<std::vector<double>> ms(kCases), ratio(kCases);

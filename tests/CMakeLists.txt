@@ -32,7 +32,8 @@ lvst_add_test_suite(runtime
 lvst_add_test_suite(fit
   SOURCES test_bad_input_cli.cpp test_dataset_layout.cpp test_dataset_store.cpp
           test_dataset_validation.cpp test_eval_baselines.cpp test_eval_cli.cpp
-          test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp test_fit_hard_cases.cpp
+          test_empty_layers.cpp test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp
+          test_fit_hard_cases.cpp
           test_fit_solver.cpp
           test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
           test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp
@@ -46,7 +47,8 @@ lvst_add_test_suite(synth
   LIBS lvst::synth lvst::runtime lvst::io lvst::fit lvst::groundtruth lvst::btf)
 if(TARGET lvst::gl_tools)
   lvst_add_test_suite(gl
-    SOURCES test_cli.cpp test_geometry.cpp test_layer_extents.cpp test_render_geometry.cpp
+    SOURCES test_cli.cpp test_geometry.cpp test_layer_extents.cpp test_level_of_detail.cpp
+            test_render_geometry.cpp
             test_render_matches_cpu.cpp test_renderer_resources.cpp test_shader_library.cpp
             test_view_cli.cpp
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit

@@ -2,6 +2,7 @@
 # baselines it is measured against. Reads data sets through lvst::btf only.
 add_library(lvst_fit
   src/baselines.cpp
+  src/empty_layers.cpp
   src/evaluation.cpp
   src/fitter.cpp
   src/texel_fill.cpp

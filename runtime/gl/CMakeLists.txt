@@ -27,6 +27,7 @@ add_library(lvst_runtime_gl
   src/fin_slices.cpp
   src/mesh.cpp
   src/shader_library.cpp
+  src/layer_mips.cpp
   src/texture_layout.cpp
   ${LVST_EMBEDDED_SHADERS})
 add_library(lvst::runtime_gl ALIAS lvst_runtime_gl)

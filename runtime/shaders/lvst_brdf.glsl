@@ -15,6 +15,7 @@ struct LvstTexel {
     vec3 ks;
     vec3 c;
     float k;
+    float lit;  // the collapsed layer only (LVST_LOD): the part a light from above reaches
 };
 
 // Unit normal from the stored (N.x, N.y): N.z = sqrt(1 - Nx^2 - Ny^2), 0 where that is

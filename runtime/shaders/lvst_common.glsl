@@ -7,6 +7,11 @@
 //   LVST_BRDF_LAFORTUNE  0: diffuse BRDF (Kd only); 1: one-lobe diagonal Lafortune
 //   LVST_SHADOWS         1: layers above attenuate the light along wi (docs/model.md); 0: no shadows
 //   LVST_FINS            1: the fin slice array lvst_fin_slices is present (lvst_fins.* only)
+//   LVST_LOD             1: level of detail (docs/integration.md): lookups read the mip level
+//                        of the fragment's footprint, and where the whole stack's parallax and
+//                        shadow offsets are below lvst_lod_params.y pixels the collapsed layer
+//                        replaces the layers; needs lvst_layers with the collapsed layer and
+//                        mip levels (below); 0 (default): level 0, every layer, always
 //
 // Uniform blocks (std140), mirrored in C++ by lvst/runtime/gl/uniform_blocks.hpp and split by
 // how often they change. Binding points LVST_VIEW_BINDING (0), LVST_OBJECT_BINDING (1),
@@ -33,12 +38,18 @@
 //                 lvst_material_params x: tan(theta cap) capping |t(w)| (docs/model.md);
 //                                      y: 1 slab transmittance; z: shadow correlation
 //                                      length (texels, 0: off); w: phase weight
+//                 lvst_lod_params      x: the stack's height span h_0 - h_(N-1) in texels;
+//                                      y: offsets in pixels below which the collapsed layer
+//                                      takes over (fully below half of it; 0: never); z: bias
+//                                      added to the mip level (LVST_LOD only)
 //                 lvst_layer_height    x: height of layer n above the mesh surface in texels,
 //                                      n = 0 the top layer (docs/format.md, mesh surface)
 //
 // Textures, on units LVST_LAYERS_UNIT (0), LVST_FIN_SLICES_UNIT (1), LVST_BASE_COLOR_UNIT (2)
 // (the application sets the sampler uniforms to them before GLSL 4.20):
-//   unit 0  lvst_layers      sampler2DArray, RGBA16F or RGBA32F, LINEAR, no mipmaps, REPEAT
+//   unit 0  lvst_layers      sampler2DArray, RGBA16F or RGBA32F, LINEAR, no mipmaps (with
+//                            LVST_LOD: LINEAR_MIPMAP_LINEAR over the coverage-preserving
+//                            levels of lvst/runtime/gl/layer_mips.hpp), REPEAT
 //                            for a tileable material else CLAMP_TO_EDGE. Every slice covers
 //                            the union of the layers' extents (lvst_extent); a layer smaller
 //                            than the union is padded by replicating its edge texels, so that
@@ -48,6 +59,10 @@
 //                              j = 1: Ld   N.x  N.y  -
 //                              j = 2: Ks.R Ks.G Ks.B k    (Lafortune only)
 //                              j = 3: C.x  C.y  C.z  -    (Lafortune only)
+//                            With LVST_LOD the collapsed layer follows as layer N, the same
+//                            slices; it is opaque, and the fourth channels hold the part of
+//                            its reflection that the light reaches (the stack's shadow on
+//                            itself): j = 1 .a from above, j = 0 .a from 45 degrees and lower
 //   unit 1  lvst_fin_slices  sampler2DArray, RGBA (premultiplied colour, opacity) slices of the
 //                            volume seen edge-on: K slices across rows, then K across columns
 //   unit 2  lvst_base_color  sampler2D, the plain colour texture of the baseline shader
@@ -65,6 +80,9 @@
 #endif
 #ifndef LVST_FINS
 #define LVST_FINS 0
+#endif
+#ifndef LVST_LOD
+#define LVST_LOD 0
 #endif
 
 #if LVST_BRDF_LAFORTUNE
@@ -115,6 +133,7 @@ LVST_BLOCK_LAYOUT(LVST_MATERIAL_BINDING) uniform LvstMaterial {
     vec4 lvst_size;
     vec4 lvst_extent;
     vec4 lvst_material_params;
+    vec4 lvst_lod_params;
     vec4 lvst_layer_height[LVST_LAYER_COUNT];
 };
 

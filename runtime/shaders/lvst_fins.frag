@@ -15,7 +15,9 @@ void main() {
     vec3 n = normalize(lvst_v_normal);
     vec3 v = lvst_view_direction(lvst_v_world);
     float fade = 1.0 - smoothstep(lvst_object_params.z, lvst_object_params.w, abs(dot(n, v)));
-    vec4 slice = textureLod(lvst_fin_slices, vec3(lvst_v_fin.x, lvst_v_fin.y, lvst_v_fin.z), 0.0);
+    // Implicit derivatives: with LVST_LOD the slices have mip levels (plain averages are right
+    // for premultiplied colour and opacity), without they have one level.
+    vec4 slice = texture(lvst_fin_slices, vec3(lvst_v_fin.x, lvst_v_fin.y, lvst_v_fin.z));
     float cos_i = max(dot(n, lvst_light_dir.xyz), 0.0);
     vec4 c = vec4(slice.rgb * (lvst_light_radiance.rgb * cos_i + lvst_ambient.rgb), slice.a) * fade;
     if (c.a < 1.0 / 512.0) discard;

@@ -25,11 +25,19 @@ vec2 lvst_texel_position(vec2 uv) { return uv * lvst_size.xy - 0.5; }
 
 float lvst_layer_height_of(int n) { return lvst_layer_height[n].x; }
 
-// Slice j of layer n at texel position p. Level 0 explicitly: the parameters are not
-// mipmapped (the model is not linear in them), and this keeps lookups legal in loops.
+// The mip level of the lookups (LVST_LOD: set by lvst_begin_lod(); else 0).
+float lvst_lod_level = 0.0;
+
+// Slice j of layer n at texel position p, at an explicit level: plain mipmaps of the
+// parameters would be a different material (the model is not linear in them), so without
+// LVST_LOD level 0, and with it the coverage-preserving levels at the level lvst_begin_lod()
+// chose from the fragment's footprint; either way lookups stay legal in loops and branches.
+// (An explicit level, not textureGrad: the same isotropic level GL would choose, and on
+// llvmpipe textureGrad measured 1.1-1.5x the frame time of textureLod.)
 vec4 lvst_fetch(int n, int j, vec2 p) {
     vec2 st = (p - lvst_extent.xy + 0.5) * lvst_extent.zw;
-    return textureLod(lvst_layers, vec3(st, float(n * LVST_SLICES_PER_LAYER + j)), 0.0);
+    vec3 coord = vec3(st, float(n * LVST_SLICES_PER_LAYER + j));
+    return textureLod(lvst_layers, coord, lvst_lod_level);
 }
 
 float lvst_attenuation(int n, vec2 p) { return lvst_fetch(n, 0, p).a; }
@@ -42,6 +50,7 @@ LvstTexel lvst_sample_layer(int n, vec2 p) {
     t.a = s0.a;
     t.ld = s1.r;
     t.nxy = s1.gb;
+    t.lit = s1.a;
 #if LVST_BRDF_LAFORTUNE
     vec4 s2 = lvst_fetch(n, 2, p);
     vec4 s3 = lvst_fetch(n, 3, p);
@@ -62,8 +71,8 @@ float lvst_light_transmittance(int n, vec2 q, vec2 light_shift) {
     float s = 1.0;
 #if LVST_SHADOWS
     float hn = lvst_layer_height_of(n);
-    for (int m = 0; m < n; ++m) {
-        s *= lvst_attenuation(m, q + (lvst_layer_height_of(m) - hn) * light_shift);
+    for (int m = 0; m < LVST_LAYER_COUNT - 1; ++m) {  // constant bound: see lvst_shadow()
+        if (m < n) s *= lvst_attenuation(m, q + (lvst_layer_height_of(m) - hn) * light_shift);
     }
 #endif
     return s;
@@ -88,14 +97,19 @@ float lvst_shadow(int n, vec2 q, vec2 light_shift, float s_i, float shift_gap) {
     float s = 1.0;
 #if LVST_SHADOWS
     float hn = lvst_layer_height_of(n);
-    for (int m = 0; m < n; ++m) {
-        float dh = lvst_layer_height_of(m) - hn;
-        float a = lvst_ray_attenuation(lvst_attenuation(m, q + dh * light_shift), s_i);
-        if (lvst_material_params.z > 0.0) {
-            float rho = 1.0 - dh * shift_gap / lvst_material_params.z;
-            if (rho > 0.0) a = 1.0 - (1.0 - rho) * (1.0 - a);
+    // A constant bound, with m < n tested inside: compilers that unroll the caller's loop over
+    // n can then unroll this one too (parallax with shadows, 4 layers, 1280x720 on llvmpipe:
+    // 0.8x the frame time of `m < n` as the bound).
+    for (int m = 0; m < LVST_LAYER_COUNT - 1; ++m) {
+        if (m < n) {
+            float dh = lvst_layer_height_of(m) - hn;
+            float a = lvst_ray_attenuation(lvst_attenuation(m, q + dh * light_shift), s_i);
+            if (lvst_material_params.z > 0.0) {
+                float rho = 1.0 - dh * shift_gap / lvst_material_params.z;
+                if (rho > 0.0) a = 1.0 - (1.0 - rho) * (1.0 - a);
+            }
+            s *= a;
         }
-        s *= a;
     }
 #endif
     return s;
@@ -115,6 +129,49 @@ vec3 lvst_layer_reflected(LvstTexel t, vec3 wi, vec3 wo, vec3 light, float phase
     return (1.0 - w) * surface + (w * phase) * (light + vec3(t.ld)) * t.kd;
 }
 
+// Level of detail (LVST_LOD): takes the footprint of the fragment's texel position p for the
+// lookups (their mip level; lvst_lod_params.z biases it) and returns the weight of the
+// collapsed layer, from rho, the texels per pixel along the longer screen axis: 1 where the
+// largest offset between the stack's layers along the view or the light, in pixels, is below
+// half of lvst_lod_params.y, 0 above it, linear between (no popping). The offsets are taken
+// at 45 degrees at least, so a stack seen or lit from above collapses only when minified by
+// its own height. Call it in uniform control flow: it takes screen derivatives. Without
+// LVST_LOD it returns 0 and leaves level 0.
+float lvst_begin_lod(vec2 p, vec2 view_shift, vec2 light_shift) {
+#if LVST_LOD
+    vec2 dx = dFdx(p), dy = dFdy(p);
+    float rho = max(sqrt(max(dot(dx, dx), dot(dy, dy))), 1e-6);
+    lvst_lod_level = max(0.0, log2(rho) + lvst_lod_params.z);
+    float limit = lvst_lod_params.y;
+    if (limit <= 0.0) return 0.0;
+    float slope = max(1.0, max(length(view_shift), length(light_shift)));
+    float offset_pixels = lvst_lod_params.x * slope / rho;
+    return clamp(2.0 * (limit - offset_pixels) / limit, 0.0, 1.0);
+#else
+    return 0.0;
+#endif
+}
+
+#if LVST_LOD
+// The collapsed layer (layer LVST_LAYER_COUNT of lvst_layers) at p: the stack seen from
+// above as one opaque layer. With LVST_SHADOWS it is lit through the stack's shadow on itself:
+// for light from above the part of slice 1 .a, for light from 45 degrees and lower the part of
+// slice 0 .a (shadows cast from a distance, uncorrelated with what the view sees), blended
+// by |t(wi)| between. Ambient light comes from above.
+vec3 lvst_shade_collapsed(vec2 p, vec3 wi, vec3 wo, vec3 li, vec2 light_shift, float phase) {
+    LvstTexel t = lvst_sample_layer(LVST_LAYER_COUNT, p);
+    float lit_above = 1.0, lit = 1.0;
+#if LVST_SHADOWS
+    lit_above = t.lit;
+    lit = mix(t.lit, t.a, clamp(length(light_shift), 0.0, 1.0));
+#endif
+    vec3 lo = vec3(0.0);
+    if (any(greaterThan(lvst_ambient.rgb, vec3(0.0)))) lo += t.kd * lvst_ambient.rgb * lit_above;
+    if (wi.z > 0.0) lo += lvst_layer_reflected(t, wi, wo, li * lit, phase);
+    return lo;
+}
+#endif
+
 // Entry point 1 (parallax layers): the radiance leaving the material at texel position p
 // toward wo, lit from wi (both in the tangent frame) with radiance li. Layer n is looked up at
 // p + h_n t(wo), lit through the layers above along wi, and the layers are composited front
@@ -126,8 +183,10 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
     float shift_gap = length(view_shift - light_shift);
     float phase = lvst_sphere_phase(wi, wo);
     bool phased = lvst_material_params.w > 0.0;
+    float collapsed = lvst_begin_lod(p, view_shift, light_shift);
     vec3 lo = vec3(0.0);
     float transmittance = 1.0;
+    if (collapsed < 1.0) {
     for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
         vec2 q = p + lvst_layer_height_of(n) * view_shift;
         LvstTexel t = lvst_sample_layer(n, q);
@@ -146,6 +205,14 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
         }
         transmittance *= lvst_ray_attenuation(t.a, s_o);
     }
+    }
+#if LVST_LOD
+    if (collapsed > 0.0) {
+        vec3 c = lvst_shade_collapsed(p, wi, wo, li, light_shift, phase);
+        lo = mix(lo, c, collapsed);
+        transmittance = mix(transmittance, 0.0, collapsed);
+    }
+#endif
     coverage = 1.0 - transmittance;
     return lo;
 }

@@ -12,6 +12,8 @@
 //     fraction of samples covered and the colour is Ll_n / (1 - a_n), so the resolved pixel
 //     would be Ll_n + a_n * below if the shells' sample masks were independent; drivers give
 //     similar alphas the same samples, so it is an order-independent approximation only.
+// With LVST_LOD the lookups read the footprint's mip level, and where the collapsed layer takes
+// over (lvst_begin_lod()) the bottom shell draws it and the shells above fade out.
 #include "lvst_layers.glsl"
 
 #ifndef LVST_SHELL_COVERAGE
@@ -35,9 +37,14 @@ void main() {
     vec3 wo = lvst_to_tangent(lvst_view_direction(lvst_v_world), t, b, n);
     vec3 wi = lvst_to_tangent(lvst_light_dir.xyz, t, b, n);
     vec2 p = lvst_texel_position(lvst_v_uv);
-    LvstTexel texel = lvst_sample_layer(lvst_v_layer, p);
     vec2 view_shift = lvst_parallax_per_height(wo);
     vec2 light_shift = lvst_parallax_per_height(wi);
+    // Level of detail: where the collapsed layer takes over entirely, the bottom shell draws
+    // it and the others draw nothing (in between, they fade to transparent).
+    float collapsed = lvst_begin_lod(p, view_shift, light_shift);
+    bool bottom = lvst_v_layer == LVST_LAYER_COUNT - 1;
+    if (collapsed >= 1.0 && !bottom) discard;
+    LvstTexel texel = lvst_sample_layer(lvst_v_layer, p);
     float shadow = lvst_shadow(lvst_v_layer, p, light_shift, lvst_slab_exponent(light_shift),
                                length(view_shift - light_shift));
     // Light below the base surface (wi.z <= 0) is shadowed by the macro-surface, as in
@@ -49,6 +56,17 @@ void main() {
     texel.a = lvst_ray_attenuation(texel.a, lvst_slab_exponent(view_shift));
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))))
         ll += texel.kd * lvst_ambient.rgb * lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
+#if LVST_LOD
+    if (collapsed > 0.0) {
+        // The bottom shell becomes the collapsed layer (opaque, as the bottom layer is), the
+        // shells above it transparent.
+        vec3 c = bottom ? lvst_shade_collapsed(p, wi, wo, lvst_light_radiance.rgb, light_shift,
+                                               lvst_sphere_phase(wi, wo))
+                        : vec3(0.0);
+        ll = mix(ll, c, collapsed);
+        texel.a = mix(texel.a, bottom ? 0.0 : 1.0, collapsed);
+    }
+#endif
 #if LVST_SHELL_COVERAGE
     float opacity = 1.0 - texel.a;
     if (opacity <= 1.0 - LVST_SHELL_ALPHA_CUTOFF) discard;

@@ -200,6 +200,7 @@ TEST_CASE("the C++ uniform blocks have the offsets the GL linker gives the shade
         {"lvst_size", offsetof(LvstMaterialBlock, size)},
         {"lvst_extent", offsetof(LvstMaterialBlock, extent)},
         {"lvst_material_params", offsetof(LvstMaterialBlock, params)},
+        {"lvst_lod_params", offsetof(LvstMaterialBlock, lod)},
         {"lvst_layer_height[0]", offsetof(LvstMaterialBlock, layer_height)},
     };
     for (const Member& m : members) {

@@ -124,6 +124,13 @@ TEST_CASE("every entry point compiles as GLSL 3.30 core and GLSL ES 3.00", "[gl]
         f.layer_count = kMaxShaderLayers;
         f.brdf = BrdfModel::Lafortune;
         variants.push_back({"lafortune16", f});
+        f = ShaderFeatures{};
+        f.layer_count = 4;
+        f.level_of_detail = true;
+        variants.push_back({"diffuse4_lod", f});
+        f.brdf = BrdfModel::Lafortune;
+        f.shadows = false;
+        variants.push_back({"lafortune4_noshadow_lod", f});
     }
     // Every (entry, variant, dialect, stage) is written out; one glslangValidator run checks
     // them all, and only when it fails are the files checked one by one to name the culprit.
@@ -141,7 +148,7 @@ TEST_CASE("every entry point compiles as GLSL 3.30 core and GLSL ES 3.00", "[gl]
             }
         }
     }
-    CHECK(files.size() == 4 * 5 * 2 * 2);
+    CHECK(files.size() == 4 * 7 * 2 * 2);
     std::string all;
     for (const auto& [tag, stage] : files) all += " \"" + source_path(tag, stage).string() + "\"";
     std::string log;

@@ -14,6 +14,7 @@
 
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/btf/ubo2014.hpp>
+#include <lvst/fit/empty_layers.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
@@ -44,6 +45,10 @@ struct FitArgs {
     std::size_t max_samples = 0;  // 0: the fitter's default
     bool window_only = false;     // layers hold the window only, even for a capture window
     bool keep_outliers = false;   // fit every sample, also those the outlier screen rejects
+    int empty_layers = 0;  // +1 --remove-empty-layers, -1 --keep-empty-layers, 0: remove them
+                           // for --layers auto only
+    float empty_layer_epsilon = lvst::fit::kEmptyLayerEpsilon;
+    bool empty_layer_epsilon_given = false;  // --empty-layer-epsilon: implies removal
     std::string transmittance = "discrete";
     float shadow_correlation = 0.f;  // texels; 0: independent shadow lookups
     std::string phase_weight = "auto";  // a share in [0, 1], or "auto": fitted (default)
@@ -244,6 +249,11 @@ void run(const FitArgs& a) {
             throw InputError("--phase-weight '" + a.phase_weight +
                              "': expected a share in [0, 1] or auto");
     }
+    if (!(a.empty_layer_epsilon > 0.f && a.empty_layer_epsilon <= 0.5f))
+        throw InputError("--empty-layer-epsilon: expected a tolerance in (0, 0.5]");
+    if (a.empty_layer_epsilon_given && a.empty_layers < 0)
+        throw InputError("--empty-layer-epsilon removes empty layers, --keep-empty-layers keeps "
+                         "them: give one of the two");
     const bool auto_layers = a.layers_text == "auto";
     const bool auto_brdf = a.brdf == "auto";
     int requested_layers = 0;  // 0: the estimate's choice
@@ -422,6 +432,20 @@ void run(const FitArgs& a) {
     // A mesh carries the material at the lowest surface the estimate tracked, as it would
     // without the ground layer; the ground then lies below the mesh, seen through the gaps.
     if (placement.on_ground) m.surface_height = bottom;
+    // Layers the fit left transparent and black cost storage and lookups, not error
+    // (fit/empty_layers.hpp states the bound). By default only where the layer count was the
+    // tool's choice: a count asked for stays as asked.
+    const bool asked = a.empty_layers > 0 || a.empty_layer_epsilon_given;
+    if (asked || (a.empty_layers == 0 && auto_layers)) {
+        fit::EmptyLayerOptions eo;
+        eo.epsilon = a.empty_layer_epsilon;
+        const fit::EmptyLayerRemoval removal = fit::remove_empty_layers(m, eo);
+        if (!removal.removed.empty())
+            progress->note(removal.explanation +
+                           (asked ? ""
+                                  : " (the default for --layers auto; --keep-empty-layers keeps "
+                                    "them)"));
+    }
 
     // Training error on an even subset of the training samples (a full render of every sample
     // would cost as much as the fit).
@@ -450,8 +474,9 @@ void run(const FitArgs& a) {
     std::printf(
         "fit: %s, %d %s layer(s), %.1f s, %zu samples used (%zu texel updates), train RMSE "
         "%.5f PSNR %.2f dB%s\n",
-        out.string().c_str(), layers, std::string(brdf_model_name(model)).c_str(), result.seconds,
-        result.samples_used, result.updates, m.fit.rmse, m.fit.psnr_srgb, held.c_str());
+        out.string().c_str(), m.layer_count(), std::string(brdf_model_name(model)).c_str(),
+        result.seconds, result.samples_used, result.updates, m.fit.rmse, m.fit.psnr_srgb,
+        held.c_str());
     std::fflush(stdout);
 }
 
@@ -511,8 +536,21 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_flag("--keep-outliers", args->keep_outliers,
                   "fit every sample: no screen for images far brighter or darker than those of "
                   "nearby directions, or shifted against the other images of their view");
+    sub->add_flag("--remove-empty-layers,!--keep-empty-layers", args->empty_layers,
+                  "remove the layers the fit left empty: over every texel within 1/1024 of "
+                  "transparent (a >= 1 - 1/1024) and black (Kd, and Ks times the lobe's peak, "
+                  "<= 1/1024), never the bottom layer; no render at unit light changes by more "
+                  "than 2/1024 + 0.2% per layer removed (default: on for --layers auto)");
+    auto* epsilon = sub->add_option(
+        "--empty-layer-epsilon", args->empty_layer_epsilon,
+        "the tolerance E of --remove-empty-layers, in (0, 0.5] (default 1/1024; giving it turns "
+        "removal on): a render at unit light changes by at most 2E + 2E of its value per layer "
+        "removed");
     sub->add_flag("--window-only", args->window_only,
                   "layers hold the window only, also for a capture that does not tile (less "
                   "storage; oblique views clamp at the window's edge)");
-    sub->callback([args] { run(*args); });
+    sub->callback([args, epsilon] {
+        args->empty_layer_epsilon_given = epsilon->count() > 0;
+        run(*args);
+    });
 });

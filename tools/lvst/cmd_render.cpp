@@ -1,5 +1,6 @@
 // `lvst render M.lvst -o IMG.png [--mesh plane|sphere|cylinder|torus|FILE.obj] [--light T,P]
-// [--camera T,P[,D]] [--size WxH] [--mode parallax|shells|fins|diffuse] [--fins]`
+// [--camera T,P[,D]] [--size WxH] [--mode parallax|shells|fins|diffuse] [--fins] [--no-lod]
+// [--collapse-pixels P]`
 // (docs/integration.md, "Command line"): headless rendering through OSMesa with the GLSL
 // library, PNG (or EXR) written atomically.
 #include "commands.hpp"
@@ -43,6 +44,8 @@ struct RenderArgs {
     std::string shell_alpha = "blend";
     bool fins = false;
     bool no_shadows = false;
+    bool no_lod = false;
+    float collapse_pixels = lvst::gl::RendererOptions{}.collapse_pixels;
     float height_scale = 1.f;
     std::optional<float> surface_height;  // unset: the material's (mesh_surface_height)
     float background = 0.02f;
@@ -92,6 +95,8 @@ void run_render(const RenderArgs& a) {
         throw InputError("--mode '" + a.mode + "': expected parallax, shells, fins or diffuse");
     }
     ro.shadows = !a.no_shadows;
+    ro.level_of_detail = !a.no_lod;
+    ro.collapse_pixels = a.collapse_pixels;
     ro.height_scale = a.height_scale;
     ro.surface_height = a.surface_height;
     ro.shell_coverage = a.shell_alpha == "coverage";
@@ -184,6 +189,14 @@ LVST_COMMAND(70, [](CLI::App& app) {
         ->capture_default_str();
     sub->add_flag("--fins", args->fins, "add fins at silhouettes");
     sub->add_flag("--no-shadows", args->no_shadows, "no shadows from the layers above");
+    sub->add_flag("--no-lod", args->no_lod,
+                  "no level of detail: every lookup at full resolution, every layer (aliases "
+                  "where the material is minified)");
+    sub->add_option("--collapse-pixels", args->collapse_pixels,
+                    "level of detail: the stack is drawn as one collapsed layer where its layers' "
+                    "offsets are below this many pixels (0: never)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.f, 64.f));
     sub->add_option("--tiles", args->tiles,
                     "texture repeats U,V over the mesh (default: per mesh)");
     sub->add_option("--surface-height", args->surface_height,

@@ -112,6 +112,7 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_BRDF_LAFORTUNE " << (f.brdf == BrdfModel::Lafortune ? 1 : 0) << '\n'
         << "#define LVST_SHADOWS " << (f.shadows ? 1 : 0) << '\n'
         << "#define LVST_FINS " << (f.fins ? 1 : 0) << '\n'
+        << "#define LVST_LOD " << (f.level_of_detail ? 1 : 0) << '\n'
         << "#define LVST_SHELL_COVERAGE " << (f.shell_coverage ? 1 : 0) << '\n'
         << "#define LVST_VIEW_BINDING " << f.bindings.view_block << '\n'
         << "#define LVST_OBJECT_BINDING " << f.bindings.object_block << '\n'

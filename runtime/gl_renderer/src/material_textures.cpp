@@ -5,13 +5,14 @@
 
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/evaluate.hpp>
+#include <lvst/runtime/gl/layer_mips.hpp>
 
 #include "gl_function_table.hpp"
 
 namespace lvst::gl {
 
 MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFormat format,
-                                   const FinSlices* fins)
+                                   const FinSlices* fins, bool level_of_detail)
     : api_(gl) {
     if (!gl.ok()) throw std::invalid_argument("MaterialTextures: the GlApi is not loaded");
     gl_ = &api_.table();
@@ -28,16 +29,31 @@ MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFo
     // The layers cover the union of their extents; for a tileable material that is the window,
     // so GL_REPEAT wraps at the tile exactly as the CPU does.
     extent_ = texture_extent(m);
-    const std::vector<float> slices = pack_layer_slices(m);
-    const int depth = m.layer_count() * slices_per_layer(m.brdf);
+    // With level of detail, the collapsed layer after the material's and mips that keep
+    // coverage: plain averages (glGenerateMipmap) would let hidden colours bleed through and
+    // lose the correlation of the layers' transmittances (layer_mips.hpp).
+    std::vector<LayerSliceLevel> levels;
+    if (level_of_detail) {
+        levels = layer_lod_levels(m);
+    } else {
+        levels.push_back({extent_.width, extent_.height, pack_layer_slices(m)});
+    }
+    const int bytes_per_texel = format == TextureFormat::Half ? 8 : 16;
     gl_->GenTextures(1, &layers_);
     gl_->BindTexture(GL_TEXTURE_2D_ARRAY, layers_);
-    gl_->TexImage3D(GL_TEXTURE_2D_ARRAY, 0, static_cast<GLint>(internal), extent_.width,
-                    extent_.height, depth, 0, GL_RGBA, GL_FLOAT, slices.data());
-    // One level only: the model is not linear in its parameters, so averaged mip levels
-    // would be a different material.
-    gl_->TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
-    params(GL_TEXTURE_2D_ARRAY, wrap, wrap, GL_LINEAR);
+    layer_levels_ = static_cast<int>(levels.size());
+    layer_bytes_ = 0;
+    for (int level = 0; level < layer_levels_; ++level) {
+        const LayerSliceLevel& l = levels[static_cast<std::size_t>(level)];
+        gl_->TexImage3D(GL_TEXTURE_2D_ARRAY, level, static_cast<GLint>(internal), l.width,
+                        l.height, l.slice_count(), 0, GL_RGBA, GL_FLOAT, l.rgba.data());
+        layer_bytes_ += l.rgba.size() / 4 * static_cast<std::size_t>(bytes_per_texel);
+    }
+    // Without level of detail, one level: the model is not linear in its parameters, so
+    // plainly averaged mip levels would be a different material.
+    gl_->TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, layer_levels_ - 1);
+    params(GL_TEXTURE_2D_ARRAY, wrap, wrap,
+           level_of_detail ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
 
     gl_->GenTextures(1, &fin_slices_);
     gl_->BindTexture(GL_TEXTURE_2D_ARRAY, fin_slices_);
@@ -50,9 +66,17 @@ MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFo
         gl_->TexImage3D(GL_TEXTURE_2D_ARRAY, 0, static_cast<GLint>(internal), 1, 1, 1, 0, GL_RGBA,
                         GL_FLOAT, empty);
     }
-    gl_->TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
+    // The fin slices are premultiplied colour and opacity, linear in both: plain averages
+    // are their correct mip levels.
+    const bool fin_mips = level_of_detail && fins && !fins->rgba.empty();
+    if (fin_mips) {
+        gl_->GenerateMipmap(GL_TEXTURE_2D_ARRAY);
+    } else {
+        gl_->TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
+    }
     // Along the fin the material wraps like the surface; across the height it clamps.
-    params(GL_TEXTURE_2D_ARRAY, wrap, GL_CLAMP_TO_EDGE, GL_LINEAR);
+    params(GL_TEXTURE_2D_ARRAY, wrap, GL_CLAMP_TO_EDGE,
+           fin_mips ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
 
     // The baseline is an ordinary colour texture: 8-bit sRGB with mipmaps.
     const RgbImage color = baseline_color(m);
@@ -78,7 +102,9 @@ MaterialTextures::MaterialTextures(MaterialTextures&& o) noexcept
       layers_(std::exchange(o.layers_, 0)),
       fin_slices_(std::exchange(o.fin_slices_, 0)),
       base_color_(std::exchange(o.base_color_, 0)),
-      extent_(std::exchange(o.extent_, TexelRect{})) {}
+      extent_(std::exchange(o.extent_, TexelRect{})),
+      layer_levels_(std::exchange(o.layer_levels_, 0)),
+      layer_bytes_(std::exchange(o.layer_bytes_, 0)) {}
 
 MaterialTextures& MaterialTextures::operator=(MaterialTextures&& o) noexcept {
     if (this != &o) {
@@ -89,6 +115,8 @@ MaterialTextures& MaterialTextures::operator=(MaterialTextures&& o) noexcept {
         fin_slices_ = std::exchange(o.fin_slices_, 0);
         base_color_ = std::exchange(o.base_color_, 0);
         extent_ = std::exchange(o.extent_, TexelRect{});
+        layer_levels_ = std::exchange(o.layer_levels_, 0);
+        layer_bytes_ = std::exchange(o.layer_bytes_, 0);
     }
     return *this;
 }

@@ -169,7 +169,8 @@ Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOpti
     // Fins are resampled once, when the material is loaded.
     const FinSlices fins = compute_fin_slices(material, options_.fin_slices);
     fin_slices_per_axis_ = fins.slices_per_axis;
-    textures_ = MaterialTextures(api_, material, options_.format, &fins);
+    textures_ =
+        MaterialTextures(api_, material, options_.format, &fins, options_.level_of_detail);
     // The three blocks get their storage once; draws only rewrite their contents.
     GLuint ubos[3];
     gl_->GenBuffers(3, ubos);
@@ -208,7 +209,8 @@ void Renderer::set_mesh(const MeshData& mesh) {
 void Renderer::set_options(const RendererOptions& options) {
     const bool reload = options.format != options_.format ||
                         options.fin_slices.slices_per_axis != options_.fin_slices.slices_per_axis ||
-                        options.fin_slices.depth != options_.fin_slices.depth;
+                        options.fin_slices.depth != options_.fin_slices.depth ||
+                        options.level_of_detail != options_.level_of_detail;
     const bool new_bindings = options.bindings != options_.bindings;
     options_ = options;
     material_block_stale_ = true;
@@ -220,7 +222,8 @@ void Renderer::set_options(const RendererOptions& options) {
         const FinSlices fins = compute_fin_slices(*material_, options_.fin_slices);
         const bool new_slices = fins.slices_per_axis != fin_slices_per_axis_;
         fin_slices_per_axis_ = fins.slices_per_axis;
-        textures_ = MaterialTextures(api_, *material_, options_.format, &fins);
+        textures_ =
+            MaterialTextures(api_, *material_, options_.format, &fins, options_.level_of_detail);
         // The fin geometry names slices by index: rebuild it for the new count.
         if (new_slices && mesh_) set_mesh(mesh_data_);
     }
@@ -229,13 +232,14 @@ void Renderer::set_options(const RendererOptions& options) {
 unsigned Renderer::program(ShaderEntry entry) {
     const bool coverage = entry == ShaderEntry::Shells && options_.shell_coverage;
     const auto key = std::make_tuple(static_cast<int>(entry), options_.shadows, coverage,
-                                     entry == ShaderEntry::Fins);
+                                     entry == ShaderEntry::Fins, options_.level_of_detail);
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     ShaderFeatures f = ShaderFeatures::of(*material_);
     f.shadows = options_.shadows;
     f.shell_coverage = coverage;
     f.fins = entry == ShaderEntry::Fins;
+    f.level_of_detail = options_.level_of_detail;
     f.bindings = options_.bindings;
     const ShaderStageFiles files = shader_entry_files(entry);
     const GLuint p =
@@ -255,6 +259,8 @@ void Renderer::update_material_block() {
     b.params = {std::tan(options_.theta_cap_deg * kDegToRad),
                 m.transmittance == Transmittance::Slab ? 1.f : 0.f, m.shadow_correlation,
                 m.phase_weight};
+    b.lod = {std::abs(m.layers.front().height - m.layers.back().height), options_.collapse_pixels,
+             options_.lod_bias, 0.f};
     const float surface = options_.surface_height.value_or(mesh_surface_height(m));
     for (int n = 0; n < m.layer_count(); ++n)
         b.layer_height[n] = {m.layers[n].height - surface, 0.f, 0.f, 0.f};

@@ -46,6 +46,7 @@ struct ShaderFeatures {
     bool shadows = true;                  // LVST_SHADOWS
     bool fins = false;                    // LVST_FINS
     bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
+    bool level_of_detail = false;         // LVST_LOD (mip levels and the collapsed layer)
     Bindings bindings;                    // LVST_*_BINDING, LVST_*_UNIT
 
     static ShaderFeatures of(const Material& m) {

@@ -3,7 +3,7 @@
 // (and checked against the GL linker's offsets by the GL tests), split by how often they change:
 //   LvstView      once per view (camera and light)
 //   LvstObject    once per drawn object (its transform, the mesh's scale, fin fading)
-//   LvstMaterial  once per material (sizes, parallax cap, layer heights)
+//   LvstMaterial  once per material (sizes, parallax cap, level of detail, layer heights)
 // An engine fills these and uploads them into its own uniform buffers (memcpy of
 // upload_size bytes), bound to the binding points of Bindings; no GL in this header.
 #include <cstddef>
@@ -47,6 +47,9 @@ struct LvstMaterialBlock {
     // x: tan(theta cap) capping |t(w)|; y: 1 for Transmittance::Slab; z: shadow_correlation;
     // w: phase_weight (the material's reading, Material)
     glm::vec4 params{0.f};
+    // Level of detail (LVST_LOD): x: the stack's height span h_0 - h_(N-1) in texels; y: the
+    // offsets in pixels below which the collapsed layer takes over (0: never); z: mip bias.
+    glm::vec4 lod{0.f};
     // x: the height of layer n above the mesh surface, in texels (see mesh_surface_height()),
     // n = 0 the top layer. std140 gives every array element a 16-byte stride.
     glm::vec4 layer_height[kMaxShaderLayers]{};
@@ -58,7 +61,8 @@ struct LvstMaterialBlock {
 static_assert(offsetof(LvstMaterialBlock, size) == 0);
 static_assert(offsetof(LvstMaterialBlock, extent) == 16);
 static_assert(offsetof(LvstMaterialBlock, params) == 32);
-static_assert(offsetof(LvstMaterialBlock, layer_height) == 48);
+static_assert(offsetof(LvstMaterialBlock, lod) == 48);
+static_assert(offsetof(LvstMaterialBlock, layer_height) == 64);
 static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
 
 }  // namespace lvst::gl

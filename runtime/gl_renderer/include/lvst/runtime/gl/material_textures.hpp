@@ -19,8 +19,11 @@ class MaterialTextures {
 public:
     MaterialTextures() = default;
     // Uploads the layers, the baseline colour and (when `fins` is non-null) the fin slices.
+    // With `level_of_detail` the layer array also holds the collapsed layer after the last
+    // one and the coverage-preserving mip levels of layer_mips.hpp (what LVST_LOD reads), and
+    // the fin slices are mipmapped; without, one level, as the shaders without LVST_LOD read.
     MaterialTextures(const GlApi& gl, const Material& m, TextureFormat format,
-                     const FinSlices* fins);
+                     const FinSlices* fins, bool level_of_detail = false);
     ~MaterialTextures();
     MaterialTextures(MaterialTextures&& other) noexcept;
     MaterialTextures& operator=(MaterialTextures&& other) noexcept;
@@ -32,6 +35,10 @@ public:
     unsigned base_color() const { return base_color_; }  // GL_TEXTURE_2D, unit 2
     // texture_extent() of the material: what lvst_layers covers (the shaders' lvst_extent).
     const TexelRect& extent() const { return extent_; }
+    // Mip levels of lvst_layers (1 without level of detail) and the bytes its texels take
+    // on the GPU, every level counted.
+    int layer_levels() const { return layer_levels_; }
+    std::size_t layer_bytes() const { return layer_bytes_; }
     // Binds the three textures to the units of `bindings`.
     void bind(const Bindings& bindings = {}) const;
 
@@ -41,6 +48,8 @@ private:
     const GlFunctionTable* gl_ = nullptr;
     unsigned layers_ = 0, fin_slices_ = 0, base_color_ = 0;
     TexelRect extent_;
+    int layer_levels_ = 0;
+    std::size_t layer_bytes_ = 0;
 };
 
 }  // namespace lvst::gl

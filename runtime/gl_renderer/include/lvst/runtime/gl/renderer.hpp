@@ -48,6 +48,13 @@ struct RendererOptions {
     // (h_n - surface) above the mesh. Unset: mesh_surface_height() of the material (its
     // `surface_height`, else its bottom layer), so the volume stands on the mesh.
     std::optional<float> surface_height;
+    // Level of detail (LVST_LOD, docs/integration.md): lookups read coverage-preserving mip
+    // levels of the layers at the fragment's footprint, and where the offsets between the
+    // stack's layers are below `collapse_pixels` pixels the collapsed layer replaces the stack
+    // (0: never). Off: every lookup at level 0, every layer (aliases when minified).
+    bool level_of_detail = true;
+    float collapse_pixels = 1.f;
+    float lod_bias = 0.f;  // added to the mip level (negative: sharper, more aliasing)
     TextureFormat format = TextureFormat::Float;
     FinSliceOptions fin_slices;
     Bindings bindings;  // uniform buffer binding points and texture units
@@ -107,7 +114,7 @@ private:
     LvstObjectBlock object_;
     LvstMaterialBlock material_block_;
     bool material_block_stale_ = true;
-    std::map<std::tuple<int, bool, bool, bool>, unsigned> programs_;
+    std::map<std::tuple<int, bool, bool, bool, bool>, unsigned> programs_;
 };
 
 // Compiles and links a program from assembled vertex and fragment sources and points its
