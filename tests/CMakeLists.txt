@@ -31,6 +31,7 @@ lvst_add_test_suite(runtime
   LIBS lvst::runtime lvst::io nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 lvst_add_test_suite(fit
   SOURCES test_bad_input_cli.cpp test_dataset_layout.cpp test_dataset_store.cpp
+          test_fit_schedule.cpp test_ekf_step.cpp
           test_dataset_validation.cpp test_eval_baselines.cpp test_eval_cli.cpp
           test_empty_layers.cpp test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp
           test_fit_hard_cases.cpp
@@ -41,7 +42,7 @@ lvst_add_test_suite(fit
           test_capture_targets.cpp
           test_texel_fill.cpp
   LIBS lvst::fit lvst::groundtruth lvst::btf lvst::runtime lvst::io nlohmann_json::nlohmann_json
-       OpenImageIO::OpenImageIO)
+       OpenImageIO::OpenImageIO Eigen3::Eigen)
 lvst_add_test_suite(synth
   SOURCES test_cli_synth.cpp test_synthesize.cpp
   LIBS lvst::synth lvst::runtime lvst::io lvst::fit lvst::groundtruth lvst::btf)

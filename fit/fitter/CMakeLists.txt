@@ -4,6 +4,7 @@ add_library(lvst_fit
   src/baselines.cpp
   src/empty_layers.cpp
   src/evaluation.cpp
+  src/fit_schedule.cpp
   src/fitter.cpp
   src/texel_fill.cpp
   src/height_estimate.cpp

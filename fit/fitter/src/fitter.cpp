@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -22,6 +23,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <lvst/fit/evaluation.hpp>
+#include <lvst/fit/fit_schedule.hpp>
 #include <lvst/fit/fit_gradient.hpp>
 #include <lvst/fit/texel_fill.hpp>
 #include <lvst/io/parallel.hpp>
@@ -29,6 +31,10 @@
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
 #include <lvst/runtime/sampling.hpp>
+
+#include "ekf_step.hpp"
+#include "layer_context.hpp"
+#include "sample_stream.hpp"
 
 namespace lvst::fit {
 
@@ -79,274 +85,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// ---------------------------------------------------------------------------------------------
-// The stream of training samples: one random permutation, consumed in blocks that are decoded
-// to linear floats on demand and wrap around when exhausted. Every solve continues where the
-// previous one stopped, so successive solves see fresh samples.
-class SampleStream {
-public:
-    SampleStream(const btf::SampleSource& source, std::vector<std::size_t> train, std::uint64_t seed,
-                 const EvalOptions& eval, int threads)
-        : source_(source), order_(std::move(train)), eval_(eval), threads_(threads) {
-        std::mt19937_64 rng(seed ^ 0x9E3779B97F4A7C15ull);
-        for (std::size_t i = order_.size(); i > 1; --i)
-            std::swap(order_[i - 1], order_[static_cast<std::size_t>(rng() % i)]);
-        texels_ = static_cast<std::size_t>(source.width) * source.height;
-    }
+using detail::SampleStream;
 
-    struct Block {
-        std::vector<std::size_t> ids;
-        std::vector<RayGeometry> geometry;
-        std::vector<float> pixels;  // ids.size() images of texels*3 floats
-    };
-
-    // The next `count` samples of the stream.
-    const Block& next(std::size_t count) {
-        block_.ids.clear();
-        block_.geometry.clear();
-        for (std::size_t i = 0; i < count; ++i) {
-            const std::size_t k = order_[position_ % order_.size()];
-            ++position_;
-            block_.ids.push_back(k);
-            block_.geometry.push_back(make_ray_geometry(source_.directions[k], eval_));
-        }
-        used_ = std::max(used_, std::min(position_, order_.size()));
-        block_.pixels.resize(block_.ids.size() * texels_ * 3);
-        // A source that decodes faster in batches (UBO2014 factors) gets one batch per thread;
-        // others one sample at a time, so that slow files do not hold up a whole batch.
-        const std::size_t workers =
-            static_cast<std::size_t>(threads_ > 0 ? threads_ : default_thread_count());
-        const std::size_t grain =
-            source_.decode_batch ? (block_.ids.size() + workers - 1) / workers : 1;
-        parallel_for(block_.ids.size(), threads_, grain, [&](std::size_t b, std::size_t e) {
-            source_.decode_many(
-                std::span<const std::size_t>(block_.ids).subspan(b, e - b),
-                std::span<float>(block_.pixels).subspan(b * texels_ * 3, (e - b) * texels_ * 3));
-        });
-        return block_;
-    }
-    std::size_t size() const { return order_.size(); }
-    std::size_t used() const { return used_; }
-
-private:
-    const btf::SampleSource& source_;
-    std::vector<std::size_t> order_;
-    EvalOptions eval_;
-    int threads_;
-    std::size_t texels_ = 0;
-    std::size_t position_ = 0;
-    std::size_t used_ = 0;
-    Block block_;
-};
-
-// ---------------------------------------------------------------------------------------------
-// What one sample says about texel q of layer n, from the current model (docs/model.md,
-// Fitting):
-//   measured   Lo at the rectified pixel p the texel is looked at from (see FitLookup)
-//   above      sum_{m<n} Ll_m prod_{j<m} a_j    (contributions of the layers above)
-//   T          prod_{m<n} a_m                   (visibility of layer n, Eq. 7)
-//   below      Lo_{n+1} = sum_{m>n} Ll_m prod_{n<j<m} a_j   (Eq. 9)
-//   light      Li_n (Eq. 10; = Li without shadows)
-//   at_lookup  layer n's parameters where the ray meets it (bilinear, current planes)
-//   own_weight the bilinear weight texel q has in that lookup (1 when it lands on q exactly)
-struct LayerContext {
-    glm::vec3 measured{0.f}, above{0.f}, below{0.f};
-    float visibility = 1.f;
-    float light = 1.f;
-    float own_weight = 1.f;
-    TexelParams at_lookup;
-};
-
-class ContextBuilder {
-public:
-    ContextBuilder(const Material& m, const btf::SampleSource& source, int layer,
-                   const EvalOptions& eval, FitLookup lookup)
-        : m_(m),
-          source_(source),
-          layer_(layer),
-          eval_(eval),
-          lookup_(lookup),
-          terms_(m.layers.size()) {}
-
-    // A capture window's layers hold many more texels than any one sample sees (each sample
-    // sees exactly the window's worth of each layer), so most (texel, sample) pairs of a block
-    // fall outside the sample's image. With the nearest-pixel pairing of a non-tileable set the
-    // pixel of texel q is q - round(h_n t(wo)): these per-sample offsets, computed once per
-    // block, reject such pairs with two integer compares before any other work.
-    struct BlockOffsets {
-        bool active = false;
-        std::vector<glm::ivec2> shift;  // per sample of the block
-    };
-    BlockOffsets block_offsets(const std::vector<RayGeometry>& geometry) const {
-        BlockOffsets o;
-        o.active = lookup_ == FitLookup::NearestPixel && !source_.tileable;
-        if (!o.active) return o;
-        const float h = m_.layers[layer_].height;
-        for (const RayGeometry& g : geometry) {
-            const glm::vec2 s = h * g.view_shift;
-            o.shift.push_back({static_cast<int>(std::lround(s.x)), static_cast<int>(std::lround(s.y))});
-        }
-        return o;
-    }
-    glm::ivec2 texel_position(std::size_t texel) const {
-        const TexelRect& e = m_.layers[layer_].extent;
-        return {e.x + static_cast<int>(texel % static_cast<std::size_t>(e.width)),
-                e.y + static_cast<int>(texel / static_cast<std::size_t>(e.width))};
-    }
-    // False when sample s of the block certainly does not see the texel at q (true: it may).
-    bool may_see(const BlockOffsets& o, glm::ivec2 q, std::size_t s) const {
-        if (!o.active) return true;
-        const int px = q.x - o.shift[s].x, py = q.y - o.shift[s].y;
-        return static_cast<unsigned>(px) < static_cast<unsigned>(source_.width) &&
-               static_cast<unsigned>(py) < static_cast<unsigned>(source_.height);
-    }
-
-    // False when the sample cannot be used for this texel: a footprint outside a non-tileable
-    // set, a masked pixel, or a visibility below `min_visibility` (never divided by: such
-    // samples simply carry no weight). `need_below`: the layers below matter (a_n > 0).
-    bool build(std::size_t texel, std::size_t sample, const RayGeometry& g, const float* image,
-               bool need_below, float min_visibility, LayerContext& c) {
-        const int n = layer_;
-        const int w = source_.width, h = source_.height;
-        // The texel's position in window coordinates (its layer may hold texels beyond it).
-        const TexelRect& extent = m_.layers[n].extent;
-        const int qx = extent.x + static_cast<int>(texel % static_cast<std::size_t>(extent.width));
-        const int qy = extent.y + static_cast<int>(texel / static_cast<std::size_t>(extent.width));
-        const glm::vec2 q{static_cast<float>(qx), static_cast<float>(qy)};
-        const glm::vec2 shift = m_.layers[n].height * g.view_shift;
-        glm::vec2 p;
-        if (lookup_ == FitLookup::NearestPixel) {
-            // The whole pixel grid moves by the same rounded shift, so every texel is paired
-            // with the pixel whose ray meets layer n nearest to it (own weight >= 1/4, and
-            // the largest of the lookup's four).
-            int px = qx - static_cast<int>(std::lround(shift.x));
-            int py = qy - static_cast<int>(std::lround(shift.y));
-            if (source_.tileable) {
-                px = wrap_index(px, w);
-                py = wrap_index(py, h);
-            } else if (px < 0 || py < 0 || px >= w || py >= h) {
-                return false;
-            }
-            const std::size_t i = static_cast<std::size_t>(py) * w + px;
-            if (!source_.masks.empty() && !source_.masks[sample][i]) return false;
-            c.measured = {image[i * 3], image[i * 3 + 1], image[i * 3 + 2]};
-            p = {static_cast<float>(px), static_cast<float>(py)};
-        } else {
-            p = q - shift;
-            const BilinearFootprint f = bilinear_footprint(w, h, source_.tileable, p);
-            if (!f.valid) return false;
-            if (!source_.masks.empty()) {
-                const ValidityMask& mask = source_.masks[sample];
-                const bool x1 = f.fx > 0.f, y1 = f.fy > 0.f;  // the +1 neighbours carry weight
-                if (!mask[f.i00] || (x1 && !mask[f.i10]) || (y1 && !mask[f.i01]) ||
-                    (x1 && y1 && !mask[f.i11]))
-                    return false;
-            }
-            c.measured = lookup_ == FitLookup::CatmullRom ? sample_catmull_rom(image, p)
-                                                          : sample_bilinear(image, f);
-        }
-
-        // Only layer n, those above it and, when they matter, those below it down to where
-        // the view ray stops: the sums below read nothing else.
-        // A ray that reaches layer n with a visibility below min_visibility is dropped before
-        // the layers from n on are evaluated.
-        evaluate_ray(m_, g, eval_, p, terms_, TermsNeeded{n, need_below, min_visibility});
-        c.visibility = terms_[n].view_transmittance;
-        if (c.visibility < min_visibility) return false;
-        c.above = glm::vec3{0.f};
-        for (int j = 0; j < n; ++j) {
-            const LayerTerms& t = terms_[j];
-            if (t.view_transmittance > 0.f) {
-                if (!t.valid) return false;
-                c.above += t.reflected * t.view_transmittance;
-            }
-        }
-        c.light = terms_[n].light_reaching;
-        // Where the ray meets layer n, and texel q's share of that bilinear lookup.
-        const glm::vec2 at = terms_[n].position;
-        glm::vec2 d = at - q;
-        if (m_.tileable) {
-            d.x -= float(m_.width) * std::round(d.x / float(m_.width));
-            d.y -= float(m_.height) * std::round(d.y / float(m_.height));
-        }
-        c.own_weight =
-            (1.f - std::fmin(1.f, std::abs(d.x))) * (1.f - std::fmin(1.f, std::abs(d.y)));
-        if (c.own_weight <= 0.f) return false;
-        c.at_lookup = sample_layer(m_.layers[n], m_.brdf,
-                                   bilinear_footprint(extent, m_.tileable, at));
-        c.below = glm::vec3{0.f};
-        if (need_below) {
-            float through = 1.f;  // prod_{n<j<m} a_j
-            for (int j = n + 1; j < m_.layer_count() && through > 0.f; ++j) {
-                const LayerTerms& t = terms_[j];
-                if (!t.valid) return false;
-                c.below += t.reflected * through;
-                through *= t.view_attenuation;
-            }
-        }
-        return true;
-    }
-
-private:
-    // The same nested lerps as the runtime's sample_plane(), on interleaved RGB.
-    static glm::vec3 sample_bilinear(const float* image, const BilinearFootprint& f) {
-        glm::vec3 v;
-        for (int ch = 0; ch < 3; ++ch) {
-            const float v00 = image[f.i00 * 3 + ch], v10 = image[f.i10 * 3 + ch];
-            const float v01 = image[f.i01 * 3 + ch], v11 = image[f.i11 * 3 + ch];
-            const float top = v00 + f.fx * (v10 - v00);
-            const float bottom = v01 + f.fx * (v11 - v01);
-            v[ch] = top + f.fy * (bottom - top);
-        }
-        return v;
-    }
-
-    // Catmull-Rom (cubic convolution, a = -1/2) reconstruction of the measured image at p.
-    // Each pixel of a sample is itself a ray through the (bilinearly sampled) layers, so a
-    // bilinear lookup of the image between pixels blurs by up to a [1/4 1/2 1/4] tent at half
-    // pixel shifts; the cubic keeps the fitted texture sharp. Taps beyond a non-tileable
-    // border are clamped (the footprint's validity is decided by the inner 2x2, as in
-    // docs/model.md, Sampling).
-    glm::vec3 sample_catmull_rom(const float* image, glm::vec2 p) const {
-        const int w = source_.width, h = source_.height;
-        const float fx0 = std::floor(p.x), fy0 = std::floor(p.y);
-        const float tx = p.x - fx0, ty = p.y - fy0;
-        auto weights = [](float t, float out[4]) {
-            const float t2 = t * t, t3 = t2 * t;
-            out[0] = 0.5f * (-t3 + 2.f * t2 - t);
-            out[1] = 0.5f * (3.f * t3 - 5.f * t2 + 2.f);
-            out[2] = 0.5f * (-3.f * t3 + 4.f * t2 + t);
-            out[3] = 0.5f * (t3 - t2);
-        };
-        float wx[4], wy[4];
-        weights(tx, wx);
-        weights(ty, wy);
-        int xs[4], ys[4];
-        for (int i = 0; i < 4; ++i) {
-            const int x = static_cast<int>(fx0) - 1 + i, y = static_cast<int>(fy0) - 1 + i;
-            xs[i] = source_.tileable ? wrap_index(x, w) : std::clamp(x, 0, w - 1);
-            ys[i] = source_.tileable ? wrap_index(y, h) : std::clamp(y, 0, h - 1);
-        }
-        glm::vec3 v{0.f};
-        for (int j = 0; j < 4; ++j) {
-            glm::vec3 row{0.f};
-            const std::size_t base = static_cast<std::size_t>(ys[j]) * w;
-            for (int i = 0; i < 4; ++i) {
-                const float* px = image + (base + xs[i]) * 3;
-                row += wx[i] * glm::vec3{px[0], px[1], px[2]};
-            }
-            v += wy[j] * row;
-        }
-        return v;
-    }
-
-    const Material& m_;
-    const btf::SampleSource& source_;
-    int layer_;
-    EvalOptions eval_;
-    FitLookup lookup_;
-    std::vector<LayerTerms> terms_;
-};
+using detail::ContextBuilder;
+using detail::LayerContext;
 
 // ---------------------------------------------------------------------------------------------
 // Per-texel solver state, structure of arrays over texels. The parameters themselves live in
@@ -447,90 +189,70 @@ public:
     FitResult run() {
         const auto start = Clock::now();
         const int layers = m_.layer_count();
-        const std::size_t solve = options_.max_samples;
-        const std::size_t lls = options_.attenuation_samples;
-        // Planned work in samples drawn, for the overall progress and ETA: the first sweep
-        // solves each upper layer twice plus Eq. 13, later sweeps once (twice plus Eq. 13
-        // when the attenuation is not joint), then Eq. 14.
-        const bool warm = options_.initial != nullptr;
-        const double upper = double(layers - 1);
-        const double first_sweep = double(solve) + upper * double(2 * solve + lls);
-        const double later = options_.joint_attenuation && !options_.opaque_every_sweep
-                                 ? double(layers) * double(solve)
-                                 : first_sweep;
-        planned_ = (options_.sweeps > 0 ? (warm ? later : first_sweep) : 0.0) +
-                   double(std::max(0, options_.sweeps - 1)) * later +
-                   (options_.shadowed_refit && options_.shadowed_from_sweep > options_.sweeps
-                        ? double(layers) * double(solve)
-                        : 0.0) +
-                   upper * double(lls);
+        // The schedule is data (fit_schedule.hpp): the progress total is what it draws.
+        const std::vector<FitStep> plan = plan_fit(options_, layers);
+        planned_ = planned_samples(plan);
         if (progress_) progress_->begin("fit", planned_);
 
-        bool shadowed = false;
-        for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
-            // The paper fits without shadows; once a first sweep has placed the attenuation,
-            // later sweeps may fit under the shadows it casts (FitOptions::shadowed_from_sweep).
-            shadowed = sweep + 1 >= options_.shadowed_from_sweep;
-            sweep_ = sweep;
-            // A Lafortune fit places its layers with the lobe off first: an opaque layer's
-            // lobe would otherwise absorb what the layers below send in a sweep that cannot
-            // take it back.
-            const bool diffuse_sweep = sweep == 0 && options_.lafortune_diffuse_first &&
-                                       options_.brdf == BrdfModel::Lafortune && !options_.initial;
-            for (int n = layers - 1; n >= 0; --n) {
-                std::string line = "sweep " + std::to_string(sweep + 1) +
-                                   (shadowed ? " (shadows)" : "") + ", layer " +
-                                   std::to_string(n + 1) + "/" + std::to_string(layers) + " (h " +
-                                   format(m_.layers[n].height, 2) + "):";
-                if (n == layers - 1) {
-                    const SolveStats s = solve_brdf(n, shadowed, sweep == 0 && !options_.initial,
-                                                    false, false, diffuse_sweep);
-                    line += " brdf " + describe(s);
-                } else {
-                    // Eq. 13: first make the layer opaque and fit its radiance (opaque in the
-                    // residual only: the shadows it casts keep its previous attenuation, or the
-                    // layers below would go dark and Eq. 13 would have nothing to blend)...
-                    const bool first = sweep == 0 && !options_.initial;
-                    const bool reopaque = first || options_.opaque_every_sweep;
-                    const bool joint = !first && options_.joint_attenuation;
-                    SolveStats s0;
-                    if (reopaque) s0 = solve_brdf(n, shadowed, first, true, false, diffuse_sweep);
-                    // ...then blend it against what the layers below send.
-                    double mean_a = -1.0;
-                    if (!joint) mean_a = solve_attenuation(n, shadowed);
-                    // The radiance fitted while opaque is then refitted with a_n fixed, which
-                    // makes Eq. 13's alpha1 redundant (or, once Eq. 13 has placed a_n, jointly
-                    // with it).
-                    const SolveStats s1 =
-                        solve_brdf(n, shadowed, false, false, joint, diffuse_sweep);
-                    if (joint) {
-                        const auto a = m_.layers[n].plane(Channel::A);
-                        mean_a = std::accumulate(a.begin(), a.end(), 0.0) /
-                                 double(std::max<std::size_t>(a.size(), 1));
+        // One note per layer and sweep, gathered over the layer's steps.
+        std::string line;
+        std::optional<SolveStats> opaque_stats;
+        double mean_a = -1.0;
+        for (std::size_t i = 0; i < plan.size(); ++i) {
+            const FitStep& step = plan[i];
+            sweep_ = step.sweep;
+            const bool in_sweep = step.sweep < options_.sweeps;
+            const int n = step.layer;
+            switch (step.kind) {
+                case FitStepKind::Brdf: {
+                    const SolveStats s = solve_brdf(n, step.shadowed, step.initialise,
+                                                    step.opaque, step.joint, step.diffuse_only);
+                    if (!in_sweep) {
+                        note("shadows, layer " + std::to_string(n + 1) + "/" +
+                             std::to_string(layers) + ": brdf " + describe(s));
+                    } else if (step.opaque) {
+                        opaque_stats = s;
+                    } else if (n == layers - 1) {
+                        line = sweep_heading(step, layers) + " brdf " + describe(s);
+                    } else {
+                        if (step.joint) {
+                            const auto a = m_.layers[n].plane(Channel::A);
+                            mean_a = std::accumulate(a.begin(), a.end(), 0.0) /
+                                     double(std::max<std::size_t>(a.size(), 1));
+                        }
+                        line = sweep_heading(step, layers) +
+                               (opaque_stats ? " opaque " + describe(*opaque_stats)
+                                             : std::string(step.joint ? " joint a"
+                                                                      : " current Ll")) +
+                               ", mean a " + format(mean_a, 3) + ", brdf " + describe(s);
                     }
-                    line += (reopaque ? " opaque " + describe(s0)
-                                      : std::string(joint ? " joint a" : " current Ll")) +
-                            ", mean a " + format(mean_a, 3) + ", brdf " + describe(s1);
+                    break;
                 }
+                case FitStepKind::Attenuation:
+                    mean_a = solve_attenuation(n, step.shadowed);
+                    break;
+                case FitStepKind::PhaseWeight:
+                    m_.phase_weight = static_cast<float>(solve_phase_weight());
+                    note("sweep " + std::to_string(step.sweep + 1) + ": phase weight " +
+                         format(m_.phase_weight, 3));
+                    break;
+                case FitStepKind::DiffuseRadiance:
+                    solve_diffuse_radiance(n);
+                    break;
+                case FitStepKind::FillTexels:
+                    if (!m_.tileable) fill_rarely_seen_texels();
+                    break;
+            }
+            // A layer's note once its last step in the sweep has run.
+            const bool layer_done = i + 1 == plan.size() || plan[i + 1].layer != n ||
+                                    plan[i + 1].sweep != step.sweep;
+            if (in_sweep && n >= 0 && layer_done && !line.empty()) {
                 note(line);
-            }
-            if (options_.fit_phase_weight) {
-                m_.phase_weight = static_cast<float>(solve_phase_weight());
-                note("sweep " + std::to_string(sweep + 1) + ": phase weight " +
-                     format(m_.phase_weight, 3));
+                line.clear();
+                opaque_stats.reset();
+                mean_a = -1.0;
             }
         }
-        sweep_ = options_.sweeps;
-        if (options_.shadowed_refit && !shadowed) {
-            for (int n = layers - 1; n >= 0; --n) {
-                const SolveStats s = solve_brdf(n, true, false, false);
-                note("shadows, layer " + std::to_string(n + 1) + "/" + std::to_string(layers) +
-                     ": brdf " + describe(s));
-            }
-        }
-        // Eq. 14, top down, so that every layer sees the final Ld of the layers above it.
-        for (int n = 1; n < layers; ++n) solve_diffuse_radiance(n);
-        if (!m_.tileable) fill_rarely_seen_texels();
         if (progress_) progress_->update(planned_);
 
         FitResult result;
@@ -552,6 +274,11 @@ private:
         return std::to_string(s.drawn) + " samples, " +
                format(100.0 * double(s.converged) / double(std::max<std::size_t>(s.texels, 1)), 1) +
                "% converged";
+    }
+    std::string sweep_heading(const FitStep& step, int layers) const {
+        return "sweep " + std::to_string(step.sweep + 1) + (step.shadowed ? " (shadows)" : "") +
+               ", layer " + std::to_string(step.layer + 1) + "/" + std::to_string(layers) +
+               " (h " + format(m_.layers[step.layer].height, 2) + "):";
     }
     void note(const std::string& line) {
         if (progress_) progress_->note(line);
@@ -735,7 +462,7 @@ private:
                             // Forgetting (Eq. 11), moved smoothly from l0 towards 1.
                             const double lambda =
                                 1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
-                            P /= lambda;
+                            ekf::forget(P, lambda);
                             const double scale = double(c.visibility) * double(wq);
                             // The texel shares this residual with the neighbours in its lookup,
                             // which all correct it at once. Counting the curvature as if the whole
@@ -749,19 +476,14 @@ private:
                                 if constexpr (JointA) gv[NB] = scale * da * c.below[ch];
                                 const double r = double(c.visibility) * (ll[ch] + a * c.below[ch]) +
                                                  c.above[ch] - c.measured[ch];
-                                // Sherman-Morrison: (C + h h^T)^-1 = P - (P h)(P h)^T / (1 + h^T P
-                                // h).
                                 const Vec h = gv * curvature;
-                                const Vec ph = P * h;
-                                const double denom = 1.0 + h.dot(ph);
-                                P.noalias() -= (ph / denom) * ph.transpose();
+                                ekf::add_curvature(P, h);
                                 gsum += gv * r;
                             }
                             ++local_updates;
                             if (++st.count[t] % every == 0) {
                                 // Eq. 12: one Gauss-Newton step from the batch's gradient.
-                                const Vec step = P * gsum;
-                                gsum.setZero();
+                                const Vec step = ekf::gauss_newton_step(P, gsum);
                                 if (!step.allFinite()) {
                                     // Numerical breakdown: restart this texel's curvature.
                                     P.setZero();
@@ -784,7 +506,7 @@ private:
                                 clamp_params(model, full);
                                 std::copy(full, full + NB, theta);
                                 if constexpr (JointA) theta[NB] = std::clamp(theta[NB], 0.f, 1.f);
-                                P = 0.5 * (P + P.transpose()).eval();  // keep symmetric in rounding
+                                ekf::symmetrize(P);
                                 st.quiet[t] = largest < options_.tolerance
                                                   ? static_cast<std::uint16_t>(st.quiet[t] + 1)
                                                   : std::uint16_t{0};

@@ -1,0 +1,120 @@
+#include <lvst/fit/fit_schedule.hpp>
+
+namespace lvst::fit {
+
+std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
+    std::vector<FitStep> steps;
+    const bool warm = o.initial != nullptr;
+    const std::size_t solve = o.max_samples;
+    const std::size_t blend = o.attenuation_samples;
+    bool shadowed = false;
+    for (int sweep = 0; sweep < o.sweeps; ++sweep) {
+        // The paper fits without shadows; once a first sweep has placed the attenuation, later
+        // sweeps may fit under the shadows it casts (FitOptions::shadowed_from_sweep).
+        shadowed = sweep + 1 >= o.shadowed_from_sweep;
+        const bool first = sweep == 0 && !warm;
+        // A Lafortune fit places its layers with the lobe off first: an opaque layer's lobe
+        // would otherwise absorb what the layers below send in a sweep that cannot take it back.
+        const bool diffuse_only =
+            sweep == 0 && o.lafortune_diffuse_first && o.brdf == BrdfModel::Lafortune && !warm;
+        const auto brdf = [&](int n) {
+            FitStep s;
+            s.kind = FitStepKind::Brdf;
+            s.sweep = sweep;
+            s.layer = n;
+            s.shadowed = shadowed;
+            s.diffuse_only = diffuse_only;
+            s.samples = solve;
+            return s;
+        };
+        for (int n = layers - 1; n >= 0; --n) {
+            if (n == layers - 1) {
+                FitStep s = brdf(n);
+                s.initialise = first;
+                steps.push_back(s);
+                continue;
+            }
+            // Eq. 13: first make the layer opaque and fit its radiance (opaque in the residual
+            // only: the shadows it casts keep its previous attenuation, or the layers below
+            // would go dark and Eq. 13 would have nothing to blend)...
+            const bool reopaque = first || o.opaque_every_sweep;
+            const bool joint = !first && o.joint_attenuation;
+            if (reopaque) {
+                FitStep s = brdf(n);
+                s.initialise = first;
+                s.opaque = true;
+                steps.push_back(s);
+            }
+            // ...then blend it against what the layers below send...
+            if (!joint) {
+                FitStep s;
+                s.kind = FitStepKind::Attenuation;
+                s.sweep = sweep;
+                s.layer = n;
+                s.shadowed = shadowed;
+                s.samples = blend;
+                steps.push_back(s);
+            }
+            // ...and refit the radiance with a_n fixed, which makes Eq. 13's alpha1 redundant
+            // (or, once Eq. 13 has placed a_n, jointly with it).
+            FitStep s = brdf(n);
+            s.joint = joint;
+            steps.push_back(s);
+        }
+        if (o.fit_phase_weight) {
+            FitStep s;
+            s.kind = FitStepKind::PhaseWeight;
+            s.sweep = sweep;
+            s.shadowed = true;
+            s.samples = blend;
+            steps.push_back(s);
+        }
+    }
+    if (o.shadowed_refit && !shadowed) {
+        for (int n = layers - 1; n >= 0; --n) {
+            FitStep s;
+            s.kind = FitStepKind::Brdf;
+            s.sweep = o.sweeps;
+            s.layer = n;
+            s.shadowed = true;
+            s.samples = solve;
+            steps.push_back(s);
+        }
+    }
+    // Eq. 14, top down, so that every layer sees the final Ld of the layers above it.
+    for (int n = 1; n < layers; ++n) {
+        FitStep s;
+        s.kind = FitStepKind::DiffuseRadiance;
+        s.sweep = o.sweeps;
+        s.layer = n;
+        s.shadowed = true;
+        s.samples = blend;
+        steps.push_back(s);
+    }
+    // A tile has no texels beyond its views: the fitter skips this step for one (the sample
+    // source says whether it tiles, the options do not).
+    FitStep fill;
+    fill.kind = FitStepKind::FillTexels;
+    fill.sweep = o.sweeps;
+    steps.push_back(fill);
+    return steps;
+}
+
+double planned_samples(const std::vector<FitStep>& steps) {
+    double total = 0.0;
+    for (const FitStep& s : steps) total += double(s.samples);
+    return total;
+}
+
+std::string fit_step_name(FitStepKind kind) {
+    switch (kind) {
+        case FitStepKind::Brdf: return "brdf";
+        case FitStepKind::Attenuation: return "attenuation";
+        case FitStepKind::PhaseWeight: return "phase weight";
+        case FitStepKind::DiffuseRadiance: return "diffuse radiance";
+        case FitStepKind::FillTexels: return "fill";
+    }
+    return "?";
+}
+
+}  // namespace lvst::fit
