@@ -205,8 +205,7 @@ public:
             const int n = step.layer;
             switch (step.kind) {
                 case FitStepKind::Brdf: {
-                    const SolveStats s = solve_brdf(n, step.shadowed, step.initialise,
-                                                    step.opaque, step.joint, step.diffuse_only);
+                    const SolveStats s = solve_brdf(step);
                     if (!in_sweep) {
                         note("shadows, layer " + std::to_string(n + 1) + "/" +
                              std::to_string(layers) + ": brdf " + describe(s));
@@ -289,24 +288,24 @@ private:
     }
 
     // ---- Eq. 11-12: incremental Gauss-Newton / EKF over the sample stream -------------------
-    // `joint`: the attenuation joins the EKF's vector (after Eq. 13 has placed it).
-    // `diffuse_part`: only Kd and N are solved (the Lafortune lobe stays as it is).
-    SolveStats solve_brdf(int n, bool shadows, bool initialise, bool opaque, bool joint = false,
-                          bool diffuse_part = false) {
+    // The step says which layer, under shadows or not, from the prior or the current estimate,
+    // opaque or not, with the attenuation in the EKF's vector (`joint`) or not, and whether a
+    // Lafortune lobe stays as it is (`diffuse_only`: Kd and N alone).
+    SolveStats solve_brdf(const FitStep& step) {
         // Once a layer has been through a sweep its estimate is close: a tighter prior keeps
         // the first steps of a new solve from throwing it away.
         prior_scale_ = sweep_ > 0 || options_.initial ? options_.warm_prior_scale : 1.0;
-        if (options_.brdf == BrdfModel::Lafortune && !diffuse_part)
-            return joint
-                       ? solve_brdf_impl<kLafortuneParamCount, true>(n, shadows, initialise, opaque)
-                       : solve_brdf_impl<kLafortuneParamCount, false>(n, shadows, initialise,
-                                                                      opaque);
-        return joint ? solve_brdf_impl<kDiffuseParamCount, true>(n, shadows, initialise, opaque)
-                     : solve_brdf_impl<kDiffuseParamCount, false>(n, shadows, initialise, opaque);
+        if (options_.brdf == BrdfModel::Lafortune && !step.diffuse_only)
+            return step.joint ? solve_brdf_impl<kLafortuneParamCount, true>(step)
+                              : solve_brdf_impl<kLafortuneParamCount, false>(step);
+        return step.joint ? solve_brdf_impl<kDiffuseParamCount, true>(step)
+                          : solve_brdf_impl<kDiffuseParamCount, false>(step);
     }
 
     template <int NB, bool JointA>
-    SolveStats solve_brdf_impl(int n, bool shadows, bool initialise, bool opaque) {
+    SolveStats solve_brdf_impl(const FitStep& solve) {
+        const int n = solve.layer;
+        const bool shadows = solve.shadowed, initialise = solve.initialise, opaque = solve.opaque;
         constexpr int NP = NB + (JointA ? 1 : 0);  // BRDF and normal, then a when joint
         using Mat = Eigen::Matrix<double, NP, NP>;
         using Vec = Eigen::Matrix<double, NP, 1>;
