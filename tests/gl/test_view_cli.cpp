@@ -186,6 +186,8 @@ TEST_CASE("lvst view's keys switch the mode, fins and tiling, and each changes t
     const Picture fins = view_screenshot("key_fins", "--keys f --camera 90,-90,3", 2, &log);
     CHECK(log.find("parallax layers + fins") != std::string::npos);
     const Picture no_fins = view_screenshot("no_fins", "--camera 90,-90,3", 2);
+    view_screenshot("key_lod", "--keys d", 2, &log);
+    CHECK(log.find("2 frames, parallax layers, shadows, no level of detail") != std::string::npos);
     // M cycles plane, sphere, cylinder, torus from the --mesh one (the sphere).
     const Picture torus = view_screenshot("key_mesh", "--keys m,m", 3, &log);
     CHECK(log.find("3 frames, parallax layers, shadows | 2 diffuse layers | tiles 8x2 (scale 1) | "

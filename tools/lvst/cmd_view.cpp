@@ -40,6 +40,7 @@ struct ViewArgs {
     float ambient = 0.3f;
     bool fins = false;
     bool no_shadows = false;
+    bool no_lod = false;
     int frames = 0;
 };
 
@@ -101,6 +102,7 @@ void run_view(const ViewArgs& a) {
     vo.max_frames = a.frames;
     vo.renderer.fins = a.fins;
     vo.renderer.shadows = !a.no_shadows;
+    vo.renderer.level_of_detail = !a.no_lod;
     if (a.mode == "parallax") {
         vo.renderer.mode = DrawMode::Parallax;
     } else if (a.mode == "shells") {
@@ -198,6 +200,9 @@ LVST_COMMAND(80, [](CLI::App& app) {
         ->capture_default_str();
     sub->add_flag("--fins", args->fins, "add fins at silhouettes");
     sub->add_flag("--no-shadows", args->no_shadows, "no shadows from the layers above");
+    sub->add_flag("--no-lod", args->no_lod,
+                  "start without level of detail (key D toggles it): every lookup at full "
+                  "resolution, every layer");
     sub->add_option("--light", args->light, "light direction THETA,PHI in degrees (world frame)")
         ->capture_default_str();
     sub->add_option("--camera", args->camera,

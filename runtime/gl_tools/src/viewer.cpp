@@ -246,6 +246,7 @@ std::string describe(const ViewState& s, const Material& material) {
     }
     if (o.fins) text += " + fins";
     if (o.mode != DrawMode::Diffuse) text += o.shadows ? ", shadows" : ", no shadows";
+    if (o.mode != DrawMode::Diffuse && !o.level_of_detail) text += ", no level of detail";
     text += " | ";
     text += std::to_string(material.layer_count());
     text += material.brdf == BrdfModel::Lafortune ? " Lafortune" : " diffuse";
@@ -281,6 +282,9 @@ void apply(ViewState& s, ViewerAction action, GLFWwindow* window) {
             break;
         case ViewerAction::ToggleShadows:
             o.shadows = !o.shadows;
+            break;
+        case ViewerAction::ToggleLevelOfDetail:
+            o.level_of_detail = !o.level_of_detail;
             break;
         default:
             options_changed = false;
@@ -430,6 +434,8 @@ const std::vector<ViewerKeyBinding>& viewer_key_bindings() {
         {ViewerAction::Diffuse, "3", "3", "plain diffuse texture (the baseline)"},
         {ViewerAction::ToggleFins, "f", "F", "fins on/off"},
         {ViewerAction::ToggleShadows, "s", "S", "shadows from the layers above on/off"},
+        {ViewerAction::ToggleLevelOfDetail, "d", "D",
+         "level of detail on/off (off: minified layers alias)"},
         {ViewerAction::MoreTiles, "+", "+ or =", "more repeats of the material (x1.41)"},
         {ViewerAction::FewerTiles, "-", "-", "fewer repeats of the material (/1.41)"},
         {ViewerAction::NextMesh, "m", "M", "next mesh"},

@@ -23,6 +23,7 @@ enum class ViewerAction {
     Diffuse,        // draw the plain diffuse texture (the baseline)
     ToggleFins,     // fins at silhouettes on/off
     ToggleShadows,  // shadows from the layers above on/off
+    ToggleLevelOfDetail,  // level of detail (mip levels, the collapsed layer) on/off
     MoreTiles,      // more repeats of the material over the mesh (x sqrt 2)
     FewerTiles,     // fewer repeats (/ sqrt 2)
     NextMesh,       // the next mesh of the list given to run_viewer
