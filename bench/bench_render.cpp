@@ -31,6 +31,7 @@
 #include <vector>
 
 #include <glm/trigonometric.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <lvst/gl_tools/gl_call_counter.hpp>
 #include <lvst/gl_tools/gl_loader.hpp>
@@ -103,8 +104,8 @@ std::pair<double, std::size_t> covered_psnr(const std::vector<float>& image,
         // Inside the silhouette only: edge pixels measure the mesh's own aliasing.
         if (image[i + 3] > 1e-3f || reference[i + 3] > 1e-3f) continue;
         for (int c = 0; c < 3; ++c) {
-            const double d = double(linear_to_srgb8(image[i + c])) -
-                             double(linear_to_srgb8(reference[i + c]));
+            const double d =
+                double(linear_to_srgb8(image[i + c])) - double(linear_to_srgb8(reference[i + c]));
             sum += d * d;
         }
         ++n;
@@ -113,16 +114,14 @@ std::pair<double, std::size_t> covered_psnr(const std::vector<float>& image,
     return {mse > 0.0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0, n};
 }
 
-// The box average of a (w s) x (h s) RGBA image down to w x h.
-std::vector<float> box_down(const std::vector<float>& big, int w, int h, int s) {
-    std::vector<float> out(std::size_t(w) * std::size_t(h) * 4, 0.f);
-    const float inv = 1.f / float(s * s);
-    for (int y = 0; y < h * s; ++y)
-        for (int x = 0; x < w * s; ++x)
-            for (int c = 0; c < 4; ++c)
-                out[(std::size_t(y / s) * std::size_t(w) + std::size_t(x / s)) * 4 + c] +=
-                    inv * big[(std::size_t(y) * std::size_t(w * s) + std::size_t(x)) * 4 + c];
-    return out;
+// The box average of a (w s) x (h s) RGBA image down to w x h (OpenCV's area resampling is
+// exactly that for a whole factor).
+std::vector<float> box_down(std::vector<float> big, int w, int h, int s) {
+    const cv::Mat source(h * s, w * s, CV_32FC4, big.data());
+    cv::Mat small;
+    cv::resize(source, small, cv::Size(w, h), 0.0, 0.0, cv::INTER_AREA);
+    const float* p = small.ptr<float>();
+    return std::vector<float>(p, p + std::size_t(w) * std::size_t(h) * 4);
 }
 
 double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Framebuffer& fb,
@@ -175,8 +174,8 @@ Camera camera_at(const MeshData& mesh, float d, int width, int height) {
 // frame's fixed cost dominates. `same_size` keeps the camera and multiplies the texture
 // coordinates by d instead: every pixel sees d x d times the texels, so the frame time is the
 // cost of shading them at that distance.
-int bench_distances(const GlApi& gl, const MeshData& mesh, const Material& m, int width,
-                    int height, int frames, int rounds, const std::vector<float>& distances,
+int bench_distances(const GlApi& gl, const MeshData& mesh, const Material& m, int width, int height,
+                    int frames, int rounds, const std::vector<float>& distances,
                     float collapse_pixels, bool same_size) {
     constexpr int kSuper = 4;
     Framebuffer fb(gl, width, height);
@@ -197,9 +196,8 @@ int bench_distances(const GlApi& gl, const MeshData& mesh, const Material& m, in
                 collapse_pixels,
                 same_size ? "the mesh kept at its size, its texture coordinates times the distance"
                           : "the camera moved back");
-    std::printf("%-9s %8s %10s %10s %10s %8s %8s %8s %10s %10s\n", "distance", "pixels",
-                "full ms", "LOD ms", "mips ms", "LOD/full", "full dB", "LOD dB", "mips dB",
-                "LOD vs full");
+    std::printf("%-9s %8s %10s %10s %10s %8s %8s %8s %10s %10s\n", "distance", "pixels", "full ms",
+                "LOD ms", "mips ms", "LOD/full", "full dB", "LOD dB", "mips dB", "LOD vs full");
     for (const float d : distances) {
         MeshData scaled = mesh;
         if (same_size)
@@ -231,15 +229,15 @@ int bench_distances(const GlApi& gl, const MeshData& mesh, const Material& m, in
         };
         const auto [e_full, covered] = covered_psnr(plain, reference);
         std::printf("%-9.0f %8zu %10.2f %10.2f %10.2f %8.2f %8.2f %8.2f %10.2f %10.2f\n", d,
-                    covered, median(t_full), median(t_lod), median(t_mips), median(ratio),
-                    e_full, covered_psnr(with_lod, reference).first,
-                    covered_psnr(with_mips, reference).first,
-                    covered_psnr(with_lod, plain).first);
+                    covered, median(t_full), median(t_lod), median(t_mips), median(ratio), e_full,
+                    covered_psnr(with_lod, reference).first,
+                    covered_psnr(with_mips, reference).first, covered_psnr(with_lod, plain).first);
     }
-    std::printf("dB: 8-bit sRGB PSNR over the pixels inside the silhouette against the full evaluation "
-                "supersampled %dx%d; 'LOD vs full': against the full evaluation at 1 sample; "
-                "mips: level of detail without the collapsed layer\n",
-                kSuper, kSuper);
+    std::printf(
+        "dB: 8-bit sRGB PSNR over the pixels inside the silhouette against the full evaluation "
+        "supersampled %dx%d; 'LOD vs full': against the full evaluation at 1 sample; "
+        "mips: level of detail without the collapsed layer\n",
+        kSuper, kSuper);
     return 0;
 }
 
@@ -383,12 +381,12 @@ int main(int argc, char** argv) {
         constexpr int kCounted = 10;
         for (int i = 0; i < kCounted; ++i) r.draw(cam, light);
         const GlCallCounts counts = gl_call_counts();
-        std::printf("%-10s per draw: %.1f C++ allocations, %.1f GL objects created, %.1f storage "
-                    "(re)specified, %.1f block updates\n",
-                    std::string(brdf_model_name(brdf)).c_str(),
-                    double(g_allocations - before) / kCounted,
-                    double(counts.creations) / kCounted, double(counts.storage) / kCounted,
-                    double(counts.updates) / kCounted);
+        std::printf(
+            "%-10s per draw: %.1f C++ allocations, %.1f GL objects created, %.1f storage "
+            "(re)specified, %.1f block updates\n",
+            std::string(brdf_model_name(brdf)).c_str(), double(g_allocations - before) / kCounted,
+            double(counts.creations) / kCounted, double(counts.storage) / kCounted,
+            double(counts.updates) / kCounted);
     }
     return 0;
 }

@@ -53,7 +53,7 @@ if(TARGET lvst::gl_tools)
             test_render_matches_cpu.cpp test_renderer_resources.cpp test_shader_library.cpp
             test_view_cli.cpp
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
-         lvst::groundtruth lvst::btf)
+         lvst::groundtruth lvst::btf ${OpenCV_LIBS})
 endif()
 # The fuzz targets' seed checks and saved crash inputs, replayed without libFuzzer.
 add_subdirectory(fuzz)

@@ -23,9 +23,10 @@ Vec random_vec(std::mt19937& rng) {
 }
 }  // namespace
 
-TEST_CASE("rank-one updates of P equal the inverse of the gathered information, forgetting "
-          "included",
-          "[fit][ekf]") {
+TEST_CASE(
+    "rank-one updates of P equal the inverse of the gathered information, forgetting "
+    "included",
+    "[fit][ekf]") {
     std::mt19937 rng(3);
     Mat C = Mat::Identity() * 4.0;  // the prior's information
     std::vector<double> storage(36);

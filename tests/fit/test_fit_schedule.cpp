@@ -36,12 +36,16 @@ std::string describe(const std::vector<FitStep>& steps) {
                 out += 'A';
                 out += std::to_string(s.layer);
                 break;
-            case FitStepKind::PhaseWeight: out += 'P'; break;
+            case FitStepKind::PhaseWeight:
+                out += 'P';
+                break;
             case FitStepKind::DiffuseRadiance:
                 out += 'D';
                 out += std::to_string(s.layer);
                 break;
-            case FitStepKind::FillTexels: out += 'F'; break;
+            case FitStepKind::FillTexels:
+                out += 'F';
+                break;
         }
         out += ' ';
     }
@@ -50,9 +54,10 @@ std::string describe(const std::vector<FitStep>& steps) {
 
 }  // namespace
 
-TEST_CASE("the default schedule: opaque solve, Eq. 13 and refit in the first sweep, joint solves "
-          "under shadows after it",
-          "[fit][schedule]") {
+TEST_CASE(
+    "the default schedule: opaque solve, Eq. 13 and refit in the first sweep, joint solves "
+    "under shadows after it",
+    "[fit][schedule]") {
     FitOptions o;  // 3 sweeps, shadows from the second, joint attenuation
     o.fit_phase_weight = true;
     const std::vector<FitStep> steps = plan_fit(o, 3);
@@ -63,14 +68,15 @@ TEST_CASE("the default schedule: opaque solve, Eq. 13 and refit in the first swe
           "|D1 D2 F ");
     // Every BRDF solve draws the solve budget, Eq. 13, Eq. 14 and the phase weight theirs.
     const double solve = double(o.max_samples), blend = double(o.attenuation_samples);
-    CHECK(planned_samples(steps) == solve + 2 * (2 * solve + blend) + blend      // sweep 1
-                                        + 2 * (3 * solve + blend)                 // sweeps 2-3
-                                        + 2 * blend);                             // Eq. 14
+    CHECK(planned_samples(steps) == solve + 2 * (2 * solve + blend) + blend  // sweep 1
+                                        + 2 * (3 * solve + blend)            // sweeps 2-3
+                                        + 2 * blend);                        // Eq. 14
 }
 
-TEST_CASE("the schedule follows the research switches: Eq. 13 in every sweep, opaque refits, "
-          "the unshadowed paper's order, a diffuse first Lafortune sweep and a warm start",
-          "[fit][schedule]") {
+TEST_CASE(
+    "the schedule follows the research switches: Eq. 13 in every sweep, opaque refits, "
+    "the unshadowed paper's order, a diffuse first Lafortune sweep and a warm start",
+    "[fit][schedule]") {
     FitOptions o;
     o.sweeps = 2;
     SECTION("alternating Eq. 13 without opaque refits blends the current radiance") {
@@ -91,8 +97,8 @@ TEST_CASE("the schedule follows the research switches: Eq. 13 in every sweep, op
         CHECK(describe(plan_fit(o, 2)) == "B1id B0iod A0 B0d |B1s B0js |D1 F ");
     }
     SECTION("a warm start skips the first sweep's opaque solve and Eq. 13") {
-        const Material start = Material::create(4, 4, BrdfModel::Diffuse,
-                                                std::vector<float>{1.f, 0.f}, true);
+        const Material start =
+            Material::create(4, 4, BrdfModel::Diffuse, std::vector<float>{1.f, 0.f}, true);
         o.initial = &start;
         CHECK(describe(plan_fit(o, 2)) == "B1 B0j |B1s B0js |D1 F ");
     }

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/gl/layer_mips.hpp>
@@ -19,16 +21,17 @@ using namespace lvst::gl;
 
 namespace {
 
-// The w x h box mean of an RGB image of size (w * f) x (h * f).
+// The w x h box mean of a (w f) x (h f) image of `channels` floats per pixel (OpenCV's area
+// resampling is exactly that for a whole factor).
+std::vector<float> box_mean(std::vector<float> image, int w, int h, int f, int channels) {
+    const cv::Mat source(h * f, w * f, CV_32FC(channels), image.data());
+    cv::Mat small;
+    cv::resize(source, small, cv::Size(w, h), 0.0, 0.0, cv::INTER_AREA);
+    const float* p = small.ptr<float>();
+    return std::vector<float>(p, p + std::size_t(w) * std::size_t(h) * std::size_t(channels));
+}
 std::vector<float> box_mean_rgb(const std::vector<float>& rgb, int w, int h, int f) {
-    std::vector<float> out(std::size_t(w) * std::size_t(h) * 3, 0.f);
-    const float inv = 1.f / float(f * f);
-    for (int y = 0; y < h * f; ++y)
-        for (int x = 0; x < w * f; ++x)
-            for (int c = 0; c < 3; ++c)
-                out[(std::size_t(y / f) * std::size_t(w) + std::size_t(x / f)) * 3 + c] +=
-                    inv * rgb[(std::size_t(y) * std::size_t(w * f) + std::size_t(x)) * 3 + c];
-    return out;
+    return box_mean(rgb, w, h, f, 3);
 }
 
 float max_abs_difference(const std::vector<float>& a, const std::vector<float>& b) {
@@ -38,16 +41,8 @@ float max_abs_difference(const std::vector<float>& a, const std::vector<float>& 
     return worst;
 }
 
-// The box mean of an RGBA render of (w * f) x (h * f) pixels down to w x h.
-std::vector<float> box_mean_rgba(const std::vector<float>& big, int w, int h, int f) {
-    std::vector<float> out(std::size_t(w) * std::size_t(h) * 4, 0.f);
-    const float inv = 1.f / float(f * f);
-    for (int y = 0; y < h * f; ++y)
-        for (int x = 0; x < w * f; ++x)
-            for (int c = 0; c < 4; ++c)
-                out[(std::size_t(y / f) * std::size_t(w) + std::size_t(x / f)) * 4 + c] +=
-                    inv * big[(std::size_t(y) * std::size_t(w * f) + std::size_t(x)) * 4 + c];
-    return out;
+std::vector<float> box_mean_rgba(const std::vector<float>& rgba, int w, int h, int f) {
+    return box_mean(rgba, w, h, f, 4);
 }
 
 // RMS difference in 8-bit sRGB codes over the pixels the opaque mesh covers entirely in both
@@ -69,12 +64,12 @@ std::pair<double, std::size_t> interior_rms(const std::vector<float>& a,
 
 }  // namespace
 
-TEST_CASE("every mip level of the layers composites, seen from above, to the mean of the "
-          "texels under it",
-          "[gl][lod]") {
+TEST_CASE(
+    "every mip level of the layers composites, seen from above, to the mean of the "
+    "texels under it",
+    "[gl][lod]") {
     // Per-texel random parameters: the hardest case for filtering, every texel different.
-    const Material m =
-        test::random_material(32, 32, BrdfModel::Diffuse, {2.f, 1.f, 0.f}, true, 7);
+    const Material m = test::random_material(32, 32, BrdfModel::Diffuse, {2.f, 1.f, 0.f}, true, 7);
     const std::vector<LayerSliceLevel> levels = layer_lod_levels(m);
     REQUIRE(levels.size() == 6);  // 32, 16, 8, 4, 2, 1
     const int spl = slices_per_layer(m.brdf);
@@ -125,9 +120,9 @@ TEST_CASE("the collapsed layer carries the light its stack lets through to what 
     const float* collapsed0 = levels[0].slice(2 * 2);
     const float* collapsed1 = levels[0].slice(2 * 2 + 1);
     for (std::size_t t = 0; t < levels[0].texel_count(); ++t) {
-        CHECK(collapsed0[t * 4] == Approx(0.2f).margin(1e-6));       // 0.5 * 0.4
-        CHECK(collapsed1[t * 4 + 3] == Approx(0.5f).margin(1e-4));   // from above
-        CHECK(collapsed0[t * 4 + 3] == Approx(0.5f).margin(1e-4));   // oblique
+        CHECK(collapsed0[t * 4] == Approx(0.2f).margin(1e-6));      // 0.5 * 0.4
+        CHECK(collapsed1[t * 4 + 3] == Approx(0.5f).margin(1e-4));  // from above
+        CHECK(collapsed0[t * 4 + 3] == Approx(0.5f).margin(1e-4));  // oblique
     }
 
     // An opaque top layer hides everything below: the collapsed layer is the top layer, lit
@@ -144,12 +139,12 @@ TEST_CASE("the collapsed layer carries the light its stack lets through to what 
     }
 }
 
-TEST_CASE("a minified material draws closer to the supersampled full evaluation with level "
-          "of detail than without, and a magnified one as before",
-          "[gl][lod]") {
+TEST_CASE(
+    "a minified material draws closer to the supersampled full evaluation with level "
+    "of detail than without, and a magnified one as before",
+    "[gl][lod]") {
     test::context();
-    const Material m =
-        test::random_material(32, 32, BrdfModel::Diffuse, {2.f, 1.f, 0.f}, true, 11);
+    const Material m = test::random_material(32, 32, BrdfModel::Diffuse, {2.f, 1.f, 0.f}, true, 11);
     Light light;
     light.direction = direction_from_degrees(40.f, 200.f);
     constexpr int kSize = 64, kSuper = 8;
@@ -181,7 +176,7 @@ TEST_CASE("a minified material draws closer to the supersampled full evaluation 
         const double e_lod = interior_rms(with_lod, reference).first;
         const double e_mips = interior_rms(with_mips, reference).first;
         INFO("RMS codes against the supersampled render: full " << e_plain << ", LOD " << e_lod
-                                                               << ", mips only " << e_mips);
+                                                                << ", mips only " << e_mips);
         REQUIRE(covered > kSize * kSize / 4);
         // Without mips each pixel reads one random texel of the 64 under it: the aliasing is
         // the spread of the texels (here 10+ codes). The filtered levels must remove most of

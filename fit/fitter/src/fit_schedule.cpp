@@ -108,11 +108,16 @@ double planned_samples(const std::vector<FitStep>& steps) {
 
 std::string fit_step_name(FitStepKind kind) {
     switch (kind) {
-        case FitStepKind::Brdf: return "brdf";
-        case FitStepKind::Attenuation: return "attenuation";
-        case FitStepKind::PhaseWeight: return "phase weight";
-        case FitStepKind::DiffuseRadiance: return "diffuse radiance";
-        case FitStepKind::FillTexels: return "fill";
+        case FitStepKind::Brdf:
+            return "brdf";
+        case FitStepKind::Attenuation:
+            return "attenuation";
+        case FitStepKind::PhaseWeight:
+            return "phase weight";
+        case FitStepKind::DiffuseRadiance:
+            return "diffuse radiance";
+        case FitStepKind::FillTexels:
+            return "fill";
     }
     return "?";
 }

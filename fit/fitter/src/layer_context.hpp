@@ -61,7 +61,8 @@ public:
         const float h = m_.layers[layer_].height;
         for (const RayGeometry& g : geometry) {
             const glm::vec2 s = h * g.view_shift;
-            o.shift.push_back({static_cast<int>(std::lround(s.x)), static_cast<int>(std::lround(s.y))});
+            o.shift.push_back(
+                {static_cast<int>(std::lround(s.x)), static_cast<int>(std::lround(s.y))});
         }
         return o;
     }
@@ -149,8 +150,8 @@ public:
         c.own_weight =
             (1.f - std::fmin(1.f, std::abs(d.x))) * (1.f - std::fmin(1.f, std::abs(d.y)));
         if (c.own_weight <= 0.f) return false;
-        c.at_lookup = sample_layer(m_.layers[n], m_.brdf,
-                                   bilinear_footprint(extent, m_.tileable, at));
+        c.at_lookup =
+            sample_layer(m_.layers[n], m_.brdf, bilinear_footprint(extent, m_.tileable, at));
         c.below = glm::vec3{0.f};
         if (need_below) {
             float through = 1.f;  // prod_{n<j<m} a_j

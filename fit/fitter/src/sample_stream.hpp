@@ -19,8 +19,8 @@ namespace lvst::fit::detail {
 // previous one stopped, so successive solves see fresh samples.
 class SampleStream {
 public:
-    SampleStream(const btf::SampleSource& source, std::vector<std::size_t> train, std::uint64_t seed,
-                 const EvalOptions& eval, int threads)
+    SampleStream(const btf::SampleSource& source, std::vector<std::size_t> train,
+                 std::uint64_t seed, const EvalOptions& eval, int threads)
         : source_(source), order_(std::move(train)), eval_(eval), threads_(threads) {
         std::mt19937_64 rng(seed ^ 0x9E3779B97F4A7C15ull);
         for (std::size_t i = order_.size(); i > 1; --i)

@@ -14,9 +14,7 @@ namespace {
 // opaque texels (T_n = 0) still gets the mean of its parameters instead of 0/0.
 constexpr float kWeightFloor = 1e-6f;
 
-float luminance(const float* rgb) {
-    return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2];
-}
+float luminance(const float* rgb) { return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2]; }
 
 // Unit normal from its stored x, y (z >= 0, docs/format.md).
 void normal_of(float x, float y, float out[3]) {

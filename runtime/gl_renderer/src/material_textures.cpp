@@ -45,15 +45,14 @@ MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFo
     layer_bytes_ = 0;
     for (int level = 0; level < layer_levels_; ++level) {
         const LayerSliceLevel& l = levels[static_cast<std::size_t>(level)];
-        gl_->TexImage3D(GL_TEXTURE_2D_ARRAY, level, static_cast<GLint>(internal), l.width,
-                        l.height, l.slice_count(), 0, GL_RGBA, GL_FLOAT, l.rgba.data());
+        gl_->TexImage3D(GL_TEXTURE_2D_ARRAY, level, static_cast<GLint>(internal), l.width, l.height,
+                        l.slice_count(), 0, GL_RGBA, GL_FLOAT, l.rgba.data());
         layer_bytes_ += l.rgba.size() / 4 * static_cast<std::size_t>(bytes_per_texel);
     }
     // Without level of detail, one level: the model is not linear in its parameters, so
     // plainly averaged mip levels would be a different material.
     gl_->TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, layer_levels_ - 1);
-    params(GL_TEXTURE_2D_ARRAY, wrap, wrap,
-           level_of_detail ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+    params(GL_TEXTURE_2D_ARRAY, wrap, wrap, level_of_detail ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
 
     gl_->GenTextures(1, &fin_slices_);
     gl_->BindTexture(GL_TEXTURE_2D_ARRAY, fin_slices_);

@@ -169,8 +169,7 @@ Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOpti
     // Fins are resampled once, when the material is loaded.
     const FinSlices fins = compute_fin_slices(material, options_.fin_slices);
     fin_slices_per_axis_ = fins.slices_per_axis;
-    textures_ =
-        MaterialTextures(api_, material, options_.format, &fins, options_.level_of_detail);
+    textures_ = MaterialTextures(api_, material, options_.format, &fins, options_.level_of_detail);
     // The three blocks get their storage once; draws only rewrite their contents.
     GLuint ubos[3];
     gl_->GenBuffers(3, ubos);

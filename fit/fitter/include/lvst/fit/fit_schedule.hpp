@@ -21,23 +21,23 @@
 namespace lvst::fit {
 
 enum class FitStepKind {
-    Brdf,             // Eq. 11-12: the layer's BRDF and normal by the EKF over the sample stream
-    Attenuation,      // Eq. 13: the layer's attenuation, blending its radiance with the layers below's
-    PhaseWeight,      // the material's phase weight, least squares over whole renders
+    Brdf,         // Eq. 11-12: the layer's BRDF and normal by the EKF over the sample stream
+    Attenuation,  // Eq. 13: the layer's attenuation, blending its radiance with the layers below's
+    PhaseWeight,  // the material's phase weight, least squares over whole renders
     DiffuseRadiance,  // Eq. 14: the layer's Ld
     FillTexels,       // texels no view determined take their surroundings (capture windows only)
 };
 
 struct FitStep {
     FitStepKind kind = FitStepKind::Brdf;
-    int sweep = 0;             // 0 .. sweeps - 1; `sweeps` for the steps after the last sweep
-    int layer = -1;            // 0 = the top layer; -1 for the material-wide steps
-    bool shadowed = false;     // the samples are modelled under the shadows of the layers above
-    bool initialise = false;   // Brdf: start from the prior, not from the current estimate
-    bool opaque = false;       // Brdf: the layer is opaque in the residual (before Eq. 13)
-    bool joint = false;        // Brdf: the attenuation joins the EKF's vector
-    bool diffuse_only = false; // Brdf: only Kd and N are solved (a Lafortune lobe stays)
-    std::size_t samples = 0;   // samples the step draws from the stream
+    int sweep = 0;              // 0 .. sweeps - 1; `sweeps` for the steps after the last sweep
+    int layer = -1;             // 0 = the top layer; -1 for the material-wide steps
+    bool shadowed = false;      // the samples are modelled under the shadows of the layers above
+    bool initialise = false;    // Brdf: start from the prior, not from the current estimate
+    bool opaque = false;        // Brdf: the layer is opaque in the residual (before Eq. 13)
+    bool joint = false;         // Brdf: the attenuation joins the EKF's vector
+    bool diffuse_only = false;  // Brdf: only Kd and N are solved (a Lafortune lobe stays)
+    std::size_t samples = 0;    // samples the step draws from the stream
 };
 
 // The steps of a fit of `layers` layers with `options`, in the order they run. A fit that

@@ -28,9 +28,7 @@ struct LayerSliceLevel {
     int width = 0, height = 0;
     std::vector<float> rgba;
     std::size_t texel_count() const { return std::size_t(width) * std::size_t(height); }
-    int slice_count() const {
-        return texel_count() ? int(rgba.size() / (texel_count() * 4)) : 0;
-    }
+    int slice_count() const { return texel_count() ? int(rgba.size() / (texel_count() * 4)) : 0; }
     float* slice(int s) { return rgba.data() + std::size_t(s) * texel_count() * 4; }
     const float* slice(int s) const { return rgba.data() + std::size_t(s) * texel_count() * 4; }
 };
