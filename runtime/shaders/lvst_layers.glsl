@@ -33,7 +33,7 @@ float lvst_lod_level = 0.0;
 // LVST_LOD level 0, and with it the coverage-preserving levels at the level lvst_begin_lod()
 // chose from the fragment's footprint; either way lookups stay legal in loops and branches.
 // (An explicit level, not textureGrad: the same isotropic level GL would choose, and on
-// llvmpipe textureGrad measured 1.1-1.5x the frame time of textureLod.)
+// llvmpipe textureGrad measured 1.1-1.2x the frame time of textureLod.)
 vec4 lvst_fetch(int n, int j, vec2 p) {
     vec2 st = (p - lvst_extent.xy + 0.5) * lvst_extent.zw;
     vec3 coord = vec3(st, float(n * LVST_SLICES_PER_LAYER + j));
@@ -187,24 +187,26 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
     vec3 lo = vec3(0.0);
     float transmittance = 1.0;
     if (collapsed < 1.0) {
-    for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
-        vec2 q = p + lvst_layer_height_of(n) * view_shift;
-        LvstTexel t = lvst_sample_layer(n, q);
-        // lvst_layer_radiance() inlined so that the shadow lookups are skipped where they
-        // cannot matter: a layer lit from behind its normal reflects nothing, and below a
-        // fully opaque layer nothing is seen (the CPU adds exact zeros there). On a mesh the
-        // light can also sink below the base surface (wi.z <= 0), a case the model (fitted to
-        // directions above the surface) does not cover: the macro-surface shadows it.
-        if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
-            lo += transmittance * t.kd * lvst_ambient.rgb * lvst_light_transmittance(n, q, vec2(0.0));
-        vec3 nn = lvst_normal(t.nxy);
-        float cos_i = dot(nn, wi);
-        if ((cos_i > 0.0 || phased) && transmittance > 0.0 && wi.z > 0.0) {
-            vec3 light = li * lvst_shadow(n, q, light_shift, s_i, shift_gap);
-            lo += transmittance * lvst_layer_reflected(t, wi, wo, light, phase);
+        for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
+            vec2 q = p + lvst_layer_height_of(n) * view_shift;
+            LvstTexel t = lvst_sample_layer(n, q);
+            // lvst_layer_radiance() inlined so that the shadow lookups are skipped where they
+            // cannot matter: a layer lit from behind its normal reflects nothing, and below a
+            // fully opaque layer nothing is seen (the CPU adds exact zeros there). On a mesh
+            // the light can also sink below the base surface (wi.z <= 0), a case the model
+            // (fitted to directions above the surface) does not cover: the macro-surface
+            // shadows it.
+            if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
+                lo += transmittance * t.kd * lvst_ambient.rgb *
+                      lvst_light_transmittance(n, q, vec2(0.0));
+            vec3 nn = lvst_normal(t.nxy);
+            float cos_i = dot(nn, wi);
+            if ((cos_i > 0.0 || phased) && transmittance > 0.0 && wi.z > 0.0) {
+                vec3 light = li * lvst_shadow(n, q, light_shift, s_i, shift_gap);
+                lo += transmittance * lvst_layer_reflected(t, wi, wo, light, phase);
+            }
+            transmittance *= lvst_ray_attenuation(t.a, s_o);
         }
-        transmittance *= lvst_ray_attenuation(t.a, s_o);
-    }
     }
 #if LVST_LOD
     if (collapsed > 0.0) {
