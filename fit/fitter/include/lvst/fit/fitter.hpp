@@ -33,8 +33,8 @@ namespace lvst::fit {
 
 // How a texel of layer n is paired with the measured images. Each pixel of a sample is itself
 // a ray through the bilinearly sampled layers, so resampling the images between pixels blurs
-// (bilinear: up to a [1/4 1/2 1/4] tent at half-pixel shifts; Catmull-Rom less, but a model
-// render of three layers with detail at a few texels still came back at ~30 dB, from the truth).
+// (bilinear: up to a [1/4 1/2 1/4] tent at half-pixel shifts; Catmull-Rom less); what that
+// cost on model renders is in docs/fitting.md, Where this departs from the paper.
 enum class FitLookup {
     // The pixel whose ray meets layer n nearest to the texel: measured values are used as they
     // are, and the texel's share of the layer's bilinear lookup (>= 1/4) scales its gradient,
@@ -70,8 +70,8 @@ struct FitOptions {
     int threads = 0;         // <= 0: all hardware threads
     std::uint64_t seed = 1;  // sample order
 
-    int sweeps = 3;               // sweeps over the layer stack (deepest first; a 4th gained
-                                  // nothing on the ray-traced presets, docs/fitting.md)
+    int sweeps = 3;               // sweeps over the layer stack (>= 0, deepest layer first;
+                                  // why 3: docs/fitting.md, What to expect)
     int shadowed_from_sweep = 2;  // sweeps from this one (1-based) on fit under shadows;
                                   // > sweeps gives the paper's unshadowed sweeps
     // Eq. 13 blends the layer's radiance against what the layers below send. The first sweep
@@ -103,17 +103,14 @@ struct FitOptions {
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
     int step_every = 8;            // M: parameter update every M valid samples
-    double lambda_initial = 0.95;  // forgetting factor at the start of each solve...
-    // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time). Slower (256) forgets more of
-    // each solve's start and suits exact one-layer data; 64 fits three Lafortune layers of
-    // model data to 43 dB in 12 sweeps where 256 needed 30, and gains 0.15-0.5 dB on the
-    // ray-traced presets (docs/fitting.md).
+    double lambda_initial = 0.95;  // forgetting factor at the start of each solve, in (0, 1]...
+    // ...approaching 1 as 1 - (1 - l0) exp(-m / lambda_time), m the texel's samples so far, in
+    // samples (> 0): larger forgets more of each solve's start. The measurements behind 64
+    // (against 256 and 32) are in docs/fitting.md, The algorithm.
     double lambda_time = 64.0;
-    // The last sweep's lambda_time. Forgetting lets go of the early, badly linearised steps,
-    // but on data the model cannot reproduce exactly (a ray-traced volume) a slow approach to
-    // 1 leaves every estimate fitted to the last ~100 samples of the stream, i.e. noisy. The
-    // last sweep starts close to its solution, so it can end as a nearly plain least squares
-    // over all its samples (docs/fitting.md: +0.3 dB held out on pebbles at the same cost).
+    // The last sweep's lambda_time (> 0): shorter, so that the last sweep, which starts close
+    // to its solution, ends as a nearly plain least squares over all its samples instead of
+    // fitting the last ~100 of the stream (docs/fitting.md, The algorithm).
     double final_lambda_time = 32.0;
     // Share of a layer's gathered curvature (C of Eq. 11) that the next solve of the same
     // layer starts from; 0 restarts every solve from the prior.
