@@ -152,7 +152,6 @@ public:
           stream_(source, std::move(train), options.seed, eval_options(options, false),
                   options.threads) {
         pixels_ = static_cast<std::size_t>(source.width) * source.height;
-        carried_.resize(options.heights.size());
         m_ = Material::create(source.width, source.height, options.brdf, options.heights,
                               source.tileable, options.extents);
         seen_.resize(options.heights.size());
@@ -292,9 +291,6 @@ private:
     // opaque or not, with the attenuation in the EKF's vector (`joint`) or not, and whether a
     // Lafortune lobe stays as it is (`diffuse_only`: Kd and N alone).
     SolveStats solve_brdf(const FitStep& step) {
-        // Once a layer has been through a sweep its estimate is close: a tighter prior keeps
-        // the first steps of a new solve from throwing it away.
-        prior_scale_ = sweep_ > 0 || options_.initial ? options_.warm_prior_scale : 1.0;
         if (options_.brdf == BrdfModel::Lafortune && !step.diffuse_only)
             return step.joint ? solve_brdf_impl<kLafortuneParamCount, true>(step)
                               : solve_brdf_impl<kLafortuneParamCount, false>(step);
@@ -331,19 +327,8 @@ private:
         const ParamScales scales = param_scales();
         SolverState st;
         st.theta.assign(texels * NP, 0.f);
-        // The curvature gathered by this layer's previous solve of the same shape carries
-        // over, discounted (other layers have moved since): later solves then take informed
-        // steps from their first sample instead of starting from the prior again.
-        CarriedInformation& carried = carried_[static_cast<std::size_t>(n)];
-        const bool carry = options_.carry_information > 0.0 && carried.size == NP &&
-                           carried.inverse.size() == texels * NP * NP;
-        if (carry) {
-            st.inverse = std::move(carried.inverse);
-            const double inflate = 1.0 / options_.carry_information;
-            for (double& v : st.inverse) v *= inflate;
-        } else {
-            st.inverse.assign(texels * NP * NP, 0.0);
-        }
+        // Every solve starts from the prior's curvature (the estimate itself carries over).
+        st.inverse.assign(texels * NP * NP, 0.0);
         st.gradient_sum.assign(texels * NP, 0.0);
         st.count.assign(texels, 0);
         st.quiet.assign(texels, 0);
@@ -355,11 +340,8 @@ private:
             pack_params(model, p, full);
             std::copy(full, full + NB, st.theta.data() + t * NP);
             if constexpr (JointA) st.theta[t * NP + NB] = p.a;
-            if (carry) continue;
-            for (int j = 0; j < NB; ++j)
-                st.inverse[t * NP * NP + j * NP + j] = prior_scale_ * scales.prior[j];
-            if constexpr (JointA)
-                st.inverse[t * NP * NP + NB * NP + NB] = prior_scale_ * kAttenuationPrior;
+            for (int j = 0; j < NB; ++j) st.inverse[t * NP * NP + j * NP + j] = scales.prior[j];
+            if constexpr (JointA) st.inverse[t * NP * NP + NB * NP + NB] = kAttenuationPrior;
         }
 
         const EvalOptions eval = eval_options(options_, shadows);
@@ -487,9 +469,9 @@ private:
                                     // Numerical breakdown: restart this texel's curvature.
                                     P.setZero();
                                     for (int j = 0; j < NB; ++j)
-                                        P(j, j) = prior_scale_ * scales.prior[j];
+                                        P(j, j) = scales.prior[j];
                                     if constexpr (JointA)
-                                        P(NB, NB) = prior_scale_ * kAttenuationPrior;
+                                        P(NB, NB) = kAttenuationPrior;
                                     continue;
                                 }
                                 double largest = 0.0;
@@ -543,10 +525,6 @@ private:
             if (stats.converged == texels) break;
         }
         advance(double(budget - std::min(budget, stats.drawn)));
-        if (options_.carry_information > 0.0) {
-            carried.size = NP;
-            carried.inverse = std::move(st.inverse);
-        }
         stats.updates = updates.load();
         updates_ += stats.updates;
         return stats;
@@ -835,15 +813,9 @@ private:
     Material m_;
     std::size_t pixels_ = 0;  // of one measured image (the window)
     std::size_t updates_ = 0;
-    struct CarriedInformation {
-        int size = 0;                 // NP of the solve that left it
-        std::vector<double> inverse;  // texels * NP * NP
-    };
-    std::vector<CarriedInformation> carried_;
     std::vector<std::vector<std::uint32_t>> seen_;  // per layer: samples of its last solve
     double planned_ = 1.0;
     int sweep_ = 0;
-    double prior_scale_ = 1.0;
     double done_ = 0.0;
 };
 

@@ -112,10 +112,6 @@ struct FitOptions {
     // to its solution, ends as a nearly plain least squares over all its samples instead of
     // fitting the last ~100 of the stream (docs/fitting.md, The algorithm).
     double final_lambda_time = 32.0;
-    // Share of a layer's gathered curvature (C of Eq. 11) that the next solve of the same
-    // layer starts from; 0 restarts every solve from the prior.
-    double carry_information = 0.0;
-    double warm_prior_scale = 1.0;  // prior variance factor for solves after the first sweep
     std::size_t min_samples = 192;  // per solve, before the convergence test may stop a texel
     std::size_t max_samples = 384;  // per solve (the stream wraps around if the set is smaller)
     double tolerance = 2e-4;        // converged: every step below this (parameter units)...
