@@ -135,6 +135,120 @@ bool all_finite(const glm::vec3& v, const std::array<std::array<float, kMaxParam
     return ok;
 }
 
+// A texel of the chunk being solved: its position and its parameters at the start of the block
+// (what its neighbours' lookups see), and whether the block's samples still update it.
+struct ChunkTexel {
+    glm::ivec2 q{0};
+    float start[kMaxParamCount] = {};
+    float start_a = 0.f;
+    bool active = false;
+};
+
+enum class SampleOutcome { Skipped, Added, Converged };
+
+// One texel's share of one sample in a BRDF solve: the prediction and its Jacobian at the
+// texel's running estimate, the EKF's update (Eq. 11), and every `every` samples the
+// Gauss-Newton step (Eq. 12) and the convergence test. NB parameters of the BRDF and normal,
+// then a when JointA. Everything that stays fixed over the solve is held here.
+template <int NB, bool JointA>
+struct TexelUpdate {
+    static constexpr int NP = NB + (JointA ? 1 : 0);
+    using Mat = Eigen::Matrix<double, NP, NP>;
+    using Vec = Eigen::Matrix<double, NP, 1>;
+
+    const Material& m;
+    const FitOptions& options;
+    BrdfModel model;
+    bool opaque;      // the layer opaque in the residual
+    bool slab;        // Transmittance::Slab
+    double l0, tau;   // forgetting: 1 - (1 - l0) exp(-m / tau)
+    std::uint32_t every;
+    const ParamScales& scales;
+    SolverState& st;
+
+    SampleOutcome add_sample(std::size_t t, const ChunkTexel& ct, const LayerContext& c,
+                             const RayGeometry& g,
+                             std::array<std::array<float, kMaxParamCount>, 3>& jac) const {
+        float* theta = st.theta.data() + t * NP;
+        const float* start = ct.start;
+        const float start_a = ct.start_a;
+        Eigen::Map<Mat> P(st.inverse.data() + t * NP * NP);
+        Eigen::Map<Vec> gsum(st.gradient_sum.data() + t * NP);
+        // Layer n where the ray meets it, with this texel's share moved to its running
+        // estimate.
+        const float wq = c.own_weight;
+        TexelParams p = c.at_lookup;
+        float v[kMaxParamCount] = {};
+        pack_params(model, p, v);
+        for (int j = 0; j < NB; ++j) v[j] += wq * (theta[j] - start[j]);
+        unpack_params(model, v, p);
+        float a = opaque ? 0.f : c.at_lookup.a;
+        if constexpr (JointA) a += wq * (theta[NB] - start_a);
+        // The layer's transmittance along the view ray and its derivative with respect to a
+        // at the lookup (1 for the discrete reading).
+        float da = 1.f;
+        if (slab) {
+            const float s_o = g.view_exponent;
+            if constexpr (JointA) da = slab_transmittance_derivative(a, s_o, kSlabDerivativeFloor);
+            a = slab_transmittance(a, s_o);
+        }
+        // NB may be a prefix (diffuse part of a Lafortune layer): the entries beyond it are
+        // computed and not used.
+        const glm::vec3 ll = layer_reflected_jacobian(m, p, g, c.light, jac);
+        // A lobe base above 1 with a large exponent overflows: such a sample says nothing
+        // usable about the parameters.
+        if (!all_finite(ll, jac, NB)) return SampleOutcome::Skipped;
+        // Forgetting (Eq. 11), moved smoothly from l0 towards 1.
+        const double lambda = 1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
+        ekf::forget(P, lambda);
+        const double scale = double(c.visibility) * double(wq);
+        // The texel shares this residual with the neighbours in its lookup, which all correct
+        // it at once. Counting the curvature as if the whole lookup moved with the texel
+        // (g g^T / w_q) makes the simultaneous steps add up to one correction instead of
+        // 1 / w_q of them.
+        const double curvature = options.coupled_curvature ? 1.0 / std::sqrt(double(wq)) : 1.0;
+        for (int ch = 0; ch < 3; ++ch) {
+            Vec gv;
+            for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
+            if constexpr (JointA) gv[NB] = scale * da * c.below[ch];
+            const double r =
+                double(c.visibility) * (ll[ch] + a * c.below[ch]) + c.above[ch] - c.measured[ch];
+            const Vec h = gv * curvature;
+            ekf::add_curvature(P, h);
+            gsum += gv * r;
+        }
+        if (++st.count[t] % every != 0) return SampleOutcome::Added;
+        // Eq. 12: one Gauss-Newton step from the batch's gradient.
+        const Vec step = ekf::gauss_newton_step(P, gsum);
+        if (!step.allFinite()) {
+            // Numerical breakdown: restart this texel's curvature.
+            P.setZero();
+            for (int j = 0; j < NB; ++j) P(j, j) = scales.prior[j];
+            if constexpr (JointA) P(NB, NB) = kAttenuationPrior;
+            return SampleOutcome::Added;
+        }
+        double largest = 0.0;
+        for (int j = 0; j < NP; ++j) {
+            theta[j] -= static_cast<float>(step[j]);
+            largest = std::max(largest, std::abs(step[j]) / (j < NB ? scales.unit[j] : 1.0));
+        }
+        float full[kMaxParamCount];
+        std::copy(start, start + kMaxParamCount, full);
+        std::copy(theta, theta + NB, full);
+        clamp_params(model, full);
+        std::copy(full, full + NB, theta);
+        if constexpr (JointA) theta[NB] = std::clamp(theta[NB], 0.f, 1.f);
+        ekf::symmetrize(P);
+        st.quiet[t] = largest < options.tolerance ? static_cast<std::uint16_t>(st.quiet[t] + 1)
+                                                  : std::uint16_t{0};
+        if (st.count[t] >= options.min_samples && st.quiet[t] >= options.patience) {
+            st.converged[t] = 1;
+            return SampleOutcome::Converged;
+        }
+        return SampleOutcome::Added;
+    }
+};
+
 struct SolveStats {
     std::size_t texels = 0;  // of the layer solved
     std::size_t drawn = 0;
@@ -302,9 +416,7 @@ private:
     SolveStats solve_brdf_impl(const FitStep& solve) {
         const int n = solve.layer;
         const bool shadows = solve.shadowed, initialise = solve.initialise, opaque = solve.opaque;
-        constexpr int NP = NB + (JointA ? 1 : 0);  // BRDF and normal, then a when joint
-        using Mat = Eigen::Matrix<double, NP, NP>;
-        using Vec = Eigen::Matrix<double, NP, 1>;
+        constexpr int NP = TexelUpdate<NB, JointA>::NP;  // BRDF and normal, then a when joint
         // NB may be a prefix of the model's vector (Kd and N only): the rest stays as it is.
         const BrdfModel model = options_.brdf;
         Layer& layer = m_.layers[n];
@@ -350,6 +462,8 @@ private:
         const double tau = sweep_ == options_.sweeps - 1 ? options_.final_lambda_time
                                                          : options_.lambda_time;
         const std::uint32_t every = static_cast<std::uint32_t>(std::max(1, options_.step_every));
+        const TexelUpdate<NB, JointA> update{m_,   options_, model, opaque, slab,
+                                             l0,   tau,      every, scales, st};
         SolveStats stats;
         stats.texels = texels;
         std::atomic<std::size_t> updates{0};
@@ -373,12 +487,6 @@ private:
                 // per texel and sample. Each texel still sees the samples in stream order, so
                 // the result is the same as texel by texel.
                 constexpr std::size_t kChunk = 64;
-                struct ChunkTexel {
-                    glm::ivec2 q{0};
-                    float start[kMaxParamCount] = {};
-                    float start_a = 0.f;
-                    bool active = false;
-                };
                 std::array<ChunkTexel, kChunk> chunk;
                 for (std::size_t c0 = b; c0 < e; c0 += kChunk) {
                     const std::size_t c1 = std::min(e, c0 + kChunk);
@@ -403,101 +511,16 @@ private:
                         for (std::size_t t = c0; t < c1; ++t) {
                             ChunkTexel& ct = chunk[t - c0];
                             if (!ct.active) continue;
-                            const glm::ivec2 q = ct.q;
-                            float* theta = st.theta.data() + t * NP;
-                            const float* start = ct.start;
-                            const float start_a = ct.start_a;
-                            Eigen::Map<Mat> P(st.inverse.data() + t * NP * NP);
-                            Eigen::Map<Vec> gsum(st.gradient_sum.data() + t * NP);
-                            if (!ctx.may_see(offsets, q, s)) continue;
+                            if (!ctx.may_see(offsets, ct.q, s)) continue;
                             const RayGeometry& g = block.geometry[s];
                             if (!ctx.build(t, block.ids[s], g, block.pixels.data() + s * image_size,
                                            !opaque, options_.min_visibility, c))
                                 continue;
-                            // Layer n where the ray meets it, with this texel's share moved to its
-                            // running estimate.
-                            const float wq = c.own_weight;
-                            TexelParams p = c.at_lookup;
-                            float v[kMaxParamCount] = {};
-                            pack_params(model, p, v);
-                            for (int j = 0; j < NB; ++j) v[j] += wq * (theta[j] - start[j]);
-                            unpack_params(model, v, p);
-                            float a = opaque ? 0.f : c.at_lookup.a;
-                            if constexpr (JointA) a += wq * (theta[NB] - start_a);
-                            // The layer's transmittance along the view ray and its derivative
-                            // with respect to a at the lookup (1 for the discrete reading).
-                            float da = 1.f;
-                            if (slab) {
-                                const float s_o = g.view_exponent;
-                                if constexpr (JointA)
-                                    da =
-                                        slab_transmittance_derivative(a, s_o, kSlabDerivativeFloor);
-                                a = slab_transmittance(a, s_o);
-                            }
-                            // NB may be a prefix (diffuse part of a Lafortune layer): the entries
-                            // beyond it are computed and not used.
-                            const glm::vec3 ll = layer_reflected_jacobian(m_, p, g, c.light, jac);
-                            // A lobe base above 1 with a large exponent overflows: such a sample
-                            // says nothing usable about the parameters.
-                            if (!all_finite(ll, jac, NB)) continue;
-                            // Forgetting (Eq. 11), moved smoothly from l0 towards 1.
-                            const double lambda =
-                                1.0 - (1.0 - l0) * std::exp(-double(st.count[t]) / tau);
-                            ekf::forget(P, lambda);
-                            const double scale = double(c.visibility) * double(wq);
-                            // The texel shares this residual with the neighbours in its lookup,
-                            // which all correct it at once. Counting the curvature as if the whole
-                            // lookup moved with the texel (g g^T / w_q) makes the simultaneous
-                            // steps add up to one correction instead of 1 / w_q of them.
-                            const double curvature =
-                                options_.coupled_curvature ? 1.0 / std::sqrt(double(wq)) : 1.0;
-                            for (int ch = 0; ch < 3; ++ch) {
-                                Vec gv;
-                                for (int j = 0; j < NB; ++j) gv[j] = scale * jac[ch][j];
-                                if constexpr (JointA) gv[NB] = scale * da * c.below[ch];
-                                const double r = double(c.visibility) * (ll[ch] + a * c.below[ch]) +
-                                                 c.above[ch] - c.measured[ch];
-                                const Vec h = gv * curvature;
-                                ekf::add_curvature(P, h);
-                                gsum += gv * r;
-                            }
+                            const SampleOutcome outcome = update.add_sample(t, ct, c, g, jac);
+                            if (outcome == SampleOutcome::Skipped) continue;
                             ++local_updates;
-                            if (++st.count[t] % every == 0) {
-                                // Eq. 12: one Gauss-Newton step from the batch's gradient.
-                                const Vec step = ekf::gauss_newton_step(P, gsum);
-                                if (!step.allFinite()) {
-                                    // Numerical breakdown: restart this texel's curvature.
-                                    P.setZero();
-                                    for (int j = 0; j < NB; ++j)
-                                        P(j, j) = scales.prior[j];
-                                    if constexpr (JointA)
-                                        P(NB, NB) = kAttenuationPrior;
-                                    continue;
-                                }
-                                double largest = 0.0;
-                                for (int j = 0; j < NP; ++j) {
-                                    theta[j] -= static_cast<float>(step[j]);
-                                    largest =
-                                        std::max(largest, std::abs(step[j]) /
-                                                              (j < NB ? scales.unit[j] : 1.0));
-                                }
-                                float full[kMaxParamCount];
-                                std::copy(start, start + kMaxParamCount, full);
-                                std::copy(theta, theta + NB, full);
-                                clamp_params(model, full);
-                                std::copy(full, full + NB, theta);
-                                if constexpr (JointA) theta[NB] = std::clamp(theta[NB], 0.f, 1.f);
-                                ekf::symmetrize(P);
-                                st.quiet[t] = largest < options_.tolerance
-                                                  ? static_cast<std::uint16_t>(st.quiet[t] + 1)
-                                                  : std::uint16_t{0};
-                                if (st.count[t] >= options_.min_samples &&
-                                    st.quiet[t] >= options_.patience) {
-                                    st.converged[t] = 1;
-                                    ct.active = false;  // the rest of the block passes it by
-                                    continue;
-                                }
-                            }
+                            // The rest of the block passes a converged texel by.
+                            if (outcome == SampleOutcome::Converged) ct.active = false;
                         }
                     }
                 }
