@@ -2,6 +2,20 @@
 
 namespace lvst::fit {
 
+namespace {
+
+FitStep make_step(FitStepKind kind, int sweep, int layer, bool shadowed, std::size_t samples) {
+    FitStep s;
+    s.kind = kind;
+    s.sweep = sweep;
+    s.layer = layer;
+    s.shadowed = shadowed;
+    s.samples = samples;
+    return s;
+}
+
+}  // namespace
+
 std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
     std::vector<FitStep> steps;
     const bool warm = o.initial != nullptr;
@@ -18,13 +32,8 @@ std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
         const bool diffuse_only =
             sweep == 0 && o.lafortune_diffuse_first && o.brdf == BrdfModel::Lafortune && !warm;
         const auto brdf = [&](int n) {
-            FitStep s;
-            s.kind = FitStepKind::Brdf;
-            s.sweep = sweep;
-            s.layer = n;
-            s.shadowed = shadowed;
+            FitStep s = make_step(FitStepKind::Brdf, sweep, n, shadowed, solve);
             s.diffuse_only = diffuse_only;
-            s.samples = solve;
             return s;
         };
         for (int n = layers - 1; n >= 0; --n) {
@@ -46,57 +55,27 @@ std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
                 steps.push_back(s);
             }
             // ...then blend it against what the layers below send...
-            if (!joint) {
-                FitStep s;
-                s.kind = FitStepKind::Attenuation;
-                s.sweep = sweep;
-                s.layer = n;
-                s.shadowed = shadowed;
-                s.samples = blend;
-                steps.push_back(s);
-            }
+            if (!joint)
+                steps.push_back(make_step(FitStepKind::Attenuation, sweep, n, shadowed, blend));
             // ...and refit the radiance with a_n fixed, which makes Eq. 13's alpha1 redundant
             // (or, once Eq. 13 has placed a_n, jointly with it).
             FitStep s = brdf(n);
             s.joint = joint;
             steps.push_back(s);
         }
-        if (o.fit_phase_weight) {
-            FitStep s;
-            s.kind = FitStepKind::PhaseWeight;
-            s.sweep = sweep;
-            s.shadowed = true;
-            s.samples = blend;
-            steps.push_back(s);
-        }
+        if (o.fit_phase_weight)
+            steps.push_back(make_step(FitStepKind::PhaseWeight, sweep, -1, true, blend));
     }
     if (o.shadowed_refit && !shadowed) {
-        for (int n = layers - 1; n >= 0; --n) {
-            FitStep s;
-            s.kind = FitStepKind::Brdf;
-            s.sweep = o.sweeps;
-            s.layer = n;
-            s.shadowed = true;
-            s.samples = solve;
-            steps.push_back(s);
-        }
+        for (int n = layers - 1; n >= 0; --n)
+            steps.push_back(make_step(FitStepKind::Brdf, o.sweeps, n, true, solve));
     }
     // Eq. 14, top down, so that every layer sees the final Ld of the layers above it.
-    for (int n = 1; n < layers; ++n) {
-        FitStep s;
-        s.kind = FitStepKind::DiffuseRadiance;
-        s.sweep = o.sweeps;
-        s.layer = n;
-        s.shadowed = true;
-        s.samples = blend;
-        steps.push_back(s);
-    }
+    for (int n = 1; n < layers; ++n)
+        steps.push_back(make_step(FitStepKind::DiffuseRadiance, o.sweeps, n, true, blend));
     // A tile has no texels beyond its views: the fitter skips this step for one (the sample
     // source says whether it tiles, the options do not).
-    FitStep fill;
-    fill.kind = FitStepKind::FillTexels;
-    fill.sweep = o.sweeps;
-    steps.push_back(fill);
+    steps.push_back(make_step(FitStepKind::FillTexels, o.sweeps, -1, false, 0));
     return steps;
 }
 
@@ -104,22 +83,6 @@ double planned_samples(const std::vector<FitStep>& steps) {
     double total = 0.0;
     for (const FitStep& s : steps) total += double(s.samples);
     return total;
-}
-
-std::string fit_step_name(FitStepKind kind) {
-    switch (kind) {
-        case FitStepKind::Brdf:
-            return "brdf";
-        case FitStepKind::Attenuation:
-            return "attenuation";
-        case FitStepKind::PhaseWeight:
-            return "phase weight";
-        case FitStepKind::DiffuseRadiance:
-            return "diffuse radiance";
-        case FitStepKind::FillTexels:
-            return "fill";
-    }
-    return "?";
 }
 
 }  // namespace lvst::fit

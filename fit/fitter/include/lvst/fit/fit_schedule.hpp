@@ -13,7 +13,6 @@
 // shadows (shadowed_refit), Ld is solved top down (Eq. 14), and a capture window's texels that
 // no view determined are filled.
 #include <cstddef>
-#include <string>
 #include <vector>
 
 #include <lvst/fit/fitter.hpp>
@@ -46,8 +45,5 @@ std::vector<FitStep> plan_fit(const FitOptions& options, int layers);
 
 // The samples the steps draw: the fit's progress total.
 double planned_samples(const std::vector<FitStep>& steps);
-
-// "brdf", "attenuation", "phase weight", "diffuse radiance", "fill".
-std::string fit_step_name(FitStepKind kind);
 
 }  // namespace lvst::fit
