@@ -331,37 +331,49 @@ int main(int argc, char** argv) {
         ro.format = TextureFormat::Half;
         Renderer r(gl, m, ro);
         r.set_mesh(mesh);
+        // The same planes in the reading `lvst fit` chooses by default for fibre and thread
+        // captures: visible normals, correlated shadows and a particle phase.
+        Material fitted_reading = m;
+        fitted_reading.slope_variance = 0.16f;
+        fitted_reading.shadow_correlation = 8.f;
+        fitted_reading.phase_weight = 0.3f;
+        Renderer r_reading(gl, fitted_reading, ro);
+        r_reading.set_mesh(mesh);
         struct Case {
             const char* name;
             DrawMode mode;
             bool fins;
             bool shadows;
             bool lod = true;
+            bool reading = false;  // draw fitted_reading
         };
-        const Case cases[] = {{"plain diffuse", DrawMode::Diffuse, false, true},
-                              {"parallax", DrawMode::Parallax, false, true},
-                              {"parallax, no shadow", DrawMode::Parallax, false, false},
-                              {"shells", DrawMode::Shells, false, true},
-                              {"parallax + fins", DrawMode::Parallax, true, true},
-                              {"parallax, no LOD", DrawMode::Parallax, false, true, false}};
+        const Case cases[] = {
+            {"plain diffuse", DrawMode::Diffuse, false, true},
+            {"parallax", DrawMode::Parallax, false, true},
+            {"parallax, no shadow", DrawMode::Parallax, false, false},
+            {"shells", DrawMode::Shells, false, true},
+            {"parallax + fins", DrawMode::Parallax, true, true},
+            {"parallax, no LOD", DrawMode::Parallax, false, true, false},
+            {"parallax, fit reading", DrawMode::Parallax, false, true, true, true},
+            {"shells, fit reading", DrawMode::Shells, false, true, true, true}};
         constexpr int kCases = sizeof(cases) / sizeof(cases[0]);
         // On a shared machine the load drifts: every measurement of a draw is paired with a
         // measurement of the baseline right before it, and the figures are the medians over
         // the rounds of the times and of the per-pair ratios.
-        const auto set = [&](const Case& c) {
+        const auto set = [&](const Case& c) -> Renderer& {
             ro.mode = c.mode;
             ro.fins = c.fins;
             ro.shadows = c.shadows;
             ro.level_of_detail = c.lod;
-            r.set_options(ro);
+            Renderer& drawn = c.reading ? r_reading : r;
+            drawn.set_options(ro);
+            return drawn;
         };
         std::vector<std::vector<double>> ms(kCases), ratio(kCases);
         for (int round = 0; round < rounds; ++round) {
             for (int c = 1; c < kCases; ++c) {
-                set(cases[0]);
-                const double base = ms_per_frame(r, cam, light, fb, frames);
-                set(cases[c]);
-                const double t = ms_per_frame(r, cam, light, fb, frames);
+                const double base = ms_per_frame(set(cases[0]), cam, light, fb, frames);
+                const double t = ms_per_frame(set(cases[c]), cam, light, fb, frames);
                 ms[0].push_back(base);
                 ms[c].push_back(t);
                 ratio[c].push_back(t / base);

@@ -42,6 +42,8 @@
 //                                      y: offsets in pixels below which the collapsed layer
 //                                      takes over (fully below half of it; 0: never); z: bias
 //                                      added to the mip level (LVST_LOD only)
+//                 lvst_normal_params   x: the slope variance of visible normals (0: one
+//                                      normal for every view)
 //                 lvst_layer_height    x: height of layer n above the mesh surface in texels,
 //                                      n = 0 the top layer (docs/format.md, mesh surface)
 //
@@ -134,6 +136,7 @@ LVST_BLOCK_LAYOUT(LVST_MATERIAL_BINDING) uniform LvstMaterial {
     vec4 lvst_extent;
     vec4 lvst_material_params;
     vec4 lvst_lod_params;
+    vec4 lvst_normal_params;
     vec4 lvst_layer_height[LVST_LAYER_COUNT];
 };
 

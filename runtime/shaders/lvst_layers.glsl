@@ -121,6 +121,21 @@ float lvst_sphere_phase(vec3 wi, vec3 wo) {
     return max(0.0, (sqrt(1.0 - c * c) + (3.14159265358979 - acos(c)) * c) / 3.14159265358979);
 }
 
+// Visible normals (lvst_normal_params.x = s, the slope variance; docs/model.md): the facets a
+// view sees lean towards it, by s t / sqrt(1 + 0.64 s |t|^2) in slope for t = t(wo)
+// (evaluate.hpp's visible_slope_lean() and visible_normal()).
+vec2 lvst_visible_slope_lean(vec2 view_shift) {
+    float s = lvst_normal_params.x;
+    return (s / sqrt(1.0 + 0.64 * s * dot(view_shift, view_shift))) * view_shift;
+}
+// The texel as the view sees it: its normal N moved to N + N.z lean, renormalised.
+LvstTexel lvst_seen_from(LvstTexel t, vec2 lean) {
+    if (lvst_normal_params.x <= 0.0) return t;
+    vec3 n = lvst_normal(t.nxy);
+    t.nxy = normalize(vec3(n.xy + n.z * lean, n.z)).xy;
+    return t;
+}
+
 // Ll_n with the particle phase: (1 - w) f (light + Ld) max(0, N.wi) + w Kd (light + Ld) P.
 vec3 lvst_layer_reflected(LvstTexel t, vec3 wi, vec3 wo, vec3 light, float phase) {
     vec3 surface = lvst_layer_radiance(t, wi, wo, light);
@@ -159,7 +174,8 @@ float lvst_begin_lod(vec2 p, vec2 view_shift, vec2 light_shift) {
 // slice 0 .a (shadows cast from a distance, uncorrelated with what the view sees), blended
 // by |t(wi)| between. Ambient light comes from above.
 vec3 lvst_shade_collapsed(vec2 p, vec3 wi, vec3 wo, vec3 li, vec2 light_shift, float phase) {
-    LvstTexel t = lvst_sample_layer(LVST_LAYER_COUNT, p);
+    LvstTexel t = lvst_seen_from(lvst_sample_layer(LVST_LAYER_COUNT, p),
+                                 lvst_visible_slope_lean(lvst_parallax_per_height(wo)));
     float lit_above = 1.0, lit = 1.0;
 #if LVST_SHADOWS
     lit_above = t.lit;
@@ -183,13 +199,14 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
     float shift_gap = length(view_shift - light_shift);
     float phase = lvst_sphere_phase(wi, wo);
     bool phased = lvst_material_params.w > 0.0;
+    vec2 lean = lvst_visible_slope_lean(view_shift);
     float collapsed = lvst_begin_lod(p, view_shift, light_shift);
     vec3 lo = vec3(0.0);
     float transmittance = 1.0;
     if (collapsed < 1.0) {
         for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
             vec2 q = p + lvst_layer_height_of(n) * view_shift;
-            LvstTexel t = lvst_sample_layer(n, q);
+            LvstTexel t = lvst_seen_from(lvst_sample_layer(n, q), lean);
             // lvst_layer_radiance() inlined so that the shadow lookups are skipped where they
             // cannot matter: a layer lit from behind its normal reflects nothing, and below a
             // fully opaque layer nothing is seen (the CPU adds exact zeros there). On a mesh

@@ -44,7 +44,8 @@ void main() {
     float collapsed = lvst_begin_lod(p, view_shift, light_shift);
     bool bottom = lvst_v_layer == LVST_LAYER_COUNT - 1;
     if (collapsed >= 1.0 && !bottom) discard;
-    LvstTexel texel = lvst_sample_layer(lvst_v_layer, p);
+    LvstTexel texel =
+        lvst_seen_from(lvst_sample_layer(lvst_v_layer, p), lvst_visible_slope_lean(view_shift));
     float shadow = lvst_shadow(lvst_v_layer, p, light_shift, lvst_slab_exponent(light_shift),
                                length(view_shift - light_shift));
     // Light below the base surface (wi.z <= 0) is shadowed by the macro-surface, as in

@@ -121,6 +121,8 @@ std::string material_problem(const Material& m) {
         return "shadow correlation length must be finite and >= 0";
     if (!(m.phase_weight >= 0.f && m.phase_weight <= 1.f))
         return "phase weight must lie in [0, 1]";
+    if (!(m.slope_variance >= 0.f && m.slope_variance <= 4.f))
+        return "slope variance must lie in [0, 4]";
     for (std::size_t l = 0; l < m.layers.size(); ++l) {
         const Layer& layer = m.layers[l];
         const std::string where = "layer " + std::to_string(l);
@@ -190,6 +192,7 @@ Material crop_to_window(const Material& m) {
     out.transmittance = m.transmittance;
     out.shadow_correlation = m.shadow_correlation;
     out.phase_weight = m.phase_weight;
+    out.slope_variance = m.slope_variance;
     out.fit = m.fit;
     out.surface_height = m.surface_height;
     out.layers.resize(m.layers.size());

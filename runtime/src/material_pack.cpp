@@ -13,7 +13,10 @@ namespace lvst {
 namespace {
 
 constexpr char kMagic[8] = {'L', 'V', 'S', 'T', 'P', 'A', 'C', 'K'};
-constexpr std::size_t kHeaderBytes = 40;
+// The fixed header before the layer records: version 1 ends after the phase weight, version 2
+// adds the slope variance.
+constexpr std::size_t kHeaderBytes = 44;
+constexpr std::size_t kVersion1HeaderBytes = 40;
 constexpr std::size_t kLayerRecordBytes = 20;
 constexpr std::size_t kChecksumBytes = 8;
 // Far beyond any material a renderer holds; keeps hostile headers from asking for more
@@ -171,6 +174,7 @@ std::vector<std::uint8_t> pack_material(const Material& m, PackScalar scalar) {
     w.f32(m.surface_height ? *m.surface_height : std::numeric_limits<float>::quiet_NaN());
     w.f32(m.shadow_correlation);
     w.f32(m.phase_weight);
+    w.f32(m.slope_variance);
     for (const Layer& layer : m.layers) {
         w.f32(layer.height);
         w.i32(layer.extent.x);
@@ -197,7 +201,7 @@ PackStatus unpack_material(std::span<const std::uint8_t> bytes, Material& out,
             return fail(
                 bytes.size() < sizeof kMagic ? PackStatus::Truncated : PackStatus::NotPacked,
                 detail, "the buffer does not start with LVSTPACK");
-        if (bytes.size() < kHeaderBytes + kChecksumBytes)
+        if (bytes.size() < kVersion1HeaderBytes + kChecksumBytes)
             return fail(PackStatus::Truncated, detail,
                         std::to_string(bytes.size()) + " bytes: shorter than the header");
         Reader r(bytes);
@@ -214,6 +218,13 @@ PackStatus unpack_material(std::span<const std::uint8_t> bytes, Material& out,
         const float surface = r.f32();
         const float shadow_correlation = r.f32();
         const float phase_weight = r.f32();
+        // Version 1 buffers predate visible normals: one normal for every view.
+        float slope_variance = 0.f;
+        if (version >= 2) {
+            if (!r.has(4 + kChecksumBytes))
+                return fail(PackStatus::Truncated, detail, "shorter than the header");
+            slope_variance = r.f32();
+        }
         if (width == 0 || height == 0 || width > 65536 || height > 65536)
             return fail(PackStatus::BadHeader, detail,
                         "size " + std::to_string(width) + "x" + std::to_string(height));
@@ -236,6 +247,7 @@ PackStatus unpack_material(std::span<const std::uint8_t> bytes, Material& out,
         m.transmittance = transmittance == 1 ? Transmittance::Slab : Transmittance::Discrete;
         m.shadow_correlation = shadow_correlation;  // ranges: material_problem() below
         m.phase_weight = phase_weight;
+        m.slope_variance = slope_variance;
         const PackScalar s = static_cast<PackScalar>(scalar);
         // Every record first: the planes' total size is known before anything is allocated.
         std::size_t planes_total = 0;

@@ -48,6 +48,7 @@ Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool 
     out.transmittance = exemplar.transmittance;
     out.shadow_correlation = exemplar.shadow_correlation;
     out.phase_weight = exemplar.phase_weight;
+    out.slope_variance = exemplar.slope_variance;
     out.surface_height = exemplar.surface_height;  // where a mesh carries it, as the exemplar
     out.fit = exemplar.fit;
     out.layers.resize(exemplar.layers.size());

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <lvst/fit/fit_gradient.hpp>
+#include <lvst/fit/fitter.hpp>
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/evaluate.hpp>
@@ -225,13 +226,47 @@ TEST_CASE("the slab derivative is floored only where asked", "[fit][gradient]") 
     CHECK(slab_transmittance(0.f, 3.f) == 0.f);
 }
 
+namespace {
+
+// Every entry of layer_reflected_jacobian() for the material's reading against central finite
+// differences of layer_reflected(), at the steps and tolerance of the cosine law above.
+void check_reflected_jacobian(const Material& m, const TexelParams& p, const RayGeometry& g,
+                              float light, const std::array<std::array<float, kMaxParamCount>, 3>& jac,
+                              int trial) {
+    const BrdfModel model = m.brdf;
+    const int np = param_count(model);
+    float theta[kMaxParamCount];
+    pack_params(model, p, theta);
+    for (int j = 0; j < np; ++j) {
+        const float h = j == 11 ? 1e-2f : 1e-3f;
+        float plus[kMaxParamCount], minus[kMaxParamCount];
+        std::copy(theta, theta + np, plus);
+        std::copy(theta, theta + np, minus);
+        plus[j] += h;
+        minus[j] -= h;
+        TexelParams pp = p, pm = p;
+        unpack_params(model, plus, pp);
+        unpack_params(model, minus, pm);
+        const glm::vec3 fp = layer_reflected(m, pp, g, light);
+        const glm::vec3 fm = layer_reflected(m, pm, g, light);
+        for (int c = 0; c < 3; ++c) {
+            const double fd = (double(fp[c]) - double(fm[c])) / (2.0 * h);
+            INFO("model " << int(model) << " trial " << trial << " param " << j
+                          << " phase weight " << m.phase_weight << " slope variance "
+                          << m.slope_variance);
+            REQUIRE(jac[c][j] == Approx(fd).epsilon(0.01).margin(2e-3));
+        }
+    }
+}
+
+}  // namespace
+
 TEST_CASE("the particle phase Jacobian matches finite differences", "[fit][gradient]") {
     for (BrdfModel model : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         std::mt19937 rng(model == BrdfModel::Lafortune ? 29u : 23u);
         std::uniform_real_distribution<float> u(0.f, 1.f);
         Material m;
         m.brdf = model;
-        const int np = param_count(model);
         int lit = 0;
         for (int trial = 0; trial < 300; ++trial) {
             m.phase_weight = trial % 3 == 0 ? 1.f : u(rng);
@@ -247,27 +282,37 @@ TEST_CASE("the particle phase Jacobian matches finite differences", "[fit][gradi
             REQUIRE(value == layer_reflected(m, p, g, light));
             if (std::abs(glm::dot(p.normal(), dirs.wi)) < 0.05f) continue;  // the N.wi kink
             ++lit;
-            float theta[kMaxParamCount];
-            pack_params(model, p, theta);
-            for (int j = 0; j < np; ++j) {
-                // Steps and tolerance as for the cosine law above (the phase term is linear).
-                const float h = j == 11 ? 1e-2f : 1e-3f;
-                float plus[kMaxParamCount], minus[kMaxParamCount];
-                std::copy(theta, theta + np, plus);
-                std::copy(theta, theta + np, minus);
-                plus[j] += h;
-                minus[j] -= h;
-                TexelParams pp = p, pm = p;
-                unpack_params(model, plus, pp);
-                unpack_params(model, minus, pm);
-                const glm::vec3 fp = layer_reflected(m, pp, g, light);
-                const glm::vec3 fm = layer_reflected(m, pm, g, light);
-                for (int c = 0; c < 3; ++c) {
-                    const double fd = (double(fp[c]) - double(fm[c])) / (2.0 * h);
-                    INFO("model " << int(model) << " trial " << trial << " param " << j);
-                    REQUIRE(jac[c][j] == Approx(fd).epsilon(0.01).margin(2e-3));
-                }
-            }
+            check_reflected_jacobian(m, p, g, light, jac, trial);  // the phase term is linear
+        }
+        CHECK(lit > 100);
+    }
+}
+
+TEST_CASE("the visible-normal Jacobian matches finite differences", "[fit][gradient]") {
+    // The radiance is shaded with the leaned normal N'(N) (visible_normal()): the chain rule
+    // through d N'.xy / d N.xy. Views up to 85 degrees, where the lean is largest.
+    for (BrdfModel model : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        std::mt19937 rng(model == BrdfModel::Lafortune ? 41u : 37u);
+        std::uniform_real_distribution<float> u(0.f, 1.f);
+        Material m;
+        m.brdf = model;
+        int lit = 0;
+        for (int trial = 0; trial < 300; ++trial) {
+            m.slope_variance = kMaxFittedSlopeVariance * u(rng);
+            m.phase_weight = trial % 4 == 0 ? 0.5f : 0.f;
+            const TexelParams p = random_params(rng, model);
+            const auto dirs = DirectionPair::from_degrees(70.f * u(rng), 360.f * u(rng),
+                                                          85.f * u(rng), 360.f * u(rng));
+            const RayGeometry g = make_ray_geometry(dirs, {});
+            const float light = 0.3f + 0.7f * u(rng);
+            std::array<std::array<float, kMaxParamCount>, 3> jac;
+            const glm::vec3 value = layer_reflected_jacobian(m, p, g, light, jac);
+            REQUIRE(value == layer_reflected(m, p, g, light));
+            const TexelParams seen =
+                visible_normal(p, visible_slope_lean(m.slope_variance, g.view_shift));
+            if (std::abs(glm::dot(seen.normal(), dirs.wi)) < 0.05f) continue;  // the N'.wi kink
+            ++lit;
+            check_reflected_jacobian(m, p, g, light, jac, trial);
         }
         CHECK(lit > 100);
     }

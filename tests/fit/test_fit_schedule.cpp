@@ -36,7 +36,7 @@ std::string describe(const std::vector<FitStep>& steps) {
                 out += 'A';
                 out += std::to_string(s.layer);
                 break;
-            case FitStepKind::PhaseWeight:
+            case FitStepKind::ViewConstants:
                 out += 'P';
                 break;
             case FitStepKind::DiffuseRadiance:
@@ -101,6 +101,17 @@ TEST_CASE(
             Material::create(4, 4, BrdfModel::Diffuse, std::vector<float>{1.f, 0.f}, true);
         o.initial = &start;
         CHECK(describe(plan_fit(o, 2)) == "B1 B0j |B1s B0js |D1 F ");
+    }
+    SECTION(
+        "a fitted slope variance or correlation, with or without the phase weight, follows "
+        "every sweep") {
+        o.fit_slope_variance = true;
+        CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 P |B1s B0js P |D1 F ");
+        o.fit_slope_variance = false;
+        o.fit_shadow_correlation = true;
+        CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 P |B1s B0js P |D1 F ");
+        o.fit_phase_weight = true;
+        CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 P |B1s B0js P |D1 F ");
     }
     SECTION("one layer: one solve a sweep, no Eq. 13 or 14") {
         CHECK(describe(plan_fit(o, 1)) == "B0i |B0s |F ");

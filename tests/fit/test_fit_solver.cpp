@@ -23,6 +23,8 @@ struct Recovery {
     double a_mae = 0.0;   // mean |a - a_true| over the layers above the bottom
     double kd_mae = 0.0;  // mean |Kd - Kd_true| over texels that are visible (opaque enough)
     double phase_weight = 0.0;
+    double slope_variance = 0.0;
+    double shadow_correlation = 0.0;
 };
 
 Recovery fit_known(const Material& truth, int light_stride, int view_stride,
@@ -40,6 +42,8 @@ Recovery fit_known(const Material& truth, int light_stride, int view_stride,
     r.holdout_psnr = held.overall.psnr_srgb();
     r.holdout_rmse = held.overall.rmse();
     r.phase_weight = fit.material.phase_weight;
+    r.slope_variance = fit.material.slope_variance;
+    r.shadow_correlation = fit.material.shadow_correlation;
     const std::size_t texels = truth.texel_count();
     std::size_t a_count = 0, kd_count = 0;
     for (int n = 0; n < truth.layer_count(); ++n) {
@@ -116,6 +120,50 @@ TEST_CASE("a fitted phase weight recovers the particle share of a known material
         // 0.1: the weight trades off against Kd and N where the phase function and the cosine
         // law look alike (near normal light and view); the renders must still match closely.
         CHECK(std::abs(r.phase_weight - truth_weight) < 0.1);
+        CHECK(r.holdout_psnr >= 35.0);
+    }
+}
+
+TEST_CASE("a fitted slope variance recovers the visible-normal lean of a known material, and "
+          "none where there is none",
+          "[fit][solver]") {
+    for (const float truth_variance : {0.2f, 0.f}) {
+        Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
+        truth.slope_variance = truth_variance;
+        FitOptions o;
+        o.sweeps = 8;  // as for the phase weight above
+        o.max_samples = 512;
+        o.min_samples = 256;
+        o.fit_slope_variance = true;
+        const Recovery r = fit_known(truth, 2, 1, o);
+        INFO("truth " << truth_variance << " fitted " << r.slope_variance << ", held-out PSNR "
+                      << r.holdout_psnr << " dB");
+        // 0.05: the lean trades off against the fitted normals near normal views, and the
+        // search places the minimum of a flat error to a fraction of its grid step (0.04-0.16
+        // around 0.2); the renders must still match closely.
+        CHECK(std::abs(r.slope_variance - truth_variance) < 0.05);
+        CHECK(r.holdout_psnr >= 35.0);
+    }
+}
+
+TEST_CASE("a fitted shadow correlation finds the length of a known material, and independent "
+          "lookups in the paper's model",
+          "[fit][solver]") {
+    for (const float truth_length : {8.f, 0.f}) {
+        Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
+        truth.shadow_correlation = truth_length;
+        FitOptions o;
+        o.sweeps = 8;  // as for the phase weight above
+        o.max_samples = 512;
+        o.min_samples = 256;
+        o.fit_shadow_correlation = true;
+        o.fit_slope_variance = true;  // together, as `lvst fit` fits them
+        const Recovery r = fit_known(truth, 2, 1, o);
+        INFO("truth " << truth_length << " fitted " << r.shadow_correlation << " (slope variance "
+                      << r.slope_variance << "), held-out PSNR " << r.holdout_psnr << " dB");
+        // The candidates are 0, 4, 8, 16: the truth is one of them and must be the one chosen.
+        CHECK(r.shadow_correlation == truth_length);
+        CHECK(r.slope_variance < 0.05);
         CHECK(r.holdout_psnr >= 35.0);
     }
 }

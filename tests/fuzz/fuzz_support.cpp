@@ -89,6 +89,7 @@ std::string material_difference(const Material& a, const Material& b) {
     if (a.transmittance != b.transmittance) return "transmittance";
     if (a.shadow_correlation != b.shadow_correlation) return "shadow correlation";
     if (a.phase_weight != b.phase_weight) return "phase weight";
+    if (a.slope_variance != b.slope_variance) return "slope variance";
     if (a.surface_height != b.surface_height) return "surface height";
     if (a.layers.size() != b.layers.size()) return "layer count";
     for (std::size_t l = 0; l < a.layers.size(); ++l) {

@@ -46,6 +46,7 @@ Material written_material() {
     m.surface_height = 0.f;
     m.shadow_correlation = 1.5f;
     m.phase_weight = 0.25f;
+    m.slope_variance = 0.125f;
     m.transmittance = Transmittance::Slab;
     m.fit.source = "fuzz seed";
     quantize_to_half(m);
@@ -92,11 +93,11 @@ std::vector<Seed> seeds() {
     std::vector<Seed> out;
     out.push_back({"lafortune.json", to_bytes(g_json)});
     // The same layers read as diffuse, with only the fields a reader requires: no extents, no
-    // transmittance, correlation, phase, surface height or fit record (they all default).
+    // transmittance, correlation, phase, slope variance, surface height or fit record (they all default).
     nlohmann::json doc = nlohmann::json::parse(g_json);
     doc["brdf"] = "diffuse";
     for (const char* key : {"transmittance", "shadow_correlation", "phase_weight",
-                            "surface_height", "fit", "channels", "color_space"})
+                            "slope_variance", "surface_height", "fit", "channels", "color_space"})
         doc.erase(key);
     for (auto& layer : doc["layers"]) layer.erase("extent");
     out.push_back({"diffuse-minimal.json", to_bytes(doc.dump())});

@@ -108,6 +108,7 @@ std::vector<Seed> seeds() {
                     m.transmittance = Transmittance::Slab;
                     m.shadow_correlation = 2.f;
                     m.phase_weight = 0.5f;
+                    m.slope_variance = 0.25f;
                 }
                 std::string name(brdf_model_name(brdf));
                 name += tileable ? "-tileable" : "-window";

@@ -201,6 +201,7 @@ TEST_CASE("the C++ uniform blocks have the offsets the GL linker gives the shade
         {"lvst_extent", offsetof(LvstMaterialBlock, extent)},
         {"lvst_material_params", offsetof(LvstMaterialBlock, params)},
         {"lvst_lod_params", offsetof(LvstMaterialBlock, lod)},
+        {"lvst_normal_params", offsetof(LvstMaterialBlock, normals)},
         {"lvst_layer_height[0]", offsetof(LvstMaterialBlock, layer_height)},
     };
     for (const Member& m : members) {

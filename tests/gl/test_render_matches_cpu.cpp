@@ -133,27 +133,32 @@ TEST_CASE("ambient light through the layers above matches render_rectified", "[g
     }
 }
 
-TEST_CASE("slab transmittance, correlated shadows and the particle phase match render_rectified",
+TEST_CASE("slab transmittance, correlated shadows, the particle phase and visible normals match "
+          "render_rectified",
           "[gl][render]") {
-    // Same tolerance as above; each reading alone and all three together.
+    // Same tolerance as above; each reading alone and all four together.
     struct Reading {
         Transmittance transmittance;
         float correlation;
         float phase;
+        float slope_variance;
     };
-    const Reading readings[] = {{Transmittance::Slab, 0.f, 0.f},
-                                {Transmittance::Discrete, 4.f, 0.f},
-                                {Transmittance::Discrete, 0.f, 1.f},
-                                {Transmittance::Slab, 8.f, 0.5f}};
+    const Reading readings[] = {{Transmittance::Slab, 0.f, 0.f, 0.f},
+                                {Transmittance::Discrete, 4.f, 0.f, 0.f},
+                                {Transmittance::Discrete, 0.f, 1.f, 0.f},
+                                {Transmittance::Discrete, 0.f, 0.f, 0.3f},
+                                {Transmittance::Slab, 8.f, 0.5f, 0.15f}};
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         for (const Reading& reading : readings) {
             Material m = test::random_material(24, 20, brdf, {2.5f, 1.2f, 0.f}, true, 29u);
             m.transmittance = reading.transmittance;
             m.shadow_correlation = reading.correlation;
             m.phase_weight = reading.phase;
+            m.slope_variance = reading.slope_variance;
             INFO("brdf " << brdf_model_name(brdf) << " slab "
                          << (reading.transmittance == Transmittance::Slab) << " correlation "
-                         << reading.correlation << " phase " << reading.phase);
+                         << reading.correlation << " phase " << reading.phase
+                         << " slope variance " << reading.slope_variance);
             for (const DirectionPair& d : kPairs) {
                 const Match r = compare_with_cpu(m, true, d, TextureFormat::Float);
                 CHECK(r.fraction_within >= 0.99);
@@ -166,6 +171,7 @@ TEST_CASE("slab transmittance, correlated shadows and the particle phase match r
             discrete.transmittance = Transmittance::Discrete;
             discrete.shadow_correlation = 0.f;
             discrete.phase_weight = 0.f;
+            discrete.slope_variance = 0.f;
             const Match control = compare_with_cpu(m, true, kPairs[1], TextureFormat::Float,
                                                    DrawMode::Parallax, false, &discrete);
             CHECK(control.fraction_within < 0.9);

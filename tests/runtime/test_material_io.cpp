@@ -9,6 +9,7 @@
 #include <fstream>
 #include <random>
 #include <cstring>
+#include <limits>
 
 #include <Imath/half.h>
 #include <nlohmann/json.hpp>
@@ -208,6 +209,12 @@ TEST_CASE("validation rejects materials that break the model's invariants", "[io
         m.layers[0].planes[0].pop_back();
         REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("Kd.R"));
     }
+    SECTION("slope variance range") {
+        m.slope_variance = -0.1f;
+        REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("slope variance"));
+        m.slope_variance = std::numeric_limits<float>::quiet_NaN();
+        REQUIRE_THROWS_WITH(validate(m, "x"), Catch::Contains("slope variance"));
+    }
 }
 
 TEST_CASE("writing the same material twice gives byte-identical layer files", "[io]") {
@@ -233,12 +240,14 @@ TEST_CASE("the attenuation reading round-trips, and files without it read as dis
     m.transmittance = Transmittance::Slab;
     m.shadow_correlation = 1.5f;
     m.phase_weight = 0.75f;
+    m.slope_variance = 0.125f;
     quantize_to_half(m);
     write_material(m, dir / "slab.lvst");
     const Material back = read_material(dir / "slab.lvst");
     CHECK(back.transmittance == Transmittance::Slab);
     CHECK(back.shadow_correlation == 1.5f);
     CHECK(back.phase_weight == 0.75f);
+    CHECK(back.slope_variance == 0.125f);
     CHECK(same_bits(m, back));
 
     // A material written before the fields existed: the same file without them.
@@ -249,14 +258,17 @@ TEST_CASE("the attenuation reading round-trips, and files without it read as dis
     REQUIRE(doc.at("transmittance") == "discrete");
     REQUIRE(doc.at("shadow_correlation") == 0.0);
     REQUIRE(doc.at("phase_weight") == 0.0);
+    REQUIRE(doc.at("slope_variance") == 0.0);
     doc.erase("transmittance");
     doc.erase("shadow_correlation");
     doc.erase("phase_weight");
+    doc.erase("slope_variance");
     std::ofstream(dir / "old.lvst" / "material.json") << doc.dump(2) << "\n";
     const Material read = read_material(dir / "old.lvst");
     CHECK(read.transmittance == Transmittance::Discrete);
     CHECK(read.shadow_correlation == 0.f);
     CHECK(read.phase_weight == 0.f);
+    CHECK(read.slope_variance == 0.f);
     // ...and renders bit for bit as the material it was written from.
     quantize_to_half(old);
     for (float vt : {0.f, 60.f, 84.f}) {

@@ -41,6 +41,7 @@ void require_equal(const Material& a, const Material& b) {
     REQUIRE(a.transmittance == b.transmittance);
     REQUIRE(a.shadow_correlation == b.shadow_correlation);
     REQUIRE(a.phase_weight == b.phase_weight);
+    REQUIRE(a.slope_variance == b.slope_variance);
     REQUIRE(a.layers.size() == b.layers.size());
     for (std::size_t l = 0; l < a.layers.size(); ++l) {
         REQUIRE(a.layers[l].height == b.layers[l].height);
@@ -48,6 +49,17 @@ void require_equal(const Material& a, const Material& b) {
         for (int c = 0; c < kChannelCount; ++c)
             REQUIRE(a.layers[l].planes[c] == b.layers[l].planes[c]);
     }
+}
+
+// Rewrites the trailing FNV-1a 64 checksum of edited bytes.
+void reseal(std::vector<std::uint8_t>& bytes) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (std::size_t i = 0; i + 8 < bytes.size(); ++i) {
+        h ^= bytes[i];
+        h *= 0x100000001b3ull;
+    }
+    for (int i = 0; i < 8; ++i)
+        bytes[bytes.size() - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
 }
 
 }  // namespace
@@ -60,6 +72,7 @@ TEST_CASE("pack: a float32 round trip reproduces every value bit for bit", "[pac
             m.transmittance = Transmittance::Slab;
             m.shadow_correlation = 8.f;
             m.phase_weight = 0.5f;
+            m.slope_variance = 0.25f;
         }
         const std::vector<std::uint8_t> bytes = pack_material(m, PackScalar::Float32);
         REQUIRE(bytes.size() == packed_size(m, PackScalar::Float32));
@@ -135,7 +148,7 @@ TEST_CASE("pack: hostile headers are refused before anything is allocated", "[pa
         REQUIRE(detail.find("layers") != std::string::npos);
     }
     SECTION("a layer extent of 4 billion texels per side") {
-        put_u32(40 + 12, 0xffffffffu);
+        put_u32(44 + 12, 0xffffffffu);
         REQUIRE(unpack_material(bytes, out, &detail) == PackStatus::BadHeader);
         REQUIRE(detail.find("layer 0") != std::string::npos);
     }
@@ -160,19 +173,13 @@ TEST_CASE("pack: a well-formed buffer of an invalid material says which invarian
     const Material m = sample_material(BrdfModel::Diffuse);
     std::vector<std::uint8_t> bytes = pack_material(m, PackScalar::Float32);
     // The first value of the bottom layer's attenuation plane.
-    std::size_t at = 40 + 20 * m.layers.size();
+    std::size_t at = 44 + 20 * m.layers.size();
     for (std::size_t l = 0; l + 1 < m.layers.size(); ++l)
         at += m.layers[l].texel_count() * m.channels() * 4;
     at += static_cast<std::size_t>(Channel::A) * m.layers.back().texel_count() * 4;
     const float one = 1.f;
     std::memcpy(bytes.data() + at, &one, 4);  // little-endian hosts, as everywhere this runs
-    std::uint64_t h = 0xcbf29ce484222325ull;
-    for (std::size_t i = 0; i + 8 < bytes.size(); ++i) {
-        h ^= bytes[i];
-        h *= 0x100000001b3ull;
-    }
-    for (int i = 0; i < 8; ++i)
-        bytes[bytes.size() - 8 + i] = static_cast<std::uint8_t>(h >> (8 * i));
+    reseal(bytes);
     Material out;
     std::string detail;
     REQUIRE(unpack_material(bytes, out, &detail) == PackStatus::InvalidMaterial);
@@ -183,4 +190,21 @@ TEST_CASE("pack: pack_material refuses a material that breaks an invariant", "[p
     Material m = sample_material(BrdfModel::Diffuse);
     m.layers[0].plane(Channel::A)[0] = 2.f;
     REQUIRE_THROWS_AS(pack_material(m), std::invalid_argument);
+}
+
+TEST_CASE("pack: a version 1 buffer (no slope variance) reads as one normal for every view",
+          "[pack]") {
+    // Version 1 is version 2 without the 4 bytes at offset 40: build one from a packed
+    // material and re-seal its checksum.
+    Material m = sample_material(BrdfModel::Diffuse);
+    m.phase_weight = 0.5f;
+    std::vector<std::uint8_t> bytes = pack_material(m, PackScalar::Float32);
+    bytes.erase(bytes.begin() + 40, bytes.begin() + 44);
+    bytes[8] = 1;
+    reseal(bytes);
+    Material back;
+    std::string detail;
+    REQUIRE(unpack_material(bytes, back, &detail) == PackStatus::Ok);
+    CHECK(back.slope_variance == 0.f);
+    require_equal(m, back);
 }

@@ -351,3 +351,59 @@ TEST_CASE("correlated shadows vanish where light and view coincide", "[model]") 
     CHECK(terms[2].light_reaching > reference[2].light_reaching);
     CHECK(terms[2].light_reaching <= 1.f);
 }
+
+TEST_CASE("visible normals lean as the projected-area mean of Gaussian facet slopes",
+          "[model][visible-normals]") {
+    // The mean slope, along t, of Gaussian facet slopes of variance s weighted by their
+    // projected area towards a view of parallax t: |t| s Phi(z) / (Phi(z) + |t| sigma phi(z)),
+    // z = 1 / (|t| sigma). visible_slope_lean() approximates it without erf; 8% is the
+    // documented bound (its largest deviation, at |t| sigma = 2.7, is +7.6%).
+    const auto exact = [](double s, double t) {
+        const double sigma = std::sqrt(s), z = 1.0 / (t * sigma);
+        const double Phi = 0.5 * std::erfc(-z / std::sqrt(2.0));
+        const double phi = std::exp(-0.5 * z * z) / std::sqrt(2.0 * 3.14159265358979);
+        return t * s * Phi / (Phi + t * sigma * phi);
+    };
+    for (float s : {0.01f, 0.05f, 0.2f, 0.64f})
+        for (float t = 0.01f; t < 12.f; t *= 1.25f) {
+            const glm::vec2 lean = visible_slope_lean(s, {0.6f * t, -0.8f * t});
+            const double along = glm::length(lean);
+            INFO("s " << s << " |t| " << t);
+            CHECK(along == Approx(exact(s, t)).epsilon(0.08));
+            // Towards the viewer (along t), never beyond the limit of facets facing it alone.
+            CHECK(glm::dot(lean, glm::vec2{0.6f, -0.8f}) == Approx(along).epsilon(1e-5));
+            CHECK(along <= 1.25 * std::sqrt(s) + 1e-6);
+        }
+    CHECK(visible_slope_lean(0.3f, {0.f, 0.f}) == glm::vec2{0.f, 0.f});
+}
+
+TEST_CASE("visible normals brighten a layer lit from the viewer's side and darken it lit from "
+          "behind, and change nothing seen from above",
+          "[model][visible-normals]") {
+    Material flat = textured(8, 8, {0.f}, true);
+    Material rough = flat;
+    rough.slope_variance = 0.2f;
+    const EvalOptions o;
+    const glm::vec2 p{3.f, 2.f};
+    const auto radiance = [&](const Material& m, float view_theta, float light_phi) {
+        const RayGeometry g =
+            make_ray_geometry(DirectionPair::from_degrees(45.f, light_phi, view_theta, 0.f), o);
+        return evaluate_ray(m, g, o, p).radiance;
+    };
+    for (int c = 0; c < 3; ++c) {
+        // Grazing view: the facets seen face the viewer.
+        CHECK(radiance(rough, 78.f, 0.f)[c] > 1.1f * radiance(flat, 78.f, 0.f)[c]);
+        CHECK(radiance(rough, 78.f, 180.f)[c] < 0.6f * radiance(flat, 78.f, 180.f)[c]);
+        // Seen from straight above the facets are seen as they are distributed.
+        CHECK(radiance(rough, 0.f, 180.f)[c] == radiance(flat, 0.f, 180.f)[c]);
+    }
+    // The normal seen is the texel's normal with its slope moved by the lean, still unit.
+    TexelParams t;
+    t.nx = 0.3f;
+    t.ny = -0.2f;
+    const TexelParams seen = visible_normal(t, {0.25f, 0.1f});
+    const glm::vec3 n = t.normal(), v = seen.normal();
+    CHECK(v.x / v.z == Approx(n.x / n.z + 0.25f).epsilon(1e-5));
+    CHECK(v.y / v.z == Approx(n.y / n.z + 0.1f).epsilon(1e-5));
+    CHECK(glm::length(v) == Approx(1.f).epsilon(1e-6));
+}

@@ -50,8 +50,10 @@ struct FitArgs {
     float empty_layer_epsilon = lvst::fit::kEmptyLayerEpsilon;
     bool empty_layer_epsilon_given = false;  // --empty-layer-epsilon: implies removal
     std::string transmittance = "discrete";
-    float shadow_correlation = 0.f;  // texels; 0: independent shadow lookups
-    std::string phase_weight = "auto";  // a share in [0, 1], or "auto": fitted (default)
+    // Material constants of the reading: a number, or "auto" (fitted, the default).
+    std::string shadow_correlation = "auto";  // texels >= 0 (0: independent lookups)
+    std::string slope_variance = "auto";      // >= 0 (0: one normal for every view)
+    std::string phase_weight = "auto";        // a share in [0, 1] (0: the cosine law)
 };
 
 // The training samples only, as a source of their own (so that nothing the fit decides, the
@@ -79,6 +81,22 @@ lvst::btf::SampleSource subset_source(const lvst::btf::SampleSource& all,
         };
     }
     return s;
+}
+
+// A material constant given as "auto" (fitted, from 0) or as a number in [0, max].
+struct FittedOrFixed {
+    float value = 0.f;
+    bool fitted = false;
+};
+FittedOrFixed parse_fitted_or_fixed(const char* option, const std::string& text, float max,
+                                    const char* expected) {
+    if (text == "auto") return {0.f, true};
+    char* end = nullptr;
+    const float v = std::strtof(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !(v >= 0.f && v <= max))
+        throw lvst::InputError(std::string(option) + " '" + text + "': expected " + expected +
+                         " or auto");
+    return {v, false};
 }
 
 std::string format(const char* f, double v) {
@@ -238,17 +256,14 @@ void run(const FitArgs& a) {
     const auto transmittance = transmittance_from_name(a.transmittance);
     if (!transmittance)
         throw InputError("--transmittance '" + a.transmittance + "': expected discrete or slab");
-    if (!(a.shadow_correlation >= 0.f && a.shadow_correlation <= 1e4f))
-        throw InputError("--shadow-correlation: expected a length in texels >= 0");
-    float phase_weight = 0.f;  // a fitted weight starts from the cosine law (sweep 1 as without it)
-    const bool fit_phase = a.phase_weight == "auto";
-    if (!fit_phase) {
-        char* end = nullptr;
-        phase_weight = std::strtof(a.phase_weight.c_str(), &end);
-        if (a.phase_weight.empty() || *end != '\0' || !(phase_weight >= 0.f && phase_weight <= 1.f))
-            throw InputError("--phase-weight '" + a.phase_weight +
-                             "': expected a share in [0, 1] or auto");
-    }
+    // A fitted constant starts from the paper's model: independent shadow lookups, the cosine
+    // law, one normal for every view (the first sweep runs as without it).
+    const FittedOrFixed shadow_correlation = parse_fitted_or_fixed(
+        "--shadow-correlation", a.shadow_correlation, 1e4f, "a length in texels >= 0");
+    const FittedOrFixed phase_weight =
+        parse_fitted_or_fixed("--phase-weight", a.phase_weight, 1.f, "a share in [0, 1]");
+    const FittedOrFixed slope_variance =
+        parse_fitted_or_fixed("--slope-variance", a.slope_variance, 4.f, "a variance in [0, 4]");
     if (!(a.empty_layer_epsilon > 0.f && a.empty_layer_epsilon <= 0.5f))
         throw InputError("--empty-layer-epsilon: expected a tolerance in (0, 0.5]");
     if (a.empty_layer_epsilon_given && a.empty_layers < 0)
@@ -382,9 +397,12 @@ void run(const FitArgs& a) {
         if (a.sweeps > 0) options.sweeps = a.sweeps;
         options.extend_beyond_window = !a.window_only;
         options.transmittance = *transmittance;
-        options.shadow_correlation = a.shadow_correlation;
-        options.phase_weight = phase_weight;
-        options.fit_phase_weight = fit_phase;
+        options.shadow_correlation = shadow_correlation.value;
+        options.fit_shadow_correlation = shadow_correlation.fitted;
+        options.slope_variance = slope_variance.value;
+        options.fit_slope_variance = slope_variance.fitted;
+        options.phase_weight = phase_weight.value;
+        options.fit_phase_weight = phase_weight.fitted;
         if (a.max_samples > 0) {
             options.max_samples = a.max_samples;
             options.min_samples = std::min(options.min_samples, a.max_samples);
@@ -525,7 +543,13 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--shadow-correlation", args->shadow_correlation,
                     "correlated shadowing: length in texels over which a light lookup through a "
                     "layer the view ray passed nearby is blocked together with it (the hot "
-                    "spot); 0: independent lookups")
+                    "spot); 0: independent lookups (the paper's model); auto: the best of 0, 4, 8 "
+                    "and 16 after every sweep")
+        ->capture_default_str();
+    sub->add_option("--slope-variance", args->slope_variance,
+                    "visible normals: variance of the facet slopes within a texel, so that the "
+                    "normal a view sees leans towards it, the more the more it grazes; 0: one "
+                    "normal for every view (the paper's model); auto: fitted after every sweep")
         ->capture_default_str();
     sub->add_option("--phase-weight", args->phase_weight,
                     "share of each layer's diffuse reflection that scatters as diffuse particles "

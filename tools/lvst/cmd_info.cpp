@@ -22,9 +22,11 @@ void print_material(const fs::path& path) {
     std::printf("size       %d x %d texels%s\n", m.width, m.height, m.tileable ? ", tileable" : "");
     std::printf("brdf       %s (%d channels per layer)\n",
                 std::string(lvst::brdf_model_name(m.brdf)).c_str(), m.channels());
-    std::printf("reading    %s transmittance, shadow correlation %g texels, phase weight %g\n",
+    std::printf("reading    %s transmittance, shadow correlation %g texels, phase weight %g, "
+                "slope variance %g\n",
                 std::string(lvst::transmittance_name(m.transmittance)).c_str(),
-                static_cast<double>(m.shadow_correlation), static_cast<double>(m.phase_weight));
+                static_cast<double>(m.shadow_correlation), static_cast<double>(m.phase_weight),
+                static_cast<double>(m.slope_variance));
     std::printf("layers     %d, mesh surface at height %+.3f%s\n", m.layer_count(),
                 lvst::mesh_surface_height(m), m.surface_height ? "" : " (the bottom layer)");
     for (int n = 0; n < m.layer_count(); ++n) {

@@ -63,8 +63,8 @@ std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
             s.joint = joint;
             steps.push_back(s);
         }
-        if (o.fit_phase_weight)
-            steps.push_back(make_step(FitStepKind::PhaseWeight, sweep, -1, true, blend));
+        if (o.fit_phase_weight || o.fit_slope_variance || o.fit_shadow_correlation)
+            steps.push_back(make_step(FitStepKind::ViewConstants, sweep, -1, true, blend));
     }
     if (o.shadowed_refit && !shadowed) {
         for (int n = layers - 1; n >= 0; --n)

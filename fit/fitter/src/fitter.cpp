@@ -279,6 +279,7 @@ public:
         m_.transmittance = options.transmittance;
         m_.shadow_correlation = options.shadow_correlation;
         m_.phase_weight = options.phase_weight;
+        m_.slope_variance = options.slope_variance;
         if (options.initial) return;
         // All layers start transparent and black (they add nothing until they are fitted);
         // the bottom layer is opaque by definition.
@@ -343,11 +344,17 @@ public:
                 case FitStepKind::Attenuation:
                     mean_a = solve_attenuation(n, step.shadowed);
                     break;
-                case FitStepKind::PhaseWeight:
-                    m_.phase_weight = static_cast<float>(solve_phase_weight());
+                case FitStepKind::ViewConstants: {
+                    const ViewConstants v = solve_view_constants();
+                    m_.phase_weight = v.phase_weight;
+                    m_.slope_variance = v.slope_variance;
+                    m_.shadow_correlation = v.shadow_correlation;
                     note("sweep " + std::to_string(step.sweep + 1) + ": phase weight " +
-                         format(m_.phase_weight, 3));
+                         format(m_.phase_weight, 3) + ", slope variance " +
+                         format(m_.slope_variance, 3) + ", shadow correlation " +
+                         format(m_.shadow_correlation, 3));
                     break;
+                }
                 case FitStepKind::DiffuseRadiance:
                     solve_diffuse_radiance(n);
                     break;
@@ -586,40 +593,133 @@ private:
         }
     }
 
-    // ---- The particle phase weight, by least squares over whole samples ----------------------
-    // Ll_n = (1 - w) S_n + w P_n for every layer and no transmittance depends on w, so the
-    // model's render is Lo(w) = Lo(0) + w (Lo(1) - Lo(0)) and the best w for a set of samples
-    // is sum (Lo(1) - Lo(0)) (measured - Lo(0)) / sum (Lo(1) - Lo(0))^2, clamped to [0, 1].
+    // ---- The material-wide constants of the reading, over whole samples ---------------------
     // Every valid, unmasked pixel of `attenuation_samples` samples counts, shadows on.
-    double solve_phase_weight() {
+    // Phase weight: Ll_n = (1 - w) S_n + w P_n for every layer and no transmittance depends on
+    // w, so the model's render is Lo(w) = Lo(0) + w (Lo(1) - Lo(0)) and the best w is
+    // sum (Lo(1) - Lo(0)) (measured - Lo(0)) / sum (Lo(1) - Lo(0))^2, clamped to [0, 1].
+    // Slope variance and shadow correlation: the render is not linear in them, so the squared
+    // error (at the current w: one render a sample) is compared on grids over the first
+    // kSearchSamples samples of the block: the slope variance first (refined by a parabola
+    // through the best grid point and its neighbours, kept only where it does better), then
+    // the correlation at that slope variance. w is then solved over the whole block. Fixed
+    // constants keep their values. The search is coordinate descent across the sweeps: each
+    // starts from the constants the previous one chose.
+    static constexpr std::size_t kSearchSamples = 64;
+    struct ViewConstants {
+        float phase_weight;
+        float slope_variance;
+        float shadow_correlation;
+    };
+    ViewConstants solve_view_constants() {
         const SampleStream::Block& block = stream_.next(options_.attenuation_samples);
         const EvalOptions eval = eval_options(options_, true);
-        const float keep = m_.phase_weight;
+        const ViewConstants keep{m_.phase_weight, m_.slope_variance, m_.shadow_correlation};
+        const bool fit_w = options_.fit_phase_weight;
         const ParallelFor parallel = parallel_over(options_.threads);
-        double num = 0.0, den = 0.0;
-        ValidityMask valid0, valid1;
-        for (std::size_t s = 0; s < block.ids.size(); ++s) {
-            const DirectionPair& dirs = block.geometry[s].dirs;
-            m_.phase_weight = 0.f;
-            const RgbImage lo0 = render_rectified(m_, dirs, eval, parallel, &valid0);
-            m_.phase_weight = 1.f;
-            const RgbImage lo1 = render_rectified(m_, dirs, eval, parallel, &valid1);
-            const float* measured = block.pixels.data() + s * pixels_ * 3;
-            const ValidityMask* mask =
-                source_.masks.empty() ? nullptr : &source_.masks[block.ids[s]];
-            for (std::size_t i = 0; i < pixels_; ++i) {
-                if (!valid0[i] || !valid1[i] || (mask && !(*mask)[i])) continue;
-                for (int c = 0; c < 3; ++c) {
-                    const double d = double(lo1.rgb[i * 3 + c]) - lo0.rgb[i * 3 + c];
-                    num += d * (double(measured[i * 3 + c]) - lo0.rgb[i * 3 + c]);
-                    den += d * d;
+        struct Trial {
+            ViewConstants at;
+            double error = 0.0;
+        };
+        // The squared error over the block's first `count` samples at slope variance s and
+        // correlation r, with the best w (solve_w) or the current one.
+        auto trial = [&](float s, float r, std::size_t count, bool solve_w) {
+            m_.slope_variance = s;
+            m_.shadow_correlation = r;
+            double r0r0 = 0.0, dr0 = 0.0, dd = 0.0;  // r0 = measured - Lo(0), d = Lo(1) - Lo(0)
+            ValidityMask valid0, valid1;
+            RgbImage lo1;
+            for (std::size_t k = 0; k < count; ++k) {
+                const DirectionPair& dirs = block.geometry[k].dirs;
+                m_.phase_weight = solve_w ? 0.f : keep.phase_weight;
+                const RgbImage lo0 = render_rectified(m_, dirs, eval, parallel, &valid0);
+                if (solve_w) {
+                    m_.phase_weight = 1.f;
+                    lo1 = render_rectified(m_, dirs, eval, parallel, &valid1);
+                }
+                const float* measured = block.pixels.data() + k * pixels_ * 3;
+                const ValidityMask* mask =
+                    source_.masks.empty() ? nullptr : &source_.masks[block.ids[k]];
+                for (std::size_t i = 0; i < pixels_; ++i) {
+                    if (!valid0[i] || (solve_w && !valid1[i]) || (mask && !(*mask)[i]))
+                        continue;
+                    for (int c = 0; c < 3; ++c) {
+                        const double e = double(measured[i * 3 + c]) - lo0.rgb[i * 3 + c];
+                        const double d =
+                            solve_w ? double(lo1.rgb[i * 3 + c]) - lo0.rgb[i * 3 + c] : 0.0;
+                        r0r0 += e * e;
+                        dr0 += d * e;
+                        dd += d * d;
+                    }
                 }
             }
+            Trial t;
+            t.at = {keep.phase_weight, s, r};
+            if (solve_w) {
+                const double w = dd > 0.0 ? dr0 / dd : double(keep.phase_weight);
+                t.at.phase_weight = static_cast<float>(
+                    std::clamp(std::isfinite(w) ? w : double(keep.phase_weight), 0.0, 1.0));
+            }
+            const double w = t.at.phase_weight;
+            t.error = r0r0 - 2.0 * w * dr0 + w * w * dd;
+            return t;
+        };
+        const std::size_t all = block.ids.size();
+        Trial best;
+        if (!options_.fit_slope_variance && !options_.fit_shadow_correlation) {
+            best = trial(keep.slope_variance, keep.shadow_correlation, all, fit_w);
+        } else {
+            // The error is flat near its minimum (slope variance 0.1 or 0.2 changes the weave
+            // preset's grazing views by 0.03 dB): a sixth of the samples place it well.
+            const std::size_t search = std::min(all, kSearchSamples);
+            const float r = keep.shadow_correlation;
+            if (!options_.fit_slope_variance) {
+                best = trial(keep.slope_variance, r, search, false);
+            } else {
+                // Geometric steps: the error changes with s on the scale of s itself.
+                constexpr std::array<float, 5> grid{0.f, 0.04f, 0.08f, 0.16f,
+                                                    kMaxFittedSlopeVariance};
+                std::array<Trial, grid.size()> trials;
+                std::size_t at = 0;
+                for (std::size_t g = 0; g < grid.size(); ++g) {
+                    trials[g] = trial(grid[g], r, search, false);
+                    if (trials[g].error < trials[at].error) at = g;
+                }
+                best = trials[at];
+                if (at > 0 && at + 1 < grid.size()) {
+                    // Vertex of the parabola through the three points (unequal spacing).
+                    const Trial &a = trials[at - 1], &b = trials[at], &c = trials[at + 1];
+                    const double ba = double(b.at.slope_variance) - a.at.slope_variance;
+                    const double bc = double(b.at.slope_variance) - c.at.slope_variance;
+                    const double fa = b.error - a.error, fc = b.error - c.error;
+                    const double den = ba * fc - bc * fa;
+                    if (den != 0.0) {
+                        const double v =
+                            double(b.at.slope_variance) - 0.5 * (ba * ba * fc - bc * bc * fa) / den;
+                        if (v > a.at.slope_variance && v < c.at.slope_variance) {
+                            const Trial refined =
+                                trial(static_cast<float>(v), r, search, false);
+                            if (refined.error < best.error) best = refined;
+                        }
+                    }
+                }
+            }
+            if (options_.fit_shadow_correlation) {
+                // Lengths in texels: 0 (independent lookups, the paper's model) and up to a few
+                // layer spacings of the captures' fibres and threads.
+                for (const float length : kFittedShadowCorrelations) {
+                    if (length == best.at.shadow_correlation) continue;
+                    const Trial t = trial(best.at.slope_variance, length, search, false);
+                    if (t.error < best.error) best = t;
+                }
+            }
+            if (fit_w) best = trial(best.at.slope_variance, best.at.shadow_correlation, all, true);
         }
-        m_.phase_weight = keep;
+        m_.phase_weight = keep.phase_weight;
+        m_.slope_variance = keep.slope_variance;
+        m_.shadow_correlation = keep.shadow_correlation;
         advance(double(block.ids.size()));
-        const double w = den > 0.0 ? num / den : double(keep);
-        return std::clamp(std::isfinite(w) ? w : double(keep), 0.0, 1.0);
+        return best.at;
     }
 
     // ---- Eq. 13: a_n from min over (alpha1, alpha2) of sum [alpha1 Ll + alpha2 Lo_n+1 - Lo_n]^2

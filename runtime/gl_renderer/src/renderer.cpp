@@ -260,6 +260,7 @@ void Renderer::update_material_block() {
                 m.phase_weight};
     b.lod = {std::abs(m.layers.front().height - m.layers.back().height), options_.collapse_pixels,
              options_.lod_bias, 0.f};
+    b.normals = {m.slope_variance, 0.f, 0.f, 0.f};
     const float surface = options_.surface_height.value_or(mesh_surface_height(m));
     for (int n = 0; n < m.layer_count(); ++n)
         b.layer_height[n] = {m.layers[n].height - surface, 0.f, 0.f, 0.f};

@@ -356,6 +356,7 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
     doc["transmittance"] = std::string(transmittance_name(m.transmittance));
     doc["shadow_correlation"] = m.shadow_correlation;
     doc["phase_weight"] = m.phase_weight;
+    doc["slope_variance"] = m.slope_variance;
     doc["color_space"] = "linear";
     doc["channels"] = json::array();
     for (int c = 0; c < m.channels(); ++c)
@@ -451,6 +452,8 @@ Material read_material(const fs::path& folder, PlaneEncoding* encoding_out) {
     if (doc.contains("shadow_correlation"))
         m.shadow_correlation = field<float>(doc, "shadow_correlation", json_file);
     if (doc.contains("phase_weight")) m.phase_weight = field<float>(doc, "phase_weight", json_file);
+    if (doc.contains("slope_variance"))
+        m.slope_variance = field<float>(doc, "slope_variance", json_file);
     const json layers = field<json>(doc, "layers", json_file);
     if (!layers.is_array() || layers.empty())
         throw InputError(json_file, "field 'layers' must be a non-empty array");

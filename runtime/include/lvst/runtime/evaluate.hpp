@@ -12,7 +12,9 @@
 // a^(1/cos theta) (view ray: theta_o, light ray: theta_i; the capped angle of the parallax);
 // Material::shadow_correlation = r > 0 replaces each shadow factor a_m(y), y the light lookup,
 // by a_m(y) + rho (1 - a_m(y)), rho = max(0, 1 - |x - y| / r), x the view ray's lookup on
-// layer m: light and view rays through the same texels are blocked together (the hot spot).
+// layer m: light and view rays through the same texels are blocked together (the hot spot);
+// Material::slope_variance = s > 0 shades every layer with the normal the view sees,
+// visible_normal(), leaned towards it by visible_slope_lean(s, t(wo)).
 #include <cmath>
 #include <cstddef>
 #include <span>
@@ -72,11 +74,38 @@ inline float slab_transmittance_derivative(float a, float s, float floor = 0.f) 
     const float x = std::fmax(a, floor);
     return x > 0.f ? s * std::pow(x, s - 1.f) : (s == 1.f ? 1.f : 0.f);
 }
-// Ll_n, the radiance a layer reflects: layer_radiance() (the cosine law), or with a particle
-// phase (Material::phase_weight w > 0) (1 - w) layer_radiance() + w Kd (Li_n + Ld) P(g).
+// The normal a view sees (Material::slope_variance s, docs/model.md): the texel's normal N
+// with its slope N.xy / N.z moved by `lean` = s t(wo), i.e. N + N.z lean, renormalised.
+inline TexelParams visible_normal(const TexelParams& p, glm::vec2 lean) {
+    const glm::vec3 n = p.normal();
+    glm::vec3 seen{n.x + n.z * lean.x, n.y + n.z * lean.y, n.z};
+    seen /= std::sqrt(seen.x * seen.x + seen.y * seen.y + seen.z * seen.z);
+    TexelParams out = p;
+    out.nx = seen.x;
+    out.ny = seen.y;
+    return out;
+}
+// How far the mean slope of the facets a view sees leans towards it, for facet slopes of
+// variance s and the view's parallax t = t(wo) (docs/model.md, Visible normals). For Gaussian
+// slopes weighted by their projected area it is t s Phi(z) / (Phi(z) + |t| sigma phi(z)),
+// z = 1 / (|t| sigma): s t near the normal, saturating at 1.25 sigma where the view grazes
+// and only facets facing it are seen. s t / sqrt(1 + 0.64 s |t|^2) has both limits
+// (0.64 = 1 / 1.25^2, close to 2 / pi) and stays within 8% of it in between (+7.6% at
+// |t| sigma = 2.7), without erf, which GLSL lacks; the Gaussian is itself a model of the
+// facets, not a measurement of them.
+inline glm::vec2 visible_slope_lean(float s, glm::vec2 t) {
+    return (s / std::sqrt(1.f + 0.64f * s * (t.x * t.x + t.y * t.y))) * t;
+}
+// Ll_n, the radiance a layer reflects: layer_radiance() (the cosine law) with the normal the
+// view sees, or with a particle phase (Material::phase_weight w > 0)
+// (1 - w) layer_radiance() + w Kd (Li_n + Ld) P(g).
 inline glm::vec3 layer_reflected(const Material& m, const TexelParams& p, const RayGeometry& g,
                                  float light) {
-    const glm::vec3 surface = layer_radiance(m.brdf, p, g.dirs.wi, g.dirs.wo, light);
+    const glm::vec3 surface =
+        m.slope_variance > 0.f
+            ? layer_radiance(m.brdf, visible_normal(p, visible_slope_lean(m.slope_variance, g.view_shift)),
+                             g.dirs.wi, g.dirs.wo, light)
+            : layer_radiance(m.brdf, p, g.dirs.wi, g.dirs.wo, light);
     if (!(m.phase_weight > 0.f)) return surface;
     return (1.f - m.phase_weight) * surface + (m.phase_weight * g.phase * (light + p.ld)) * p.kd;
 }

@@ -97,6 +97,15 @@ struct Material {
     // angle g between wi and wo (1 at g = 0, backscattering), instead of f (Li_n + Ld) N.wi.
     // 0: the cosine law only, the paper's model.
     float phase_weight = 0.f;
+    // Visible normals: within a texel the surface has facets whose slopes vary with variance
+    // `slope_variance` (a material constant, in slope units squared). A view sees each facet
+    // in proportion to its projected area, so the facets it sees lean towards it: their mean
+    // slope is the texel's slope plus slope_variance * t(wo) (t the capped parallax per unit
+    // height), and that mean normal is the one the layer is shaded with (visible_normal()).
+    // It matters at grazing views, where t(wo) is long: lit flanks brighten when the light is
+    // on the viewer's side and the flanks turned from it darken when it is behind the sample.
+    // 0: one normal for every view, the paper's model.
+    float slope_variance = 0.f;
     std::vector<Layer> layers;  // layers[0] is the top layer (n = 1); heights strictly decrease
     // Where a mesh's surface lies in the stack, in the heights' units (texels above the
     // capture's reference plane); unset: the bottom layer (see mesh_surface_height()).

@@ -4,7 +4,7 @@
 // without files, OpenImageIO or exceptions. It carries exactly what the model evaluates (the
 // window, tiling, BRDF model, and per layer its height, extent and parameter planes); the
 // informational FitInfo of a `.lvst` folder is not part of it; the mesh surface height and the
-// model's reading (transmittance, shadow correlation, phase weight) are.
+// model's reading (transmittance, shadow correlation, phase weight, slope variance) are.
 //
 // Layout (all integers little-endian, every field at a fixed offset; docs/format.md):
 //   0   char[8]  magic "LVSTPACK"
@@ -14,7 +14,9 @@
 //   22  u8       scalar (0 half, 1 float32)   23  u8  transmittance (0 discrete, 1 slab)
 //   24  u32      layer count      28  f32  surface height (NaN: unset, the bottom layer)
 //   32  f32      shadow correlation (texels)  36  f32  phase weight
-//   40  per layer, 20 bytes: f32 height, i32 extent.x, i32 extent.y, u32 extent.width,
+//   40  f32      slope variance (version 2; a version 1 buffer has none: 0, and its layer
+//                records start at 40)
+//   44  per layer, 20 bytes: f32 height, i32 extent.x, i32 extent.y, u32 extent.width,
 //       u32 extent.height
 //   ..  per layer, per channel in Channel order (channel_count(brdf) of them), extent.count()
 //       scalars, row-major from the extent's first texel
@@ -34,7 +36,7 @@
 
 namespace lvst {
 
-inline constexpr std::uint32_t kPackVersion = 1;
+inline constexpr std::uint32_t kPackVersion = 2;
 
 enum class PackScalar : std::uint8_t {
     Half = 0,     // 2 bytes a value: what `.lvst` files store (round with quantize_to_half())

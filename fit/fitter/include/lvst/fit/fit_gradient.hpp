@@ -114,6 +114,26 @@ inline LocalDirection local_direction(float nx, float ny, float nz, const glm::v
     return l;
 }
 
+// d N'.xy / d N.xy for the visible normal N' = u / |u|, u = N + N.z lean (visible_normal()),
+// N.z = sqrt(1 - N.x^2 - N.y^2).
+struct LeanJacobian {
+    float dx_dx, dx_dy, dy_dx, dy_dy;  // d N'.x / d N.x, d N'.x / d N.y, ...
+};
+inline LeanJacobian lean_jacobian(const TexelParams& p, glm::vec2 lean) {
+    const float nz = std::sqrt(std::fmax(0.f, 1.f - p.nx * p.nx - p.ny * p.ny));
+    const glm::vec3 u{p.nx + nz * lean.x, p.ny + nz * lean.y, nz};
+    const float len = std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
+    const glm::vec3 s = u / len;
+    if (!(nz > 0.f)) return {1.f / len, 0.f, 0.f, 1.f / len};
+    const float dz_dx = -p.nx / nz, dz_dy = -p.ny / nz;
+    const glm::vec3 du_dx{1.f + lean.x * dz_dx, lean.y * dz_dx, dz_dx};
+    const glm::vec3 du_dy{lean.x * dz_dy, 1.f + lean.y * dz_dy, dz_dy};
+    // d (u / |u|) = (du - s (s . du)) / |u|
+    const glm::vec3 ds_dx = (du_dx - s * glm::dot(s, du_dx)) / len;
+    const glm::vec3 ds_dy = (du_dy - s * glm::dot(s, du_dy)) / len;
+    return {ds_dx.x, ds_dy.x, ds_dx.y, ds_dy.y};
+}
+
 }  // namespace detail
 
 // Ll (RGB) from the runtime's layer_radiance(), and jac[c][j] = d Ll_c / d theta_j for the
@@ -175,8 +195,22 @@ inline glm::vec3 layer_radiance_jacobian(BrdfModel model, const TexelParams& p, 
 inline glm::vec3 layer_reflected_jacobian(const Material& m, const TexelParams& p,
                                           const RayGeometry& g, float light_reaching,
                                           std::array<std::array<float, kMaxParamCount>, 3>& jac) {
-    const glm::vec3 surface =
-        layer_radiance_jacobian(m.brdf, p, g.dirs.wi, g.dirs.wo, light_reaching, jac);
+    glm::vec3 surface;
+    if (m.slope_variance > 0.f) {
+        // Shaded with the visible normal N' (visible_normal()): the Jacobian with respect to
+        // N'.xy, times d N'.xy / d N.xy.
+        const glm::vec2 lean = visible_slope_lean(m.slope_variance, g.view_shift);
+        const TexelParams seen = visible_normal(p, lean);
+        surface = layer_radiance_jacobian(m.brdf, seen, g.dirs.wi, g.dirs.wo, light_reaching, jac);
+        const detail::LeanJacobian d = detail::lean_jacobian(p, lean);
+        for (auto& row : jac) {
+            const float j3 = row[3], j4 = row[4];
+            row[3] = j3 * d.dx_dx + j4 * d.dy_dx;
+            row[4] = j3 * d.dx_dy + j4 * d.dy_dy;
+        }
+    } else {
+        surface = layer_radiance_jacobian(m.brdf, p, g.dirs.wi, g.dirs.wo, light_reaching, jac);
+    }
     const float w = m.phase_weight;
     if (!(w > 0.f)) return surface;
     const float share = w * g.phase * (light_reaching + p.ld);

@@ -9,9 +9,9 @@
 // against what the layers below send (Eq. 13), its BRDF again with that attenuation. Later sweeps
 // solve the attenuation inside the EKF with the BRDF (FitOptions::joint_attenuation), or repeat
 // Eq. 13 against the current radiance (or, with opaque_every_sweep, the opaque refit). A fitted
-// phase weight follows every sweep. After the sweeps: an unshadowed fit is refitted under
-// shadows (shadowed_refit), Ld is solved top down (Eq. 14), and a capture window's texels that
-// no view determined are filled.
+// phase weight, slope variance or shadow correlation follows every sweep. After the sweeps: an
+// unshadowed fit is refitted under shadows (shadowed_refit), Ld is solved top down (Eq. 14), and a
+// capture window's texels that no view determined are filled.
 #include <cstddef>
 #include <vector>
 
@@ -22,7 +22,8 @@ namespace lvst::fit {
 enum class FitStepKind {
     Brdf,         // Eq. 11-12: the layer's BRDF and normal by the EKF over the sample stream
     Attenuation,  // Eq. 13: the layer's attenuation, blending its radiance with the layers below's
-    PhaseWeight,  // the material's phase weight, least squares over whole renders
+    ViewConstants,    // the material's phase weight, slope variance and shadow correlation,
+                      // over whole renders
     DiffuseRadiance,  // Eq. 14: the layer's Ld
     FillTexels,       // texels no view determined take their surroundings (capture windows only)
 };

@@ -46,6 +46,14 @@ enum class FitLookup {
     Bilinear,
 };
 
+// The largest slope variance a fit considers: facet slopes of standard deviation 0.57 (30
+// degrees). The training views (up to 75 degrees) keep asking for more on the fibre pile
+// (0.64 where allowed), which then loses at 76-80 degree views what it gains below them
+// (docs/fitting.md, Visible normals).
+inline constexpr float kMaxFittedSlopeVariance = 0.32f;
+// The correlation lengths (texels) a fit chooses among: 0 is the paper's independent lookups.
+inline constexpr float kFittedShadowCorrelations[] = {0.f, 4.f, 8.f, 16.f};
+
 struct FitOptions {
     BrdfModel brdf = BrdfModel::Diffuse;
     std::vector<float> heights;  // layer heights, top first, strictly decreasing (>= 1 layer)
@@ -96,9 +104,18 @@ struct FitOptions {
     Transmittance transmittance = Transmittance::Discrete;
     float shadow_correlation = 0.f;
     float phase_weight = 0.f;  // Material::phase_weight (the start value when fitted)
+    // Material::slope_variance >= 0: visible normals (the start value when fitted).
+    float slope_variance = 0.f;
     // Fit the phase weight too: after every sweep, the w in [0, 1] that minimises the squared
     // error of whole rendered samples (the model's output is linear in w), by least squares.
     bool fit_phase_weight = false;
+    // Fit the slope variance too: after every sweep, the s in [0, kMaxFittedSlopeVariance]
+    // that minimises the same error (with the best w for each s when the phase weight is
+    // fitted), by a search over whole renders (docs/fitting.md, Visible normals).
+    bool fit_slope_variance = false;
+    // Fit the shadow correlation length too: after every sweep, the best of
+    // kFittedShadowCorrelations by the same error (docs/fitting.md, Visible normals).
+    bool fit_shadow_correlation = false;
     bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).

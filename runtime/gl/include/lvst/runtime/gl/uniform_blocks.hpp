@@ -50,6 +50,9 @@ struct LvstMaterialBlock {
     // Level of detail (LVST_LOD): x: the stack's height span h_0 - h_(N-1) in texels; y: the
     // offsets in pixels below which the collapsed layer takes over (0: never); z: mip bias.
     glm::vec4 lod{0.f};
+    // x: the slope variance of visible normals (Material::slope_variance; 0: one normal for
+    // every view).
+    glm::vec4 normals{0.f};
     // x: the height of layer n above the mesh surface, in texels (see mesh_surface_height()),
     // n = 0 the top layer. std140 gives every array element a 16-byte stride.
     glm::vec4 layer_height[kMaxShaderLayers]{};
@@ -62,7 +65,8 @@ static_assert(offsetof(LvstMaterialBlock, size) == 0);
 static_assert(offsetof(LvstMaterialBlock, extent) == 16);
 static_assert(offsetof(LvstMaterialBlock, params) == 32);
 static_assert(offsetof(LvstMaterialBlock, lod) == 48);
-static_assert(offsetof(LvstMaterialBlock, layer_height) == 64);
+static_assert(offsetof(LvstMaterialBlock, normals) == 64);
+static_assert(offsetof(LvstMaterialBlock, layer_height) == 80);
 static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
 
 }  // namespace lvst::gl
