@@ -36,12 +36,43 @@ TexelParams random_params(std::mt19937& rng, BrdfModel model) {
     return p;
 }
 
+// Every entry of `jac` (d radiance / d theta at p) against central differences of `radiance`.
+template <class Radiance>
+void check_against_differences(BrdfModel model, const TexelParams& p,
+                               const std::array<std::array<float, kMaxParamCount>, 3>& jac,
+                               int trial, Radiance&& radiance) {
+    const int np = param_count(model);
+    float theta[kMaxParamCount];
+    pack_params(model, p, theta);
+    for (int j = 0; j < np; ++j) {
+        // Central differences in double-checked steps: h small enough for the curvature of a
+        // k <= 12 lobe, large enough that float rounding (~1e-7 / h) stays below 1e-4.
+        const float h = j == 11 ? 1e-2f : 1e-3f;
+        float plus[kMaxParamCount], minus[kMaxParamCount];
+        std::copy(theta, theta + np, plus);
+        std::copy(theta, theta + np, minus);
+        plus[j] += h;
+        minus[j] -= h;
+        TexelParams pp = p, pm = p;
+        unpack_params(model, plus, pp);
+        unpack_params(model, minus, pm);
+        const glm::vec3 fp = radiance(pp);
+        const glm::vec3 fm = radiance(pm);
+        for (int c = 0; c < 3; ++c) {
+            const double fd = (double(fp[c]) - double(fm[c])) / (2.0 * h);
+            // 1% relative plus 2e-3 absolute: the truncation error of a central
+            // difference of a lobe with k up to 12 at h = 1e-3, plus float rounding.
+            INFO("model " << int(model) << " trial " << trial << " param " << j << " ch " << c);
+            REQUIRE(jac[c][j] == Approx(fd).epsilon(0.01).margin(2e-3));
+        }
+    }
+}
+
 // Checks every Jacobian entry at many random parameter / direction points. Returns the number
 // of points where the radiance was non-zero (so the test cannot pass by testing nothing).
 int check_model(BrdfModel model) {
     std::mt19937 rng(model == BrdfModel::Lafortune ? 7u : 3u);
     std::uniform_real_distribution<float> u(0.f, 1.f);
-    const int np = param_count(model);
     int lit = 0;
     for (int trial = 0; trial < 300; ++trial) {
         const TexelParams p = random_params(rng, model);
@@ -61,30 +92,9 @@ int check_model(BrdfModel model) {
         REQUIRE(value == reference);                     // the value is the runtime's, bit for bit
         if (glm::dot(p.normal(), wi) < 0.05f) continue;  // next to the N.wi = 0 kink
         ++lit;
-        float theta[kMaxParamCount];
-        pack_params(model, p, theta);
-        for (int j = 0; j < np; ++j) {
-            // Central differences in double-checked steps: h small enough for the curvature of a
-            // k <= 12 lobe, large enough that float rounding (~1e-7 / h) stays below 1e-4.
-            const float h = j == 11 ? 1e-2f : 1e-3f;
-            float plus[kMaxParamCount], minus[kMaxParamCount];
-            std::copy(theta, theta + np, plus);
-            std::copy(theta, theta + np, minus);
-            plus[j] += h;
-            minus[j] -= h;
-            TexelParams pp = p, pm = p;
-            unpack_params(model, plus, pp);
-            unpack_params(model, minus, pm);
-            const glm::vec3 fp = layer_radiance(model, pp, wi, wo, light);
-            const glm::vec3 fm = layer_radiance(model, pm, wi, wo, light);
-            for (int c = 0; c < 3; ++c) {
-                const double fd = (double(fp[c]) - double(fm[c])) / (2.0 * h);
-                // 1% relative plus 2e-3 absolute: the truncation error of a central
-                // difference of a lobe with k up to 12 at h = 1e-3, plus float rounding.
-                INFO("model " << int(model) << " trial " << trial << " param " << j << " ch " << c);
-                REQUIRE(jac[c][j] == Approx(fd).epsilon(0.01).margin(2e-3));
-            }
-        }
+        check_against_differences(model, p, jac, trial, [&](const TexelParams& q) {
+            return layer_radiance(model, q, wi, wo, light);
+        });
     }
     return lit;
 }
@@ -226,41 +236,6 @@ TEST_CASE("the slab derivative is floored only where asked", "[fit][gradient]") 
     CHECK(slab_transmittance(0.f, 3.f) == 0.f);
 }
 
-namespace {
-
-// Every entry of layer_reflected_jacobian() for the material's reading against central finite
-// differences of layer_reflected(), at the steps and tolerance of the cosine law above.
-void check_reflected_jacobian(const Material& m, const TexelParams& p, const RayGeometry& g,
-                              float light, const std::array<std::array<float, kMaxParamCount>, 3>& jac,
-                              int trial) {
-    const BrdfModel model = m.brdf;
-    const int np = param_count(model);
-    float theta[kMaxParamCount];
-    pack_params(model, p, theta);
-    for (int j = 0; j < np; ++j) {
-        const float h = j == 11 ? 1e-2f : 1e-3f;
-        float plus[kMaxParamCount], minus[kMaxParamCount];
-        std::copy(theta, theta + np, plus);
-        std::copy(theta, theta + np, minus);
-        plus[j] += h;
-        minus[j] -= h;
-        TexelParams pp = p, pm = p;
-        unpack_params(model, plus, pp);
-        unpack_params(model, minus, pm);
-        const glm::vec3 fp = layer_reflected(m, pp, g, light);
-        const glm::vec3 fm = layer_reflected(m, pm, g, light);
-        for (int c = 0; c < 3; ++c) {
-            const double fd = (double(fp[c]) - double(fm[c])) / (2.0 * h);
-            INFO("model " << int(model) << " trial " << trial << " param " << j
-                          << " phase weight " << m.phase_weight << " slope variance "
-                          << m.slope_variance);
-            REQUIRE(jac[c][j] == Approx(fd).epsilon(0.01).margin(2e-3));
-        }
-    }
-}
-
-}  // namespace
-
 TEST_CASE("the particle phase Jacobian matches finite differences", "[fit][gradient]") {
     for (BrdfModel model : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         std::mt19937 rng(model == BrdfModel::Lafortune ? 29u : 23u);
@@ -282,7 +257,10 @@ TEST_CASE("the particle phase Jacobian matches finite differences", "[fit][gradi
             REQUIRE(value == layer_reflected(m, p, g, light));
             if (std::abs(glm::dot(p.normal(), dirs.wi)) < 0.05f) continue;  // the N.wi kink
             ++lit;
-            check_reflected_jacobian(m, p, g, light, jac, trial);  // the phase term is linear
+            INFO("phase weight " << m.phase_weight);  // the phase term is linear
+            check_against_differences(model, p, jac, trial, [&](const TexelParams& q) {
+                return layer_reflected(m, q, g, light);
+            });
         }
         CHECK(lit > 100);
     }
@@ -312,7 +290,10 @@ TEST_CASE("the visible-normal Jacobian matches finite differences", "[fit][gradi
                 visible_normal(p, visible_slope_lean(m.slope_variance, g.view_shift));
             if (std::abs(glm::dot(seen.normal(), dirs.wi)) < 0.05f) continue;  // the N'.wi kink
             ++lit;
-            check_reflected_jacobian(m, p, g, light, jac, trial);
+            INFO("slope variance " << m.slope_variance);
+            check_against_differences(model, p, jac, trial, [&](const TexelParams& q) {
+                return layer_reflected(m, q, g, light);
+            });
         }
         CHECK(lit > 100);
     }
