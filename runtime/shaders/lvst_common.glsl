@@ -4,6 +4,8 @@
 //
 // Feature switches (define before including; defaults below):
 //   LVST_LAYER_COUNT     number of layers N of the material (1..16), top layer first
+//   LVST_SLAB            1: the material reads a as the transmittance of a slab, a^(1/cos theta)
+//                        along a ray (Material::transmittance, docs/format.md); 0: thin sheets
 //   LVST_BRDF_LAFORTUNE  0: diffuse BRDF (Kd only); 1: one-lobe diagonal Lafortune
 //   LVST_SHADOWS         1: layers above attenuate the light along wi (docs/model.md); 0: no shadows
 //   LVST_FINS            1: the fin slice array lvst_fin_slices is present (lvst_fins.* only)
@@ -36,8 +38,8 @@
 //                                      extents may start before the window), zw: 1 / (width,
 //                                      height) of the slices
 //                 lvst_material_params x: tan(theta cap) capping |t(w)| (docs/model.md);
-//                                      y: 1 slab transmittance; z: shadow correlation
-//                                      length (texels, 0: off); w: phase weight
+//                                      y: unused (the slab reading is LVST_SLAB); z: shadow
+//                                      correlation length (texels, 0: off); w: phase weight
 //                 lvst_lod_params      x: the stack's height span h_0 - h_(N-1) in texels;
 //                                      y: offsets in pixels below which the collapsed layer
 //                                      takes over (fully below half of it; 0: never); z: bias
@@ -73,6 +75,12 @@
 
 #ifndef LVST_LAYER_COUNT
 #define LVST_LAYER_COUNT 2
+#endif
+#if LVST_LAYER_COUNT < 1 || LVST_LAYER_COUNT > 16
+#error "LVST_LAYER_COUNT must be 1..16"
+#endif
+#ifndef LVST_SLAB
+#define LVST_SLAB 0
 #endif
 #ifndef LVST_BRDF_LAFORTUNE
 #define LVST_BRDF_LAFORTUNE 0

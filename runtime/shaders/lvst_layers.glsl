@@ -71,23 +71,29 @@ float lvst_light_transmittance(int n, vec2 q, vec2 light_shift) {
     float s = 1.0;
 #if LVST_SHADOWS
     float hn = lvst_layer_height_of(n);
-    for (int m = 0; m < LVST_LAYER_COUNT - 1; ++m) {  // constant bound: see lvst_shadow()
-        if (m < n) s *= lvst_attenuation(m, q + (lvst_layer_height_of(m) - hn) * light_shift);
-    }
+    for (int m = 0; m < n; ++m)  // the bound: see lvst_shadow()
+        s *= lvst_attenuation(m, q + (lvst_layer_height_of(m) - hn) * light_shift);
 #endif
     return s;
 }
 
-// The material's reading of the stack (lvst_material_params, docs/format.md, the runtime's
-// evaluate.hpp): y = 1 slab transmittance, a^(1/cos theta) along a ray; z > 0 the correlation
-// length of correlated shadowing in texels; w the particle phase weight.
-bool lvst_slab() { return lvst_material_params.y > 0.5; }
+// The material's reading of the stack (docs/format.md, the runtime's evaluate.hpp): LVST_SLAB
+// 1 slab transmittance, a^(1/cos theta) along a ray; lvst_material_params.z > 0 the correlation
+// length of correlated shadowing in texels; lvst_material_params.w the particle phase weight.
 
 // 1 / cos of the capped polar angle whose parallax per height is t: the slab exponent.
 float lvst_slab_exponent(vec2 t) { return sqrt(1.0 + dot(t, t)); }
 
-// A layer's transmittance along a ray with slab exponent s.
-float lvst_ray_attenuation(float a, float s) { return lvst_slab() ? (a > 0.0 ? pow(a, s) : 0.0) : a; }
+// A layer's transmittance along a ray with slab exponent s. A compile-time switch, not a
+// uniform: compilers flatten a uniform test around pow() into a select that pays for the pow
+// on every lookup (parallax with shadows, 4 layers, llvmpipe: 1.1x the frame time).
+float lvst_ray_attenuation(float a, float s) {
+#if LVST_SLAB
+    return a > 0.0 ? pow(a, s) : 0.0;
+#else
+    return a;
+#endif
+}
 
 // The shadow of the layers above layer n at q for the key light: lvst_light_transmittance
 // with each factor read as the material says (slab exponent `s_i` of the light ray; with
@@ -97,19 +103,18 @@ float lvst_shadow(int n, vec2 q, vec2 light_shift, float s_i, float shift_gap) {
     float s = 1.0;
 #if LVST_SHADOWS
     float hn = lvst_layer_height_of(n);
-    // A constant bound, with m < n tested inside: compilers that unroll the caller's loop over
-    // n can then unroll this one too (parallax with shadows, 4 layers, 1280x720 on llvmpipe:
-    // 0.8x the frame time of `m < n` as the bound).
-    for (int m = 0; m < LVST_LAYER_COUNT - 1; ++m) {
-        if (m < n) {
-            float dh = lvst_layer_height_of(m) - hn;
-            float a = lvst_ray_attenuation(lvst_attenuation(m, q + dh * light_shift), s_i);
-            if (lvst_material_params.z > 0.0) {
-                float rho = 1.0 - dh * shift_gap / lvst_material_params.z;
-                if (rho > 0.0) a = 1.0 - (1.0 - rho) * (1.0 - a);
-            }
-            s *= a;
-        }
+    // The correlation rho = 1 - dh * shift_gap / length, where positive, lets through the
+    // part 1 - (1 - rho)(1 - a) = mix(a, 1, rho); no correlation length, no correlation.
+    float gap_per_length =
+        lvst_material_params.z > 0.0 ? shift_gap / lvst_material_params.z : 1e30;
+    // Where n is a constant (the parallax layers: lvst_composite_layer()) the loop unrolls to
+    // its n lookups. Where it is not (the shells' layer index) the loop ends where n does:
+    // shells, 8 layers, llvmpipe, 0.8x the frame time of a constant bound with m < n tested
+    // inside, which runs every lookup with the ones past n masked off.
+    for (int m = 0; m < n; ++m) {
+        float dh = lvst_layer_height_of(m) - hn;
+        float a = lvst_ray_attenuation(lvst_attenuation(m, q + dh * light_shift), s_i);
+        s *= mix(a, 1.0, clamp(1.0 - dh * gap_per_length, 0.0, 1.0));
     }
 #endif
     return s;
@@ -188,46 +193,119 @@ vec3 lvst_shade_collapsed(vec2 p, vec3 wi, vec3 wo, vec3 li, vec2 light_shift, f
 }
 #endif
 
+// What the layers of one fragment share: the directions (tangent frame), the light's
+// radiance, and the per-direction terms derived from them once.
+struct LvstRays {
+    vec3 wi, wo, li;
+    vec2 view_shift, light_shift;  // t(wo), t(wi)
+    float s_o, s_i;                // slab exponents of the view and the light ray
+    float shift_gap;               // |t(wo) - t(wi)|, for correlated shadows
+    float phase;                   // the particle phase of (wi, wo)
+    vec2 lean;                     // the visible-normal lean of the view
+};
+
+// One step of the front-to-back compositing of lvst_shade_layers(): layer n at the view
+// ray's lookup p + h_n t(wo), lit through the layers above, added to `lo` under the
+// transmittance of the layers above it, which it then attenuates. Called once per layer with
+// n a constant, not from a loop over n: a loop holding the shadow loop is past what compilers
+// unroll on their own (Mesa: 4 layers already), and a loop that is not unrolled runs the
+// shadow loop to its full bound for every layer with the lookups masked, and indexes the
+// layer heights dynamically (parallax with shadows, 4 layers, llvmpipe: 0.5x the frame time
+// of the loop).
+void lvst_composite_layer(int n, vec2 p, LvstRays r, inout vec3 lo, inout float transmittance) {
+    vec3 wi = r.wi;
+    vec2 q = p + lvst_layer_height_of(n) * r.view_shift;
+    LvstTexel t = lvst_seen_from(lvst_sample_layer(n, q), r.lean);
+    // lvst_layer_radiance() inlined so that the shadow lookups are skipped where they cannot
+    // matter: a layer lit from behind its normal reflects nothing, and below a fully opaque
+    // layer nothing is seen (the CPU adds exact zeros there). On a mesh the light can also
+    // sink below the base surface (wi.z <= 0), a case the model (fitted to directions above
+    // the surface) does not cover: the macro-surface shadows it.
+    if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
+        lo += transmittance * t.kd * lvst_ambient.rgb * lvst_light_transmittance(n, q, vec2(0.0));
+    vec3 nn = lvst_normal(t.nxy);
+    float cos_i = dot(nn, wi);
+    bool phased = lvst_material_params.w > 0.0;
+    if ((cos_i > 0.0 || phased) && transmittance > 0.0 && wi.z > 0.0) {
+        vec3 light = r.li * lvst_shadow(n, q, r.light_shift, r.s_i, r.shift_gap);
+        lo += transmittance * lvst_layer_reflected(t, wi, r.wo, light, r.phase);
+    }
+    transmittance *= lvst_ray_attenuation(t.a, r.s_o);
+}
+
 // Entry point 1 (parallax layers): the radiance leaving the material at texel position p
 // toward wo, lit from wi (both in the tangent frame) with radiance li. Layer n is looked up at
 // p + h_n t(wo), lit through the layers above along wi, and the layers are composited front
 // to back: Lo = sum_n Ll_n prod_{m<n} a_m. `coverage` receives 1 - prod_n a_n.
 vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
-    vec2 view_shift = lvst_parallax_per_height(wo);
-    vec2 light_shift = lvst_parallax_per_height(wi);
-    float s_o = lvst_slab_exponent(view_shift), s_i = lvst_slab_exponent(light_shift);
-    float shift_gap = length(view_shift - light_shift);
-    float phase = lvst_sphere_phase(wi, wo);
-    bool phased = lvst_material_params.w > 0.0;
-    vec2 lean = lvst_visible_slope_lean(view_shift);
-    float collapsed = lvst_begin_lod(p, view_shift, light_shift);
+    LvstRays r;
+    r.wi = wi;
+    r.wo = wo;
+    r.li = li;
+    r.view_shift = lvst_parallax_per_height(wo);
+    r.light_shift = lvst_parallax_per_height(wi);
+    r.s_o = lvst_slab_exponent(r.view_shift);
+    r.s_i = lvst_slab_exponent(r.light_shift);
+    r.shift_gap = length(r.view_shift - r.light_shift);
+    r.phase = lvst_sphere_phase(wi, wo);
+    r.lean = lvst_visible_slope_lean(r.view_shift);
+    float collapsed = lvst_begin_lod(p, r.view_shift, r.light_shift);
     vec3 lo = vec3(0.0);
     float transmittance = 1.0;
     if (collapsed < 1.0) {
-        for (int n = 0; n < LVST_LAYER_COUNT; ++n) {
-            vec2 q = p + lvst_layer_height_of(n) * view_shift;
-            LvstTexel t = lvst_seen_from(lvst_sample_layer(n, q), lean);
-            // lvst_layer_radiance() inlined so that the shadow lookups are skipped where they
-            // cannot matter: a layer lit from behind its normal reflects nothing, and below a
-            // fully opaque layer nothing is seen (the CPU adds exact zeros there). On a mesh
-            // the light can also sink below the base surface (wi.z <= 0), a case the model
-            // (fitted to directions above the surface) does not cover: the macro-surface
-            // shadows it.
-            if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
-                lo += transmittance * t.kd * lvst_ambient.rgb *
-                      lvst_light_transmittance(n, q, vec2(0.0));
-            vec3 nn = lvst_normal(t.nxy);
-            float cos_i = dot(nn, wi);
-            if ((cos_i > 0.0 || phased) && transmittance > 0.0 && wi.z > 0.0) {
-                vec3 light = li * lvst_shadow(n, q, light_shift, s_i, shift_gap);
-                lo += transmittance * lvst_layer_reflected(t, wi, wo, light, phase);
-            }
-            transmittance *= lvst_ray_attenuation(t.a, s_o);
-        }
+        // Layer by layer with a constant index: see lvst_composite_layer().
+#if LVST_LAYER_COUNT > 0
+        lvst_composite_layer(0, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 1
+        lvst_composite_layer(1, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 2
+        lvst_composite_layer(2, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 3
+        lvst_composite_layer(3, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 4
+        lvst_composite_layer(4, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 5
+        lvst_composite_layer(5, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 6
+        lvst_composite_layer(6, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 7
+        lvst_composite_layer(7, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 8
+        lvst_composite_layer(8, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 9
+        lvst_composite_layer(9, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 10
+        lvst_composite_layer(10, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 11
+        lvst_composite_layer(11, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 12
+        lvst_composite_layer(12, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 13
+        lvst_composite_layer(13, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 14
+        lvst_composite_layer(14, p, r, lo, transmittance);
+#endif
+#if LVST_LAYER_COUNT > 15
+        lvst_composite_layer(15, p, r, lo, transmittance);
+#endif
     }
 #if LVST_LOD
     if (collapsed > 0.0) {
-        vec3 c = lvst_shade_collapsed(p, wi, wo, li, light_shift, phase);
+        vec3 c = lvst_shade_collapsed(p, wi, wo, li, r.light_shift, r.phase);
         lo = mix(lo, c, collapsed);
         transmittance = mix(transmittance, 0.0, collapsed);
     }

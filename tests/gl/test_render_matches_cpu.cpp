@@ -106,6 +106,36 @@ TEST_CASE("parallax layers on a flat quad match render_rectified", "[gl][render]
     }
 }
 
+TEST_CASE("every layer of a deep stack is composited and shadowed as on the CPU",
+          "[gl][render]") {
+    // The parallax shader composites layer by layer with constant indices (one call per layer
+    // up to LVST_LAYER_COUNT), the shells with a loop: 9 layers, both draws, with the fitted
+    // reading's correlated shadows; same tolerance as above.
+    Material m = test::random_material(24, 20, BrdfModel::Diffuse,
+                                       {4.f, 3.5f, 3.f, 2.5f, 2.f, 1.5f, 1.f, 0.5f, 0.f}, true, 41u);
+    m.shadow_correlation = 4.f;
+    // The shells skip texels that are all but transparent (a >= LVST_SHELL_ALPHA_CUTOFF,
+    // 0.998) and with them those texels' reflection; over 8 layers of uniform random a, a
+    // few pixels would hit it, so the test keeps a below.
+    for (Layer& l : m.layers)
+        for (float& a : l.plane(Channel::A)) a = std::min(a, 0.99f);
+    for (const DirectionPair& d : kPairs) {
+        const Match r = compare_with_cpu(m, true, d, TextureFormat::Float);
+        INFO("wo (" << d.wo.x << "," << d.wo.y << "," << d.wo.z << ") within " << r.fraction_within
+                    << " max error " << r.max_code_error);
+        CHECK(r.fraction_within >= 0.99);
+    }
+    const Match shells =
+        compare_with_cpu(m, true, kPairs[0], TextureFormat::Float, DrawMode::Shells);
+    INFO("shells within " << shells.fraction_within << " max error " << shells.max_code_error);
+    CHECK(shells.fraction_within >= 0.99);
+    // Control: the bottom layer's light really passes through the eight above it; without
+    // shadows the GPU's image does not match the CPU's.
+    const Match control = compare_with_cpu(m, false, kPairs[1], TextureFormat::Float,
+                                           DrawMode::Parallax, true);
+    CHECK(control.fraction_within < 0.9);
+}
+
 TEST_CASE("ambient light through the layers above matches render_rectified", "[gl][render]") {
     // Same tolerance as above. Ambient 0.3 is what `lvst render` uses by default.
     const glm::vec3 ambient(0.3f);

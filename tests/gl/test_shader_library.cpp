@@ -128,6 +128,9 @@ TEST_CASE("every entry point compiles as GLSL 3.30 core and GLSL ES 3.00", "[gl]
         f.layer_count = 4;
         f.level_of_detail = true;
         variants.push_back({"diffuse4_lod", f});
+        f.slab = true;
+        variants.push_back({"diffuse4_lod_slab", f});
+        f.slab = false;
         f.brdf = BrdfModel::Lafortune;
         f.shadows = false;
         variants.push_back({"lafortune4_noshadow_lod", f});
@@ -148,7 +151,7 @@ TEST_CASE("every entry point compiles as GLSL 3.30 core and GLSL ES 3.00", "[gl]
             }
         }
     }
-    CHECK(files.size() == 4 * 7 * 2 * 2);
+    CHECK(files.size() == 4 * 8 * 2 * 2);
     std::string all;
     for (const auto& [tag, stage] : files) all += " \"" + source_path(tag, stage).string() + "\"";
     std::string log;
@@ -175,6 +178,7 @@ TEST_CASE("assembled shaders start with the dialect's version and carry the feat
         CHECK(s->find("#define LVST_LAYER_COUNT 5\n") != std::string::npos);
         CHECK(s->find("#define LVST_BRDF_LAFORTUNE 1\n") != std::string::npos);
         CHECK(s->find("#define LVST_SHADOWS 0\n") != std::string::npos);
+        CHECK(s->find("#define LVST_SLAB 0\n") != std::string::npos);
         // The bindings are stated, for GLSL that can use them and for the #ifndef defaults.
         CHECK(s->find("#define LVST_MATERIAL_BINDING 2\n") != std::string::npos);
         CHECK(s->find("#define LVST_BASE_COLOR_UNIT 2\n") != std::string::npos);
@@ -186,6 +190,14 @@ TEST_CASE("assembled shaders start with the dialect's version and carry the feat
         // The lookups map window positions through the layer textures' extent.
         CHECK(s->find("vec4 lvst_extent;", first) != std::string::npos);
     }
+    // The material decides the slab reading (and the layers and the BRDF).
+    const float heights[] = {1.f, 0.f};
+    Material slab = Material::create(4, 4, BrdfModel::Diffuse, heights, true);
+    slab.transmittance = Transmittance::Slab;
+    const ShaderFeatures of_slab = ShaderFeatures::of(slab);
+    CHECK(of_slab.layer_count == 2);
+    CHECK(assemble_shader("lvst_parallax.frag", GlslDialect::Glsl330Core, of_slab)
+              .find("#define LVST_SLAB 1\n") != std::string::npos);
     f.layer_count = kMaxShaderLayers + 1;
     CHECK_THROWS_AS(assemble_shader("lvst_parallax.frag", GlslDialect::Glsl330Core, f),
                     std::invalid_argument);

@@ -110,6 +110,7 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
     }
     out << "#define LVST_LAYER_COUNT " << f.layer_count << '\n'
         << "#define LVST_BRDF_LAFORTUNE " << (f.brdf == BrdfModel::Lafortune ? 1 : 0) << '\n'
+        << "#define LVST_SLAB " << (f.slab ? 1 : 0) << '\n'
         << "#define LVST_SHADOWS " << (f.shadows ? 1 : 0) << '\n'
         << "#define LVST_FINS " << (f.fins ? 1 : 0) << '\n'
         << "#define LVST_LOD " << (f.level_of_detail ? 1 : 0) << '\n'

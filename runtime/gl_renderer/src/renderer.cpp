@@ -255,8 +255,7 @@ void Renderer::update_material_block() {
     b.size = {float(m.width), float(m.height), 1.f / float(m.width), 1.f / float(m.height)};
     const TexelRect& e = textures_.extent();
     b.extent = {float(e.x), float(e.y), 1.f / float(e.width), 1.f / float(e.height)};
-    b.params = {std::tan(options_.theta_cap_deg * kDegToRad),
-                m.transmittance == Transmittance::Slab ? 1.f : 0.f, m.shadow_correlation,
+    b.params = {std::tan(options_.theta_cap_deg * kDegToRad), 0.f, m.shadow_correlation,
                 m.phase_weight};
     b.lod = {std::abs(m.layers.front().height - m.layers.back().height), options_.collapse_pixels,
              options_.lod_bias, 0.f};

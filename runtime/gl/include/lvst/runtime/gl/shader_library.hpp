@@ -39,10 +39,12 @@ struct ShaderStageFiles {
 };
 ShaderStageFiles shader_entry_files(ShaderEntry e);
 
-// The feature switches of lvst_common.glsl, as #defines.
+// The feature switches of lvst_common.glsl, as #defines. of() sets those the material
+// decides; the rest are drawing options.
 struct ShaderFeatures {
     int layer_count = 2;                  // LVST_LAYER_COUNT, 1..kMaxShaderLayers
     BrdfModel brdf = BrdfModel::Diffuse;  // LVST_BRDF_LAFORTUNE
+    bool slab = false;                    // LVST_SLAB (Transmittance::Slab)
     bool shadows = true;                  // LVST_SHADOWS
     bool fins = false;                    // LVST_FINS
     bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
@@ -53,6 +55,7 @@ struct ShaderFeatures {
         ShaderFeatures f;
         f.layer_count = m.layer_count();
         f.brdf = m.brdf;
+        f.slab = m.transmittance == Transmittance::Slab;
         return f;
     }
 };

@@ -44,8 +44,8 @@ static_assert(sizeof(LvstObjectBlock) == 144);
 struct LvstMaterialBlock {
     glm::vec4 size{1.f};    // (width, height, 1/width, 1/height) of the window in texels
     glm::vec4 extent{0.f};  // xy: window position of the slices' texel (0, 0); zw: 1 / their size
-    // x: tan(theta cap) capping |t(w)|; y: 1 for Transmittance::Slab; z: shadow_correlation;
-    // w: phase_weight (the material's reading, Material)
+    // x: tan(theta cap) capping |t(w)|; y: unused (Transmittance::Slab is the LVST_SLAB
+    // switch, ShaderFeatures); z: shadow_correlation; w: phase_weight (Material)
     glm::vec4 params{0.f};
     // Level of detail (LVST_LOD): x: the stack's height span h_0 - h_(N-1) in texels; y: the
     // offsets in pixels below which the collapsed layer takes over (0: never); z: mip bias.
