@@ -1,15 +1,18 @@
 // Fit time against held-out error (docs/fitting.md). For a data set (made with `lvst gen` when the
 // folder does not exist yet) it runs, in the same process and on the same samples:
 //   - the baseline: a one-layer fit of the same BRDF over the same height range,
-//   - the default layered fit (height range estimated from the data, layer count chosen),
-//   - a longer layered fit (twice the sweeps), to show what more time buys.
+//   - the layered fit in the paper's reading (height range estimated from the data, layer
+//     count chosen; FitOptions' defaults: discrete layers, the cosine law, one normal),
+//   - the same layers in the reading `lvst fit` fits by default: the phase weight, the slope
+//     variance of visible normals and the shadow correlation fitted after every sweep,
+//   - a longer layered fit (twice the sweeps, the paper's reading), to show what more time buys.
 // and prints fit time, samples used, held-out RMSE / PSNR, the PSNR on a separate set of views
 // at 76-80 degrees (`gen --grazing`, outside the 0-75 degree capture: where volume matters),
 // the time ratio to the baseline and the process's peak resident memory.
 //
 //   lvst_bench_fit [--size 64] [--preset pebbles] [--threads 2] [--data DIR] [--spp 4]
 //                  [--brdf diffuse|lafortune] [--holdout 0.1] [--no-long] [--no-grazing]
-//                  [--gen-args "..."]
+//                  [--no-reading] [--gen-args "..."]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -63,7 +66,7 @@ int main(int argc, char** argv) {
     int size = 64, threads = 2, spp = 4;
     std::string preset = "pebbles", data, brdf_name = "diffuse", extra_gen;
     double holdout = 0.1;
-    bool run_long = true, grazing = true;
+    bool run_long = true, grazing = true, run_reading = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -85,6 +88,8 @@ int main(int argc, char** argv) {
             run_long = false;
         else if (a == "--no-grazing")
             grazing = false;
+        else if (a == "--no-reading")
+            run_reading = false;
         else if (a == "--gen-args")
             extra_gen = next();
         else {
@@ -148,8 +153,9 @@ int main(int argc, char** argv) {
         std::printf("heights %.2f:%.2f in %.2f s (%s)\n%s\n", bottom, top, est_s,
                     est.explanation.c_str(), choice.explanation.c_str());
 
-        auto run = [&](const std::string& name, int layers, int sweeps) {
+        auto run = [&](const std::string& name, int layers, int sweeps, bool fitted_reading) {
             FitOptions o;
+            o.fit_phase_weight = o.fit_slope_variance = o.fit_shadow_correlation = fitted_reading;
             o.brdf = *brdf;
             o.threads = threads;
             // As `lvst fit` places them: the ground layer for an estimated range of a window.
@@ -165,7 +171,7 @@ int main(int argc, char** argv) {
                 row.grazing_psnr = evaluate_material(r.material, grazing_source, {}, {}, threads)
                                        .overall.psnr_srgb();
             std::printf(
-                "  %-22s %d layer(s): %7.1f s, %5zu samples used, held-out RMSE %.5f, PSNR "
+                "  %-24s %d layer(s): %7.1f s, %5zu samples used, held-out RMSE %.5f, PSNR "
                 "%.2f dB, grazing PSNR %.2f dB\n",
                 name.c_str(), layers, row.seconds, row.samples, row.rmse, row.psnr,
                 row.grazing_psnr);
@@ -173,15 +179,17 @@ int main(int argc, char** argv) {
             return row;
         };
         std::vector<Row> rows;
-        rows.push_back(run("baseline (one layer)", 1, 0));
-        rows.push_back(run("layered (default)", choice.layers, 0));
+        rows.push_back(run("baseline (one layer)", 1, 0, false));
+        rows.push_back(run("layered (paper)", choice.layers, 0, false));
+        if (run_reading) rows.push_back(run("layered (fitted reading)", choice.layers, 0, true));
         if (run_long)
-            rows.push_back(run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps));
+            rows.push_back(
+                run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps, false));
 
-        std::printf("\n%-22s %6s %9s %8s %10s %9s %11s %12s\n", "fit", "layers", "time s",
+        std::printf("\n%-24s %6s %9s %8s %10s %9s %11s %12s\n", "fit", "layers", "time s",
                     "samples", "RMSE", "PSNR dB", "grazing dB", "time/baseline");
         for (const Row& r : rows)
-            std::printf("%-22s %6d %9.1f %8zu %10.5f %9.2f %11.2f %12.2f\n", r.name.c_str(),
+            std::printf("%-24s %6d %9.1f %8zu %10.5f %9.2f %11.2f %12.2f\n", r.name.c_str(),
                         r.layers, r.seconds, r.samples, r.rmse, r.psnr, r.grazing_psnr,
                         r.seconds / rows.front().seconds);
         std::printf("threads %d, peak resident memory %.0f MiB\n", threads, peak_rss_mib());

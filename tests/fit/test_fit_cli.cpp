@@ -337,12 +337,12 @@ TEST_CASE("lvst export: the cost of each format on the fit's own data set", "[fi
     CHECK(half[2] == 0.0);
 }
 
-// `--layers auto --brdf auto` as the issue states it: a flat textured plane gets one layer, a
-// deep windowed preset more than one, a diffuse-only scene a diffuse BRDF. The candidates run
-// with a short budget (1 sweep, 64 samples per solve) on 24x24 captures of 27 x 27 directions
-// so that the whole case takes seconds; the choice depends on the candidates' held-out errors,
-// which keep their order at this budget (measured: plane 33.2 dB for 1 layer, 28.3 for 4, 32.4
-// for 7; weave 14.2 for 1, 15.3 for 4, 15.2 for 8).
+// `--layers auto --brdf auto` as docs/fitting.md (Choosing the model) states it: a flat textured
+// plane gets one layer, a deep windowed preset more than one, a diffuse-only scene a diffuse
+// BRDF. The candidates run with a short budget (1 sweep, 64 samples per solve) on 24x24 captures
+// of 27 x 27 directions so that the whole case takes seconds; the choice depends on the
+// candidates' held-out errors, which keep their order at this budget (measured: plane 33.2 dB
+// for 1 layer, 28.3 for 4, 32.4 for 7; weave 14.2 for 1, 15.3 for 4, 15.2 for 8).
 TEST_CASE("fit --layers auto --brdf auto chooses the smallest model the data needs",
           "[fit][cli][auto]") {
     const fs::path dir = scratch("auto");

@@ -58,7 +58,7 @@ SeamRatios seam_ratios(const Material& m) {
 }  // namespace
 
 TEST_CASE("a tiled material shows no seam at the tile borders of a cylinder", "[gl][render]") {
-    // Issue criterion: the gradient across a border within 1.25x of the interior's. The
+    // The requirement: the gradient across a border within 1.25x of the interior's. The
     // material is smooth across its own borders, so any excess comes from the renderer
     // (wrap mode, texel centres, tangent frame at the mesh seam).
     const Material m = test::smooth_tileable_material(16, 16);

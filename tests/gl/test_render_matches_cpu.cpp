@@ -86,9 +86,9 @@ const DirectionPair kPairs[] = {
 }  // namespace
 
 TEST_CASE("parallax layers on a flat quad match render_rectified", "[gl][render]") {
-    // Tolerance from the issue: within 2/255 (8-bit sRGB) on >= 99% of pixels. The remainder
-    // covers the GPU's own bilinear weights and transcendental functions (exp/log of the lobe
-    // near a sharp highlight), which differ from the CPU's in the last bits.
+    // Tolerance: the GPU matches the CPU within 2/255 (8-bit sRGB) on >= 99% of pixels. The
+    // remainder covers the GPU's own bilinear weights and transcendental functions (exp/log of
+    // the lobe near a sharp highlight), which differ from the CPU's in the last bits.
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         for (const bool shadows : {true, false}) {
             const bool tileable = shadows;  // both wrap modes get exercised
@@ -111,8 +111,8 @@ TEST_CASE("every layer of a deep stack is composited and shadowed as on the CPU"
     // The parallax shader composites layer by layer with constant indices (one call per layer
     // up to LVST_LAYER_COUNT), the shells with a loop: 9 layers, both draws, with the fitted
     // reading's correlated shadows; same tolerance as above.
-    Material m = test::random_material(24, 20, BrdfModel::Diffuse,
-                                       {4.f, 3.5f, 3.f, 2.5f, 2.f, 1.5f, 1.f, 0.5f, 0.f}, true, 41u);
+    const std::vector<float> heights{4.f, 3.5f, 3.f, 2.5f, 2.f, 1.5f, 1.f, 0.5f, 0.f};
+    Material m = test::random_material(24, 20, BrdfModel::Diffuse, heights, true, 41u);
     m.shadow_correlation = 4.f;
     // The shells skip texels that are all but transparent (a >= LVST_SHELL_ALPHA_CUTOFF,
     // 0.998) and with them those texels' reflection; over 8 layers of uniform random a, a

@@ -128,7 +128,7 @@ TEST_CASE("tileable output: wrap seams match interior seams, interior seams matc
     REQUIRE(r.material.tileable);
     REQUIRE(r.stats.grid.x.size() > 3);
     REQUIRE(r.stats.grid.y.size() > 3);
-    // The issue's acceptance figures, per parameter plane: wrap seam <= 1.25 x interior seams,
+    // The acceptance figures, per parameter plane: wrap seam <= 1.25 x interior seams,
     // interior seams <= 1.5 x the exemplar's own mean squared gradient. Pooled over 8 outputs
     // (seeds 1..8), because one output has a single wrap band per axis and what lies in that
     // band varies (see pooled_plane_seams). Measured here: worst wrap / interior 1.12, worst
