@@ -99,6 +99,41 @@ int check_model(BrdfModel model) {
     return lit;
 }
 
+
+// A material-wide reading's Jacobian (layer_reflected_jacobian()) against finite differences
+// of layer_reflected() at 300 random points. `read(m, trial, uniform)` sets the trial's
+// reading of the material, drawing from `uniform()` in [0, 1) as it needs; lights up to 70
+// degrees, views up to `max_view_deg`. Points where the light grazes the normal that shades
+// them (`shaded_normal(m, p, g)`: the N.wi = 0 kink) are skipped. Returns the number checked.
+template <class Read, class ShadedNormal>
+int check_reading(BrdfModel model, unsigned seed, float max_view_deg, Read&& read,
+                  ShadedNormal&& shaded_normal) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    Material m;
+    m.brdf = model;
+    int lit = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        read(m, trial, [&] { return u(rng); });
+        const TexelParams p = random_params(rng, model);
+        const auto dirs = DirectionPair::from_degrees(70.f * u(rng), 360.f * u(rng),
+                                                      max_view_deg * u(rng), 360.f * u(rng));
+        const RayGeometry g = make_ray_geometry(dirs, {});
+        REQUIRE(g.phase >= 0.f);
+        REQUIRE(g.phase <= 1.f);
+        const float light = 0.3f + 0.7f * u(rng);
+        std::array<std::array<float, kMaxParamCount>, 3> jac;
+        const glm::vec3 value = layer_reflected_jacobian(m, p, g, light, jac);
+        REQUIRE(value == layer_reflected(m, p, g, light));  // the runtime's value, bit for bit
+        if (std::abs(glm::dot(shaded_normal(m, p, g), dirs.wi)) < 0.05f) continue;
+        ++lit;
+        INFO("phase weight " << m.phase_weight << ", slope variance " << m.slope_variance);
+        check_against_differences(model, p, jac, trial, [&](const TexelParams& q) {
+            return layer_reflected(m, q, g, light);
+        });
+    }
+    return lit;
+}
 }  // namespace
 
 TEST_CASE("diffuse layer radiance Jacobian matches finite differences", "[fit][gradient]") {
@@ -238,30 +273,12 @@ TEST_CASE("the slab derivative is floored only where asked", "[fit][gradient]") 
 
 TEST_CASE("the particle phase Jacobian matches finite differences", "[fit][gradient]") {
     for (BrdfModel model : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
-        std::mt19937 rng(model == BrdfModel::Lafortune ? 29u : 23u);
-        std::uniform_real_distribution<float> u(0.f, 1.f);
-        Material m;
-        m.brdf = model;
-        int lit = 0;
-        for (int trial = 0; trial < 300; ++trial) {
-            m.phase_weight = trial % 3 == 0 ? 1.f : u(rng);
-            const TexelParams p = random_params(rng, model);
-            const auto dirs = DirectionPair::from_degrees(70.f * u(rng), 360.f * u(rng),
-                                                          70.f * u(rng), 360.f * u(rng));
-            const RayGeometry g = make_ray_geometry(dirs, {});
-            REQUIRE(g.phase >= 0.f);
-            REQUIRE(g.phase <= 1.f);
-            const float light = 0.3f + 0.7f * u(rng);
-            std::array<std::array<float, kMaxParamCount>, 3> jac;
-            const glm::vec3 value = layer_reflected_jacobian(m, p, g, light, jac);
-            REQUIRE(value == layer_reflected(m, p, g, light));
-            if (std::abs(glm::dot(p.normal(), dirs.wi)) < 0.05f) continue;  // the N.wi kink
-            ++lit;
-            INFO("phase weight " << m.phase_weight);  // the phase term is linear
-            check_against_differences(model, p, jac, trial, [&](const TexelParams& q) {
-                return layer_reflected(m, q, g, light);
-            });
-        }
+        const int lit = check_reading(
+            model, model == BrdfModel::Lafortune ? 29u : 23u, 70.f,
+            [](Material& m, int trial, auto&& uniform) {
+                m.phase_weight = trial % 3 == 0 ? 1.f : uniform();  // the phase term is linear
+            },
+            [](const Material&, const TexelParams& p, const RayGeometry&) { return p.normal(); });
         CHECK(lit > 100);
     }
 }
@@ -270,31 +287,16 @@ TEST_CASE("the visible-normal Jacobian matches finite differences", "[fit][gradi
     // The radiance is shaded with the leaned normal N'(N) (visible_normal()): the chain rule
     // through d N'.xy / d N.xy. Views up to 85 degrees, where the lean is largest.
     for (BrdfModel model : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
-        std::mt19937 rng(model == BrdfModel::Lafortune ? 41u : 37u);
-        std::uniform_real_distribution<float> u(0.f, 1.f);
-        Material m;
-        m.brdf = model;
-        int lit = 0;
-        for (int trial = 0; trial < 300; ++trial) {
-            m.slope_variance = kMaxFittedSlopeVariance * u(rng);
-            m.phase_weight = trial % 4 == 0 ? 0.5f : 0.f;
-            const TexelParams p = random_params(rng, model);
-            const auto dirs = DirectionPair::from_degrees(70.f * u(rng), 360.f * u(rng),
-                                                          85.f * u(rng), 360.f * u(rng));
-            const RayGeometry g = make_ray_geometry(dirs, {});
-            const float light = 0.3f + 0.7f * u(rng);
-            std::array<std::array<float, kMaxParamCount>, 3> jac;
-            const glm::vec3 value = layer_reflected_jacobian(m, p, g, light, jac);
-            REQUIRE(value == layer_reflected(m, p, g, light));
-            const TexelParams seen =
-                visible_normal(p, visible_slope_lean(m.slope_variance, g.view_shift));
-            if (std::abs(glm::dot(seen.normal(), dirs.wi)) < 0.05f) continue;  // the N'.wi kink
-            ++lit;
-            INFO("slope variance " << m.slope_variance);
-            check_against_differences(model, p, jac, trial, [&](const TexelParams& q) {
-                return layer_reflected(m, q, g, light);
+        const int lit = check_reading(
+            model, model == BrdfModel::Lafortune ? 41u : 37u, 85.f,
+            [](Material& m, int trial, auto&& uniform) {
+                m.slope_variance = kMaxFittedSlopeVariance * uniform();
+                m.phase_weight = trial % 4 == 0 ? 0.5f : 0.f;
+            },
+            [](const Material& m, const TexelParams& p, const RayGeometry& g) {
+                return visible_normal(p, visible_slope_lean(m.slope_variance, g.view_shift))
+                    .normal();
             });
-        }
         CHECK(lit > 100);
     }
 }

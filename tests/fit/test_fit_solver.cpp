@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include <lvst/fit/evaluation.hpp>
@@ -71,6 +72,21 @@ Recovery fit_known(const Material& truth, int light_stride, int view_stride,
     return r;
 }
 
+// The recovery fits of the material-wide readings: three diffuse layers whose truth holds
+// `reading`, refitted with the same budget (8 sweeps as for three diffuse layers, 256-512
+// samples per solve) and `fitted` switching on what the fit searches for.
+Recovery fit_reading(const std::function<void(Material&)>& reading,
+                     const std::function<void(FitOptions&)>& fitted) {
+    Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
+    reading(truth);
+    FitOptions o;
+    o.sweeps = 8;
+    o.max_samples = 512;
+    o.min_samples = 256;
+    fitted(o);
+    return fit_known(truth, 2, 1, o);
+}
+
 }  // namespace
 
 TEST_CASE("one diffuse layer is fitted back to 40 dB with its albedo", "[fit][solver]") {
@@ -106,15 +122,12 @@ TEST_CASE("a fitted phase weight recovers the particle share of a known material
           "where there is none",
           "[fit][solver]") {
     for (const float truth_weight : {0.6f, 0.f}) {
-        Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
-        truth.phase_weight = truth_weight;
-        FitOptions o;
-        o.sweeps = 8;  // as for three diffuse layers above
-        o.max_samples = 512;
-        o.min_samples = 256;
-        o.fit_phase_weight = true;
-        o.phase_weight = 0.3f;  // a start away from both answers
-        const Recovery r = fit_known(truth, 2, 1, o);
+        const Recovery r =
+            fit_reading([&](Material& truth) { truth.phase_weight = truth_weight; },
+                        [](FitOptions& o) {
+                            o.fit_phase_weight = true;
+                            o.phase_weight = 0.3f;  // a start away from both answers
+                        });
         INFO("truth " << truth_weight << " fitted " << r.phase_weight << ", held-out PSNR "
                       << r.holdout_psnr << " dB");
         // 0.1: the weight trades off against Kd and N where the phase function and the cosine
@@ -128,14 +141,9 @@ TEST_CASE("a fitted slope variance recovers the visible-normal lean of a known m
           "none where there is none",
           "[fit][solver]") {
     for (const float truth_variance : {0.2f, 0.f}) {
-        Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
-        truth.slope_variance = truth_variance;
-        FitOptions o;
-        o.sweeps = 8;  // as for the phase weight above
-        o.max_samples = 512;
-        o.min_samples = 256;
-        o.fit_slope_variance = true;
-        const Recovery r = fit_known(truth, 2, 1, o);
+        const Recovery r =
+            fit_reading([&](Material& truth) { truth.slope_variance = truth_variance; },
+                        [](FitOptions& o) { o.fit_slope_variance = true; });
         INFO("truth " << truth_variance << " fitted " << r.slope_variance << ", held-out PSNR "
                       << r.holdout_psnr << " dB");
         // 0.05: the lean trades off against the fitted normals near normal views, and the
@@ -150,15 +158,12 @@ TEST_CASE("a fitted shadow correlation finds the length of a known material, and
           "lookups in the paper's model",
           "[fit][solver]") {
     for (const float truth_length : {8.f, 0.f}) {
-        Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
-        truth.shadow_correlation = truth_length;
-        FitOptions o;
-        o.sweeps = 8;  // as for the phase weight above
-        o.max_samples = 512;
-        o.min_samples = 256;
-        o.fit_shadow_correlation = true;
-        o.fit_slope_variance = true;  // together, as `lvst fit` fits them
-        const Recovery r = fit_known(truth, 2, 1, o);
+        const Recovery r =
+            fit_reading([&](Material& truth) { truth.shadow_correlation = truth_length; },
+                        [](FitOptions& o) {
+                            o.fit_shadow_correlation = true;
+                            o.fit_slope_variance = true;  // together, as `lvst fit` fits them
+                        });
         INFO("truth " << truth_length << " fitted " << r.shadow_correlation << " (slope variance "
                       << r.slope_variance << "), held-out PSNR " << r.holdout_psnr << " dB");
         // The candidates are 0, 4, 8, 16: the truth is one of them and must be the one chosen.
