@@ -107,6 +107,10 @@ TEST_CASE("a non-tileable fit reproduces the image borders as well as the centre
     const SampleSplit split = split_samples(source.size(), 0.1, 3);
 
     FitOptions options;
+    // The truth is the paper's model, read with independent shadow lookups: the fitted reading
+    // can take a correlation length from its first, unshadowed sweep there and fit the centre
+    // at twice this MSE (docs/fitting.md, The fitted reading against the paper's layers).
+    options.use_paper_reading();
     options.threads = 2;
     options.heights = {3.f, 0.f};
     const FitResult extended = fit_material(source, split.train, options);

@@ -58,8 +58,8 @@ TEST_CASE(
     "the default schedule: opaque solve, Eq. 13 and refit in the first sweep, joint solves "
     "under shadows after it",
     "[fit][schedule]") {
-    FitOptions o;  // 3 sweeps, shadows from the second, joint attenuation
-    o.fit_phase_weight = true;
+    // 3 sweeps, shadows from the second, joint attenuation, the fitted reading (P)
+    const FitOptions o;
     const std::vector<FitStep> steps = plan_fit(o, 3);
     CHECK(describe(steps) ==
           "B2i B1io A1 B1 B0io A0 B0 P "
@@ -78,6 +78,7 @@ TEST_CASE(
     "the unshadowed paper's order, a diffuse first Lafortune sweep and a warm start",
     "[fit][schedule]") {
     FitOptions o;
+    o.use_paper_reading();  // no material-wide step unless a section asks for one
     o.sweeps = 2;
     SECTION("alternating Eq. 13 without opaque refits blends the current radiance") {
         o.joint_attenuation = false;

@@ -74,12 +74,14 @@ Recovery fit_known(const Material& truth, int light_stride, int view_stride,
 
 // The recovery fits of the material-wide readings: three diffuse layers whose truth holds
 // `reading`, refitted with the same budget (8 sweeps as for three diffuse layers, 256-512
-// samples per solve) and `fitted` switching on what the fit searches for.
+// samples per solve) and `fitted` switching on what the fit searches for (from the paper's
+// reading, so that each test fits only what it names).
 Recovery fit_reading(const std::function<void(Material&)>& reading,
                      const std::function<void(FitOptions&)>& fitted) {
     Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
     reading(truth);
     FitOptions o;
+    o.use_paper_reading();
     o.sweeps = 8;
     o.max_samples = 512;
     o.min_samples = 256;
@@ -212,6 +214,10 @@ TEST_CASE("the fit is deterministic for a seed and independent of the thread cou
     for (int n = 0; n < 2; ++n)
         for (int c = 0; c < kDiffuseChannelCount; ++c)
             CHECK(one.material.layers[n].planes[c] == two.material.layers[n].planes[c]);
+    // The default reading's material-wide constants are fitted over whole renders, in parallel.
+    CHECK(one.material.phase_weight == two.material.phase_weight);
+    CHECK(one.material.slope_variance == two.material.slope_variance);
+    CHECK(one.material.shadow_correlation == two.material.shadow_correlation);
 }
 
 TEST_CASE("fit rejects inconsistent options", "[fit][solver]") {

@@ -370,7 +370,9 @@ BaselineReport evaluate_one_layer(const btf::SampleSource& train,
                                   Progress* progress) {
     check_same_size(train, eval);
     const std::vector<std::size_t> ids = resolve_ids(train_ids, train.size(), train.name);
+    // A plain BRDF texture with normals: the paper's reading, with nothing material-wide fitted.
     FitOptions fo;
+    fo.use_paper_reading();
     fo.brdf = BrdfModel::Diffuse;
     fo.heights = {height};
     fo.threads = threads;

@@ -99,23 +99,36 @@ struct FitOptions {
                                    // default); samples beyond it are left out
     float min_visibility = 0.05f;  // samples with T_n below this get no weight (never divided by)
     FitLookup lookup = FitLookup::NearestPixel;
-    // The reading of the attenuation the material is fitted in (Material::transmittance,
-    // Material::shadow_correlation; the defaults are the paper's discrete, independent model).
+    // The reading of the stack the material is fitted in (Material::transmittance,
+    // phase_weight, slope_variance, shadow_correlation). The default is the fitted reading:
+    // discrete layers whose phase weight, slope variance and shadow correlation are fitted
+    // after every sweep. On windowed captures nothing was tuned on it scored +1.1 to +2.8 dB
+    // at 76-80 degree views and +0.3 to +1.7 dB on interpolated directions against the
+    // paper's layers, at 1.4-1.7x the fit time and the same storage (docs/fitting.md, The
+    // fitted reading against the paper's layers). paper_reading() gives the paper's model.
     Transmittance transmittance = Transmittance::Discrete;
     float shadow_correlation = 0.f;
     float phase_weight = 0.f;  // Material::phase_weight (the start value when fitted)
     // Material::slope_variance >= 0: visible normals (the start value when fitted).
     float slope_variance = 0.f;
-    // Fit the phase weight too: after every sweep, the w in [0, 1] that minimises the squared
+    // Fit the phase weight: after every sweep, the w in [0, 1] that minimises the squared
     // error of whole rendered samples (the model's output is linear in w), by least squares.
-    bool fit_phase_weight = false;
-    // Fit the slope variance too: after every sweep, the s in [0, kMaxFittedSlopeVariance]
-    // that minimises the same error (with the best w for each s when the phase weight is
-    // fitted), by a search over whole renders (docs/fitting.md, Visible normals).
-    bool fit_slope_variance = false;
-    // Fit the shadow correlation length too: after every sweep, the best of
+    bool fit_phase_weight = true;
+    // Fit the slope variance: after every sweep, the s in [0, kMaxFittedSlopeVariance] that
+    // minimises the same error (with the best w for each s when the phase weight is fitted),
+    // by a search over whole renders (docs/fitting.md, Visible normals).
+    bool fit_slope_variance = true;
+    // Fit the shadow correlation length: after every sweep, the best of
     // kFittedShadowCorrelations by the same error (docs/fitting.md, Visible normals).
-    bool fit_shadow_correlation = false;
+    bool fit_shadow_correlation = true;
+    // The paper's reading: thin discrete layers, independent shadow lookups, the cosine law
+    // on one normal per texel; nothing material-wide is fitted.
+    FitOptions& use_paper_reading() {
+        transmittance = Transmittance::Discrete;
+        shadow_correlation = phase_weight = slope_variance = 0.f;
+        fit_phase_weight = fit_slope_variance = fit_shadow_correlation = false;
+        return *this;
+    }
     bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
