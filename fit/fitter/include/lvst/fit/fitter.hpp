@@ -105,7 +105,9 @@ struct FitOptions {
     // after every sweep. On windowed captures nothing was tuned on it scored +1.1 to +2.8 dB
     // at 76-80 degree views and +0.3 to +1.7 dB on interpolated directions against the
     // paper's layers, at 1.4-1.7x the fit time and the same storage (docs/fitting.md, The
-    // fitted reading against the paper's layers). paper_reading() gives the paper's model.
+    // fitted reading against the paper's layers). use_paper_reading() gives the paper's model,
+    // for data known to be that model: there the fitted reading's first search, after the
+    // unshadowed sweep, can pick a correlation length and fit at twice the paper's error.
     Transmittance transmittance = Transmittance::Discrete;
     float shadow_correlation = 0.f;
     float phase_weight = 0.f;  // Material::phase_weight (the start value when fitted)
