@@ -154,8 +154,8 @@ int main(int argc, char** argv) {
                     est.explanation.c_str(), choice.explanation.c_str());
 
         auto run = [&](const std::string& name, int layers, int sweeps, bool fitted_reading) {
-            FitOptions o;
-            o.fit_phase_weight = o.fit_slope_variance = o.fit_shadow_correlation = fitted_reading;
+            FitOptions o;  // the fitted reading
+            if (!fitted_reading) o.use_paper_reading();
             o.brdf = *brdf;
             o.threads = threads;
             // As `lvst fit` places them: the ground layer for an estimated range of a window.
