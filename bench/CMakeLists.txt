@@ -1,7 +1,7 @@
 # Each bench/*.cpp is one benchmark program (lvst_bench_<name>); they print ratios against a
 # baseline measured in the same run.
 foreach(src bench_fit.cpp bench_gen.cpp bench_load.cpp bench_render.cpp bench_speed_error.cpp
-            bench_synth.cpp bench_ubo2014.cpp)
+            bench_synth.cpp bench_ubo2014.cpp bench_refine.cpp)
   get_filename_component(name ${src} NAME_WE)
   add_executable(lvst_${name} ${src})
   target_link_libraries(lvst_${name} PRIVATE lvst::runtime lvst::io lvst::btf lvst::groundtruth lvst::fit OpenImageIO::OpenImageIO

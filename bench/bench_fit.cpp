@@ -1,10 +1,13 @@
 // Fit time against held-out error (docs/fitting.md). For a data set (made with `lvst gen` when the
 // folder does not exist yet) it runs, in the same process and on the same samples:
-//   - the baseline: a one-layer fit of the same BRDF over the same height range,
+//   - the baseline: a one-layer fit of the same BRDF over the same height range (the sweeps
+//     alone),
 //   - the layered fit in the paper's reading (height range estimated from the data, layer
-//     count chosen; FitOptions' defaults: discrete layers, the cosine law, one normal),
-//   - the same layers in the reading `lvst fit` fits by default: the phase weight, the slope
-//     variance of visible normals and the shadow correlation fitted after every sweep,
+//     count chosen; discrete layers, the cosine law, one normal), the sweeps alone,
+//   - the same layers in the reading `lvst fit` fits by default (the phase weight, the slope
+//     variance of visible normals and the shadow correlation fitted after every sweep), the
+//     sweeps alone,
+//   - the default fit: the same with the joint refinement of every layer after the sweeps,
 //   - a longer layered fit (twice the sweeps, the paper's reading), to show what more time buys.
 // and prints fit time, samples used, held-out RMSE / PSNR, the PSNR on a separate set of views
 // at 76-80 degrees (`gen --grazing`, outside the 0-75 degree capture: where volume matters),
@@ -12,7 +15,7 @@
 //
 //   lvst_bench_fit [--size 64] [--preset pebbles] [--threads 2] [--data DIR] [--spp 4]
 //                  [--brdf diffuse|lafortune] [--holdout 0.1] [--no-long] [--no-grazing]
-//                  [--no-reading] [--gen-args "..."]
+//                  [--no-reading] [--no-refine] [--gen-args "..."]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -66,7 +69,7 @@ int main(int argc, char** argv) {
     int size = 64, threads = 2, spp = 4;
     std::string preset = "pebbles", data, brdf_name = "diffuse", extra_gen;
     double holdout = 0.1;
-    bool run_long = true, grazing = true, run_reading = true;
+    bool run_long = true, grazing = true, run_reading = true, run_refine = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -90,6 +93,8 @@ int main(int argc, char** argv) {
             grazing = false;
         else if (a == "--no-reading")
             run_reading = false;
+        else if (a == "--no-refine")
+            run_refine = false;
         else if (a == "--gen-args")
             extra_gen = next();
         else {
@@ -153,9 +158,11 @@ int main(int argc, char** argv) {
         std::printf("heights %.2f:%.2f in %.2f s (%s)\n%s\n", bottom, top, est_s,
                     est.explanation.c_str(), choice.explanation.c_str());
 
-        auto run = [&](const std::string& name, int layers, int sweeps, bool fitted_reading) {
+        auto run = [&](const std::string& name, int layers, int sweeps, bool fitted_reading,
+                       bool refine) {
             FitOptions o;  // the fitted reading
             if (!fitted_reading) o.use_paper_reading();
+            if (!refine) o.refine_steps = 0;
             o.brdf = *brdf;
             o.threads = threads;
             // As `lvst fit` places them: the ground layer for an estimated range of a window.
@@ -179,12 +186,15 @@ int main(int argc, char** argv) {
             return row;
         };
         std::vector<Row> rows;
-        rows.push_back(run("baseline (one layer)", 1, 0, false));
-        rows.push_back(run("layered (paper)", choice.layers, 0, false));
-        if (run_reading) rows.push_back(run("layered (fitted reading)", choice.layers, 0, true));
+        rows.push_back(run("baseline (one layer)", 1, 0, false, false));
+        rows.push_back(run("layered (paper)", choice.layers, 0, false, false));
+        if (run_reading)
+            rows.push_back(run("fitted reading, sweeps", choice.layers, 0, true, false));
+        if (run_refine)
+            rows.push_back(run("default (refined)", choice.layers, 0, true, true));
         if (run_long)
             rows.push_back(
-                run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps, false));
+                run("layered (2x sweeps)", choice.layers, 2 * FitOptions{}.sweeps, false, false));
 
         std::printf("\n%-24s %6s %9s %8s %10s %9s %11s %12s\n", "fit", "layers", "time s",
                     "samples", "RMSE", "PSNR dB", "grazing dB", "time/baseline");

@@ -26,7 +26,7 @@ INCLUDE='^(runtime|fit|synth|fuzz):'
 EXCLUDE='capture is fitted|layered fit beats a one-layer fit|capture window.s fit has no clamped'
 EXCLUDE+='|three lafortune layers are fitted back|gen --from renders of known materials are fitted'
 EXCLUDE+='|phase weight recovers|estimates the height range of gen presets|eval --baselines prints'
-EXCLUDE+='|render-btf never writes into its inputs'
+EXCLUDE+='|render-btf never writes into its inputs|known fibre stack|known woven stack'
 
 # Static constructors that read another file's globals before they are made are reported too.
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:check_initialization_order=1"

@@ -34,7 +34,7 @@ lvst_add_test_suite(fit
           test_fit_schedule.cpp test_ekf_step.cpp
           test_dataset_validation.cpp test_eval_baselines.cpp test_eval_cli.cpp
           test_empty_layers.cpp test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp
-          test_fit_hard_cases.cpp
+          test_fit_hard_cases.cpp test_ray_gradient.cpp test_fit_ceiling.cpp
           test_fit_solver.cpp
           test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
           test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp

@@ -6,6 +6,8 @@ add_library(lvst_fit
   src/evaluation.cpp
   src/fit_schedule.cpp
   src/fitter.cpp
+  src/joint_refine.cpp
+  src/ray_gradient.cpp
   src/texel_fill.cpp
   src/height_estimate.cpp
   src/outlier_screen.cpp)

@@ -73,7 +73,8 @@ Gains gains_over_knn(const std::string& preset, bool against_paper = false) {
         const Run paper = lvst_run("--threads 2 fit " + quoted(dir / "btf") + " -o " +
                                        quoted(dir / "paper.lvst") +
                                        " --phase-weight 0 --slope-variance 0 "
-                                       "--shadow-correlation 0 --transmittance discrete",
+                                       "--shadow-correlation 0 --transmittance discrete "
+                                       "--refine off",
                                    dir / "paper.log");
         INFO(paper.output);
         REQUIRE(paper.status == 0);

@@ -126,12 +126,13 @@ TEST_CASE("a non-tileable fit reproduces the image borders as well as the centre
     const BandError win = band_error(window_only.material, source, split.holdout, 6);
     INFO("extended: border MSE " << ext.border << ", centre " << ext.centre);
     INFO("window only: border MSE " << win.border << ", centre " << win.centre);
-    // On model data the extended fit is close everywhere (centre ~38 dB linear), but texels
-    // beyond the window are met by fewer samples per solve than the centre's (only views
-    // oblique enough towards them), so their estimates are noisier: measured 3.7-4.5x the
-    // centre's MSE at 384-768 samples per solve; 6x leaves room for other seeds. The
-    // window-only fit clamps every lookup that leaves the window: measured 4.1-5.4x worse at
-    // the border than the extended fit.
-    CHECK(ext.border <= 6.0 * ext.centre + 1e-6);
+    // On model data the extended fit is close everywhere, but texels beyond the window are met
+    // by fewer samples than the centre's (only views oblique enough towards them), so their
+    // estimates are noisier: the sweeps alone measured 3.7-4.5x the centre's MSE (centre ~38
+    // dB linear); with the joint refinement both are far lower (border 4.5e-6, centre 3.8e-7,
+    // 53 and 64 dB linear) and the ratio grows as the centre nears exact. So: within 6x the
+    // centre's, or below 1e-5 (50 dB linear). The window-only fit clamps every lookup that
+    // leaves the window: measured 4.1-5.4x worse at the border than the extended fit.
+    CHECK(ext.border <= 6.0 * ext.centre + 1e-5);
     CHECK(win.border >= 3.0 * ext.border);
 }

@@ -168,8 +168,13 @@ TEST_CASE("a fitted shadow correlation finds the length of a known material, and
                         });
         INFO("truth " << truth_length << " fitted " << r.shadow_correlation << " (slope variance "
                       << r.slope_variance << "), held-out PSNR " << r.holdout_psnr << " dB");
-        // The candidates are 0, 4, 8, 16: the truth is one of them and must be the one chosen.
-        CHECK(r.shadow_correlation == truth_length);
+        // The sweeps choose among 0, 4, 8, 16 (the truth is one of them); the joint refinement
+        // then moves a length > 0 continuously (measured 7.94) and keeps 0 at 0. Within a
+        // texel: the next candidates are 4 texels away.
+        if (truth_length == 0.f)
+            CHECK(r.shadow_correlation == 0.f);
+        else
+            CHECK(r.shadow_correlation == Approx(truth_length).margin(1.0));
         CHECK(r.slope_variance < 0.05);
         CHECK(r.holdout_psnr >= 35.0);
     }

@@ -70,7 +70,7 @@ fs::path fitted_material() {
         Run r = run_lvst("-q gen carpet --size 16 --views 9 --lights 9 -o " + quoted(btf));
         INFO(r.output);
         REQUIRE(r.status == 0);
-        r = run_lvst("-q fit " + quoted(btf) + " -o " + quoted(m) + " --layers 2 --sweeps 2");
+        r = run_lvst("-q fit " + quoted(btf) + " -o " + quoted(m) + " --layers 2 --sweeps 2 --refine off");
         INFO(r.output);
         REQUIRE(r.status == 0);
         return m;

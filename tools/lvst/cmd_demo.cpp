@@ -13,6 +13,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -140,19 +141,24 @@ RgbImage make_sheet(const std::vector<std::vector<RgbImage>>& rows, int zoom, in
     return sheet;
 }
 
-// The paper's Figure 5: captured images (top row) over the LVST's renders of the same
-// directions (bottom row), for `count` samples spread over a set. Returns the caption.
-std::string write_comparison_sheet(const fs::path& captured, const fs::path& rendered,
+// The paper's Figure 5: captured images (top row) over renders of the same directions (a row
+// for each folder of `rendered`), for `count` samples spread over a set. Returns the caption.
+std::string write_comparison_sheet(const fs::path& captured, const std::vector<fs::path>& rendered,
                                    const fs::path& file, int count) {
     const btf::BtfDataset truth = btf::open_dataset(captured);
-    const btf::BtfDataset model = btf::open_dataset(rendered);
-    const std::size_t n = std::min(truth.samples.size(), model.samples.size());
-    std::vector<std::vector<RgbImage>> rows(2);
+    std::vector<btf::BtfDataset> models;
+    std::size_t n = truth.samples.size();
+    for (const fs::path& r : rendered) {
+        models.push_back(btf::open_dataset(r));
+        n = std::min(n, models.back().samples.size());
+    }
+    std::vector<std::vector<RgbImage>> rows(1 + models.size());
     std::string views;
     for (int i = 0; i < count && n > 0; ++i) {
         const std::size_t k = (n - 1) * static_cast<std::size_t>(i) / std::max(1, count - 1);
         rows[0].push_back(btf::load_sample_linear(truth, k));
-        rows[1].push_back(btf::load_sample_linear(model, k));
+        for (std::size_t m = 0; m < models.size(); ++m)
+            rows[m + 1].push_back(btf::load_sample_linear(models[m], k));
         const btf::BtfSample& s = truth.samples[k];
         views += (views.empty() ? "" : ", ") + fixed(s.view_theta, 0) + "/" +
                  fixed(s.light_theta, 0);
@@ -196,11 +202,15 @@ nlohmann::json read_json(const fs::path& file) {
 // report.md: the figures of the run (errors against the baselines, storage, times) and its
 // pictures, written atomically next to them.
 void write_report(const fs::path& dir, const std::string& preset, const fs::path& material,
+                  const fs::path& sweeps_only,
                   const std::vector<std::pair<std::string, std::string>>& pictures,
                   double seconds) {
     const nlohmann::json held = read_json(dir / "eval-held-out.json");
     const nlohmann::json grazing = read_json(dir / "eval-grazing.json");
+    const nlohmann::json held_sweeps = read_json(dir / "eval-held-out-sweeps.json");
+    const nlohmann::json grazing_sweeps = read_json(dir / "eval-grazing-sweeps.json");
     const nlohmann::json fitted = read_json(material / "material.json");
+    const nlohmann::json swept = read_json(sweeps_only / "material.json");
     std::string md = "# lvst demo: " + preset + "\n\n";
     md += "A ray-traced capture window onto a deep `" + preset +
           "` sample (`btf/`, 81 x 81 directions, JPEG), fitted with the defaults (" +
@@ -210,13 +220,26 @@ void write_report(const fs::path& dir, const std::string& preset, const fs::path
           "`held-out/` (interpolated, off-grid) and `grazing/` (views at 76-80 degrees, beyond "
           "the capture's 75). Whole images, PSNR on 8-bit sRGB (higher is better), against "
           "k-nearest-neighbour interpolation of the raw BTF (k = 4), PCA at the LVST's storage "
-          "and a one-layer fit.\n\n";
+          "and a one-layer fit. The LVST's row is the default fit (the paper's layer sweeps, "
+          "then the joint refinement of every layer); `" + sweeps_only.filename().string() +
+          "` is the same fit with `--refine off`, the sweeps alone (" +
+          fixed(swept["fit"].value("seconds", -1.0), 1) + " s). Training PSNR (" +
+          std::to_string(fitted["fit"].value("samples", 0)) + " samples): " +
+          fixed(fitted["fit"].value("psnr_srgb", -1.0), 2) + " dB refined, " +
+          fixed(swept["fit"].value("psnr_srgb", -1.0), 2) + " dB from the sweeps alone.\n\n";
     md += "| set | method | PSNR dB | half-res PSNR dB | floats stored | build s |\n";
     md += "|---|---|---|---|---|---|\n";
-    for (const auto& [name, doc] :
-         {std::pair<std::string, const nlohmann::json*>{"interpolated", &held},
-          {"grazing", &grazing}}) {
+    for (const auto& [name, doc, sweeps] :
+         {std::tuple<std::string, const nlohmann::json*, const nlohmann::json*>{
+              "interpolated", &held, &held_sweeps},
+          {"grazing", &grazing, &grazing_sweeps}}) {
         const nlohmann::json& methods = (*doc)["baselines"]["methods"];
+        const nlohmann::json& overall = (*sweeps)["overall"];
+        md += "| " + name + " | LVST, sweeps only (`--refine off`) | " +
+              fixed(overall.value("psnr_srgb", 0.0), 2) + " | " +
+              fixed(overall.value("psnr_srgb_half", 0.0), 2) + " | " +
+              (methods.contains("lvst") ? thousands(methods["lvst"].value("floats", 0.0)) : "") +
+              " | " + fixed(swept["fit"].value("seconds", 0.0), 2) + " |\n";
         for (const char* key : {"lvst", "knn", "pca", "one_layer"}) {
             if (!methods.contains(key)) continue;
             const nlohmann::json& m = methods[key];
@@ -262,6 +285,7 @@ void run(CLI::App& app, const DemoOptions& o) {
     const std::string size = std::to_string(o.size);
     const std::string btf = (dir / "btf").string();
     const std::string material = (dir / (o.preset + ".lvst")).string();
+    const std::string sweeps_only = (dir / (o.preset + "-sweeps.lvst")).string();
 
     // A capture window onto a deep sample (gen's default for materials), the same sample seen
     // from off-grid directions the fit never gets, and at grazing views beyond the capture's
@@ -280,6 +304,11 @@ void run(CLI::App& app, const DemoOptions& o) {
             fit.push_back(std::to_string(o.layers));
         }
         run_step(exe, fit);
+        // The same fit without the joint refinement: what the paper's sweeps alone give.
+        fit[3] = sweeps_only;
+        fit.push_back("--refine");
+        fit.push_back("off");
+        run_step(exe, fit);
     } else {
         // Without the fitter, show the model on a known material instead.
         throw lvst::InputError("this build has no `lvst fit`; the demo needs it");
@@ -289,11 +318,17 @@ void run(CLI::App& app, const DemoOptions& o) {
                    (dir / "eval-held-out.json").string()});
     run_step(exe, {"eval", material, grazing, "--baselines", "--train", btf, "--json",
                    (dir / "eval-grazing.json").string()});
+    run_step(exe, {"eval", sweeps_only, held, "--json", (dir / "eval-held-out-sweeps.json").string()});
+    run_step(exe, {"eval", sweeps_only, grazing, "--json", (dir / "eval-grazing-sweeps.json").string()});
     run_step(exe, {"render-btf", material, "--like", btf, "-o", (dir / "rendered").string()});
     run_step(exe, {"render-btf", material, "--like", held, "-o",
                    (dir / "rendered-held-out").string()});
     run_step(exe, {"render-btf", material, "--like", grazing, "-o",
                    (dir / "rendered-grazing").string()});
+    run_step(exe, {"render-btf", sweeps_only, "--like", held, "-o",
+                   (dir / "rendered-held-out-sweeps").string()});
+    run_step(exe, {"render-btf", sweeps_only, "--like", grazing, "-o",
+                   (dir / "rendered-grazing-sweeps").string()});
     run_step(exe, {"pack", material, "-o", (dir / (o.preset + ".lvstpack")).string()});
     // The synthesized tile, drawn tiled on meshes: parallax layers with fins at the silhouettes,
     // shells, and the plain diffuse texture of the same material for comparison.
@@ -333,20 +368,24 @@ void run(CLI::App& app, const DemoOptions& o) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // Sheets: captured against rendered (held out and grazing), and the fitted layers.
     std::vector<std::pair<std::string, std::string>> sheets;
-    sheets.emplace_back("sheet-held-out.png",
-                        "held-out directions, captured (top) and the LVST (bottom); " +
-                            write_comparison_sheet(held, dir / "rendered-held-out",
-                                                   dir / "sheet-held-out.png", 8));
-    sheets.emplace_back("sheet-grazing.png",
-                        "grazing views beyond the capture, captured (top) and the LVST (bottom); " +
-                            write_comparison_sheet(grazing, dir / "rendered-grazing",
-                                                   dir / "sheet-grazing.png", 8));
+    sheets.emplace_back(
+        "sheet-held-out.png",
+        "held-out directions: captured (top), the sweeps alone (middle), the default fit with "
+        "the joint refinement (bottom); " +
+            write_comparison_sheet(held, {dir / "rendered-held-out-sweeps", dir / "rendered-held-out"},
+                                   dir / "sheet-held-out.png", 8));
+    sheets.emplace_back(
+        "sheet-grazing.png",
+        "grazing views beyond the capture: captured (top), the sweeps alone (middle), the "
+        "default fit with the joint refinement (bottom); " +
+            write_comparison_sheet(grazing, {dir / "rendered-grazing-sweeps", dir / "rendered-grazing"},
+                                   dir / "sheet-grazing.png", 8));
     write_layer_sheet(material, dir / "sheet-layers.png");
     sheets.emplace_back("sheet-layers.png",
                         "the fitted layers over the window, top layer first: Kd, attenuation a "
                         "(white: transparent), normal ((N + 1) / 2), diffuse radiance term Ld");
     pictures.insert(pictures.begin(), sheets.begin(), sheets.end());
-    write_report(dir, o.preset, material, pictures, seconds);
+    write_report(dir, o.preset, material, sweeps_only, pictures, seconds);
     std::fprintf(stderr,
                  "\ndemo: done in %.1f s. Results in %s: btf/ (the capture), held-out/ and grazing/ "
                  "(directions the fit never saw), %s (fitted material), rendered/ (the material "

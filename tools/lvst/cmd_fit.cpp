@@ -43,6 +43,7 @@ struct FitArgs {
     std::uint64_t seed = 1;
     int sweeps = 0;               // 0: the fitter's default
     std::size_t max_samples = 0;  // 0: the fitter's default
+    std::string refine;           // joint refinement steps, or "off"; empty: the fitter's default
     bool window_only = false;     // layers hold the window only, even for a capture window
     bool keep_outliers = false;   // fit every sample, also those the outlier screen rejects
     int empty_layers = 0;  // +1 --remove-empty-layers, -1 --keep-empty-layers, 0: remove them
@@ -269,6 +270,16 @@ void run(const FitArgs& a) {
     if (a.empty_layer_epsilon_given && a.empty_layers < 0)
         throw InputError("--empty-layer-epsilon removes empty layers, --keep-empty-layers keeps "
                          "them: give one of the two");
+    int refine_steps = lvst::fit::FitOptions{}.refine_steps;
+    if (a.refine == "off") {
+        refine_steps = 0;
+    } else if (!a.refine.empty()) {
+        char* end = nullptr;
+        const long n = std::strtol(a.refine.c_str(), &end, 10);
+        if (*end != '\0' || n < 0 || n > 1000000)
+            throw InputError("--refine '" + a.refine + "': expected a number of steps 0..1000000 or off");
+        refine_steps = static_cast<int>(n);
+    }
     const bool auto_layers = a.layers_text == "auto";
     const bool auto_brdf = a.brdf == "auto";
     int requested_layers = 0;  // 0: the estimate's choice
@@ -395,6 +406,7 @@ void run(const FitArgs& a) {
         options.threads = threads;
         options.seed = a.seed;
         if (a.sweeps > 0) options.sweeps = a.sweeps;
+        options.refine_steps = refine_steps;
         options.extend_beyond_window = !a.window_only;
         options.transmittance = *transmittance;
         options.shadow_correlation = shadow_correlation.value;
@@ -535,6 +547,11 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--sweeps", args->sweeps, "sweeps over the layers (default: the fitter's)");
     sub->add_option("--max-samples", args->max_samples,
                     "samples per layer solve (default: the fitter's)");
+    sub->add_option("--refine", args->refine,
+                    "joint refinement after the layer sweeps: every parameter of every layer and "
+                    "the fitted constants of the reading, against whole training images; the "
+                    "number of steps (each about 49152 training pixels, at most 1.5 passes over "
+                    "the images; default 500), or off for the paper's per-layer fit alone");
     sub->add_option("--transmittance", args->transmittance,
                     "how a layer's attenuation a is read along a ray: discrete (a thin sheet, a "
                     "along every ray) | slab (a slab as thick as the layer spacing, "

@@ -25,6 +25,7 @@
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fit_schedule.hpp>
 #include <lvst/fit/fit_gradient.hpp>
+#include <lvst/fit/joint_refine.hpp>
 #include <lvst/fit/texel_fill.hpp>
 #include <lvst/io/parallel.hpp>
 #include <lvst/runtime/brdf.hpp>
@@ -48,7 +49,8 @@ std::vector<float> layer_heights(float bottom, float top, int layers) {
 }
 
 std::vector<TexelRect> layer_extents(int width, int height, std::span<const DirectionPair> dirs,
-                                     std::span<const float> heights, float theta_cap_deg) {
+                                     std::span<const float> heights, float theta_cap_deg,
+                                     int guard) {
     // Offsets from the window of every lookup a training ray makes on layer n: its view lookup
     // h_n t(wo), and the light lookups of the points below it on their way to the light,
     // h_j t(wo) + (h_n - h_j) t(wi) for every layer j under n.
@@ -77,6 +79,8 @@ std::vector<TexelRect> layer_extents(int width, int height, std::span<const Dire
         const int x1 = std::max(width, width + static_cast<int>(std::ceil(hi[n].x - kSlack)));
         const int y1 = std::max(height, height + static_cast<int>(std::ceil(hi[n].y - kSlack)));
         extents[n] = {x0, y0, x1 - x0, y1 - y0};
+        if (guard > 0 && !(extents[n] == TexelRect{0, 0, width, height}))
+            extents[n] = {x0 - guard, y0 - guard, x1 - x0 + 2 * guard, y1 - y0 + 2 * guard};
     }
     return extents;
 }
@@ -942,6 +946,17 @@ private:
     double done_ = 0.0;
 };
 
+// The refinement's batch error for its note: sRGB errors as the PSNR they amount to (before the
+// 8-bit rounding and the clamp of an evaluation), linear ones as an RMSE.
+std::string refine_error_text(RefineLoss loss, double mse) {
+    char buf[64];
+    if (loss == RefineLoss::Srgb)
+        std::snprintf(buf, sizeof buf, "%.2f dB", mse > 0.0 ? -10.0 * std::log10(mse) : 99.0);
+    else
+        std::snprintf(buf, sizeof buf, "RMSE %.5f", std::sqrt(mse));
+    return buf;
+}
+
 void check_options(const btf::SampleSource& source, const FitOptions& o) {
     if (o.heights.empty()) throw InputError("fit options", "no layers");
     if (o.initial) {
@@ -959,6 +974,7 @@ void check_options(const btf::SampleSource& source, const FitOptions& o) {
     }
     if (source.width <= 0 || source.height <= 0) throw InputError(source.name, "no pixels");
     if (!source.decode) throw InputError(source.name, "no decoder");
+    if (o.refine_steps < 0) throw InputError("fit options", "refine_steps must be >= 0");
     if (o.max_samples == 0 || o.block == 0 || o.sweeps < 0)
         throw InputError("fit options", "max_samples and block must be positive, sweeps >= 0");
     if (!(o.lambda_initial > 0.0 && o.lambda_initial <= 1.0))
@@ -1003,10 +1019,41 @@ FitResult fit_material(const btf::SampleSource& source, std::span<const std::siz
         std::vector<DirectionPair> dirs;
         dirs.reserve(ids.size());
         for (std::size_t k : ids) dirs.push_back(source.directions[k]);
-        o.extents = layer_extents(source.width, source.height, dirs, o.heights, o.theta_cap_deg);
+        o.extents = layer_extents(source.width, source.height, dirs, o.heights, o.theta_cap_deg,
+                                  kExtentGuardTexels);
     }
-    Fitter fitter(source, std::move(ids), o, progress);
-    return fitter.run();
+    Fitter fitter(source, ids, o, progress);
+    FitResult result = fitter.run();
+    if (o.refine_steps > 0) {
+        // A batch of kRefineBatchRays rays whatever the window (one image at least), smaller
+        // where the steps would take more than kRefinePasses passes over the training images:
+        // a small data set gets as many (smaller) steps as a large one, down to one image a
+        // step; below that, fewer steps.
+        const std::size_t pixels = static_cast<std::size_t>(source.width) * source.height;
+        const auto steps = static_cast<std::size_t>(o.refine_steps);
+        const auto affordable = std::max<std::size_t>(
+            1, static_cast<std::size_t>(kRefinePasses * double(ids.size())));
+        RefineOptions ro;
+        ro.batch = std::max<std::size_t>(
+            1, std::min((kRefineBatchRays + pixels / 2) / pixels, affordable / steps));
+        ro.images = std::min(steps * ro.batch, affordable);
+        ro.theta_cap_deg = o.theta_cap_deg;
+        ro.threads = o.threads;
+        ro.seed = o.seed;
+        ro.refine_phase_weight = o.fit_phase_weight;
+        ro.refine_slope_variance = o.fit_slope_variance;
+        ro.refine_shadow_correlation = o.fit_shadow_correlation;
+        const RefineResult r = refine_material(result.material, source, ids, ro, progress);
+        if (progress)
+            progress->note("refine: " + std::to_string(r.batches) + " steps of " +
+                           std::to_string(ro.batch) + " images, error " +
+                           refine_error_text(ro.loss, r.first_error) + " -> " +
+                           refine_error_text(ro.loss, r.last_error) + " in " +
+                           std::to_string(static_cast<int>(std::lround(r.seconds))) + " s");
+        result.refine_seconds = r.seconds;
+        result.seconds += r.seconds;
+    }
+    return result;
 }
 
 }  // namespace lvst::fit

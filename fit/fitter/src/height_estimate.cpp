@@ -681,9 +681,10 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source, const Heig
                           double(o.min_pairs), 100.0 * est.textured_fraction) +
                       fmt(" put the visible surface between %.2f and %.2f texels (median %.2f)", low,
                           high, est.visible_median) +
-                      fmt(" (%.0f%%-%.0f%% percentiles); the layers reach %.2f texels beyond it",
-                          100.0 * o.percentile, 100.0 * (1.0 - o.percentile), o.margin);
-    est.bottom = low - o.margin;
+                      fmt(" (%.0f%%-%.0f%% percentiles); the layers reach %.2f texels above it",
+                          100.0 * o.percentile, 100.0 * (1.0 - o.percentile), o.margin) +
+                      fmt(" and %.2f below it", std::max(o.margin, o.depth_share * (high - low)));
+    est.bottom = low - std::max(o.margin, o.depth_share * (high - low));
     est.top = high + o.margin;
     if (o.stop_at_reference_plane) {
         // Captures are rectified to the plane the sample lies on: a surface seen above it has
@@ -699,6 +700,12 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source, const Heig
         if (lo < 0.f && hi < o.margin) est.top = std::min(est.top, std::max(hi, 0.f));
         if (est.bottom != bottom || est.top != top)
             est.explanation += ", but not past the reference plane h = 0";
+        // A range that stops less than the margin above the plane the sample lies on ends on
+        // it: what lies there (a carpet's backing, the ground under a pile) is that plane.
+        if (est.bottom > 0.f && est.bottom < o.margin && est.top > o.margin) {
+            est.bottom = 0.f;
+            est.explanation += ", down to the reference plane h = 0 less than that below it";
+        }
     }
     return est;
 }

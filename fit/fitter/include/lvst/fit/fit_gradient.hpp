@@ -189,19 +189,46 @@ inline glm::vec3 layer_radiance_jacobian(BrdfModel model, const TexelParams& p, 
     return value;
 }
 
+// The derivatives of the layer radiance with respect to the material-wide constants of the
+// reading (Material::phase_weight, slope_variance), for the joint refinement.
+struct ReadingDerivatives {
+    glm::vec3 phase_weight{0.f};
+    glm::vec3 slope_variance{0.f};
+};
+
 // The same for the material's reading of the layer radiance, evaluate.hpp's layer_reflected():
 // with a particle phase w, (1 - w) Ll_surface + w P(g) (Li_n + Ld) Kd, whose Kd entries gain
-// w P (Li_n + Ld). The value is layer_reflected()'s, bit for bit.
+// w P (Li_n + Ld). The value is layer_reflected()'s, bit for bit, unless `reading` is given
+// while the slope variance is 0: the normal is then renormalised once more (a rounding apart).
 inline glm::vec3 layer_reflected_jacobian(const Material& m, const TexelParams& p,
                                           const RayGeometry& g, float light_reaching,
-                                          std::array<std::array<float, kMaxParamCount>, 3>& jac) {
+                                          std::array<std::array<float, kMaxParamCount>, 3>& jac,
+                                          ReadingDerivatives* reading = nullptr) {
     glm::vec3 surface;
-    if (m.slope_variance > 0.f) {
+    if (m.slope_variance > 0.f || reading) {
         // Shaded with the visible normal N' (visible_normal()): the Jacobian with respect to
         // N'.xy, times d N'.xy / d N.xy.
-        const glm::vec2 lean = visible_slope_lean(m.slope_variance, g.view_shift);
+        const float sv = m.slope_variance;
+        const glm::vec2 lean = visible_slope_lean(sv, g.view_shift);
         const TexelParams seen = visible_normal(p, lean);
         surface = layer_radiance_jacobian(m.brdf, seen, g.dirs.wi, g.dirs.wo, light_reaching, jac);
+        if (reading) {
+            // d N' / d s = d N' / d lean . d lean / d s, lean = s t / sqrt(q), q = 1 + 0.64 s |t|^2,
+            // N' = u / |u|, u = N + N.z lean.
+            const glm::vec2 t = g.view_shift;
+            const float tt = t.x * t.x + t.y * t.y;
+            const float q = 1.f + 0.64f * sv * tt;
+            const glm::vec2 dlean = t * ((1.f - 0.32f * sv * tt / q) / std::sqrt(q));
+            const float nz = std::sqrt(std::fmax(0.f, 1.f - p.nx * p.nx - p.ny * p.ny));
+            const glm::vec3 u{p.nx + nz * lean.x, p.ny + nz * lean.y, nz};
+            const float len = std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
+            const float sx = u.x / len, sy = u.y / len;
+            const float k = nz / len;
+            const float dx = k * ((1.f - sx * sx) * dlean.x - sx * sy * dlean.y);
+            const float dy = k * (-sx * sy * dlean.x + (1.f - sy * sy) * dlean.y);
+            for (int ch = 0; ch < 3; ++ch)
+                reading->slope_variance[ch] = jac[ch][3] * dx + jac[ch][4] * dy;
+        }
         const detail::LeanJacobian d = detail::lean_jacobian(p, lean);
         for (auto& row : jac) {
             const float j3 = row[3], j4 = row[4];
@@ -212,6 +239,11 @@ inline glm::vec3 layer_reflected_jacobian(const Material& m, const TexelParams& 
         surface = layer_radiance_jacobian(m.brdf, p, g.dirs.wi, g.dirs.wo, light_reaching, jac);
     }
     const float w = m.phase_weight;
+    const glm::vec3 particles = (g.phase * (light_reaching + p.ld)) * p.kd;
+    if (reading) {
+        reading->phase_weight = particles - surface;
+        reading->slope_variance *= 1.f - w;
+    }
     if (!(w > 0.f)) return surface;
     const float share = w * g.phase * (light_reaching + p.ld);
     const int np = param_count(m.brdf);
@@ -219,7 +251,7 @@ inline glm::vec3 layer_reflected_jacobian(const Material& m, const TexelParams& 
         for (int j = 0; j < np; ++j) jac[ch][j] *= 1.f - w;
         jac[ch][ch] += share;
     }
-    return layer_reflected(m, p, g, light_reaching);
+    return reading ? (1.f - w) * surface + w * particles : layer_reflected(m, p, g, light_reaching);
 }
 
 }  // namespace lvst::fit

@@ -54,6 +54,11 @@ inline constexpr float kMaxFittedSlopeVariance = 0.32f;
 // The correlation lengths (texels) a fit chooses among: 0 is the paper's independent lookups.
 inline constexpr float kFittedShadowCorrelations[] = {0.f, 4.f, 8.f, 16.f};
 
+// The joint refinement's batch, in rays (pixels of training images), and the most passes over
+// the training images its batches may take together (FitOptions::refine_steps).
+inline constexpr std::size_t kRefineBatchRays = 49152;
+inline constexpr double kRefinePasses = 1.5;
+
 struct FitOptions {
     BrdfModel brdf = BrdfModel::Diffuse;
     std::vector<float> heights;  // layer heights, top first, strictly decreasing (>= 1 layer)
@@ -131,6 +136,13 @@ struct FitOptions {
         fit_phase_weight = fit_slope_variance = fit_shadow_correlation = false;
         return *this;
     }
+    // Joint refinement (joint_refine.hpp) after the sweeps and Eq. 14: every parameter of every
+    // layer, and the reading's constants that are fitted, against whole training images with
+    // the exact gradient of the model: `refine_steps` Adam steps over batches of about
+    // kRefineBatchRays rays (12 images of 64x64), fewer where the steps would take more than
+    // kRefinePasses passes over the training images (one image at least); 0 leaves the layers
+    // as the sweeps left them. Why 500: docs/fitting.md, Joint refinement.
+    int refine_steps = 500;
     bool coupled_curvature = true;  // NearestPixel: curvature of the whole lookup (see fitter.cpp)
 
     // Incremental Gauss-Newton / EKF (Eq. 11-12).
@@ -154,7 +166,8 @@ struct FitOptions {
 
 struct FitResult {
     Material material;
-    double seconds = 0.0;
+    double seconds = 0.0;          // the whole fit, refinement included
+    double refine_seconds = 0.0;   // of which the joint refinement
     std::size_t samples_used = 0;  // distinct training samples that entered the solver
     std::size_t updates = 0;       // texel-sample updates performed (work done)
 };
@@ -166,9 +179,16 @@ FitResult fit_material(const btf::SampleSource& source, std::span<const std::siz
 
 // The texels layer n (at heights[n], top first) must hold so that every lookup of a ray with one
 // of `dirs` through the window stays inside: view lookups at h_n t(wo) and the light lookups
-// of the layers below it, bilinear footprints included. Each extent contains the window.
+// of the layers below it, bilinear footprints included. Each extent contains the window. An
+// extent that reaches beyond the window is grown by `guard` texels on every side: texels no
+// training ray meets, which the fit fills with the average of their surroundings, so that a
+// view more oblique than any training view, whose lookups clamp to the extent's edge,
+// continues that average instead of repeating the last texels it saw as streaks.
 std::vector<TexelRect> layer_extents(int width, int height, std::span<const DirectionPair> dirs,
-                                     std::span<const float> heights, float theta_cap_deg);
+                                     std::span<const float> heights, float theta_cap_deg,
+                                     int guard = 0);
+// The guard the fit gives layer extents by default.
+inline constexpr int kExtentGuardTexels = 1;
 
 // Layer heights for `layers` layers spread evenly over [bottom, top], top first. One layer sits
 // at the middle of the range (the height that minimises the worst parallax error).

@@ -88,9 +88,18 @@ struct HeightEstimateOptions {
     // (pebbles whose tops reach 4 texels vote up to 2.5): the layers reach a little beyond.
     // On the ray-traced presets 0.5 beat 0 and 1 (docs/fitting.md).
     float margin = 0.5f;
+    // Below the visible surface the layers reach further: a share of its measured thickness
+    // when that is more than `margin`. In a volume (fibres, threads, the layers of a fitted
+    // stack) what lies under the tops is seen through gaps, by fewer views, so the votes
+    // under-represent it and their low percentile sits above the lowest material the views
+    // see: on the ray-traced presets 1.7-5 texels above the true visible bottom, on renders of
+    // known 8-layer stacks 1.4-1.9 texels (about 60% of the measured thickness) above their
+    // lowest layer but the ground (docs/fitting.md, Joint refinement).
+    float depth_share = 0.6f;
     // The margin never takes the range across h = 0: a capture is rectified to the plane the
     // sample lies on, so a surface seen above that plane has nothing below it (a measured
-    // surface that dips below h = 0 by less than the margin is taken as it was measured).
+    // surface that dips below h = 0 by less than the margin is taken as it was measured), and
+    // a range that would stop less than `margin` above it reaches down to it.
     bool stop_at_reference_plane = true;
 };
 

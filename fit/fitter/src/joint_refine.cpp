@@ -1,0 +1,274 @@
+// Joint refinement of every layer at once (joint_refine.hpp; docs/fitting.md, Joint refinement).
+//
+// Adam: D. Kingma and J. Ba, Adam: A Method for Stochastic Optimization, ICLR 2015.
+#include <lvst/fit/joint_refine.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <lvst/fit/fit_gradient.hpp>
+#include <lvst/fit/fitter.hpp>
+#include <lvst/fit/ray_gradient.hpp>
+#include <lvst/io/parallel.hpp>
+#include <lvst/runtime/error.hpp>
+#include <lvst/runtime/evaluate.hpp>
+
+#include "sample_stream.hpp"
+
+namespace lvst::fit {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Every batch is split into this many chunks whatever the thread count, each summed into its
+// own gradient buffer, so that the sums (and the result) do not depend on the threads.
+constexpr std::size_t kChunks = 4;
+constexpr float kRelativeFloor = 0.02f;  // see PlaneRule::relative
+
+// The loss's encoding of a linear value and its derivative: sRGB (IEC 61966-2-1) up to 1 and
+// its tangent above (renders may exceed 1, and must still be pulled down), or the identity.
+struct Encoded {
+    float value, slope;
+};
+inline Encoded encode(RefineLoss loss, float x) {
+    if (loss == RefineLoss::Linear) return {x, 1.f};
+    if (x <= 0.0031308f) return {12.92f * x, 12.92f};
+    if (x >= 1.f) return {1.f + (1.055f / 2.4f) * (x - 1.f), 1.055f / 2.4f};
+    const float root = std::pow(x, 1.f / 2.4f);
+    return {1.055f * root - 0.055f, (1.055f / 2.4f) * root / x};
+}
+
+// How one plane of parameters is bounded and stepped.
+struct PlaneRule {
+    std::size_t offset = 0, count = 0;
+    float low = 0.f, high = 1.f;
+    float scale = 1.f;    // the step in this plane's units (the exponent's are 20x larger)
+    // Albedos and Ld step in proportion to their value (plus kRelativeFloor, so that 0 can
+    // grow): a dark material's texels move by as small a fraction of themselves as a bright
+    // one's, where a step in absolute units would be most of their value.
+    bool relative = false;
+    bool frozen = false;  // the bottom layer's attenuation stays 0
+};
+
+std::vector<PlaneRule> plane_rules(const Material& m, const ParameterLayout& layout,
+                                   const RefineOptions& o) {
+    const ParamBounds b;
+    std::vector<PlaneRule> rules;
+    for (int n = 0; n < m.layer_count(); ++n)
+        for (int c = 0; c < m.channels(); ++c) {
+            const Channel ch = static_cast<Channel>(c);
+            PlaneRule r;
+            r.offset = layout.offset(n, ch);
+            r.count = m.layers[n].texel_count();
+            switch (ch) {
+                case Channel::KdR: case Channel::KdG: case Channel::KdB:
+                case Channel::KsR: case Channel::KsG: case Channel::KsB:
+                    r.high = b.max_albedo;
+                    r.relative = true;
+                    break;
+                case Channel::A:
+                    r.frozen = n + 1 == m.layer_count();
+                    break;
+                case Channel::Ld:
+                    r.relative = true;  // in [0, 1], as Eq. 14 bounds it
+                    break;
+                case Channel::Nx: case Channel::Ny:
+                    r.low = -b.max_normal_xy;
+                    r.high = b.max_normal_xy;  // and the disc, below
+                    break;
+                case Channel::Cx: case Channel::Cy:
+                    r.low = -b.max_lobe_coefficient;
+                    r.high = b.max_lobe_coefficient;
+                    break;
+                case Channel::Cz:
+                    r.low = 0.01f;
+                    r.high = b.max_lobe_coefficient;
+                    break;
+                case Channel::K:
+                    r.low = b.min_exponent;
+                    r.high = b.max_exponent;
+                    r.scale = 20.f;
+                    break;
+            }
+            rules.push_back(r);
+        }
+    // The reading's constants, each a plane of one value; the step in their units.
+    auto constant = [&](ReadingConstant c, bool free, float high, float scale, float low = 0.f) {
+        PlaneRule r;
+        r.offset = layout.offset(c);
+        r.count = 1;
+        r.low = low;
+        r.high = high;
+        r.scale = scale;
+        r.frozen = !free;
+        rules.push_back(r);
+    };
+    constexpr float kLongestCorrelation =
+        4.f * *std::max_element(std::begin(kFittedShadowCorrelations), std::end(kFittedShadowCorrelations));
+    constant(ReadingConstant::PhaseWeight, o.refine_phase_weight, 1.f, 1.f);
+    constant(ReadingConstant::SlopeVariance, o.refine_slope_variance, kMaxFittedSlopeVariance, 0.3f);
+    constant(ReadingConstant::ShadowCorrelation,
+             o.refine_shadow_correlation && m.shadow_correlation > 0.f, kLongestCorrelation, 10.f);
+    return rules;
+}
+
+}  // namespace
+
+RefineResult refine_material(Material& m, const btf::SampleSource& source,
+                             std::span<const std::size_t> train, const RefineOptions& options,
+                             Progress* progress) {
+    const auto start = Clock::now();
+    RefineResult result;
+    if (m.width != source.width || m.height != source.height || m.tileable != source.tileable)
+        throw InputError(source.name, "refinement: the material's window differs from the data's");
+    if (options.images == 0) return result;
+    if (options.batch == 0) throw InputError("refine options", "batch must be positive");
+
+    const float cos_cap = std::cos(options.theta_cap_deg * kDegToRad);
+    std::vector<std::size_t> ids;
+    auto usable = [&](std::size_t k) {
+        const DirectionPair& d = source.directions[k];
+        return d.wi.z >= cos_cap && d.wo.z >= cos_cap;
+    };
+    if (train.empty()) {
+        for (std::size_t k = 0; k < source.size(); ++k)
+            if (usable(k)) ids.push_back(k);
+    } else {
+        for (std::size_t k : train)
+            if (k < source.size() && usable(k)) ids.push_back(k);
+    }
+    if (ids.empty()) throw InputError(source.name, "refinement: no usable samples");
+
+    EvalOptions eval;
+    eval.shadows = true;
+    eval.theta_cap_deg = options.theta_cap_deg;
+    eval.incident_radiance = 1.f;  // samples are decoded divided by Li
+    detail::SampleStream stream(source, std::move(ids), options.seed ^ 0x5EF1E5ull, eval,
+                                options.threads);
+
+    const ParameterLayout layout(m);
+    const std::size_t count = layout.size();
+    std::vector<float> theta(count), first(count, 0.f), second(count, 0.f);
+    gather_parameters(m, layout, theta);
+    const std::vector<PlaneRule> rules = plane_rules(m, layout, options);
+    const bool reading = std::any_of(rules.end() - kReadingConstantCount, rules.end(),
+                                     [](const PlaneRule& r) { return !r.frozen; });
+    std::vector<std::vector<float>> gradient(kChunks, std::vector<float>(count));
+
+    const std::size_t width = static_cast<std::size_t>(m.width);
+    const std::size_t height = static_cast<std::size_t>(m.height);
+    const std::size_t texels = width * height;
+    const std::size_t batches = (options.images + options.batch - 1) / options.batch;
+    constexpr double kBeta1 = 0.9, kBeta2 = 0.99, kEpsilon = 1e-12;
+    const double decay =
+        batches > 1 ? std::log(double(options.final_step) / options.step) / double(batches - 1) : 0.0;
+    if (progress) progress->begin("refine", double(batches * options.batch));
+
+    std::vector<double> chunk_error(kChunks), chunk_values(kChunks);
+    double early = 0.0, late = 0.0;
+    std::size_t early_n = 0, late_n = 0, drawn = 0;
+    const std::size_t average = std::max<std::size_t>(1, std::min<std::size_t>(8, batches / 4));
+    for (std::size_t b = 0; b < batches; ++b) {
+        const std::size_t size = std::min(options.batch, options.images - b * options.batch);
+        const detail::SampleStream::Block& block = stream.next(size);
+        const std::size_t units = block.ids.size() * height;  // (image, row) pairs
+        parallel_for(kChunks, options.threads, 1, [&](std::size_t c0, std::size_t c1) {
+            RayTape tape;
+            for (std::size_t c = c0; c < c1; ++c) {
+                std::vector<float>& g = gradient[c];
+                std::fill(g.begin(), g.end(), 0.f);
+                double error = 0.0, values = 0.0;
+                const std::size_t u0 = units * c / kChunks, u1 = units * (c + 1) / kChunks;
+                for (std::size_t u = u0; u < u1; ++u) {
+                    const std::size_t image = u / height, y = u % height;
+                    const RayGeometry& geometry = block.geometry[image];
+                    const float* measured = block.pixels.data() + image * texels * 3;
+                    const ValidityMask* mask =
+                        source.masks.empty() ? nullptr : &source.masks[block.ids[image]];
+                    for (std::size_t x = 0; x < width; ++x) {
+                        const std::size_t i = y * width + x;
+                        if (mask && !(*mask)[i]) continue;
+                        const glm::vec3 lo = record_ray(
+                            m, geometry, eval, {static_cast<float>(x), static_cast<float>(y)}, tape, reading);
+                        glm::vec3 d{0.f};
+                        bool finite = true;
+                        for (int ch = 0; ch < 3; ++ch) {
+                            const Encoded e = encode(options.loss, lo[ch]);
+                            const float r = e.value - encode(options.loss, measured[i * 3 + ch]).value;
+                            error += double(r) * r;
+                            d[ch] = 2.f * r * e.slope;
+                            finite = finite && std::isfinite(d[ch]);
+                        }
+                        values += 3.0;
+                        if (finite) backpropagate_ray(m, geometry, tape, d, layout, g.data());
+                    }
+                }
+                chunk_error[c] = error;
+                chunk_values[c] = values;
+            }
+        });
+        double error = 0.0, values = 0.0;
+        for (std::size_t c = 0; c < kChunks; ++c) {
+            error += chunk_error[c];
+            values += chunk_values[c];
+        }
+        const double batch_error = values > 0.0 ? error / values : 0.0;
+        drawn += block.ids.size();
+        if (b < average) early += batch_error, ++early_n;
+        if (b + average >= batches) late += batch_error, ++late_n;
+        if (options.on_batch) options.on_batch(drawn, batch_error);
+
+        // The step: Adam with bias correction, then the bounds. Per parameter, so any split of
+        // the loop gives the same result.
+        const double step = options.step * std::exp(decay * double(b));
+        const double correct1 = 1.0 - std::pow(kBeta1, double(b + 1));
+        const double correct2 = 1.0 - std::pow(kBeta2, double(b + 1));
+        const double norm = values > 0.0 ? 1.0 / values : 0.0;
+        for (const PlaneRule& rule : rules) {
+            if (rule.frozen) continue;
+            parallel_for(rule.count, options.threads, 4096, [&](std::size_t t0, std::size_t t1) {
+                for (std::size_t t = t0; t < t1; ++t) {
+                    const std::size_t i = rule.offset + t;
+                    double g = 0.0;
+                    for (std::size_t c = 0; c < kChunks; ++c) g += gradient[c][i];
+                    g *= norm;
+                    if (g == 0.0 && first[i] == 0.f) continue;  // never read yet
+                    const double m1 = kBeta1 * first[i] + (1.0 - kBeta1) * g;
+                    const double m2 = kBeta2 * second[i] + (1.0 - kBeta2) * g * g;
+                    first[i] = static_cast<float>(m1);
+                    second[i] = static_cast<float>(m2);
+                    double move =
+                        step * rule.scale * (m1 / correct1) / (std::sqrt(m2 / correct2) + kEpsilon);
+                    if (rule.relative) move *= std::abs(theta[i]) + kRelativeFloor;
+                    theta[i] = std::clamp(static_cast<float>(theta[i] - move), rule.low, rule.high);
+                }
+            });
+        }
+        // Normals: back inside the disc |N.xy| <= max_normal_xy.
+        const float max_xy = ParamBounds{}.max_normal_xy;
+        for (int n = 0; n < m.layer_count(); ++n) {
+            float* nx = theta.data() + layout.offset(n, Channel::Nx);
+            float* ny = theta.data() + layout.offset(n, Channel::Ny);
+            for (std::size_t t = 0; t < m.layers[n].texel_count(); ++t) {
+                const float r = std::sqrt(nx[t] * nx[t] + ny[t] * ny[t]);
+                if (r > max_xy) {
+                    nx[t] *= max_xy / r;
+                    ny[t] *= max_xy / r;
+                }
+            }
+        }
+        scatter_parameters(theta, layout, m);
+        ++result.batches;
+        if (progress) progress->update(double(drawn));
+    }
+    result.first_error = early_n ? early / double(early_n) : 0.0;
+    result.last_error = late_n ? late / double(late_n) : 0.0;
+    result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    if (progress) progress->end();
+    return result;
+}
+
+}  // namespace lvst::fit
