@@ -116,10 +116,11 @@ TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, 2 dB at grazing vie
     // Measured +1.50 / +2.27 dB over kNN on this seed, layers over 99.5%. The grazing margin
     // owes much to the push-pull fill of the texels beyond what the training rays saw: before
     // visible normals, copying the nearest seen texel gave +1.49 where the fill gave +2.19.
-    // The fitted reading against the paper's layers, same capture, same storage: at least
-    // +1.5 dB at 76-80 degree views and no more than 0.2 dB lost on interpolated directions.
-    // Measured +1.38 / +2.80 dB on this seed (+1.11 / +2.76 on seed 23, which nothing was
-    // tuned on): the margin is most of a decibel.
+    // The defaults (the fitted reading, refined) against the paper's layers from the sweeps
+    // alone (`--refine off`), same capture, same storage: at least +1.5 dB at 76-80 degree
+    // views and no more than 0.2 dB lost on interpolated directions. Before the joint
+    // refinement, the fitted reading's sweeps measured +1.38 / +2.80 dB here (+1.11 / +2.76 on
+    // seed 23); now +2.43 / +2.92 dB.
     const Gains g = gains_over_knn("pile", true);
     check_targets(g);
     INFO("fitted reading - paper's layers: interpolated " << g.reading_interpolated

@@ -11,7 +11,8 @@
 // Eq. 13 against the current radiance (or, with opaque_every_sweep, the opaque refit). A fitted
 // phase weight, slope variance or shadow correlation follows every sweep. After the sweeps: an
 // unshadowed fit is refitted under shadows (shadowed_refit), Ld is solved top down (Eq. 14), and a
-// capture window's texels that no view determined are filled.
+// capture window's texels that no view determined are filled. The joint refinement of every
+// layer (joint_refine.hpp, FitOptions::refine_steps) follows the plan, with progress of its own.
 #include <cstddef>
 #include <vector>
 
