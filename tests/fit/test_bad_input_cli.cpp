@@ -249,6 +249,15 @@ TEST_CASE("option values out of range and outputs that cannot be written fail up
     CHECK(r.status != 0);
     CHECK(r.output.find("is not a folder") != std::string::npos);
 
+    // The refinement's budget: a count of steps or off, before any work is done.
+    for (const char* steps : {"-3", "nan", "2x", "1e9"}) {
+        INFO(steps);
+        r = lvst_run("-q fit " + q(f.data) + " -o " + q(f.dir / "refined.lvst") + " --refine " + steps,
+                     f.dir);
+        CHECK(r.status != 0);
+        CHECK(r.output.find("--refine") != std::string::npos);
+        CHECK_FALSE(fs::exists(f.dir / "refined.lvst"));
+    }
     r = lvst_run("--threads -1 info " + q(f.material), f.dir);
     CHECK(r.status != 0);
     CHECK(r.output.find("0..4096") != std::string::npos);
