@@ -154,12 +154,12 @@ int main(int argc, char** argv) {
         if (!grazing.empty()) load(grazing, ro.threads, grazing_set);
         Material m = read_material(material);
         if (ro.images == 0) {
-            // As fit_material() sizes it (FitOptions::refine_steps).
-            const std::size_t pixels = static_cast<std::size_t>(source.width) * source.height;
-            const std::size_t steps = static_cast<std::size_t>(FitOptions{}.refine_steps);
-            const auto affordable = static_cast<std::size_t>(kRefinePasses * double(split.train.size()));
-            ro.batch = std::max<std::size_t>(1, std::min((kRefineBatchRays + pixels / 2) / pixels, affordable / steps));
-            ro.images = std::min(steps * ro.batch, affordable);
+            // The budget `lvst fit` gives this data set.
+            const RefineOptions fit_budget = refine_options(
+                FitOptions{}, source.width, source.height,
+                usable_training_samples(source, split.train, ro.theta_cap_deg).size());
+            ro.batch = fit_budget.batch;
+            ro.images = fit_budget.images;
         }
         // The training figure over an even quarter of the training samples.
         std::vector<std::size_t> probe;

@@ -983,16 +983,15 @@ void check_options(const btf::SampleSource& source, const FitOptions& o) {
 
 }  // namespace
 
-FitResult fit_material(const btf::SampleSource& source, std::span<const std::size_t> train,
-                       const FitOptions& options, Progress* progress) {
-    check_options(source, options);
-    std::vector<std::size_t> ids;
-    const float cos_cap = std::cos(options.theta_cap_deg * kDegToRad);
+std::vector<std::size_t> usable_training_samples(const btf::SampleSource& source,
+                                                 std::span<const std::size_t> train,
+                                                 float theta_cap_deg) {
+    const float cos_cap = std::cos(theta_cap_deg * kDegToRad);
     auto usable = [&](std::size_t k) {
-        // Directions beyond the parallax cap are left out: their shifts would be wrong.
         const DirectionPair& d = source.directions[k];
         return d.wi.z >= cos_cap && d.wo.z >= cos_cap;
     };
+    std::vector<std::size_t> ids;
     if (train.empty()) {
         for (std::size_t k = 0; k < source.size(); ++k)
             if (usable(k)) ids.push_back(k);
@@ -1002,6 +1001,33 @@ FitResult fit_material(const btf::SampleSource& source, std::span<const std::siz
             if (usable(k)) ids.push_back(k);
         }
     }
+    return ids;
+}
+
+RefineOptions refine_options(const FitOptions& o, int width, int height, std::size_t training) {
+    const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    const auto steps = static_cast<std::size_t>(std::max(o.refine_steps, 0));
+    const auto affordable =
+        std::max<std::size_t>(1, static_cast<std::size_t>(kRefinePasses * double(training)));
+    RefineOptions ro;
+    ro.batch = std::max<std::size_t>(
+        1, std::min((kRefineBatchRays + pixels / 2) / std::max<std::size_t>(pixels, 1),
+                    affordable / std::max<std::size_t>(steps, 1)));
+    ro.images = std::min(steps * ro.batch, affordable);
+    ro.theta_cap_deg = o.theta_cap_deg;
+    ro.threads = o.threads;
+    ro.seed = o.seed;
+    ro.refine_phase_weight = o.fit_phase_weight;
+    ro.refine_slope_variance = o.fit_slope_variance;
+    ro.refine_shadow_correlation = o.fit_shadow_correlation;
+    return ro;
+}
+
+FitResult fit_material(const btf::SampleSource& source, std::span<const std::size_t> train,
+                       const FitOptions& options, Progress* progress) {
+    check_options(source, options);
+    const std::vector<std::size_t> ids =
+        usable_training_samples(source, train, options.theta_cap_deg);
     if (ids.empty()) throw InputError(source.name, "no usable samples to fit");
     FitOptions o = options;
     if (o.heights.size() == 1 && o.sweeps > 2) {
@@ -1025,24 +1051,7 @@ FitResult fit_material(const btf::SampleSource& source, std::span<const std::siz
     Fitter fitter(source, ids, o, progress);
     FitResult result = fitter.run();
     if (o.refine_steps > 0) {
-        // A batch of kRefineBatchRays rays whatever the window (one image at least), smaller
-        // where the steps would take more than kRefinePasses passes over the training images:
-        // a small data set gets as many (smaller) steps as a large one, down to one image a
-        // step; below that, fewer steps.
-        const std::size_t pixels = static_cast<std::size_t>(source.width) * source.height;
-        const auto steps = static_cast<std::size_t>(o.refine_steps);
-        const auto affordable = std::max<std::size_t>(
-            1, static_cast<std::size_t>(kRefinePasses * double(ids.size())));
-        RefineOptions ro;
-        ro.batch = std::max<std::size_t>(
-            1, std::min((kRefineBatchRays + pixels / 2) / pixels, affordable / steps));
-        ro.images = std::min(steps * ro.batch, affordable);
-        ro.theta_cap_deg = o.theta_cap_deg;
-        ro.threads = o.threads;
-        ro.seed = o.seed;
-        ro.refine_phase_weight = o.fit_phase_weight;
-        ro.refine_slope_variance = o.fit_slope_variance;
-        ro.refine_shadow_correlation = o.fit_shadow_correlation;
+        const RefineOptions ro = refine_options(o, source.width, source.height, ids.size());
         const RefineResult r = refine_material(result.material, source, ids, ro, progress);
         if (progress)
             progress->note("refine: " + std::to_string(r.batches) + " steps of " +

@@ -127,19 +127,7 @@ RefineResult refine_material(Material& m, const btf::SampleSource& source,
     if (options.images == 0) return result;
     if (options.batch == 0) throw InputError("refine options", "batch must be positive");
 
-    const float cos_cap = std::cos(options.theta_cap_deg * kDegToRad);
-    std::vector<std::size_t> ids;
-    auto usable = [&](std::size_t k) {
-        const DirectionPair& d = source.directions[k];
-        return d.wi.z >= cos_cap && d.wo.z >= cos_cap;
-    };
-    if (train.empty()) {
-        for (std::size_t k = 0; k < source.size(); ++k)
-            if (usable(k)) ids.push_back(k);
-    } else {
-        for (std::size_t k : train)
-            if (k < source.size() && usable(k)) ids.push_back(k);
-    }
+    std::vector<std::size_t> ids = usable_training_samples(source, train, options.theta_cap_deg);
     if (ids.empty()) throw InputError(source.name, "refinement: no usable samples");
 
     EvalOptions eval;

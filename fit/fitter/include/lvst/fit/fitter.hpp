@@ -24,6 +24,7 @@
 #include <vector>
 
 #include <lvst/btf/sample_source.hpp>
+#include <lvst/fit/joint_refine.hpp>
 #include <lvst/io/progress.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/material.hpp>
@@ -176,6 +177,20 @@ struct FitResult {
 // Throws InputError for inconsistent options (no layers, heights not decreasing, no samples).
 FitResult fit_material(const btf::SampleSource& source, std::span<const std::size_t> train,
                        const FitOptions& options, Progress* progress = nullptr);
+
+// The samples of `train` (every sample of `source` when empty) that a fit can use: those whose
+// light and view lie within the parallax cap (beyond it their shifts would be wrong). Throws
+// InputError for an index out of range.
+std::vector<std::size_t> usable_training_samples(const btf::SampleSource& source,
+                                                 std::span<const std::size_t> train,
+                                                 float theta_cap_deg);
+
+// The joint refinement `fit_material` runs after the sweeps for `options`, on `training`
+// usable samples of a width x height window: FitOptions::refine_steps batches of about
+// kRefineBatchRays rays, fewer images a batch where that would take more than kRefinePasses
+// passes over them (one image at least; below that, fewer steps), and the fitted constants.
+RefineOptions refine_options(const FitOptions& options, int width, int height,
+                             std::size_t training);
 
 // The texels layer n (at heights[n], top first) must hold so that every lookup of a ray with one
 // of `dirs` through the window stays inside: view lookups at h_n t(wo) and the light lookups

@@ -67,7 +67,8 @@ struct RefineResult {
 };
 
 // Refines `m` (fitted to `source`) on the samples listed in `train` (all when empty). Samples
-// whose directions lie beyond the parallax cap are left out, as in the fit.
+// whose directions lie beyond the parallax cap are left out, as in the fit
+// (usable_training_samples()).
 RefineResult refine_material(Material& m, const btf::SampleSource& source,
                              std::span<const std::size_t> train, const RefineOptions& options,
                              Progress* progress = nullptr);
