@@ -6,8 +6,8 @@
 //
 //   lvst_bench_refine [--preset pile] [--size 64] [--seed 37] [--known] [--images N]
 //                     [--batch B] [--step S] [--final-step F] [--loss srgb|linear]
-//                     [--fixed-reading] [--points 8] [--threads 2] [--work DIR]
-//   lvst_bench_refine --data DIR --material M.lvst [--holdout 0.1 --seed S] [...]
+//                     [--fixed-reading] [--fixed-correlation] [--points 8] [--threads 2] [--work DIR]
+//   lvst_bench_refine --data DIR --material M.lvst [--holdout 0.1 --seed S] [--grazing DIR] [...]
 //
 // With --preset, the data is made with `lvst gen` (a capture window, and held-out and grazing
 // views of it); --known refines instead on a model render of the default fit of that capture
@@ -63,7 +63,7 @@ void load(const std::string& folder, int threads, Loaded& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::string data, material, preset = "pile", work;
+    std::string data, material, preset = "pile", work, grazing;
     RefineOptions ro;
     ro.threads = 2;
     ro.images = 0;  // 0: the budget `lvst fit` gives this data set
@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
         else if (a == "--material") material = next();
         else if (a == "--preset") preset = next();
         else if (a == "--work") work = next();
+        else if (a == "--grazing") grazing = next();
         else if (a == "--size") size = std::atoi(next().c_str());
         else if (a == "--known") known = true;
         else if (a == "--images") ro.images = std::strtoull(next().c_str(), nullptr, 10);
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
         else if (a == "--loss") ro.loss = next() == "linear" ? RefineLoss::Linear : RefineLoss::Srgb;
         else if (a == "--fixed-reading")
             ro.refine_phase_weight = ro.refine_slope_variance = ro.refine_shadow_correlation = false;
+        else if (a == "--fixed-correlation") ro.refine_shadow_correlation = false;
         else if (a == "--holdout") holdout = std::atof(next().c_str());
         else if (a == "--seed") seed = std::strtoull(next().c_str(), nullptr, 10);
         else if (a == "--threads") ro.threads = std::atoi(next().c_str());
@@ -97,7 +99,6 @@ int main(int argc, char** argv) {
         }
     }
     ro.seed = seed;
-    std::string grazing;
     double sweeps_seconds = -1.0;
     if (data.empty() != material.empty()) {
         std::fprintf(stderr, "--data and --material go together\n");
@@ -198,10 +199,11 @@ int main(int argc, char** argv) {
             }
         };
         const RefineResult r = refine_material(m, source, split.train, ro);
+        const double refine_seconds = r.seconds - paused;  // before the last evaluation
         report(ro.images);
-        std::printf("refinement %.1f s (evaluations excluded)%s\n", r.seconds - paused,
+        std::printf("refinement %.1f s (evaluations excluded)%s\n", refine_seconds,
                     sweeps_seconds > 0
-                        ? (", " + std::to_string((r.seconds - paused) / sweeps_seconds).substr(0, 4) +
+                        ? (", " + std::to_string(refine_seconds / sweeps_seconds).substr(0, 4) +
                            "x the sweeps")
                               .c_str()
                         : "");
