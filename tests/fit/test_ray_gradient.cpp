@@ -89,7 +89,7 @@ int check_reading(const Reading& r, unsigned seed) {
             REQUIRE(recorded[c] == Approx(reference[c]).epsilon(1e-5).margin(1e-6));
         }
         std::vector<float> gradient(layout.size(), 0.f);
-        backpropagate_ray(m, g, tape, w, layout, gradient.data());
+        backpropagate_ray(m, tape, w, layout, gradient.data());
 
         std::vector<float> flat(layout.size());
         gather_parameters(m, layout, flat);
@@ -188,7 +188,7 @@ TEST_CASE("a ray through an opaque texel still carries the gradient that would o
     record_ray(m, g, eval, {2.f, 2.f}, tape);
     CHECK(tape.layers.size() >= 2);  // went on below the opaque point
     std::vector<float> gradient(layout.size(), 0.f);
-    backpropagate_ray(m, g, tape, glm::vec3{1.f}, layout, gradient.data());
+    backpropagate_ray(m, tape, glm::vec3{1.f}, layout, gradient.data());
     const std::size_t texel = m.layers[0].extent.index(2, 2);
     Material opened = m;
     opened.layers[0].plane(Channel::A)[texel] = 1e-3f;

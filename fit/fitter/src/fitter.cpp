@@ -115,9 +115,6 @@ struct ParamScales {
 };
 
 constexpr double kAttenuationPrior = 0.05;  // prior variance of a in a joint solve (sd 0.22)
-// A slab's d(a^s)/da = s a^(s-1) vanishes at a = 0 for s > 1, where a joint solve would stay
-// for good: the EKF's Jacobian takes it at a >= this floor (the residual uses the true a^s).
-constexpr float kSlabDerivativeFloor = 0.02f;
 constexpr int kSlabGrid = 33;  // candidate a of the slab's Eq. 13 (spacing 1/32, then a parabola)
 
 ParamScales param_scales() {

@@ -191,7 +191,7 @@ RefineResult refine_material(Material& m, const btf::SampleSource& source,
                             finite = finite && std::isfinite(d[ch]);
                         }
                         values += 3.0;
-                        if (finite) backpropagate_ray(m, geometry, tape, d, layout, g.data());
+                        if (finite) backpropagate_ray(m, tape, d, layout, g.data());
                     }
                 }
                 chunk_error[c] = error;

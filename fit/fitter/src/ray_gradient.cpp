@@ -10,15 +10,6 @@ namespace lvst::fit {
 
 namespace {
 
-// The floor at which a slab's d(a^s)/da is taken (see backpropagate_ray()): the fitter's EKF
-// uses the same (fitter.cpp).
-constexpr float kSlabDerivativeFloor = 0.02f;
-
-// The channels of the fitter's parameter vector (fit_gradient.hpp), in its order.
-constexpr Channel kParamChannels[kMaxParamCount] = {
-    Channel::KdR, Channel::KdG, Channel::KdB, Channel::Nx, Channel::Ny, Channel::KsR,
-    Channel::KsG, Channel::KsB, Channel::Cx,  Channel::Cy, Channel::Cz, Channel::K};
-
 // Adds g times the bilinear weights of footprint f to the four texels of a plane.
 inline void add_bilinear(float* plane, const BilinearFootprint& f, float g) {
     const float gy1 = g * f.fy, gy0 = g - gy1;
@@ -139,9 +130,8 @@ glm::vec3 record_ray(const Material& m, const RayGeometry& g, const EvalOptions&
     return radiance;
 }
 
-void backpropagate_ray(const Material& m, const RayGeometry& g, const RayTape& tape,
-                       glm::vec3 d_radiance, const ParameterLayout& layout, float* gradient) {
-    (void)g;
+void backpropagate_ray(const Material& m, const RayTape& tape, glm::vec3 d_radiance,
+                       const ParameterLayout& layout, float* gradient) {
     const int np = param_count(m.brdf);
     double d_phase = 0.0, d_slope = 0.0, d_correlation = 0.0;
     glm::vec3 below{0.f};  // B_n+1: what the layers under n send up to it

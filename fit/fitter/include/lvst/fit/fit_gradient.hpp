@@ -27,6 +27,16 @@ inline constexpr int kDiffuseParamCount = 5;
 inline constexpr int kLafortuneParamCount = 12;
 inline constexpr int kMaxParamCount = kLafortuneParamCount;
 
+// The material channel of each entry of the vector, in its order.
+inline constexpr Channel kParamChannels[kMaxParamCount] = {
+    Channel::KdR, Channel::KdG, Channel::KdB, Channel::Nx, Channel::Ny, Channel::KsR,
+    Channel::KsG, Channel::KsB, Channel::Cx,  Channel::Cy, Channel::Cz, Channel::K};
+
+// A slab's d(a^s)/da = s a^(s-1) vanishes at a = 0 for s > 1, where a solve would stay for
+// good: derivatives (the EKF's Jacobian, the refinement's gradient) take it at a >= this floor;
+// the residual uses the true a^s.
+inline constexpr float kSlabDerivativeFloor = 0.02f;
+
 constexpr int param_count(BrdfModel model) {
     return model == BrdfModel::Lafortune ? kLafortuneParamCount : kDiffuseParamCount;
 }

@@ -98,9 +98,9 @@ glm::vec3 record_ray(const Material& m, const RayGeometry& g, const EvalOptions&
                      glm::vec2 p, RayTape& tape, bool reading = false);
 
 // Adds d(loss)/d(parameter) = sum_c d_radiance[c] d Lo_c / d(parameter) to `gradient` (laid out
-// by `layout`) for every parameter the recorded ray read. A slab's d(a^s)/da is taken at a >= a
-// small floor, as the fitter's EKF does, so that a texel driven to a = 0 can leave it.
-void backpropagate_ray(const Material& m, const RayGeometry& g, const RayTape& tape,
-                       glm::vec3 d_radiance, const ParameterLayout& layout, float* gradient);
+// by `layout`) for every parameter the recorded ray read. A slab's d(a^s)/da is taken at a >=
+// kSlabDerivativeFloor, as the fitter's EKF does, so that a texel driven to a = 0 can leave it.
+void backpropagate_ray(const Material& m, const RayTape& tape, glm::vec3 d_radiance,
+                       const ParameterLayout& layout, float* gradient);
 
 }  // namespace lvst::fit
