@@ -10,7 +10,7 @@ PACKAGES=(
   libopencv-dev libflann-dev liblz4-dev libopenimageio-dev openimageio-tools
   libglm-dev libglfw3-dev libosmesa6-dev libgl-dev
   catch2 libeigen3-dev nlohmann-json3-dev libcli11-dev libtbb-dev libtinyobjloader-dev
-  glslang-tools python3-glad xvfb xauth
+  glslang-tools spirv-tools python3-glad xvfb xauth
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer (clang only recommends the rt package)
 )
 

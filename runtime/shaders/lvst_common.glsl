@@ -17,8 +17,8 @@
 //
 // Uniform blocks (std140), mirrored in C++ by lvst/runtime/gl/uniform_blocks.hpp and split by
 // how often they change. Binding points LVST_VIEW_BINDING (0), LVST_OBJECT_BINDING (1),
-// LVST_MATERIAL_BINDING (2); stated in the source for GLSL 4.20+, set by the application after
-// linking otherwise (glUniformBlockBinding).
+// LVST_MATERIAL_BINDING (2); stated in the source for GLSL 4.20+ and Vulkan, set by the
+// application after linking otherwise (glUniformBlockBinding).
 //   LvstView      lvst_view_proj       world -> clip
 //                 lvst_camera          w = 1: camera position (perspective); w = 0: unit
 //                                      direction toward the camera (orthographic)
@@ -70,6 +70,24 @@
 //   unit 1  lvst_fin_slices  sampler2DArray, RGBA (premultiplied colour, opacity) slices of the
 //                            volume seen edge-on: K slices across rows, then K across columns
 //   unit 2  lvst_base_color  sampler2D, the plain colour texture of the baseline shader
+//
+// Vulkan (VULKAN defined, as glslang -V and shaderc do for SPIR-V; #version 450): blocks and
+// samplers share one binding space per descriptor set, so the samplers are combined image
+// samplers at LVST_LAYERS_BINDING (3), LVST_FIN_SLICES_BINDING (4), LVST_BASE_COLOR_BINDING (5)
+// (the units above are GL only), and every block and sampler is in descriptor set
+// LVST_<NAME>_SET, by default LVST_DESCRIPTOR_SET (0): LVST_VIEW_SET, LVST_OBJECT_SET,
+// LVST_MATERIAL_SET, LVST_LAYERS_SET, LVST_FIN_SLICES_SET, LVST_BASE_COLOR_SET. Two of them on
+// the same set and binding are an #error.
+//   LVST_OBJECT_PUSH_CONSTANT  1: LvstObject is the push constant block (144 bytes, the same
+//                              layout) instead of a uniform block; Vulkan only. 0 (default)
+//   LVST_INSTANCE_ID           the shell instance: gl_InstanceID; under Vulkan gl_InstanceIndex,
+//                              which counts from the draw's firstInstance: draw the shells
+//                              with firstInstance 0, or define it (e.g. gl_InstanceIndex -
+//                              gl_BaseInstance with GL_ARB_shader_draw_parameters)
+//
+// Inputs and outputs of every stage have explicit locations (docs/integration.md): vertex
+// attributes and fragment outputs in every dialect, the varyings between the stages through
+// LVST_VARYING_LAYOUT where the dialect allows them (GLSL 4.10+, ES 3.10+, Vulkan).
 #ifndef LVST_COMMON_GLSL
 #define LVST_COMMON_GLSL
 
@@ -119,27 +137,119 @@
 #ifndef LVST_BASE_COLOR_UNIT
 #define LVST_BASE_COLOR_UNIT 2
 #endif
-#if __VERSION__ >= 420 && !defined(GL_ES)
-#define LVST_BLOCK_LAYOUT(b) layout(std140, binding = b)
-#define LVST_SAMPLER_LAYOUT(u) layout(binding = u)
-#else
-#define LVST_BLOCK_LAYOUT(b) layout(std140)
-#define LVST_SAMPLER_LAYOUT(u)
+#ifndef LVST_LAYERS_BINDING
+#define LVST_LAYERS_BINDING 3
+#endif
+#ifndef LVST_FIN_SLICES_BINDING
+#define LVST_FIN_SLICES_BINDING 4
+#endif
+#ifndef LVST_BASE_COLOR_BINDING
+#define LVST_BASE_COLOR_BINDING 5
+#endif
+#ifndef LVST_DESCRIPTOR_SET
+#define LVST_DESCRIPTOR_SET 0
+#endif
+#ifndef LVST_VIEW_SET
+#define LVST_VIEW_SET LVST_DESCRIPTOR_SET
+#endif
+#ifndef LVST_OBJECT_SET
+#define LVST_OBJECT_SET LVST_DESCRIPTOR_SET
+#endif
+#ifndef LVST_MATERIAL_SET
+#define LVST_MATERIAL_SET LVST_DESCRIPTOR_SET
+#endif
+#ifndef LVST_LAYERS_SET
+#define LVST_LAYERS_SET LVST_DESCRIPTOR_SET
+#endif
+#ifndef LVST_FIN_SLICES_SET
+#define LVST_FIN_SLICES_SET LVST_DESCRIPTOR_SET
+#endif
+#ifndef LVST_BASE_COLOR_SET
+#define LVST_BASE_COLOR_SET LVST_DESCRIPTOR_SET
+#endif
+#ifndef LVST_OBJECT_PUSH_CONSTANT
+#define LVST_OBJECT_PUSH_CONSTANT 0
 #endif
 
-LVST_BLOCK_LAYOUT(LVST_VIEW_BINDING) uniform LvstView {
+// LVST_BLOCK_LAYOUT(set, binding), LVST_SAMPLER_LAYOUT(set, binding, unit): the qualifiers
+// the dialect allows (Vulkan: set and binding; GLSL 4.20+: the binding point or unit; else
+// none). LVST_VARYING_LAYOUT(location): the location of a varying where the dialect allows it.
+#if defined(VULKAN)
+#define LVST_BLOCK_LAYOUT(s, b) layout(std140, set = s, binding = b)
+#define LVST_SAMPLER_LAYOUT(s, b, u) layout(set = s, binding = b)
+#elif __VERSION__ >= 420 && !defined(GL_ES)
+#define LVST_BLOCK_LAYOUT(s, b) layout(std140, binding = b)
+#define LVST_SAMPLER_LAYOUT(s, b, u) layout(binding = u)
+#else
+#define LVST_BLOCK_LAYOUT(s, b) layout(std140)
+#define LVST_SAMPLER_LAYOUT(s, b, u)
+#endif
+#if defined(VULKAN) || (defined(GL_ES) && __VERSION__ >= 310)
+#define LVST_VARYING_LAYOUT(n) layout(location = n)
+#elif !defined(GL_ES) && __VERSION__ >= 410
+#define LVST_VARYING_LAYOUT(n) layout(location = n)
+#else
+#define LVST_VARYING_LAYOUT(n)
+#endif
+#ifndef LVST_INSTANCE_ID
+#if defined(VULKAN)
+#define LVST_INSTANCE_ID gl_InstanceIndex
+#else
+#define LVST_INSTANCE_ID gl_InstanceID
+#endif
+#endif
+
+#if defined(VULKAN)
+// No two of the six on one set and binding (bindings below 4096).
+#define LVST_SLOT(x) (LVST_##x##_SET * 4096 + LVST_##x##_BINDING)
+#if LVST_SLOT(VIEW) == LVST_SLOT(OBJECT) || LVST_SLOT(VIEW) == LVST_SLOT(MATERIAL)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_SLOT(VIEW) == LVST_SLOT(LAYERS) || LVST_SLOT(VIEW) == LVST_SLOT(FIN_SLICES)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_SLOT(VIEW) == LVST_SLOT(BASE_COLOR) || LVST_SLOT(OBJECT) == LVST_SLOT(MATERIAL)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_SLOT(OBJECT) == LVST_SLOT(LAYERS) || LVST_SLOT(OBJECT) == LVST_SLOT(FIN_SLICES)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_SLOT(OBJECT) == LVST_SLOT(BASE_COLOR) || LVST_SLOT(MATERIAL) == LVST_SLOT(LAYERS)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_SLOT(MATERIAL) == LVST_SLOT(FIN_SLICES) || LVST_SLOT(MATERIAL) == LVST_SLOT(BASE_COLOR)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_SLOT(LAYERS) == LVST_SLOT(FIN_SLICES) || LVST_SLOT(LAYERS) == LVST_SLOT(BASE_COLOR)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_SLOT(FIN_SLICES) == LVST_SLOT(BASE_COLOR)
+#define LVST_SLOT_COLLISION
+#endif
+#ifdef LVST_SLOT_COLLISION
+#error "two LVST uniform blocks or samplers share a descriptor set and binding"
+#endif
+#elif LVST_OBJECT_PUSH_CONSTANT
+#error "LVST_OBJECT_PUSH_CONSTANT needs Vulkan"
+#endif
+
+LVST_BLOCK_LAYOUT(LVST_VIEW_SET, LVST_VIEW_BINDING) uniform LvstView {
     mat4 lvst_view_proj;
     vec4 lvst_camera;
     vec4 lvst_light_dir;
     vec4 lvst_light_radiance;
     vec4 lvst_ambient;
 };
-LVST_BLOCK_LAYOUT(LVST_OBJECT_BINDING) uniform LvstObject {
+#if LVST_OBJECT_PUSH_CONSTANT
+layout(push_constant, std140) uniform LvstObject {
+#else
+LVST_BLOCK_LAYOUT(LVST_OBJECT_SET, LVST_OBJECT_BINDING) uniform LvstObject {
+#endif
     mat4 lvst_model;
     mat4 lvst_normal_matrix;
     vec4 lvst_object_params;
 };
-LVST_BLOCK_LAYOUT(LVST_MATERIAL_BINDING) uniform LvstMaterial {
+LVST_BLOCK_LAYOUT(LVST_MATERIAL_SET, LVST_MATERIAL_BINDING) uniform LvstMaterial {
     vec4 lvst_size;
     vec4 lvst_extent;
     vec4 lvst_material_params;
@@ -148,9 +258,12 @@ LVST_BLOCK_LAYOUT(LVST_MATERIAL_BINDING) uniform LvstMaterial {
     vec4 lvst_layer_height[LVST_LAYER_COUNT];
 };
 
-LVST_SAMPLER_LAYOUT(LVST_LAYERS_UNIT) uniform highp sampler2DArray lvst_layers;
-LVST_SAMPLER_LAYOUT(LVST_FIN_SLICES_UNIT) uniform highp sampler2DArray lvst_fin_slices;
-LVST_SAMPLER_LAYOUT(LVST_BASE_COLOR_UNIT) uniform highp sampler2D lvst_base_color;
+LVST_SAMPLER_LAYOUT(LVST_LAYERS_SET, LVST_LAYERS_BINDING, LVST_LAYERS_UNIT)
+uniform highp sampler2DArray lvst_layers;
+LVST_SAMPLER_LAYOUT(LVST_FIN_SLICES_SET, LVST_FIN_SLICES_BINDING, LVST_FIN_SLICES_UNIT)
+uniform highp sampler2DArray lvst_fin_slices;
+LVST_SAMPLER_LAYOUT(LVST_BASE_COLOR_SET, LVST_BASE_COLOR_BINDING, LVST_BASE_COLOR_UNIT)
+uniform highp sampler2D lvst_base_color;
 
 // Unit direction toward the camera from a world position.
 vec3 lvst_view_direction(vec3 world_pos) {

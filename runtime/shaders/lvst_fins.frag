@@ -5,9 +5,9 @@
 // on, depth writes off, no face culling, after the surface draw.
 #include "lvst_common.glsl"
 
-in vec3 lvst_v_world;
-in vec3 lvst_v_normal;
-in vec3 lvst_v_fin;
+LVST_VARYING_LAYOUT(0) in vec3 lvst_v_world;
+LVST_VARYING_LAYOUT(1) in vec3 lvst_v_normal;
+LVST_VARYING_LAYOUT(2) in vec3 lvst_v_fin;
 
 layout(location = 0) out vec4 lvst_out_color;
 

@@ -9,9 +9,9 @@ layout(location = 0) in vec3 lvst_in_position;
 layout(location = 1) in vec3 lvst_in_normal;
 layout(location = 2) in vec4 lvst_in_fin;
 
-out vec3 lvst_v_world;
-out vec3 lvst_v_normal;
-out vec3 lvst_v_fin;
+LVST_VARYING_LAYOUT(0) out vec3 lvst_v_world;
+LVST_VARYING_LAYOUT(1) out vec3 lvst_v_normal;
+LVST_VARYING_LAYOUT(2) out vec3 lvst_v_fin;
 
 void main() {
     float bottom = lvst_layer_height[LVST_LAYER_COUNT - 1].x;

@@ -4,10 +4,10 @@
 // the layers front to back (docs/model.md, Rendering). Pair with lvst_surface.vert.
 #include "lvst_layers.glsl"
 
-in vec3 lvst_v_world;
-in vec3 lvst_v_normal;
-in vec4 lvst_v_tangent;
-in vec2 lvst_v_uv;
+LVST_VARYING_LAYOUT(0) in vec3 lvst_v_world;
+LVST_VARYING_LAYOUT(1) in vec3 lvst_v_normal;
+LVST_VARYING_LAYOUT(2) in vec4 lvst_v_tangent;
+LVST_VARYING_LAYOUT(3) in vec2 lvst_v_uv;
 
 layout(location = 0) out vec4 lvst_out_color;
 

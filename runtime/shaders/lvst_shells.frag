@@ -23,11 +23,11 @@
 #define LVST_SHELL_ALPHA_CUTOFF 0.998
 #endif
 
-in vec3 lvst_v_world;
-in vec3 lvst_v_normal;
-in vec4 lvst_v_tangent;
-in vec2 lvst_v_uv;
-flat in int lvst_v_layer;
+LVST_VARYING_LAYOUT(0) in vec3 lvst_v_world;
+LVST_VARYING_LAYOUT(1) in vec3 lvst_v_normal;
+LVST_VARYING_LAYOUT(2) in vec4 lvst_v_tangent;
+LVST_VARYING_LAYOUT(3) in vec2 lvst_v_uv;
+LVST_VARYING_LAYOUT(4) flat in int lvst_v_layer;
 
 layout(location = 0) out vec4 lvst_out_color;
 

@@ -10,10 +10,10 @@ layout(location = 1) in vec3 lvst_in_normal;
 layout(location = 2) in vec4 lvst_in_tangent;
 layout(location = 3) in vec2 lvst_in_uv;
 
-out vec3 lvst_v_world;
-out vec3 lvst_v_normal;
-out vec4 lvst_v_tangent;
-out vec2 lvst_v_uv;
+LVST_VARYING_LAYOUT(0) out vec3 lvst_v_world;
+LVST_VARYING_LAYOUT(1) out vec3 lvst_v_normal;
+LVST_VARYING_LAYOUT(2) out vec4 lvst_v_tangent;
+LVST_VARYING_LAYOUT(3) out vec2 lvst_v_uv;
 
 void main() {
     vec4 world = lvst_model * vec4(lvst_in_position, 1.0);

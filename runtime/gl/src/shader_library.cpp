@@ -99,9 +99,14 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         throw std::invalid_argument("shader layer count " + std::to_string(f.layer_count) +
                                     " outside 1.." + std::to_string(kMaxShaderLayers));
     }
+    if (f.object_push_constant && dialect != GlslDialect::Glsl450) {
+        throw std::invalid_argument("push constants need GLSL 4.50 for Vulkan");
+    }
     std::ostringstream out;
     if (dialect == GlslDialect::Glsl330Core) {
         out << "#version 330 core\n";
+    } else if (dialect == GlslDialect::Glsl450) {
+        out << "#version 450\n";
     } else {
         // WebGL2 / ES 3.0: no default float precision in fragment shaders; the model needs
         // highp (exp/log of the lobe, texel positions of large textures).
@@ -120,7 +125,17 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_MATERIAL_BINDING " << f.bindings.material_block << '\n'
         << "#define LVST_LAYERS_UNIT " << f.bindings.layers_unit << '\n'
         << "#define LVST_FIN_SLICES_UNIT " << f.bindings.fin_slices_unit << '\n'
-        << "#define LVST_BASE_COLOR_UNIT " << f.bindings.base_color_unit << '\n';
+        << "#define LVST_BASE_COLOR_UNIT " << f.bindings.base_color_unit << '\n'
+        << "#define LVST_OBJECT_PUSH_CONSTANT " << (f.object_push_constant ? 1 : 0) << '\n'
+        << "#define LVST_LAYERS_BINDING " << f.bindings.layers_binding << '\n'
+        << "#define LVST_FIN_SLICES_BINDING " << f.bindings.fin_slices_binding << '\n'
+        << "#define LVST_BASE_COLOR_BINDING " << f.bindings.base_color_binding << '\n'
+        << "#define LVST_VIEW_SET " << f.bindings.view_set << '\n'
+        << "#define LVST_OBJECT_SET " << f.bindings.object_set << '\n'
+        << "#define LVST_MATERIAL_SET " << f.bindings.material_set << '\n'
+        << "#define LVST_LAYERS_SET " << f.bindings.layers_set << '\n'
+        << "#define LVST_FIN_SLICES_SET " << f.bindings.fin_slices_set << '\n'
+        << "#define LVST_BASE_COLOR_SET " << f.bindings.base_color_set << '\n';
     return out.str();
 }
 

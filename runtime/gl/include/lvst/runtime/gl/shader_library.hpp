@@ -20,6 +20,8 @@ namespace lvst::gl {
 enum class GlslDialect {
     Glsl330Core,  // desktop OpenGL 3.3+ core ("#version 330 core")
     Essl300,      // OpenGL ES 3.0 / WebGL2 ("#version 300 es", highp defaults)
+    Glsl450,      // "#version 450": Vulkan through glslang -V or shaderc (which define VULKAN:
+                  // descriptor sets, push constants), or desktop OpenGL 4.5
 };
 
 // The documented ways to draw (see docs/integration.md).
@@ -49,7 +51,8 @@ struct ShaderFeatures {
     bool fins = false;                    // LVST_FINS
     bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
     bool level_of_detail = false;         // LVST_LOD (mip levels and the collapsed layer)
-    Bindings bindings;                    // LVST_*_BINDING, LVST_*_UNIT
+    bool object_push_constant = false;    // LVST_OBJECT_PUSH_CONSTANT (Vulkan only)
+    Bindings bindings;                    // LVST_*_BINDING, LVST_*_UNIT, LVST_*_SET
 
     static ShaderFeatures of(const Material& m) {
         ShaderFeatures f;
@@ -71,7 +74,8 @@ std::string_view shader_file(std::string_view name);
 std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& features);
 
 // Prologue + `file` with its includes resolved. Throws std::out_of_range for an unknown file
-// or include, std::invalid_argument for layer_count outside 1..kMaxShaderLayers.
+// or include, std::invalid_argument for layer_count outside 1..kMaxShaderLayers or for
+// object_push_constant in a dialect without push constants (GLSL 3.30, ES 3.00).
 std::string assemble_shader(std::string_view file, GlslDialect dialect,
                             const ShaderFeatures& features);
 
