@@ -412,7 +412,7 @@ TEST_CASE("every entry point and switch combination compiles to SPIR-V that spir
     CHECK(pipelines == 32 + 64 + 32 + 32);
 }
 
-TEST_CASE("the stage interface check fails on varyings that differ only by location",
+TEST_CASE("the SPIR-V stage interface check fails on varyings that differ only by location",
           "[gl][shaders][spirv]") {
     REQUIRE(spirv_tools_present());
     // Different names, so that glslang's link (which pairs varyings by name) lets them pass.
@@ -434,7 +434,7 @@ TEST_CASE("the stage interface check fails on varyings that differ only by locat
           "fragment input location 1 (%v3float) is not written\n");
 }
 
-TEST_CASE("Vulkan descriptor sets and bindings default apart and follow Bindings",
+TEST_CASE("Vulkan SPIR-V descriptor sets and bindings default apart and follow Bindings",
           "[gl][shaders][spirv]") {
     REQUIRE(spirv_tools_present());
     const ShaderStageFiles files = shader_entry_files(ShaderEntry::Parallax);
