@@ -20,6 +20,17 @@ vec2 lvst_parallax_per_height(vec3 w) {
     return t;
 }
 
+// The key light's share on a mesh, where the light can sink below the local base surface
+// (docs/model.md, Rendering): 1 up to the theta cap (every direction a BTF holds: the CPU model
+// exactly), then wi.z / cos(cap), linear to 0 at the local horizon and 0 below it. Past the cap
+// the parallax, slab exponents and shadows stay those of the cap, so without it the model's
+// light stays that of the cap up to the horizon and a cut there is a hard terminator; the
+// factor lights the material as at the cap by the flux that still crosses the macro-surface.
+float lvst_horizon(vec3 wi) {
+    float tan_cap = lvst_material_params.x;
+    return clamp(wi.z * sqrt(1.0 + tan_cap * tan_cap), 0.0, 1.0);
+}
+
 // Window texel position of a mesh texture coordinate (uv = 1 is one tile / window).
 vec2 lvst_texel_position(vec2 uv) { return uv * lvst_size.xy - 0.5; }
 
@@ -188,7 +199,8 @@ vec3 lvst_shade_collapsed(vec2 p, vec3 wi, vec3 wo, vec3 li, vec2 light_shift, f
 #endif
     vec3 lo = vec3(0.0);
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0)))) lo += t.kd * lvst_ambient.rgb * lit_above;
-    if (wi.z > 0.0) lo += lvst_layer_reflected(t, wi, wo, li * lit, phase);
+    float horizon = lvst_horizon(wi);
+    if (horizon > 0.0) lo += horizon * lvst_layer_reflected(t, wi, wo, li * lit, phase);
     return lo;
 }
 #endif
@@ -202,6 +214,7 @@ struct LvstRays {
     float shift_gap;               // |t(wo) - t(wi)|, for correlated shadows
     float phase;                   // the particle phase of (wi, wo)
     vec2 lean;                     // the visible-normal lean of the view
+    float horizon;                 // the key light's share, lvst_horizon(wi)
 };
 
 // One step of the front-to-back compositing of lvst_shade_layers(): layer n at the view
@@ -220,15 +233,16 @@ void lvst_composite_layer(int n, vec2 p, LvstRays r, inout vec3 lo, inout float 
     // matter: a layer lit from behind its normal reflects nothing, and below a fully opaque
     // layer nothing is seen (the CPU adds exact zeros there). On a mesh the light can also
     // sink below the base surface (wi.z <= 0), a case the model (fitted to directions above
-    // the surface) does not cover: the macro-surface shadows it.
+    // the surface) does not cover: the light fades from the theta cap to 0 there
+    // (lvst_horizon()).
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
         lo += transmittance * t.kd * lvst_ambient.rgb * lvst_light_transmittance(n, q, vec2(0.0));
     vec3 nn = lvst_normal(t.nxy);
     float cos_i = dot(nn, wi);
     bool phased = lvst_material_params.w > 0.0;
-    if ((cos_i > 0.0 || phased) && transmittance > 0.0 && wi.z > 0.0) {
+    if ((cos_i > 0.0 || phased) && transmittance > 0.0 && r.horizon > 0.0) {
         vec3 light = r.li * lvst_shadow(n, q, r.light_shift, r.s_i, r.shift_gap);
-        lo += transmittance * lvst_layer_reflected(t, wi, r.wo, light, r.phase);
+        lo += (transmittance * r.horizon) * lvst_layer_reflected(t, wi, r.wo, light, r.phase);
     }
     transmittance *= lvst_ray_attenuation(t.a, r.s_o);
 }
@@ -249,6 +263,7 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
     r.shift_gap = length(r.view_shift - r.light_shift);
     r.phase = lvst_sphere_phase(wi, wo);
     r.lean = lvst_visible_slope_lean(r.view_shift);
+    r.horizon = lvst_horizon(wi);
     float collapsed = lvst_begin_lod(p, r.view_shift, r.light_shift);
     vec3 lo = vec3(0.0);
     float transmittance = 1.0;

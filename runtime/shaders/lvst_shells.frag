@@ -48,11 +48,14 @@ void main() {
         lvst_seen_from(lvst_sample_layer(lvst_v_layer, p), lvst_visible_slope_lean(view_shift));
     float shadow = lvst_shadow(lvst_v_layer, p, light_shift, lvst_slab_exponent(light_shift),
                                length(view_shift - light_shift));
-    // Light below the base surface (wi.z <= 0) is shadowed by the macro-surface, as in
+    // Light past the theta cap fades to 0 at the base surface (wi.z <= 0), as in
     // lvst_shade_layers().
-    vec3 ll = wi.z > 0.0 ? lvst_layer_reflected(texel, wi, wo, lvst_light_radiance.rgb * shadow,
-                                                lvst_sphere_phase(wi, wo))
-                         : vec3(0.0);
+    float horizon = lvst_horizon(wi);
+    vec3 ll = horizon > 0.0
+                  ? horizon * lvst_layer_reflected(texel, wi, wo,
+                                                   lvst_light_radiance.rgb * shadow,
+                                                   lvst_sphere_phase(wi, wo))
+                  : vec3(0.0);
     // The slab reading: the layer's transmittance along the view ray.
     texel.a = lvst_ray_attenuation(texel.a, lvst_slab_exponent(view_shift));
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))))

@@ -1,7 +1,10 @@
 // Rendering on curved meshes: tiling without seams, and fins adding silhouette coverage.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <lvst/runtime/direction.hpp>
 
@@ -160,4 +163,81 @@ TEST_CASE("shells by alpha-to-coverage approximate the ordered blend", "[gl][ren
     INFO("mean |difference| / mean radiance = " << diff / mean);
     CHECK(mean > 0.0);
     CHECK(diff / mean < 0.25);
+}
+
+namespace {
+
+// One layered material with the same parameters in every texel and the reading of a fitted
+// volume (particle phase, visible normals): what it shows on a sphere varies only with the
+// directions, so any step in a profile across the sphere is the shading's.
+Material uniform_volume() {
+    const std::vector<float> heights{2.f, 1.f, 0.f};
+    Material m = Material::create(8, 8, BrdfModel::Diffuse, heights, true);
+    m.phase_weight = 0.5f;
+    m.slope_variance = 0.2f;
+    m.shadow_correlation = 4.f;
+    for (int n = 0; n < m.layer_count(); ++n) {
+        Layer& l = m.layers[n];
+        const bool bottom = n + 1 == m.layer_count();
+        for (std::size_t t = 0; t < l.texel_count(); ++t) {
+            l.plane(Channel::KdR)[t] = l.plane(Channel::KdG)[t] = l.plane(Channel::KdB)[t] = 0.4f;
+            l.plane(Channel::A)[t] = bottom ? 0.f : 0.6f;
+            l.plane(Channel::Ld)[t] = 0.02f;
+        }
+    }
+    return m;
+}
+
+// The luminance along the sphere's equator, seen orthographically from +X (screen x is world
+// +Y) and lit from +Y: the terminator runs down the middle column. Rows bottom-up.
+std::vector<float> equator_profile(const Material& m, DrawMode mode, int n) {
+    test::context();
+    RendererOptions ro;
+    ro.mode = mode;
+    Renderer r(test::gl(), m, ro);
+    r.set_mesh(make_sphere({4.f, 2.f}, 128, 64));
+    Light light;
+    light.direction = {0.f, 1.f, 0.f};
+    const Camera cam =
+        orthographic_camera({1.f, 0.f, 0.f}, {0.f, 0.f, 0.f}, {0.f, 0.f, 1.f}, 1.1f, 1.f, 4.f);
+    const std::vector<float> img = test::render(r, cam, light, n, n);
+    std::vector<float> row(static_cast<std::size_t>(n));
+    for (int x = 0; x < n; ++x) {
+        const float* p = img.data() + (static_cast<std::size_t>(n / 2) * n + x) * 4;
+        row[static_cast<std::size_t>(x)] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+    }
+    return row;
+}
+
+}  // namespace
+
+TEST_CASE("a lit sphere shades across its terminator without a step in parallax and shells",
+          "[gl][render]") {
+    // The plain diffuse render falls to 0 at the terminator as N.L does. The layered model is
+    // lit at grazing light as at its theta cap (parallax, shadows and slab exponents stop
+    // growing there), so cutting the light at the local horizon left a straight edge. The
+    // requirement: over the 12 pixels past the terminator (the sphere is 116 pixels across,
+    // the theta cap's 5 degrees about 5 of them) the brightness rises monotonically and no
+    // neighbouring pair carries more than a quarter of the rise; a cut carries nearly all of it.
+    constexpr int n = 128;
+    const Material m = uniform_volume();
+    const int mid = n / 2;
+    for (const DrawMode mode : {DrawMode::Parallax, DrawMode::Shells, DrawMode::Diffuse}) {
+        const std::vector<float> row = equator_profile(m, mode, n);
+        const int x0 = mid - 3, x1 = mid + 12;  // dark side (0) to well into the light
+        const float rise = row[static_cast<std::size_t>(x1)] - row[static_cast<std::size_t>(x0)];
+        float largest = 0.f, fall = 0.f;
+        std::string profile;
+        for (int x = x0; x < x1; ++x) {
+            const float d = row[static_cast<std::size_t>(x + 1)] - row[static_cast<std::size_t>(x)];
+            largest = std::max(largest, d);
+            fall = std::max(fall, -d);
+            profile += std::to_string(row[static_cast<std::size_t>(x)]) + " ";
+        }
+        INFO("mode " << static_cast<int>(mode) << ": profile " << profile << "rise " << rise
+                     << ", largest step " << largest << ", largest fall " << fall);
+        CHECK(rise > 0.05f);
+        CHECK(largest <= 0.25f * rise);
+        CHECK(fall <= 1e-3f * rise + 1e-5f);
+    }
 }
