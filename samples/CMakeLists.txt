@@ -5,3 +5,6 @@
 #   asset_pipeline   a standalone project that fits, synthesizes and packs a folder of BTF data
 #                    sets with the lvst command (see its README.md); tests/samples builds it
 add_subdirectory(headless_render)
+#   vulkan_render    renders a material with the library compiled to SPIR-V, headless (lavapipe),
+#                    as `lvst render` does with GL; tests/gl compares the two
+add_subdirectory(vulkan_render)

@@ -11,6 +11,7 @@ PACKAGES=(
   libglm-dev libglfw3-dev libosmesa6-dev libgl-dev
   catch2 libeigen3-dev nlohmann-json3-dev libcli11-dev libtbb-dev libtinyobjloader-dev
   glslang-tools spirv-tools python3-glad xvfb xauth
+  libvulkan-dev glslang-dev mesa-vulkan-drivers  # samples/vulkan_render on lavapipe
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer (clang only recommends the rt package)
 )
 
