@@ -8,3 +8,6 @@ add_subdirectory(headless_render)
 #   vulkan_render    renders a material with the library compiled to SPIR-V, headless (lavapipe),
 #                    as `lvst render` does with GL; tests/gl compares the two
 add_subdirectory(vulkan_render)
+#   web              draws a material in WebGL2 with the GLSL ES 3.00 library (index.html) from
+#                    what lvst_sample_web_export writes; tests/gl compares it in headless chromium
+add_subdirectory(web)

@@ -12,6 +12,7 @@ PACKAGES=(
   catch2 libeigen3-dev nlohmann-json3-dev libcli11-dev libtbb-dev libtinyobjloader-dev
   glslang-tools spirv-tools python3-glad xvfb xauth
   libvulkan-dev glslang-dev mesa-vulkan-drivers  # samples/vulkan_render on lavapipe
+  chromium nodejs npm  # samples/web's test: headless chromium driven by puppeteer-core
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer (clang only recommends the rt package)
 )
 
@@ -29,6 +30,12 @@ if [ "${LVST_SKIP_INSTALL:-0}" != "1" ]; then
   else
     echo "setup: all ${#PACKAGES[@]} packages present" >&2
   fi
+fi
+
+# puppeteer-core for samples/web's test, at the versions of its package-lock.json (the test
+# downloads nothing; it uses Debian's chromium).
+if command -v npm > /dev/null; then
+  (cd samples/web && npm ci --no-audit --no-fund --loglevel=error) >&2
 fi
 
 BUILD_DIR="${LVST_BUILD_DIR:-build}"

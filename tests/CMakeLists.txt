@@ -51,7 +51,7 @@ if(TARGET lvst::gl_tools)
     SOURCES test_cli.cpp test_geometry.cpp test_layer_extents.cpp test_level_of_detail.cpp
             test_render_geometry.cpp
             test_render_matches_cpu.cpp test_renderer_resources.cpp test_shader_library.cpp
-            test_view_cli.cpp test_vulkan_sample.cpp
+            test_view_cli.cpp test_vulkan_sample.cpp test_web_sample.cpp
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
          lvst::groundtruth lvst::btf ${OpenCV_LIBS})
   # test_vulkan_sample.cpp runs samples/vulkan_render where it is built.
@@ -59,6 +59,15 @@ if(TARGET lvst::gl_tools)
     target_compile_definitions(lvst_tests_gl PRIVATE
       LVST_VULKAN_SAMPLE_EXE="$<TARGET_FILE:lvst_sample_vulkan_render>")
     add_dependencies(lvst_tests_gl lvst_sample_vulkan_render)
+  endif()
+  # test_web_sample.cpp runs samples/web's exporter and drives the page with node (chromium and
+  # puppeteer-core are looked for at run time; the case skips without them).
+  find_program(LVST_NODE_EXECUTABLE NAMES node nodejs)
+  if(TARGET lvst_sample_web_export AND LVST_NODE_EXECUTABLE)
+    target_compile_definitions(lvst_tests_gl PRIVATE
+      LVST_WEB_EXPORT_EXE="$<TARGET_FILE:lvst_sample_web_export>"
+      LVST_NODE_EXE="${LVST_NODE_EXECUTABLE}")
+    add_dependencies(lvst_tests_gl lvst_sample_web_export)
   endif()
 endif()
 # The fuzz targets' seed checks and saved crash inputs, replayed without libFuzzer.

@@ -1,0 +1,213 @@
+// Writes what samples/web/index.html loads to draw an .lvst material in WebGL2, all of it made
+// by the runtime so that the page re-implements none of it:
+//
+//   lvst_sample_web_export M.lvst -o DIR [--mesh plane|sphere|cylinder|torus] [--tiles U,V]
+//       [--no-shadows] [--no-lod]
+//
+//   DIR/parallax.vert, parallax.frag  the library's parallax entry point assembled for GLSL ES
+//                                     3.00 (GlslDialect::Essl300) with the material's switches
+//   DIR/layers.bin                    the lvst_layers texels, RGBA float32, every mip level in
+//                                     turn (layer_lod_levels, as the GL renderer uploads them)
+//   DIR/vertices.bin, indices.bin     the mesh (lvst::gl::Vertex, uint32 indices)
+//   DIR/object.bin, material.bin      the LvstObject and LvstMaterial blocks' std140 bytes
+//   DIR/scene.json                    sizes and offsets of the above, the View block's member
+//                                     offsets, the mesh's bounding sphere, sampler state
+//
+// The page fills only the LvstView block (camera and light change with the controls), at the
+// offsets scene.json gives. Exit status: 0 written, 1 error.
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <nlohmann/json.hpp>
+
+#include <lvst/io/material_folder.hpp>
+#include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/gl/layer_mips.hpp>
+#include <lvst/runtime/gl/mesh.hpp>
+#include <lvst/runtime/gl/shader_library.hpp>
+#include <lvst/runtime/gl/texture_layout.hpp>
+#include <lvst/runtime/gl/uniform_blocks.hpp>
+#include <lvst/runtime/material.hpp>
+
+namespace fs = std::filesystem;
+using namespace lvst;
+using namespace lvst::gl;
+
+namespace {
+
+struct Args {
+    fs::path material, output;
+    std::string mesh = "plane";
+    glm::vec2 tiles{0.f, 0.f};
+    bool shadows = true, lod = true;
+};
+
+Args parse(int argc, char** argv) {
+    Args a;
+    for (int i = 1; i < argc; ++i) {
+        const std::string s = argv[i];
+        const auto next = [&]() -> std::string {
+            if (i + 1 >= argc) throw std::invalid_argument(s + ": missing value");
+            return argv[++i];
+        };
+        if (s == "-o" || s == "--output") {
+            a.output = next();
+        } else if (s == "--mesh") {
+            a.mesh = next();
+        } else if (s == "--tiles") {
+            const std::string v = next();
+            const std::size_t comma = v.find(',');
+            if (comma == std::string::npos) throw std::invalid_argument("--tiles: expected U,V");
+            a.tiles = {std::stof(v.substr(0, comma)), std::stof(v.substr(comma + 1))};
+            if (!(a.tiles.x > 0.f && a.tiles.y > 0.f))
+                throw std::invalid_argument("--tiles: expected two positive counts U,V");
+        } else if (s == "--no-shadows") {
+            a.shadows = false;
+        } else if (s == "--no-lod") {
+            a.lod = false;
+        } else if (!s.empty() && s[0] != '-' && a.material.empty()) {
+            a.material = s;
+        } else {
+            throw std::invalid_argument("unknown argument '" + s + "'");
+        }
+    }
+    if (a.material.empty() || a.output.empty())
+        throw std::invalid_argument("usage: lvst_sample_web_export M.lvst -o DIR [options]");
+    return a;
+}
+
+void write_file(const fs::path& file, const void* data, std::size_t bytes) {
+    std::ofstream out(file, std::ios::binary);
+    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
+    if (!out) throw std::runtime_error("cannot write " + file.string());
+}
+
+void write_text(const fs::path& file, const std::string& text) {
+    write_file(file, text.data(), text.size());
+}
+
+int run(const Args& a) {
+    const Material material = read_material(a.material);
+    if (material.layer_count() > kMaxShaderLayers)
+        throw std::invalid_argument("the GLSL library draws at most 16 layers");
+    const auto mesh_or = make_primitive_mesh(a.mesh, a.tiles);
+    if (!mesh_or) throw std::invalid_argument("--mesh: expected plane, sphere, cylinder or torus");
+    const MeshData& mesh = *mesh_or;
+    fs::create_directories(a.output);
+
+    // The Object and Material blocks, filled as lvst::gl::Renderer fills them (renderer.cpp).
+    const float texels = std::sqrt(float(material.width) * float(material.height));
+    LvstObjectBlock object;
+    object.model = glm::mat4(1.f);
+    object.normal_matrix = glm::inverseTranspose(object.model);
+    object.params = {object_units_per_tile(mesh) / texels, 0.f, 0.25f, 0.55f};
+    const TexelRect extent = texture_extent(material);
+    LvstMaterialBlock mat;
+    mat.size = {float(material.width), float(material.height), 1.f / float(material.width),
+                1.f / float(material.height)};
+    mat.extent = {float(extent.x), float(extent.y), 1.f / float(extent.width),
+                  1.f / float(extent.height)};
+    mat.params = {std::tan(85.f * kDegToRad), 0.f, material.shadow_correlation,
+                  material.phase_weight};
+    mat.lod = {std::abs(material.layers.front().height - material.layers.back().height), 1.f, 0.f,
+               0.f};
+    mat.normals = {material.slope_variance, 0.f, 0.f, 0.f};
+    const float surface = mesh_surface_height(material);
+    for (int n = 0; n < material.layer_count(); ++n)
+        mat.layer_height[n] = {material.layers[n].height - surface, 0.f, 0.f, 0.f};
+    const std::size_t material_bytes = LvstMaterialBlock::upload_size(material.layer_count());
+    write_file(a.output / "object.bin", &object, sizeof object);
+    write_file(a.output / "material.bin", &mat, material_bytes);
+
+    // The layer texels and mip levels (material_textures.cpp).
+    std::vector<LayerSliceLevel> levels;
+    if (a.lod) {
+        levels = layer_lod_levels(material);
+    } else {
+        levels.push_back({extent.width, extent.height, pack_layer_slices(material)});
+    }
+    nlohmann::json jl = nlohmann::json::array();
+    {
+        std::ofstream out(a.output / "layers.bin", std::ios::binary);
+        std::size_t offset = 0;
+        for (const LayerSliceLevel& l : levels) {
+            const std::size_t bytes = l.rgba.size() * sizeof(float);
+            out.write(reinterpret_cast<const char*>(l.rgba.data()),
+                      static_cast<std::streamsize>(bytes));
+            jl.push_back({{"width", l.width},
+                          {"height", l.height},
+                          {"slices", l.slice_count()},
+                          {"offset", offset},
+                          {"bytes", bytes}});
+            offset += bytes;
+        }
+        if (!out) throw std::runtime_error("cannot write layers.bin");
+    }
+
+    write_file(a.output / "vertices.bin", mesh.vertices.data(),
+               mesh.vertices.size() * sizeof(Vertex));
+    write_file(a.output / "indices.bin", mesh.indices.data(),
+               mesh.indices.size() * sizeof(std::uint32_t));
+
+    ShaderFeatures features = ShaderFeatures::of(material);
+    features.shadows = a.shadows;
+    features.level_of_detail = a.lod;
+    const ShaderStageFiles files = shader_entry_files(ShaderEntry::Parallax);
+    write_text(a.output / "parallax.vert",
+               assemble_shader(files.vertex, GlslDialect::Essl300, features));
+    write_text(a.output / "parallax.frag",
+               assemble_shader(files.fragment, GlslDialect::Essl300, features));
+
+    const glm::vec4 bounds = bounding_sphere(mesh);
+    const Bindings bind;
+    nlohmann::json scene = {
+        {"mesh", a.mesh},
+        {"bounds", {bounds.x, bounds.y, bounds.z, bounds.w}},
+        {"vertex",
+         {{"stride", sizeof(Vertex)},
+          {"count", mesh.vertices.size()},
+          {"position", offsetof(Vertex, position)},
+          {"normal", offsetof(Vertex, normal)},
+          {"tangent", offsetof(Vertex, tangent)},
+          {"uv", offsetof(Vertex, uv)}}},
+        {"index_count", mesh.indices.size()},
+        {"layers",
+         {{"levels", jl}, {"repeat", material.tileable}, {"mipmapped", a.lod}}},
+        {"blocks",
+         {{"LvstView",
+           {{"binding", bind.view_block},
+            {"size", sizeof(LvstViewBlock)},
+            {"view_proj", offsetof(LvstViewBlock, view_proj)},
+            {"camera", offsetof(LvstViewBlock, camera)},
+            {"light_dir", offsetof(LvstViewBlock, light_dir)},
+            {"light_radiance", offsetof(LvstViewBlock, light_radiance)},
+            {"ambient", offsetof(LvstViewBlock, ambient)}}},
+          {"LvstObject", {{"binding", bind.object_block}, {"file", "object.bin"}}},
+          {"LvstMaterial", {{"binding", bind.material_block}, {"file", "material.bin"}}}}},
+        {"samplers", {{"lvst_layers", bind.layers_unit}}},
+        {"shaders", {{"vertex", "parallax.vert"}, {"fragment", "parallax.frag"}}},
+    };
+    write_text(a.output / "scene.json", scene.dump(2) + "\n");
+    std::printf("web export: %s on the %s mesh, %zu mip levels -> %s\n",
+                a.material.string().c_str(), a.mesh.c_str(), levels.size(),
+                a.output.string().c_str());
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(parse(argc, argv));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "lvst_sample_web_export: %s\n", e.what());
+        return 1;
+    }
+}

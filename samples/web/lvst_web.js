@@ -1,0 +1,304 @@
+// Draws an LVST material in WebGL2 with the library's GLSL ES 3.00 sources, from the folder that
+// lvst_sample_web_export writes (docs/integration.md, "The web"). What `lvst render` does, in the same order: the
+// parallax entry point on the mesh into an RGBA32F target cleared to the background, depth test
+// LESS, back faces culled; then each pixel encoded as 8-bit sRGB (linear_to_srgb8).
+//
+// The page computes only the LvstView block (camera and light), at the offsets scene.json gives;
+// the camera is lvst::gl::orbit_camera (runtime/gl/src/camera.cpp) and the light
+// direction_from_degrees, ported below.
+
+const DEG = Math.PI / 180;
+
+// --- 4x4 matrices, column-major as GLSL and glm store them.
+function mul(a, b) {
+  const r = new Float64Array(16);
+  for (let c = 0; c < 4; ++c)
+    for (let row = 0; row < 4; ++row) {
+      let s = 0;
+      for (let k = 0; k < 4; ++k) s += a[k * 4 + row] * b[c * 4 + k];
+      r[c * 4 + row] = s;
+    }
+  return r;
+}
+const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const normalize = (a) => { const l = Math.hypot(a[0], a[1], a[2]); return [a[0] / l, a[1] / l, a[2] / l]; };
+
+function lookAt(eye, target, up) {  // glm::lookAt (right-handed)
+  const f = normalize(sub(target, eye));
+  const s = normalize(cross(f, up));
+  const u = cross(s, f);
+  return Float64Array.from([s[0], u[0], -f[0], 0, s[1], u[1], -f[1], 0, s[2], u[2], -f[2], 0,
+    -dot(s, eye), -dot(u, eye), dot(f, eye), 1]);
+}
+function perspective(fovy, aspect, n, f) {  // glm::perspective (depth -1..1)
+  const t = Math.tan(fovy / 2);
+  const m = new Float64Array(16);
+  m[0] = 1 / (aspect * t); m[5] = 1 / t; m[10] = -(f + n) / (f - n); m[11] = -1;
+  m[14] = -(2 * f * n) / (f - n);
+  return m;
+}
+function ortho(l, r, b, t, n, f) {  // glm::ortho
+  const m = new Float64Array(16);
+  m[0] = 2 / (r - l); m[5] = 2 / (t - b); m[10] = -2 / (f - n);
+  m[12] = -(r + l) / (r - l); m[13] = -(t + b) / (t - b); m[14] = -(f + n) / (f - n); m[15] = 1;
+  return m;
+}
+export function directionFromDegrees(theta, phi) {
+  const t = theta * DEG, p = phi * DEG;
+  return [Math.sin(t) * Math.cos(p), Math.sin(t) * Math.sin(p), Math.cos(t)];
+}
+function defaultUp(dir) {
+  return Math.abs(normalize(dir)[2]) > 0.999 ? [0, -1, 0] : [0, 0, 1];
+}
+// lvst::gl::orbit_camera: bounds = [x, y, z, r]; distance <= 0: orthographic.
+export function orbitCamera(bounds, theta, phi, distance, aspect) {
+  const dir = directionFromDegrees(theta, phi);
+  const centre = [bounds[0], bounds[1], bounds[2]];
+  const r = bounds[3] > 0 ? bounds[3] : 1;
+  const fit = aspect >= 1 ? 1 : 1 / aspect;
+  if (distance <= 0) {
+    const hh = 1.05 * r * fit, range = 3 * r;
+    const d = normalize(dir);
+    const eye = [centre[0] + d[0] * range, centre[1] + d[1] * range, centre[2] + d[2] * range];
+    return { viewProj: mul(ortho(-hh * aspect, hh * aspect, -hh, hh, 0, 2 * range),
+                           lookAt(eye, centre, defaultUp(dir))), eye: [...d, 0] };
+  }
+  const d = Math.max(distance, 1.05) * r;
+  const halfFov = Math.asin(Math.min(1, 1.05 * r / d));
+  const fov = 2 * Math.atan(Math.tan(halfFov) * fit);
+  const eye = [centre[0] + dir[0] * d, centre[1] + dir[1] * d, centre[2] + dir[2] * d];
+  return { viewProj: mul(perspective(fov, aspect, Math.max(1e-3 * r, d - 1.5 * r), d + 1.5 * r),
+                         lookAt(eye, centre, defaultUp(dir))), eye: [...eye, 1] };
+}
+
+// --- Loading.
+async function fetchOk(url) {
+  const r = await fetch(url);
+  if (!r.ok) throw new Error(`${url}: HTTP ${r.status}`);
+  return r;
+}
+async function loadScene(dir) {
+  const base = dir.endsWith('/') ? dir : dir + '/';
+  const scene = await (await fetchOk(base + 'scene.json')).json();
+  const bin = async (name) => (await fetchOk(base + name)).arrayBuffer();
+  const text = async (name) => (await fetchOk(base + name)).text();
+  const [vs, fs, layers, vertices, indices, object, material] = await Promise.all([
+    text(scene.shaders.vertex), text(scene.shaders.fragment), bin('layers.bin'),
+    bin('vertices.bin'), bin('indices.bin'), bin(scene.blocks.LvstObject.file),
+    bin(scene.blocks.LvstMaterial.file)]);
+  return { scene, vs, fs, layers, vertices, indices, object, material };
+}
+
+function compile(gl, type, source, name) {
+  const s = gl.createShader(type);
+  gl.shaderSource(s, source);
+  gl.compileShader(s);
+  if (!gl.getShaderParameter(s, gl.COMPILE_STATUS))
+    throw new Error(`${name}: ${gl.getShaderInfoLog(s)}`);
+  return s;
+}
+function link(gl, vs, fs) {
+  const p = gl.createProgram();
+  gl.attachShader(p, vs);
+  gl.attachShader(p, fs);
+  gl.linkProgram(p);
+  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
+  return p;
+}
+
+// The final pass: the float target's pixels as 8-bit sRGB (lvst::linear_to_srgb, NaN -> 0).
+const ENCODE_VS = `#version 300 es
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}`;
+const ENCODE_FS = `#version 300 es
+precision highp float;
+uniform highp sampler2D colour;
+out vec4 out_color;
+float srgb(float c) {
+  if (!(c > 0.0)) return 0.0;
+  if (c >= 1.0) return 1.0;
+  return c <= 0.0031308 ? c * 12.92 : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
+void main() {
+  vec3 c = texelFetch(colour, ivec2(gl_FragCoord.xy), 0).rgb;
+  out_color = vec4(srgb(c.r), srgb(c.g), srgb(c.b), 1.0);
+}`;
+
+export class LvstView {
+  // state: { camera: [theta, phi, distance], light: [theta, phi], intensity, ambient, background }
+  constructor(canvas, data, state) {
+    this.canvas = canvas;
+    this.data = data;
+    this.state = state;
+    const gl = canvas.getContext('webgl2', {
+      antialias: false, preserveDrawingBuffer: true, alpha: false, depth: false,
+    });
+    if (!gl) throw new Error('no WebGL2');
+    this.gl = gl;
+    if (!gl.getExtension('EXT_color_buffer_float'))
+      throw new Error('no EXT_color_buffer_float (RGBA32F render target)');
+    // RGBA32F layers need OES_texture_float_linear to be filtered; RGBA16F filters everywhere.
+    this.layerFormat = gl.getExtension('OES_texture_float_linear') ? 'RGBA32F' : 'RGBA16F';
+    const { scene } = data;
+    this.program = link(gl, compile(gl, gl.VERTEX_SHADER, data.vs, 'parallax.vert'),
+                        compile(gl, gl.FRAGMENT_SHADER, data.fs, 'parallax.frag'));
+    this.encode = link(gl, compile(gl, gl.VERTEX_SHADER, ENCODE_VS, 'encode.vert'),
+                       compile(gl, gl.FRAGMENT_SHADER, ENCODE_FS, 'encode.frag'));
+    const p = this.program;
+    // ES 3.00 states no bindings in the source: set them as Renderer does with GLSL 3.30.
+    this.ubos = {};
+    for (const [name, b] of Object.entries(scene.blocks)) {
+      const index = gl.getUniformBlockIndex(p, name);
+      if (index === gl.INVALID_INDEX) continue;
+      gl.uniformBlockBinding(p, index, b.binding);
+      const needed = gl.getActiveUniformBlockParameter(p, index, gl.UNIFORM_BLOCK_DATA_SIZE);
+      const buf = gl.createBuffer();
+      gl.bindBuffer(gl.UNIFORM_BUFFER, buf);
+      const bytes = name === 'LvstView' ? b.size : (name === 'LvstObject' ? data.object : data.material).byteLength;
+      gl.bufferData(gl.UNIFORM_BUFFER, Math.max(needed, bytes), gl.DYNAMIC_DRAW);
+      if (name === 'LvstObject') gl.bufferSubData(gl.UNIFORM_BUFFER, 0, new Uint8Array(data.object));
+      if (name === 'LvstMaterial') gl.bufferSubData(gl.UNIFORM_BUFFER, 0, new Uint8Array(data.material));
+      this.ubos[name] = { buffer: buf, binding: b.binding };
+    }
+    gl.useProgram(p);
+    for (const [name, unit] of Object.entries(scene.samplers)) {
+      const loc = gl.getUniformLocation(p, name);
+      if (loc) gl.uniform1i(loc, unit);
+    }
+    this.layersUnit = scene.samplers.lvst_layers;
+    gl.useProgram(this.encode);
+    gl.uniform1i(gl.getUniformLocation(this.encode, 'colour'), 0);
+
+    // The mesh (attribute locations 0-3 of lvst_surface.vert).
+    this.vao = gl.createVertexArray();
+    gl.bindVertexArray(this.vao);
+    const vbo = gl.createBuffer();
+    gl.bindBuffer(gl.ARRAY_BUFFER, vbo);
+    gl.bufferData(gl.ARRAY_BUFFER, data.vertices, gl.STATIC_DRAW);
+    const v = scene.vertex;
+    [['position', 3], ['normal', 3], ['tangent', 4], ['uv', 2]].forEach(([n, size], loc) => {
+      gl.enableVertexAttribArray(loc);
+      gl.vertexAttribPointer(loc, size, gl.FLOAT, false, v.stride, v[n]);
+    });
+    const ibo = gl.createBuffer();
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, ibo);
+    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, data.indices, gl.STATIC_DRAW);
+    gl.bindVertexArray(null);
+    this.indexCount = scene.index_count;
+
+    // The layer slices and their mip levels.
+    this.layers = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.layers);
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+    const levels = scene.layers.levels;
+    levels.forEach((l, i) => {
+      gl.texImage3D(gl.TEXTURE_2D_ARRAY, i, gl[this.layerFormat], l.width, l.height, l.slices, 0,
+                    gl.RGBA, gl.FLOAT, new Float32Array(data.layers, l.offset, l.bytes / 4));
+    });
+    const wrap = scene.layers.repeat ? gl.REPEAT : gl.CLAMP_TO_EDGE;
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MAX_LEVEL, levels.length - 1);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MIN_FILTER,
+                     scene.layers.mipmapped ? gl.LINEAR_MIPMAP_LINEAR : gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_S, wrap);
+    gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_T, wrap);
+    this.resize(canvas.width, canvas.height);
+  }
+
+  resize(w, h) {
+    const gl = this.gl;
+    this.canvas.width = w;
+    this.canvas.height = h;
+    if (this.fbo) {
+      gl.deleteFramebuffer(this.fbo);
+      gl.deleteTexture(this.colour);
+      gl.deleteRenderbuffer(this.depth);
+    }
+    this.colour = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D, this.colour);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA32F, w, h);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+    this.depth = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, this.depth);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT24, w, h);
+    this.fbo = gl.createFramebuffer();
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.fbo);
+    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, this.colour, 0);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, this.depth);
+    if (gl.checkFramebufferStatus(gl.FRAMEBUFFER) !== gl.FRAMEBUFFER_COMPLETE)
+      throw new Error('the RGBA32F framebuffer is incomplete');
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  }
+
+  // The LvstView block as lvst render fills it (renderer.cpp, LightRig).
+  viewBlock() {
+    const s = this.state, b = this.data.scene.blocks.LvstView;
+    const cam = orbitCamera(this.data.scene.bounds, s.camera[0], s.camera[1], s.camera[2],
+                            this.canvas.width / this.canvas.height);
+    const f = new Float32Array(b.size / 4);
+    f.set(cam.viewProj, b.view_proj / 4);
+    f.set(cam.eye, b.camera / 4);
+    f.set([...normalize(directionFromDegrees(s.light[0], s.light[1])), 0], b.light_dir / 4);
+    f.set([s.intensity, s.intensity, s.intensity, 1], b.light_radiance / 4);
+    const a = s.ambient * s.intensity;
+    f.set([a, a, a, 0], b.ambient / 4);
+    return f;
+  }
+
+  draw() {
+    const gl = this.gl, w = this.canvas.width, h = this.canvas.height;
+    const view = this.ubos.LvstView;
+    gl.bindBuffer(gl.UNIFORM_BUFFER, view.buffer);
+    gl.bufferSubData(gl.UNIFORM_BUFFER, 0, this.viewBlock());
+    for (const u of Object.values(this.ubos)) gl.bindBufferBase(gl.UNIFORM_BUFFER, u.binding, u.buffer);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.fbo);
+    gl.viewport(0, 0, w, h);
+    const bg = this.state.background;
+    gl.clearColor(bg, bg, bg, 1);
+    gl.clearDepth(1);
+    gl.depthMask(true);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    gl.enable(gl.DEPTH_TEST);
+    gl.depthFunc(gl.LESS);
+    gl.enable(gl.CULL_FACE);
+    gl.cullFace(gl.BACK);
+    gl.frontFace(gl.CCW);
+    gl.disable(gl.BLEND);
+    gl.useProgram(this.program);
+    gl.activeTexture(gl.TEXTURE0 + this.layersUnit);
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.layers);
+    gl.bindVertexArray(this.vao);
+    gl.drawElements(gl.TRIANGLES, this.indexCount, gl.UNSIGNED_INT, 0);
+    gl.bindVertexArray(null);
+    // Encode into the canvas.
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.disable(gl.DEPTH_TEST);
+    gl.disable(gl.CULL_FACE);
+    gl.useProgram(this.encode);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_2D, this.colour);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    const err = gl.getError();
+    if (err !== gl.NO_ERROR) throw new Error(`WebGL error 0x${err.toString(16)}`);
+  }
+
+  // The canvas as 8-bit RGB, top row first (as the PNG `lvst render` writes).
+  readRgb() {
+    const gl = this.gl, w = this.canvas.width, h = this.canvas.height;
+    const rgba = new Uint8Array(w * h * 4);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, rgba);
+    const rgb = new Uint8Array(w * h * 3);
+    for (let y = 0; y < h; ++y)
+      for (let x = 0; x < w; ++x)
+        for (let c = 0; c < 3; ++c) rgb[(y * w + x) * 3 + c] = rgba[((h - 1 - y) * w + x) * 4 + c];
+    return rgb;
+  }
+}
+
+export { loadScene };
