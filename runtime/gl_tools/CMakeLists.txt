@@ -19,10 +19,19 @@ add_library(lvst_glad OBJECT ${LVST_GLAD_DIR}/src/gl.c)
 target_include_directories(lvst_glad PUBLIC ${LVST_GLAD_DIR}/include)
 set_target_properties(lvst_glad PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The OBJ reader alone: no GL calls, no context, so that its fuzz target (tests/fuzz) links
+# it without OSMesa or GLFW.
+add_library(lvst_obj src/obj_mesh.cpp)
+add_library(lvst::obj ALIAS lvst_obj)
+target_include_directories(lvst_obj PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(lvst_obj
+  PUBLIC lvst::runtime_gl lvst::runtime
+  PRIVATE tinyobjloader::tinyobjloader)
+lvst_target_defaults(lvst_obj)
+
 add_library(lvst_gl_tools
   src/gl_call_counter.cpp
   src/gl_loader.cpp
-  src/obj_mesh.cpp
   src/offscreen_context.cpp
   src/viewer.cpp
   $<TARGET_OBJECTS:lvst_glad>)
@@ -30,6 +39,6 @@ add_library(lvst::gl_tools ALIAS lvst_gl_tools)
 target_include_directories(lvst_gl_tools
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${LVST_GLAD_DIR}/include)
 target_link_libraries(lvst_gl_tools
-  PUBLIC lvst::gl_renderer lvst::runtime_gl lvst::runtime
-  PRIVATE PkgConfig::OSMESA glfw tinyobjloader::tinyobjloader Threads::Threads ${CMAKE_DL_LIBS})
+  PUBLIC lvst::obj lvst::gl_renderer lvst::runtime_gl lvst::runtime
+  PRIVATE PkgConfig::OSMESA glfw Threads::Threads ${CMAKE_DL_LIBS})
 lvst_target_defaults(lvst_gl_tools)

@@ -61,3 +61,7 @@ lvst_add_fuzz_target(material_folder
 lvst_add_fuzz_target(btf_manifest LIBS lvst::btf lvst::io lvst::runtime OpenImageIO::OpenImageIO)
 # OpenImageIO for Imath's half in the writer of the seeds.
 lvst_add_fuzz_target(ubo2014 LIBS lvst::btf lvst::runtime OpenImageIO::OpenImageIO)
+# The OBJ reader of `render --mesh` and `view --mesh` (runtime/gl_tools), built with the GL part.
+if(TARGET lvst::obj)
+  lvst_add_fuzz_target(obj LIBS lvst::obj lvst::runtime_gl lvst::runtime)
+endif()

@@ -96,6 +96,58 @@ TEST_CASE("an OBJ file loads with its uvs and gets tangents, bad files are Input
     CHECK_THROWS_AS(make_named_mesh("cube"), InputError);
 }
 
+TEST_CASE("an OBJ face index outside its list is refused naming the file and the line",
+          "[gl][geometry]") {
+    const std::filesystem::path dir = std::filesystem::path(LVST_TEST_TMP) / "obj";
+    std::filesystem::create_directories(dir);
+    const std::string triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+    struct Case {
+        const char* name;
+        std::string text;
+        const char* line;  // the line the message must name
+    };
+    const Case cases[] = {
+        // A crash before: the position read through an index far past the end.
+        {"far", triangle + "f 1/1 2/2 99999999/3\n", "line 7"},
+        // Read one texture coordinate past the end and rendered.
+        {"one_past_vt", triangle + "f 1/1 2/2 3/4\n", "line 7"},
+        {"one_past_v", triangle + "f 1/1 2/2 4/3\n", "line 7"},
+        {"one_past_vn", triangle + "vn 0 0 1\nf 1/1/1 2/2/1 3/3/2\n", "line 8"},
+        // Five corners go through tinyobjloader's ear clipping, which reads positions itself.
+        {"pentagon", triangle + "v 1 1 0\nv 2 1 0\nf 1/1 2/1 3/1 4/1 9/1\n", "line 9"},
+        {"relative", triangle + "f -1/1 -2/1 -4/1\n", "line 7"},
+        {"zero", triangle + "f 0/1 2/2 3/3\n", "line 7"},
+        {"beyond_int", triangle + "f 1/1 2/2 3000000000/3\n", "line 7"},
+        {"second_face", triangle + "f 1/1 2/2 3/3\n\nf 1/1 2/2 5/3\n", "line 9"},
+    };
+    for (const Case& c : cases) {
+        const auto file = dir / (std::string("bad_index_") + c.name + ".obj");
+        {
+            std::ofstream f(file);
+            f << c.text;
+        }
+        INFO(c.name);
+        try {
+            load_obj(file);
+            FAIL("accepted");
+        } catch (const InputError& e) {
+            const std::string what = e.what();
+            INFO(what);
+            CHECK(what.find(file.string()) != std::string::npos);
+            CHECK(what.find(std::string(c.line) + ":") != std::string::npos);
+            CHECK(what.find('\n') == std::string::npos);
+        }
+    }
+    // Every form of a valid index still loads: relative, "v//vn", CRLF line ends.
+    const auto good = dir / "good_indices.obj";
+    {
+        std::ofstream f(good, std::ios::binary);
+        f << "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nvt 0 0\r\nvt 1 0\r\nvt 0 1\r\nvn 0 0 1\r\n"
+             "f -3/-3/-1 -2/-2/-1 -1/-1/-1\r\nf 1/1/1 2/2/1 3/3/1\r\n";
+    }
+    CHECK(load_obj(good).indices.size() == 6);
+}
+
 TEST_CASE("fins: one quad per distinct edge, slices chosen by the edge's texture axis",
           "[gl][geometry]") {
     const MeshData plane = make_plane({1.f, 1.f}, 2);  // 3x3 vertices, 8 triangles, 16 edges
