@@ -39,10 +39,14 @@ lvst_add_test_suite(fit
           test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
           test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp
           test_height_estimate_window.cpp test_interrupt_cli.cpp test_ubo2014.cpp
-          test_capture_targets.cpp
+          test_capture_targets.cpp test_output_policy_cli.cpp
           test_texel_fill.cpp
   LIBS lvst::fit lvst::groundtruth lvst::btf lvst::runtime lvst::io nlohmann_json::nlohmann_json
        OpenImageIO::OpenImageIO Eigen3::Eigen)
+# The output rule's cases for render and view run where the lvst executable has them.
+if(TARGET lvst::gl_tools)
+  target_compile_definitions(lvst_tests_fit PRIVATE LVST_TEST_HAVE_GL)
+endif()
 lvst_add_test_suite(synth
   SOURCES test_cli_synth.cpp test_synthesize.cpp
   LIBS lvst::synth lvst::runtime lvst::io lvst::fit lvst::groundtruth lvst::btf)

@@ -3,6 +3,7 @@
 add_library(lvst_io
   src/image_file.cpp
   src/material_folder.cpp
+  src/output_policy.cpp
   src/packed_file.cpp
   src/parallel.cpp
   src/progress.cpp

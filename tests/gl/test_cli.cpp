@@ -111,6 +111,24 @@ TEST_CASE("lvst render draws an OBJ mesh", "[gl][cli]") {
     CHECK(int(px[centre]) + px[centre + 1] + px[centre + 2] > 30);
 }
 
+TEST_CASE("lvst render refuses an OBJ face index past its list with one line naming it",
+          "[gl][cli]") {
+    const fs::path obj = test_dir() / "bad_index.obj";
+    {
+        std::ofstream f(obj);
+        f << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 99999999/3\n";
+    }
+    const fs::path out = test_dir() / "bad_index.png";
+    fs::remove(out);
+    const Run r = run("render \"" + material_file().string() + "\" -o \"" + out.string() +
+                      "\" --mesh \"" + obj.string() + "\" --size 24x24");
+    INFO(r.err);
+    CHECK(r.status != 0);
+    CHECK(count_lines(r.err) == 1);
+    CHECK(r.err.find(obj.string() + ": line 7:") != std::string::npos);
+    CHECK(!fs::exists(out));
+}
+
 TEST_CASE("lvst render draws a material whose layers hold texels beyond its window",
           "[gl][cli][extents]") {
     // A capture window with layers grown by 4, 2 and 0 texels, written (EXR data windows beyond
@@ -176,14 +194,41 @@ TEST_CASE("lvst render rejects bad input with one line and keeps existing output
     CHECK(gl::test::read_text_file(out) == "existing");
     // More MSAA samples than the implementation has (llvmpipe: 4; CLI range 0-16): the option
     // and the limit are named, not an incomplete framebuffer.
-    const Run msaa = run("render \"" + m.string() + "\" -o \"" + out.string() + "\" --samples 16");
+    // (A new output: keep.png, not written by lvst, is refused before the render.)
+    const fs::path fresh = test_dir() / "msaa.png";
+    fs::remove(fresh);
+    const Run msaa =
+        run("render \"" + m.string() + "\" -o \"" + fresh.string() + "\" --samples 16");
     INFO(msaa.err);
     if (msaa.status != 0) {
         CHECK(count_lines(msaa.err) == 1);
         CHECK(msaa.err.find("--samples 16") != std::string::npos);
         CHECK(msaa.err.find("at most") != std::string::npos);
-        CHECK(gl::test::read_text_file(out) == "existing");
+        CHECK_FALSE(fs::exists(fresh));
     }
+}
+
+TEST_CASE("lvst render refuses NaN, infinite and absurd light and background values naming "
+          "the option, and keeps existing output",
+          "[gl][cli]") {
+    const fs::path m = material_file();
+    const fs::path out = test_dir() / "keep_values.png";
+    REQUIRE(run("-q render \"" + m.string() + "\" -o \"" + out.string() + "\" --size 8x8").status ==
+            0);
+    const std::string before = gl::test::read_text_file(out);
+    const std::string render = "render \"" + m.string() + "\" -o \"" + out.string() + "\" ";
+    for (const std::string option :
+         {"--intensity nan", "--intensity inf", "--intensity -1", "--ambient nan",
+          "--background 1e300", "--background nan", "--height-scale nan",
+          "--collapse-pixels nan"}) {
+        const Run r = run(render + option);
+        INFO(option << " -> " << r.err);
+        CHECK(r.status != 0);
+        CHECK(count_lines(r.err) == 1);
+        CHECK(r.err.find(option.substr(0, option.find(' '))) != std::string::npos);
+        CHECK(r.err.size() < 200);  // no 300-digit bound
+    }
+    CHECK(gl::test::read_text_file(out) == before);
 }
 
 TEST_CASE("lvst view without a display fails with one clear line", "[gl][cli]") {

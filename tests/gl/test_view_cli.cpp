@@ -227,8 +227,9 @@ TEST_CASE("lvst view rejects bad input with one line naming the problem, before 
         {"view " + quoted(existing) + " --keys 2,3 --frames 2", "--frames 2: too few"},
         {"view " + quoted(existing) + " --screenshot " + quoted(view_dir() / "shot.bmp"),
          "shot.bmp: the screenshot must be"},
-        {"view " + quoted(existing) + " --screenshot " + quoted(view_dir() / "no" / "s.png"),
-         "the screenshot's folder does not exist"},
+        {"view " + quoted(existing) + " --screenshot " +
+             quoted(view_dir().parent_path() / "no_view_shots" / "s.png"),
+         "no_view_shots/s.png: its folder "},
         {"view " + quoted(existing) + " --mesh cube", "cube: unknown mesh"},
         {"view " + quoted(existing) + " --camera 60,-90,0.5", "must be a number > 1"},
     };

@@ -215,6 +215,6 @@ TEST_CASE("lvst export writes each format, prints what it costs and refuses bad 
                                   quoted(dir / "m.lvst") + " --format png8",
                               dir / "self.log");
     CHECK(self.status != 0);
-    CHECK(self.output.find("would overwrite the input") != std::string::npos);
+    CHECK(self.output.find("not overwriting an input") != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "x.lvst"));
 }

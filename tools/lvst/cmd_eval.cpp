@@ -6,9 +6,12 @@
 // With the --holdout/--seed of a `lvst fit` run it reproduces the same split and, by default,
 // evaluates the held-out pairs only. --baselines adds kNN interpolation of the training BTF,
 // PCA at equal storage and a one-layer fit on the same images (lvst/fit/baselines.hpp).
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -22,6 +25,7 @@
 #include <lvst/fit/baselines.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
@@ -65,16 +69,25 @@ nlohmann::json by_theta_json(const lvst::fit::EvaluationReport& r) {
     return bins;
 }
 
+// Into a hidden sibling, flushed and closed, then renamed: a failed write (a full disk) leaves
+// an existing report as it was and names the reason.
 void write_json_atomically(const fs::path& file, const nlohmann::json& j) {
-    fs::path tmp = file;
-    tmp += ".tmp";
-    {
-        std::ofstream out(tmp);
-        if (!out) throw lvst::InputError(file, "cannot write");
-        out << j.dump(2) << "\n";
-        if (!out) throw lvst::InputError(file, "cannot write");
+    lvst::io::remove_stale_temporaries(file);
+    const fs::path tmp = lvst::io::sibling_temp(file, "tmp");
+    const std::string text = j.dump(2) + "\n";
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw lvst::InputError(file, std::string("cannot write: ") + std::strerror(errno));
+    const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size() &&
+                         std::fflush(f) == 0;
+    const int write_errno = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (!written || !closed) {
+        const std::string why = std::strerror(written ? errno : write_errno);
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw lvst::InputError(file, "cannot write: " + why);
     }
-    fs::rename(tmp, file);
+    lvst::io::replace_with(tmp, file);
 }
 
 bool same_folder(const fs::path& a, const fs::path& b) {
@@ -117,6 +130,10 @@ void run(const EvalArgs& a) {
         throw InputError(
             "--baselines: needs --train TRAIN_DIR (the data set the material was fitted on) or "
             "the --holdout F --seed S of the fit");
+    if (!a.json.empty())
+        io::check_output(a.json, io::OutputKind::Report,
+                         {{a.material, "material"}, tool::dataset_input(a.dataset),
+                          tool::dataset_input(a.train, "--train data set")});
     const Material m = read_material(a.material);
     auto progress = tool::make_progress();
     btf::OpenOptions open_options;
@@ -246,6 +263,7 @@ void run(const EvalArgs& a) {
 
     if (!a.json.empty()) {
         nlohmann::json j;
+        j["written_by"] = "lvst eval";  // the mark that lets a later run replace the file
         j["material"] = a.material;
         j["dataset"] = a.dataset;
         j["subset"] = on;
@@ -290,8 +308,11 @@ LVST_COMMAND(30, [](CLI::App& app) {
     sub->add_option("material", args->material, "material folder (M.lvst)")->required();
     sub->add_option("dataset", args->dataset, "BTF data set folder")->required();
     sub->add_option("--json", args->json, "also write the figures to this JSON file");
-    sub->add_option("--holdout", args->holdout, "the --holdout fraction of the fit to reproduce");
-    sub->add_option("--seed", args->seed, "the --seed of the fit")->capture_default_str();
+    sub->add_option("--holdout", args->holdout, "the --holdout fraction of the fit to reproduce")
+        ->check(lvst::tool::real_in(0.0, 0.99, ""));  // the range fit takes
+    sub->add_option("--seed", args->seed, "the --seed of the fit")
+        ->capture_default_str()
+        ->check(lvst::tool::integer_in(0, std::numeric_limits<long long>::max(), ""));
     sub->add_option("--on", args->on, "holdout | train | all (default: holdout with --holdout)");
     sub->add_option("--theta-cap", args->theta_cap, "parallax cap in degrees (docs/model.md)")
         ->capture_default_str()

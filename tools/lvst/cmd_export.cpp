@@ -98,11 +98,7 @@ void run_export(const ExportArgs& a) {
     if (!encoding)
         throw InputError("--format '" + a.format + "': expected png8, png16 or exr-half");
     const fs::path in(a.input), out(a.output);
-    if (fs::exists(out) && fs::weakly_canonical(in) == fs::weakly_canonical(out))
-        throw InputError(out, "would overwrite the input");
-    if (fs::exists(out) && !fs::is_directory(out))
-        throw InputError(out, "exists and is not a folder");
-    tool::check_material_output(out);
+    io::check_output(out, io::OutputKind::MaterialFolder, {{in, "material"}});
     const int threads = tool::global_options().threads;
     const bool packed = is_packed_material_file(in);
     const Material m = packed ? read_packed_material(in) : read_material(in);

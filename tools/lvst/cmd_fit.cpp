@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -292,9 +293,8 @@ void run(const FitArgs& a) {
     }
     const fs::path out(a.output);
     if (out.empty()) throw InputError("fit: -o M.lvst is required");
-    if (fs::exists(out) && !fs::is_directory(out))
-        throw InputError(out, "exists and is not a folder");
-    tool::check_material_output(out);  // before loading: a refused output must not cost a fit
+    // Before loading: a refused output must not cost a fit.
+    io::check_output(out, io::OutputKind::MaterialFolder, {tool::dataset_input(a.dataset)});
 
     auto progress = tool::make_progress();
     btf::OpenOptions open_options;
@@ -534,19 +534,25 @@ LVST_COMMAND(20, [](CLI::App& app) {
         ->capture_default_str();
     sub->add_option("--target-psnr", args->target_psnr,
                     "with --layers/--brdf auto: the smallest model reaching this PSNR (dB, 8-bit "
-                    "sRGB) on the held-out part of the training data");
+                    "sRGB) on the held-out part of the training data")
+        ->check(lvst::tool::real_in(1.0, 100.0, "dB"));
     sub->add_option("--max-bytes", args->max_bytes,
                     "with --layers/--brdf auto: the best model storing at most this many bytes "
-                    "of half-float planes");
+                    "of half-float planes")
+        ->check(lvst::tool::integer_in(1, 1'000'000'000'000'000, "bytes"));
     sub->add_option("--threads", args->threads, "worker threads (0: all hardware threads)")
         ->check(lvst::tool::integer_in(0, 4096, "(0: all hardware threads)"));
     sub->add_option("--holdout", args->holdout,
-                    "fraction of the (light, view) pairs kept out of the fit, for evaluation");
+                    "fraction of the (light, view) pairs kept out of the fit, for evaluation")
+        ->check(lvst::tool::real_in(0.0, 0.99, ""));
     sub->add_option("--seed", args->seed, "seed of the holdout and the sample order")
-        ->capture_default_str();
-    sub->add_option("--sweeps", args->sweeps, "sweeps over the layers (default: the fitter's)");
+        ->capture_default_str()
+        ->check(lvst::tool::integer_in(0, std::numeric_limits<long long>::max(), ""));
+    sub->add_option("--sweeps", args->sweeps, "sweeps over the layers (default: the fitter's)")
+        ->check(lvst::tool::integer_in(1, 1000, ""));
     sub->add_option("--max-samples", args->max_samples,
-                    "samples per layer solve (default: the fitter's)");
+                    "samples per layer solve (default: the fitter's)")
+        ->check(lvst::tool::integer_in(1, 1'000'000'000, "samples"));
     sub->add_option("--refine", args->refine,
                     "joint refinement after the layer sweeps: every parameter of every layer and "
                     "the fitted constants of the reading, against whole training images; the "

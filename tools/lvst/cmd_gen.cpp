@@ -50,6 +50,8 @@ void run_gen(const GenArgs& a) {
     if (from_model == !a.preset.empty())
         throw InputError("gen: give either a PRESET or --from M.lvst (see lvst gen --list)");
     if (a.output.empty()) throw InputError("gen: -o DIR is required");
+    // Before any work; a folder is replaced only when gen or render-btf made it.
+    io::check_output(a.output, io::OutputKind::DataSet, {{a.from, "--from material"}});
 
     groundtruth::GenerateOptions g;
     g.threads = global_options().threads;

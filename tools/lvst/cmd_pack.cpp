@@ -6,6 +6,7 @@
 #include <string>
 
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/output_policy.hpp>
 #include <lvst/io/packed_file.hpp>
 #include <lvst/runtime/error.hpp>
 
@@ -23,10 +24,7 @@ struct PackArgs {
 
 void run_pack(const PackArgs& a) {
     const fs::path in(a.input), out(a.output);
-    if (fs::exists(out) && fs::is_directory(out))
-        throw lvst::InputError(out, "is a folder; give the packed file's name");
-    if (fs::weakly_canonical(in) == fs::weakly_canonical(out))
-        throw lvst::InputError(out, "would overwrite the input");
+    lvst::io::check_output(out, lvst::io::OutputKind::PackedMaterial, {{in, "material"}});
     const lvst::Material m = lvst::read_material(in);
     const lvst::PackScalar scalar = a.float32 ? lvst::PackScalar::Float32 : lvst::PackScalar::Half;
     lvst::write_packed_material(m, out, scalar);

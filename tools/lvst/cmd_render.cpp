@@ -15,6 +15,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <lvst/gl_tools/gl_loader.hpp>
 #include <lvst/gl_tools/obj_mesh.hpp>
@@ -114,9 +115,9 @@ void run_render(const RenderArgs& a) {
     if (ext != ".png" && ext != ".exr") {
         throw InputError(out, "output must be a .png (sRGB 8-bit) or .exr (linear) image");
     }
-    if (!out.parent_path().empty() && !fs::is_directory(out.parent_path())) {
-        throw InputError(out, "the output folder does not exist");
-    }
+    std::vector<io::OutputInput> inputs{{a.material, "material"}};
+    if (fs::path(a.mesh).extension() != "") inputs.push_back({a.mesh, "mesh"});
+    io::check_output(out, io::OutputKind::Image, inputs);
 
     const Material material = read_material(a.material);
     if (material.layer_count() > kMaxShaderLayers) {
@@ -196,21 +197,26 @@ LVST_COMMAND(70, [](CLI::App& app) {
                     "level of detail: the stack is drawn as one collapsed layer where its layers' "
                     "offsets are below this many pixels (0: never)")
         ->capture_default_str()
-        ->check(CLI::Range(0.f, 64.f));
+        ->check(lvst::tool::real_in(0.0, 64.0, "pixels"));
     sub->add_option("--tiles", args->tiles,
                     "texture repeats U,V over the mesh (default: per mesh)");
     sub->add_option("--surface-height", args->surface_height,
                     "height (texels) of the stack that lies on the mesh (default: the material's "
                     "surface_height, else its bottom layer)");
     sub->add_option("--height-scale", args->height_scale, "scales the height of shells and fins")
-        ->capture_default_str();
-    sub->add_option("--intensity", args->intensity, "light radiance Li")->capture_default_str();
+        ->capture_default_str()
+        ->check(lvst::tool::real_in(0.0, 1000.0, ""));
+    // Radiance times the brightest texel stays well inside half precision (an EXR output).
+    sub->add_option("--intensity", args->intensity, "light radiance Li")
+        ->capture_default_str()
+        ->check(lvst::tool::real_in(0.0, 1000.0, ""));
     sub->add_option("--ambient", args->ambient,
                     "ambient light from above, as a fraction of the key light (0: key light only)")
         ->capture_default_str()
-        ->check(CLI::Range(0.f, 10.f));
+        ->check(lvst::tool::real_in(0.0, 10.0, ""));
     sub->add_option("--background", args->background, "background grey (linear)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(lvst::tool::real_in(0.0, 1000.0, ""));
     sub->add_option("--samples", args->samples, "MSAA samples (0: none)")
         ->check(CLI::Range(0, 16))
         ->capture_default_str();

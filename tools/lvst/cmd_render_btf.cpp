@@ -137,6 +137,9 @@ void run(const RenderBtfOptions& o) {
                                "with \"rendered_from\"); not overwriting it");
     if (!out.has_parent_path() || out.parent_path() == out)
         throw lvst::InputError(o.output, "cannot be a root folder");
+    // The rest of the output rule: the parent exists and takes a new folder.
+    lvst::io::check_output(o.output, lvst::io::OutputKind::DataSet,
+                           {{like_folder, "--like data set"}, {o.material, "material"}});
 
     const lvst::Material m = lvst::read_material(o.material);
     auto progress = lvst::tool::make_progress();
@@ -154,8 +157,6 @@ void run(const RenderBtfOptions& o) {
     // Everything is rendered into a hidden sibling and renamed into place at the end, so an
     // interrupted run leaves the old output (or none) whole, never a mix of both.
     std::error_code ec;
-    fs::create_directories(out.parent_path(), ec);
-    if (ec) throw lvst::InputError(out.parent_path(), "cannot create folder (" + ec.message() + ")");
     lvst::io::remove_stale_temporaries(out);
     const fs::path temp = lvst::io::sibling_temp(out, "render-tmp");
     try {

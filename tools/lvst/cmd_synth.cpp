@@ -37,11 +37,7 @@ struct SynthArgs {
 void run(const SynthArgs& a) {
     const glm::ivec2 size = lvst::tool::parse_size(a.size, "--size");
     const fs::path in(a.input), out(a.output);
-    if (lvst::tool::is_within(out, in) || lvst::tool::is_within(in, out))
-        throw lvst::InputError(out, lvst::tool::resolved(in) == lvst::tool::resolved(out)
-                                        ? "output would replace the exemplar; choose another name"
-                                        : "output and exemplar lie one inside the other; choose "
-                                          "another name");
+    lvst::io::check_output(out, lvst::io::OutputKind::MaterialFolder, {{in, "exemplar"}});
     const fs::path default_map = out / "synth_map.exr";
     // A map inside either material folder could replace one of its layers or its
     // material.json; the default name in the output folder is the one such place it belongs.
@@ -54,6 +50,9 @@ void run(const SynthArgs& a) {
             throw lvst::InputError(a.map, "--map lies inside the output material " + out.string() +
                                               "; leave --map out for " + default_map.string() +
                                               ", or choose a path outside it");
+        if (!lvst::tool::is_within(a.map, out))
+            lvst::io::check_output(a.map, lvst::io::OutputKind::CoordinateMap,
+                                   {{in, "exemplar"}, {out, "output material"}});
     }
     const lvst::Material exemplar = lvst::read_material(in);
     // The output lives in memory while it is made and written (its planes, the map, the write's

@@ -139,9 +139,9 @@ void run_view(const ViewArgs& a) {
         if (!is_picture_extension(shot)) {
             throw InputError(shot, "the screenshot must be a .png, .jpg or .exr image");
         }
-        if (!shot.parent_path().empty() && !fs::is_directory(shot.parent_path())) {
-            throw InputError(shot, "the screenshot's folder does not exist");
-        }
+        std::vector<io::OutputInput> inputs{{a.material, "material"}};
+        if (fs::path(a.mesh).extension() != "") inputs.push_back({a.mesh, "mesh"});
+        io::check_output(shot, io::OutputKind::Image, inputs);
     }
     // Cheap checks of the material before the display: a missing file is named as such, with
     // or without a display.
@@ -212,7 +212,9 @@ LVST_COMMAND(80, [](CLI::App& app) {
                     "multiplies each mesh's own tiling (lvst render's defaults)")
         ->capture_default_str()
         ->check(lvst::tool::real_in(1.0 / 16.0, 64.0, ""));
-    sub->add_option("--intensity", args->intensity, "light radiance Li")->capture_default_str();
+    sub->add_option("--intensity", args->intensity, "light radiance Li")
+        ->capture_default_str()
+        ->check(lvst::tool::real_in(0.0, 1000.0, ""));
     sub->add_option("--ambient", args->ambient,
                     "ambient light from above, as a fraction of the key light")
         ->capture_default_str()

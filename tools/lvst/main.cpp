@@ -37,6 +37,11 @@ int main(int argc, char** argv) {
     app.add_option("--threads", g.threads, "worker threads (0: all hardware threads)")
         ->check(integer_in(0, 4096, "(0: all hardware threads)"));
     app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+    // A refused option value is one line, like every other error: "lvst: error: --sweeps: '-1'
+    // is outside 1..1000" (CLI11's default adds a second line pointing to --help).
+    app.failure_message([](const CLI::App*, const CLI::Error& e) {
+        return std::string("lvst: error: ") + e.what() + "\n";
+    });
 
     auto& registry = command_registry();
     std::sort(registry.begin(), registry.end(),

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <sstream>
 
-#include <unistd.h>
-
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
@@ -149,41 +147,18 @@ CLI::Validator integer_in(long long lo, long long hi, const std::string& unit) {
         range);
 }
 
-std::filesystem::path resolved(const std::filesystem::path& p) {
-    std::error_code ec;
-    std::filesystem::path r = std::filesystem::weakly_canonical(std::filesystem::absolute(p), ec);
-    if (ec) r = std::filesystem::absolute(p).lexically_normal();
-    // "out/" and "out" are one folder.
-    if (!r.has_filename() && r.has_relative_path()) r = r.parent_path();
-    return r;
-}
-
-void check_material_output(const std::filesystem::path& folder) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (fs::exists(folder, ec)) {
-        if (!fs::is_directory(folder, ec)) throw InputError(folder, "exists and is not a folder");
-        if (!fs::exists(folder / "material.json", ec))
-            throw InputError(folder, "exists and is not an .lvst material folder; not overwriting it");
-    }
-    // The material is written into a sibling and renamed: the parent must be creatable and
-    // writable. Walk up to the first part that exists.
-    fs::path up = fs::absolute(folder, ec).lexically_normal();
-    if (!up.has_filename()) up = up.parent_path();
-    up = up.parent_path();
-    while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
-    if (!fs::is_directory(up, ec))
-        throw InputError(folder, "cannot be created: " + up.string() + " is not a folder");
-    if (::access(up.c_str(), W_OK | X_OK) != 0)
-        throw InputError(folder, "cannot be created: " + up.string() + " is not writable");
-}
+std::filesystem::path resolved(const std::filesystem::path& p) { return io::resolved_path(p); }
 
 bool is_within(const std::filesystem::path& inner, const std::filesystem::path& outer) {
-    const std::filesystem::path i = resolved(inner), o = resolved(outer);
-    auto a = i.begin(), b = o.begin();
-    for (; b != o.end(); ++a, ++b)
-        if (a == i.end() || *a != *b) return false;
-    return true;
+    return io::path_is_within(inner, outer);
+}
+
+io::OutputInput dataset_input(const std::string& path, const std::string& what) {
+    const std::filesystem::path p(path);
+    std::error_code ec;
+    if (p.filename() == "btf.json" && std::filesystem::is_regular_file(p, ec))
+        return {p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path(), what};
+    return {p, what};
 }
 
 }  // namespace lvst::tool

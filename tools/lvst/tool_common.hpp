@@ -8,6 +8,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <lvst/io/output_policy.hpp>
 #include <lvst/io/progress.hpp>
 
 namespace lvst::tool {
@@ -38,9 +39,8 @@ std::filesystem::path resolved(const std::filesystem::path& p);
 // Whether `inner` is `outer` or lies inside it (both resolved first).
 bool is_within(const std::filesystem::path& inner, const std::filesystem::path& outer);
 
-// What write_material would refuse, checked up front so that a long job fails in its first
-// second: `folder` is an existing folder that is not a material, or cannot be created because
-// the nearest existing folder above it is a file or not writable. Throws InputError naming it.
-void check_material_output(const std::filesystem::path& folder);
+// A data set argument as an input of the output rule (lvst/io/output_policy.hpp): its folder
+// when it names the folder's btf.json, else the path itself (a folder, a UBO2014 .btf file).
+io::OutputInput dataset_input(const std::string& path, const std::string& what = "data set");
 
 }  // namespace lvst::tool

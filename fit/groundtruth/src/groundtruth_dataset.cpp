@@ -216,6 +216,31 @@ void commit_output(const fs::path& tmp, const fs::path& out) {
     io::replace_folder_with(tmp, out.filename().empty() ? out.parent_path() : out);
 }
 
+// Adds `"key": value` to the manifest write_manifest() just wrote, as its own line before
+// "samples" (the manifest keeps one sample per line). The manifest is in the temporary folder,
+// which is renamed into place only afterwards, so writing it in place is safe.
+void add_manifest_field(const fs::path& root, const std::string& key,
+                        const nlohmann::ordered_json& value) {
+    const fs::path file = root / "btf.json";
+    std::string text;
+    {
+        std::ifstream in(file, std::ios::binary);
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        text = ss.str();
+        if (!in) throw InputError(file, "cannot read back the manifest to add \"" + key + "\"");
+    }
+    const std::string anchor = "\n  \"samples\": [";
+    const std::size_t at = text.find(anchor);
+    if (at == std::string::npos)
+        throw InputError(file, "manifest has no \"samples\" line to add \"" + key + "\" before");
+    text.insert(at + 1, "  " + nlohmann::ordered_json(key).dump() + ": " + value.dump() + ",\n");
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw InputError(file, "cannot write manifest");
+}
+
 // `after_manifest(set)` may add to the manifest before the set is moved into place.
 template <class Body, class AfterManifest = void (*)(const btf::BtfDataset&)>
 btf::BtfDataset write_dataset(btf::BtfDataset set, const fs::path& out, Body&& body,
@@ -225,6 +250,9 @@ btf::BtfDataset write_dataset(btf::BtfDataset set, const fs::path& out, Body&& b
         set.root = tmp;
         body(set);
         btf::write_manifest(set);
+        // The mark that lets a later gen (or the output rule, lvst/io/output_policy.hpp)
+        // replace this folder, and nothing it did not make.
+        add_manifest_field(set.root, "written_by", "lvst gen");
         after_manifest(set);
     } catch (...) {
         std::error_code ec;
@@ -264,27 +292,8 @@ nlohmann::ordered_json truth_json(const GroundTruthScene& scene, const VisibleHe
     return t;
 }
 
-// Adds the truth to the manifest write_manifest() just wrote, as its own line before "samples"
-// (the manifest keeps one sample per line). The manifest is in the temporary folder, which is
-// renamed into place only afterwards, so writing it in place is safe.
 void add_truth_to_manifest(const fs::path& root, const nlohmann::ordered_json& truth) {
-    const fs::path file = root / "btf.json";
-    std::string text;
-    {
-        std::ifstream in(file, std::ios::binary);
-        std::ostringstream ss;
-        ss << in.rdbuf();
-        text = ss.str();
-        if (!in) throw InputError(file, "cannot read back the manifest to add the truth");
-    }
-    const std::string anchor = "\n  \"samples\": [";
-    const std::size_t at = text.find(anchor);
-    if (at == std::string::npos) throw InputError(file, "manifest has no \"samples\" line to add the truth before");
-    text.insert(at + 1, "  \"truth\": " + truth.dump() + ",\n");
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw InputError(file, "cannot write manifest");
+    add_manifest_field(root, "truth", truth);
 }
 
 }  // namespace
