@@ -20,6 +20,8 @@ function(run what)
 endfunction()
 
 # The smallest data sets that still fit: 16 x 16 windows, 9 views x 9 lights (81 images).
+# lvst creates no folders: the parent of an output must exist (docs/testing.md, "Outputs").
+file(MAKE_DIRECTORY ${datasets})
 foreach(preset carpet pebbles)
   run("gen ${preset}" ${LVST_EXE} -q gen ${preset} --size 16 --views 9 --lights 9
       -o ${datasets}/${preset})
