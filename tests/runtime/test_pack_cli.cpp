@@ -2,12 +2,21 @@
 // material, and a damaged one is one clear error line naming the file.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
 #include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <lvst/io/material_folder.hpp>
 #include <lvst/io/packed_file.hpp>
+#include <lvst/runtime/error.hpp>
 
 #include "fit/cli_support.hpp"
 
@@ -107,4 +116,81 @@ TEST_CASE("lvst info states the compression against the raw BTF the material was
     INFO(info.output);
     CHECK(info.output.find("8.9x fewer values than the raw BTF of the fit (100 images of 8 x 8 "
                            "RGB, 19200 values), 4.5x fewer bytes") != std::string::npos);
+}
+
+namespace {
+
+std::string bytes_of(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// Every file of a folder with its bytes.
+std::map<std::string, std::string> folder_bytes(const fs::path& folder) {
+    std::map<std::string, std::string> files;
+    for (const auto& e : fs::directory_iterator(folder))
+        if (e.is_regular_file()) files[e.path().filename().string()] = bytes_of(e.path());
+    return files;
+}
+
+}  // namespace
+
+TEST_CASE("values beyond half precision are refused by the half-float writers before an "
+          "existing output is touched",
+          "[pack][cli][bad-input]") {
+    const fs::path dir = scratch_dir("pack", "beyond_half");
+    const Material good = small_material();
+    write_material(good, dir / "m.lvst");
+    write_packed_material(good, dir / "m.lvstpack");
+    const auto material_before = folder_bytes(dir / "m.lvst");
+    const std::string pack_before = bytes_of(dir / "m.lvstpack");
+
+    // Fits a float, not a half: a png16 material (whose range reaches 1e30) holds it.
+    Material big = good;
+    for (float& v : big.layers[0].plane(Channel::KdG)) v = 1e30f;
+    CHECK_THROWS_AS(write_material(big, dir / "m.lvst"), InputError);
+    CHECK_THROWS_AS(write_packed_material(big, dir / "m.lvstpack"), InputError);
+    write_material(big, dir / "big.lvst", PlaneEncoding::Png16);
+    write_packed_material(big, dir / "big_float.lvstpack", PackScalar::Float32);
+
+    // export to half floats failed with exit 1 after replacing the material; pack and synth
+    // wrote infinities with exit 0.
+    const std::string big_m = quoted(dir / "big.lvst");
+    for (const std::string& args : std::vector<std::string>{
+             "export " + big_m + " -o " + quoted(dir / "m.lvst") + " --format exr-half",
+             "pack " + big_m + " -o " + quoted(dir / "m.lvstpack"),
+             "-q synth " + big_m + " -o " + quoted(dir / "m.lvst") + " --size 12"}) {
+        const Run r = lvst_run(args, dir / "log.txt");
+        INFO(args << " -> " << r.output);
+        CHECK(r.status != 0);
+        CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+        CHECK(r.output.find("beyond half precision") != std::string::npos);
+        CHECK(r.output.find("layer 0 channel Kd.G holds 1e+30") != std::string::npos);
+    }
+    CHECK(folder_bytes(dir / "m.lvst") == material_before);
+    CHECK(bytes_of(dir / "m.lvstpack") == pack_before);
+    CHECK(read_material(dir / "m.lvst").layers[0].plane(Channel::KdG)[5] ==
+          good.layers[0].plane(Channel::KdG)[5]);
+}
+
+TEST_CASE("a material whose fit record is not finite is not written over an existing one",
+          "[pack][bad-input]") {
+    const fs::path dir = scratch_dir("pack", "fit_record");
+    const Material good = small_material();
+    write_material(good, dir / "m.lvst");
+    const auto before = folder_bytes(dir / "m.lvst");
+    for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+        Material m = good;
+        m.fit.rmse = bad;  // written as "rmse": null, which every reader refuses
+        try {
+            write_material(m, dir / "m.lvst");
+            FAIL("written");
+        } catch (const InputError& e) {
+            CHECK(std::string(e.what()).find("rmse is not finite") != std::string::npos);
+        }
+    }
+    CHECK(folder_bytes(dir / "m.lvst") == before);
+    CHECK_NOTHROW(read_material(dir / "m.lvst"));
 }

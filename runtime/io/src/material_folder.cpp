@@ -1,13 +1,16 @@
 #include <lvst/io/material_folder.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
@@ -335,6 +338,20 @@ std::size_t material_parameter_bytes(const Material& m, PlaneEncoding encoding) 
     return m.stored_texels() * static_cast<std::size_t>(group_count(m)) * 3 * bytes;
 }
 
+std::string half_precision_problem(const Material& m) {
+    constexpr float kHalfMax = 65504.f;
+    for (std::size_t l = 0; l < m.layers.size(); ++l)
+        for (int c = 0; c < m.channels(); ++c)
+            for (const float v : m.layers[l].planes[c])
+                if (!(std::fabs(v) <= kHalfMax)) {
+                    char value[32];
+                    std::snprintf(value, sizeof value, "%.6g", double(v));
+                    return "layer " + std::to_string(l) + " channel " +
+                           std::string(channel_name(static_cast<Channel>(c))) + " holds " + value;
+                }
+    return {};
+}
+
 void write_material(const Material& m, const fs::path& folder) {
     write_material(m, folder, PlaneEncoding::ExrHalf);
 }
@@ -343,6 +360,19 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
     validate(m, folder.string());
     if (fs::exists(folder) && !fs::exists(folder / "material.json"))
         throw InputError(folder, "exists and is not an .lvst material folder; not overwriting it");
+    // What the readers would refuse is not written: a value a half float cannot hold, a fit
+    // record that JSON would store as null.
+    if (encoding == PlaneEncoding::ExrHalf)
+        if (const std::string problem = half_precision_problem(m); !problem.empty())
+            throw InputError(folder, problem + ", beyond half precision (65504); not writing "
+                                               "it as half floats (png16 keeps its range)");
+    for (const auto& [name, value] : {std::pair{"rmse", m.fit.rmse},
+                                      std::pair{"psnr_srgb", m.fit.psnr_srgb},
+                                      std::pair{"seconds", m.fit.seconds}})
+        if (!std::isfinite(value))
+            throw InputError(folder, std::string("the fit's ") + name +
+                                         " is not finite (the data's values overflow?); not "
+                                         "writing a material no reader would take");
 
     const bool png = encoding != PlaneEncoding::ExrHalf;
     json doc;
@@ -381,7 +411,8 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
     const fs::path temp = sibling_temp(folder, "tmp");
     std::error_code ec;
     try {
-        fs::create_directories(temp);
+        fs::create_directories(temp, ec);
+        if (ec) throw InputError(folder, "cannot write: " + ec.message());
         for (std::size_t l = 0; l < m.layers.size(); ++l) {
             if (png)
                 write_layer_png(m, m.layers[l], l, temp, encoding == PlaneEncoding::Png8 ? 8 : 16,
@@ -392,7 +423,17 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
         std::ofstream json_out(temp / "material.json");
         json_out << doc.dump(2) << "\n";
         json_out.close();
-        if (!json_out) throw InputError(temp / "material.json", "cannot write");
+        if (!json_out)
+            throw InputError(folder / "material.json",
+                             std::string("cannot write: ") + std::strerror(errno));
+    } catch (const InputError& e) {
+        // The messages name the files as the user will find them, not the hidden temporary.
+        std::string why = e.what();
+        const std::string hidden = temp.string();
+        for (std::size_t at = why.find(hidden); at != std::string::npos; at = why.find(hidden, at))
+            why.replace(at, hidden.size(), folder.string());
+        fs::remove_all(temp, ec);
+        throw InputError(why);
     } catch (...) {
         fs::remove_all(temp, ec);
         throw;

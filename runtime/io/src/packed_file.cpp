@@ -1,5 +1,6 @@
 #include <lvst/io/packed_file.hpp>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -7,6 +8,7 @@
 
 #include <lvst/runtime/error.hpp>
 
+#include <lvst/io/material_folder.hpp>
 #include <lvst/io/temporary_names.hpp>
 
 namespace lvst {
@@ -44,6 +46,10 @@ Material read_packed_material(const fs::path& file) {
 }
 
 void write_packed_material(const Material& m, const fs::path& file, PackScalar scalar) {
+    if (scalar == PackScalar::Half)
+        if (const std::string problem = half_precision_problem(m); !problem.empty())
+            throw InputError(file, problem + ", beyond half precision (65504); not packing it "
+                                             "as half floats (pack --float32 keeps it)");
     std::vector<std::uint8_t> bytes;
     try {
         bytes = pack_material(m, scalar);
@@ -53,13 +59,16 @@ void write_packed_material(const Material& m, const fs::path& file, PackScalar s
     io::remove_stale_temporaries(file);
     const fs::path temp = io::sibling_temp(file, "tmp");
     std::FILE* f = std::fopen(temp.string().c_str(), "wb");
-    if (!f) throw InputError(file, "cannot create " + temp.filename().string());
-    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    if (!f) throw InputError(file, std::string("cannot write: ") + std::strerror(errno));
+    const bool written =
+        std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0;
+    const int write_errno = errno;
     const bool closed = std::fclose(f) == 0;
     std::error_code ec;
     if (!written || !closed) {
+        const std::string why = std::strerror(written ? errno : write_errno);
         fs::remove(temp, ec);
-        throw InputError(file, "write error");
+        throw InputError(file, "cannot write: " + why);
     }
     io::replace_with(temp, file);
 }

@@ -4,6 +4,7 @@
 // Lafortune, "Ks.R Ks.G Ks.B C.x C.y C.z k", so that standard image tools open them.
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include <lvst/runtime/material.hpp>
@@ -39,6 +40,11 @@ void write_material(const Material& m, const std::filesystem::path& folder);
 // The same in another encoding (ExrHalf: the above). Quantised encodings round every value to
 // its channel's grid; read_material() gives back the rounded values.
 void write_material(const Material& m, const std::filesystem::path& folder, PlaneEncoding encoding);
+
+// The first parameter value beyond half precision (|v| > 65504, which a half float stores as
+// infinity) as "layer L channel C holds V", or empty. write_material() (ExrHalf) and
+// write_packed_material() (PackScalar::Half) refuse such a material before writing anything.
+std::string half_precision_problem(const Material& m);
 
 // Storage in bytes of the parameter planes as written (half floats, or 1 or 2 bytes per value
 // of each three-channel image), without compression.
