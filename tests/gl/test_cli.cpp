@@ -231,6 +231,39 @@ TEST_CASE("lvst render refuses NaN, infinite and absurd light and background val
     CHECK(gl::test::read_text_file(out) == before);
 }
 
+TEST_CASE("lvst render on a full disk fails naming it and keeps the existing image",
+          "[gl][cli]") {
+    // A 64 KiB tmpfs, filled: needs root and a kernel that lets this process mount.
+    const fs::path mnt = test_dir() / "full_disk";
+    fs::create_directories(mnt);
+    if (std::system(("mount -t tmpfs -o size=64k tmpfs \"" + mnt.string() + "\" 2>/dev/null").c_str()) !=
+        0) {
+        std::printf("LVST_TEST_SKIPPED: cannot mount a small tmpfs here; the full disk is not "
+                    "exercised\n");
+        return;
+    }
+    const fs::path out = mnt / "render.png";
+    const std::string render = "-q render \"" + material_file().string() + "\" -o \"" +
+                               out.string() + "\" --size 32x32";
+    const Run first = run(render);
+    INFO(first.err);
+    CHECK(first.status == 0);
+    const std::string before = gl::test::read_text_file(out);
+    // Fill what is left (dd stops at the full disk).
+    std::system(("dd if=/dev/zero of=\"" + (mnt / "fill").string() +
+                 "\" bs=1024 count=1024 2>/dev/null")
+                    .c_str());
+    const Run r = run(render + " --light 10,10");
+    INFO(r.err);
+    CHECK(r.status != 0);
+    CHECK(count_lines(r.err) == 1);
+    CHECK(r.err.find("no space left") != std::string::npos);
+    CHECK(r.err.find("/.") == std::string::npos);  // the user's path, not the temporary
+    CHECK(gl::test::read_text_file(out) == before);
+    CHECK(!before.empty());
+    std::system(("umount \"" + mnt.string() + "\"").c_str());
+}
+
 TEST_CASE("lvst view without a display fails with one clear line", "[gl][cli]") {
     const Run r =
         run("view \"" + material_file().string() + "\"", "env -u DISPLAY -u WAYLAND_DISPLAY");

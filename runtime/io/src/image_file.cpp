@@ -98,8 +98,13 @@ void write_image(const fs::path& file, const RgbImage& linear) {
         fs::remove(tmp, ec);
         throw InputError(file, "cannot write image: " + shown_as(why, tmp, file));
     }
-    if (const std::string problem = read_back_problem(tmp, linear); !problem.empty()) {
+    if (std::string problem = read_back_problem(tmp, linear); !problem.empty()) {
         fs::remove(tmp, ec);
+        // The encoders do not pass on a failed write's errno; a full disk is the usual cause.
+        const fs::space_info space = fs::space(tmp.parent_path().empty() ? "." : tmp.parent_path(), ec);
+        if (!ec && space.available < linear.rgb.size())
+            problem = "no space left on the device (" + std::to_string(space.available) +
+                      " bytes free; the file read back as: " + shown_as(problem, tmp, file) + ")";
         throw InputError(file, "cannot write image: " + shown_as(problem, tmp, file));
     }
     io::replace_with(tmp, file);
