@@ -186,6 +186,28 @@ TEST_CASE("synth --map may not land inside the exemplar or the output material",
     CHECK_FALSE(fs::exists(dir / "ex.lvst" / "in.lvst"));
 }
 
+TEST_CASE("synth leaves the existing output and its map as they were when the map cannot be "
+          "written",
+          "[fit][cli][bad-input]") {
+    const fs::path dir = scratch("synth_map_fails");
+    write_material(fit::test::known_material(16, {1.f, 0.f}, BrdfModel::Diffuse, 5),
+                   dir / "ex.lvst");
+    const std::string synth = "-q synth " + q(dir / "ex.lvst") + " -o " + q(dir / "out.lvst");
+    REQUIRE(lvst_run(synth + " --size 12", dir).status == 0);
+    const std::string json = slurp(dir / "out.lvst" / "material.json");
+    const std::string map = slurp(dir / "out.lvst" / "synth_map.exr");
+    // No writer for the extension: found only when the map is written, after the work.
+    const Run r = lvst_run(synth + " --size 14 --map " + q(dir / "map.txt"), dir);
+    INFO(r.output);
+    CHECK(r.status != 0);
+    CHECK(r.output.find("map.txt: cannot write coordinate map") != std::string::npos);
+    CHECK(r.output.find("/.") == std::string::npos);  // not the hidden temporary's name
+    CHECK(slurp(dir / "out.lvst" / "material.json") == json);
+    CHECK(slurp(dir / "out.lvst" / "synth_map.exr") == map);
+    CHECK(read_material(dir / "out.lvst").width == 12);
+    CHECK(hidden_entries(dir) == 0);
+}
+
 TEST_CASE("an unreadable part of a UBO2003 folder is an error, not a smaller data set",
           "[fit][cli][bad-input]") {
     Fixture f("ubo2003_unreadable");

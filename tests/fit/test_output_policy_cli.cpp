@@ -92,7 +92,14 @@ TEST_CASE("every command refuses an output that is, lies inside or holds one of 
     const std::string layer = q(f.material / "layer_00.exr");
     const std::string manifest = q(f.data / "btf.json");
     const std::string image = q(f.first_image());
+    // A data set laid out by UBO2003 names alone (no btf.json): a material written into it
+    // would be read as more of its images.
+    const fs::path ubo2003 = f.dir / "ubo2003";
+    fs::copy(f.data, ubo2003, fs::copy_options::recursive);
+    fs::remove(ubo2003 / "btf.json");
     std::vector<Refusal> cases{
+        {"-q fit " + q(ubo2003) + " -o " + q(ubo2003 / "M.lvst") + " --layers 1 --heights 0:1",
+         "lies inside the data set"},
         // eval --json onto the data set's manifest, the material's files, an image.
         {"-q eval " + m + " " + d + " --json " + manifest, "lies inside the data set"},
         {"-q eval " + m + " " + d + " --json " + q(f.material / "material.json"),

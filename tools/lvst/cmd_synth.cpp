@@ -7,6 +7,7 @@
 #include <string>
 
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/synth/coord_map.hpp>
 #include <lvst/synth/synthesize.hpp>
@@ -94,10 +95,38 @@ void run(const SynthArgs& a) {
                             (exemplar.fit.source.empty() ? "" : " (exemplar from " + exemplar.fit.source + ")");
 
     progress->begin("synth: writing " + std::to_string(r.material.layer_count()) + " layer(s)", 1.0);
-    lvst::write_material(r.material, out);
-    progress->end();
+    // The map is written first, beside the output (the default one lives in the material
+    // folder, which write_material replaces whole), and moved into place once the material is:
+    // a map that cannot be written leaves the old material and map as they were.
     const fs::path map = a.map.empty() ? default_map : fs::path(a.map);
-    lvst::synth::write_coord_map(r.map, map);
+    const fs::path shown_out = lvst::tool::resolved(out);
+    const fs::path map_temp =
+        lvst::tool::is_within(map, out)
+            ? lvst::io::sibling_temp(shown_out.parent_path() /
+                                         (shown_out.filename().string() + "_synth_map.exr"),
+                                     "tmp", /*keep_extension=*/true)
+            : lvst::io::sibling_temp(map, "tmp", /*keep_extension=*/true);
+    const auto discard_map = [&] {
+        std::error_code ec;
+        fs::remove(map_temp, ec);
+    };
+    try {
+        lvst::synth::write_coord_map(r.map, map_temp);
+        lvst::write_material(r.material, out);
+    } catch (const lvst::InputError& e) {
+        discard_map();
+        // Named as the user gave it, not by its hidden temporary.
+        std::string why = e.what();
+        const std::string hidden = map_temp.string();
+        for (std::size_t at = why.find(hidden); at != std::string::npos; at = why.find(hidden, at))
+            why.replace(at, hidden.size(), map.string());
+        throw lvst::InputError(why);
+    } catch (...) {
+        discard_map();
+        throw;
+    }
+    lvst::io::replace_with(map_temp, map);
+    progress->end();
 
     const auto& s = r.stats;
     char line[512];
