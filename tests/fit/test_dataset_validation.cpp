@@ -44,6 +44,32 @@ TEST_CASE("a truncated JPEG is rejected naming the file, never decoded as grey",
     CHECK(contains(m2, bad.string()));
 }
 
+TEST_CASE("a JPEG with data after its end-of-image marker is rejected like such a PNG",
+          "[dataset][validation]") {
+    const fs::path root = scratch("jpeg_trailing_junk");
+    write_sample_image(root / "tv000_pv000/00000 tl000 pl000 tv000 pv000.jpg", ramp(32, 32, 0),
+                       ColorSpace::Srgb);
+    const fs::path bad = root / "tv000_pv000/00001 tl015 pl000 tv000 pv000.jpg";
+    write_sample_image(bad, ramp(32, 32, 1), ColorSpace::Srgb);
+    {
+        std::ofstream out(bad, std::ios::binary | std::ios::app);
+        out << std::string(1000, 'j');  // decoded before as if it were not there
+    }
+    const BtfDataset set = open_dataset(root);
+    CHECK_NOTHROW(load_sample_linear(set, 0));
+    const std::string m = input_error_of([&] { load_sample_linear(set, 1); });
+    CHECK(contains(m, bad.string()));
+    CHECK(contains(m, "end-of-image"));
+    // A few bytes of padding are tolerated, as after a PNG's IEND.
+    const fs::path padded = root / "tv000_pv000/00002 tl030 pl000 tv000 pv000.jpg";
+    write_sample_image(padded, ramp(32, 32, 2), ColorSpace::Srgb);
+    {
+        std::ofstream out(padded, std::ios::binary | std::ios::app);
+        out << std::string(8, '\0');
+    }
+    CHECK_NOTHROW(load_sample_linear(open_dataset(root), 2));
+}
+
 TEST_CASE("a truncated PNG is rejected naming the file", "[dataset][validation]") {
     const fs::path root = scratch("bad_png");
     write_code_png(root / "00000 tl000 pl000 tv000 pv000.png", 16, 16, 0);

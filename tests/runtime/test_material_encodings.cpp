@@ -186,6 +186,22 @@ TEST_CASE("a damaged PNG export is one error naming the file", "[io][export]") {
     const fs::path extent = fresh("extent.lvst");
     edit_json(extent, [](nlohmann::json& j) { j["layers"][1].erase("extent"); });
     CHECK_THAT(error_of(extent), Catch::Contains("'extent' must be [x, y, width, height]"));
+
+    // A layer image cut by one byte (the end of its IEND chunk) decoded without a word.
+    const fs::path cut = fresh("cut.lvst");
+    fs::resize_file(cut / "layer_00_1.png", fs::file_size(cut / "layer_00_1.png") - 1);
+    CHECK_THAT(error_of(cut),
+               Catch::Contains("layer_00_1.png") && Catch::Contains("truncated or corrupt PNG"));
+
+    // A normal's range beyond [-1, 1] was clamped onto the unit disc without a word.
+    const fs::path normals = fresh("normals.lvst");
+    edit_json(normals, [](nlohmann::json& j) {
+        REQUIRE(j["channels"][static_cast<int>(Channel::Nx)] == "N.x");
+        j["layers"][0]["ranges"][static_cast<int>(Channel::Nx)] = {-3.0, 3.0};
+    });
+    CHECK_THAT(error_of(normals), Catch::Contains("material.json") &&
+                                      Catch::Contains("range for N.x is [-3, 3]") &&
+                                      Catch::Contains("lie in [-1, 1]"));
 }
 
 TEST_CASE("lvst export writes each format, prints what it costs and refuses bad requests",

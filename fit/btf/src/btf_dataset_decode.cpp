@@ -83,13 +83,15 @@ std::vector<unsigned char> read_whole_file(const fs::path& file) {
 // A complete JPEG ends its last scan with an EOI marker. Inside entropy-coded data 0xFF is
 // always followed by 0x00 or a restart marker, so 0xFFDA (start of scan) and 0xFFD9 (end of
 // image) only occur as markers; an embedded EXIF thumbnail has its own pair, but before the
-// main image's scans. So: the file is complete iff an EOI follows the last SOS.
+// main image's scans. So: the file is complete iff an EOI follows the last SOS; as for a PNG
+// (below), at most a few bytes of padding may follow it, not data that is no part of the image.
 bool jpeg_is_complete(const std::vector<unsigned char>& b) {
     std::size_t last_sos = std::string::npos;
     for (std::size_t i = 0; i + 1 < b.size(); ++i)
         if (b[i] == 0xFF && b[i + 1] == 0xDA) last_sos = i;
     if (last_sos == std::string::npos) return false;
-    for (std::size_t i = b.size() - 1; i > last_sos + 1; --i)
+    const std::size_t tail = b.size() > 64 ? b.size() - 64 : 1;
+    for (std::size_t i = b.size() - 1; i > last_sos + 1 && i >= tail; --i)
         if (b[i - 1] == 0xFF && b[i] == 0xD9) return true;
     return false;
 }
@@ -112,7 +114,7 @@ void decode_bytes8(const fs::path& file, int width, int height, std::uint8_t* ds
     const bool is_png = bytes.size() >= 8 && bytes[0] == 0x89 && bytes[1] == 'P' &&
                         bytes[2] == 'N' && bytes[3] == 'G';
     if (is_jpeg && !jpeg_is_complete(bytes))
-        throw InputError(file, "truncated or corrupt JPEG (no end-of-image marker)");
+        throw InputError(file, "truncated or corrupt JPEG (no end-of-image marker at its end)");
     if (is_png && !png_is_complete(bytes))
         throw InputError(file, "truncated or corrupt PNG (no IEND chunk)");
     if (!is_jpeg && !is_png) throw InputError(file, "not a JPEG or PNG file");

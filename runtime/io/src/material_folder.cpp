@@ -116,6 +116,23 @@ void write_layer_png(const Material& m, const Layer& layer, std::size_t index,
     entry["ranges"] = ranges;
 }
 
+std::string shortest_text(float v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", double(v));
+    return text;
+}
+
+// Whether the file's last 12 bytes are the IEND chunk every PNG ends with (PNG spec 5.6).
+bool png_ends_with_iend(const fs::path& file) {
+    static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    if (!in || in.tellg() < 12) return false;
+    in.seekg(-12, std::ios::end);
+    unsigned char tail[12] = {};
+    in.read(reinterpret_cast<char*>(tail), 12);
+    return in && std::memcmp(tail, iend, 12) == 0;
+}
+
 void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs::path& folder,
                     int bits, const fs::path& json_file) {
     const auto files = entry.find("files");
@@ -143,6 +160,13 @@ void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs
         if (!std::isfinite(g.lo) || !std::isfinite(g.hi) || g.hi < g.lo)
             throw InputError(json_file, "a layer's range " + std::to_string(c) +
                                             " is not a finite [min, max]");
+        // Normals lie in the unit disc: a wider range is no rounding, and was clamped unseen.
+        const Channel ch = static_cast<Channel>(c);
+        if ((ch == Channel::Nx || ch == Channel::Ny) && (g.lo < -1.f || g.hi > 1.f))
+            throw InputError(json_file, "a layer's range for " +
+                                            std::string(channel_name(ch)) + " is [" +
+                                            shortest_text(g.lo) + ", " + shortest_text(g.hi) +
+                                            "]; normal components lie in [-1, 1]");
         grids.push_back(g);
     }
     const TexelRect& e = layer.extent;
@@ -157,6 +181,10 @@ void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs
         const fs::path file = folder / file_name;
         auto in = OIIO::ImageInput::open(file.string());
         if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
+        // libpng decodes a PNG that lost the end of its last chunk without a word.
+        if (!png_ends_with_iend(file))
+            throw InputError(file, "truncated or corrupt PNG (it does not end with its IEND "
+                                   "chunk)");
         const OIIO::ImageSpec& spec = in->spec();
         if (spec.width != e.width || spec.height != e.height || spec.nchannels != 3)
             throw InputError(file, "is " + std::to_string(spec.width) + "x" +
