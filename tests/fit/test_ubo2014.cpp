@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -293,6 +294,51 @@ TEST_CASE("UBO2014 inconsistent or unsupported files are rejected with a clear m
     test::write_bytes(other, b);
     REQUIRE(error_of(other).find("meta block") != std::string::npos);
     REQUIRE(error_of(dir / "missing.btf").find("missing.btf") != std::string::npos);
+}
+
+TEST_CASE("UBO2014 factors whose products overflow are refused naming the sample, and fit "
+          "leaves the existing output as it was",
+          "[btf][ubo2014][cli][bad-input]") {
+    const fs::path dir = scratch("overflow");
+    Ubo2014Spec s = small_spec(0, 4, false, false);
+    const fs::path good = dir / "good.btf";
+    test::write_ubo2014(good, s);
+    // Each factor fits a float; their products (1e40) do not.
+    for (float& x : s.u[1]) x = 1e20f;
+    for (float& x : s.sxv[1]) x = 1e20f;
+    const fs::path bad = dir / "overflow.btf";
+    test::write_ubo2014(bad, s);
+    const btf::Ubo2014File f = btf::Ubo2014File::open(bad);
+    try {
+        (void)f.decode(0);
+        FAIL("decoded");
+    } catch (const InputError& e) {
+        const std::string what = e.what();
+        CHECK(what.find(bad.string()) == 0);
+        CHECK(what.find("sample 0 decodes to inf") != std::string::npos);
+        CHECK(what.find("overflow") != std::string::npos);
+    }
+    const fs::path model = dir / "M.lvst";
+    REQUIRE(lvst_run("-q fit \"" + good.string() + "\" -o \"" + model.string() +
+                         "\" --layers 1 --heights 0:1",
+                     dir / "good.log")
+                .status == 0);
+    const auto slurp = [](const fs::path& file) {
+        std::ifstream in(file, std::ios::binary);
+        std::ostringstream text;
+        text << in.rdbuf();
+        return text.str();
+    };
+    const std::string before = slurp(model / "material.json");
+    // Wrote "rmse": null over the existing output with exit 0.
+    const Run r = lvst_run("-q fit \"" + bad.string() + "\" -o \"" + model.string() +
+                               "\" --layers 1 --heights 0:1",
+                           dir / "bad.log");
+    INFO(r.output);
+    CHECK(r.status != 0);
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK(r.output.find("overflow.btf: sample") != std::string::npos);
+    CHECK(slurp(model / "material.json") == before);
 }
 
 TEST_CASE("lvst fit, eval and info read a .btf end to end", "[btf][ubo2014][cli]") {

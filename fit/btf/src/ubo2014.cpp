@@ -4,7 +4,9 @@
 #include <bit>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -343,6 +345,18 @@ void Ubo2014File::undo_color_model(std::size_t k, std::span<float> rgb) const {
     } else if (scale != 1.f) {
         for (float& x : rgb) x *= scale;
     }
+    // Finite factors can still multiply out past any radiance (or a float): refused here,
+    // where the sample is named, rather than fitted into an RMSE that prints as 37 digits or
+    // is written as null.
+    constexpr float kMaxRadiance = 1e30f;
+    for (std::size_t i = 0; i < rgb.size(); ++i)
+        if (!(std::fabs(rgb[i]) <= kMaxRadiance)) {
+            char value[32];
+            std::snprintf(value, sizeof value, "%.6g", double(rgb[i]));
+            throw InputError(file_, "sample " + std::to_string(k) + " decodes to " + value +
+                                        " at texel " + std::to_string(i / 3) +
+                                        ": its factors overflow (beyond 1e30)");
+        }
 }
 
 void Ubo2014File::check_decode(std::span<const std::size_t> ids, std::size_t floats) const {
