@@ -1,5 +1,9 @@
 // Bad data sets are rejected with one InputError that names the file and the problem.
 #include <fstream>
+#include <string>
+#include <utility>
+
+#include <sys/stat.h>
 
 #include "test_dataset_common.hpp"
 
@@ -235,6 +239,26 @@ TEST_CASE("a file listed in the manifest but missing is rejected naming it",
     const std::string m = input_error_of([&] { open_dataset(root); });
     CHECK(contains(m, (root / "gone.png").string()));
     CHECK(contains(m, "missing"));
+}
+
+TEST_CASE("a folder or a FIFO in place of an image is named as such, not as missing",
+          "[dataset][validation]") {
+    const fs::path root = scratch("not_a_file");
+    write_code_png(root / "a.png", 4, 4, 0);
+    fs::create_directories(root / "folder.png");
+    REQUIRE(::mkfifo((root / "fifo.png").c_str(), 0600) == 0);
+    for (const auto& [name, expected] :
+         {std::pair{"folder.png", "is a folder, not an image file"},
+          std::pair{"fifo.png", "is not a regular file (a FIFO"}}) {
+        write_text(root / "btf.json", std::string(R"({"width": 4, "height": 4, "samples": [
+            {"file": "a.png", "light": [0, 0], "view": [0, 0]},
+            {"file": ")") + name + R"(", "light": [15, 0], "view": [0, 0]}]})");
+        const std::string m = input_error_of([&] { open_dataset(root); });
+        INFO(m);
+        CHECK(contains(m, (root / name).string()));
+        CHECK(contains(m, expected));
+        CHECK_FALSE(contains(m, "missing"));
+    }
 }
 
 TEST_CASE("an empty folder or a missing folder is rejected", "[dataset][validation]") {

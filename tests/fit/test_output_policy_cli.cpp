@@ -214,6 +214,8 @@ TEST_CASE("fit and eval refuse option values out of range naming the option",
         {eval + "--holdout nan", "--holdout"},          // evaluated everything
         {eval + "--holdout -1", "--holdout"},
         {eval + "--holdout 1e300", "--holdout"},
+        // 10000 is a square: the message said it was not.
+        {"-q gen plane --size 8 --spp 10000 -o " + q(dir / "set"), "--spp 10000: at most 1024"},
     };
     for (const auto& [args, option] : cases) {
         const auto r = lvst::test_cli::lvst_run(args, dir / "lvst.log");
@@ -224,4 +226,22 @@ TEST_CASE("fit and eval refuse option values out of range naming the option",
         CHECK(r.output.size() < 200);  // the range as a person writes it, no 300-digit bound
     }
     CHECK_FALSE(fs::exists(dir / "m.lvst"));
+}
+
+TEST_CASE("a path that cannot be looked at is one line naming it and the reason",
+          "[fit][cli][bad-input]") {
+    const fs::path dir = lvst::test_cli::scratch_dir("output_policy_cli", "link_loop");
+    fs::create_symlink(dir / "loop", dir / "loop");  // every lookup through it fails (ELOOP)
+    const fs::path m = dir / "loop" / "m.lvst";
+    for (const std::string& args :
+         {"info " + q(m), "pack " + q(m) + " -o " + q(dir / "m.lvstpack"),
+          "eval " + q(m) + " " + q(dir / "loop" / "btf"), "view " + q(m)}) {
+        const auto r = lvst::test_cli::lvst_run("-q " + args, dir / "lvst.log");
+        INFO(args << " -> " << r.output);
+        CHECK(r.status != 0);
+        CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+        CHECK(r.output.find("loop/") != std::string::npos);
+        CHECK(r.output.find("Too many levels of symbolic links") != std::string::npos);
+        CHECK(r.output.find("filesystem error") == std::string::npos);  // the library's form
+    }
 }

@@ -238,7 +238,7 @@ void run(const EvalArgs& a) {
     }
 
     std::printf(
-        "eval: %s on %s (%s, %zu samples): RMSE %.5f, PSNR %.2f dB (8-bit sRGB), %.2f dB "
+        "eval: %s on %s (%s, %zu samples): RMSE %.5g, PSNR %.2f dB (8-bit sRGB), %.2f dB "
         "at half resolution\n",
         a.material.c_str(), a.dataset.c_str(), on.c_str(), r.overall.samples, r.overall.rmse(),
         r.overall.psnr_srgb(), r.overall.psnr_srgb_half());

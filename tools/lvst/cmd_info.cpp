@@ -46,7 +46,7 @@ void print_material(const fs::path& path) {
                 stored_as, m.stored_floats(), double(m.stored_floats()) / double(m.texel_count()));
     if (!m.fit.source.empty()) std::printf("source     %s\n", m.fit.source.c_str());
     if (m.fit.rmse >= 0)
-        std::printf("fit        rmse %.5f, psnr %.2f dB (sRGB), %.1f s, %zu samples\n", m.fit.rmse,
+        std::printf("fit        rmse %.5g, psnr %.2f dB (sRGB), %.1f s, %zu samples\n", m.fit.rmse,
                     m.fit.psnr_srgb, m.fit.seconds, m.fit.samples);
     if (m.fit.samples > 0) {
         // The raw BTF the fit read: one RGB image of the window per training sample. Its

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,13 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const lvst::InputError& e) {
         std::fprintf(stderr, "lvst: error: %s\n", e.what());
+        return 1;
+    } catch (const std::filesystem::filesystem_error& e) {
+        // What a path cannot be looked at for (a link loop, a folder without permission), in
+        // the form of every other error: "<path>: <errno text>", not the library's
+        // "filesystem error: status: ... [<path>]".
+        std::fprintf(stderr, "lvst: error: %s: %s\n", e.path1().c_str(),
+                     e.code().message().c_str());
         return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "lvst: error: %s\n", e.what());

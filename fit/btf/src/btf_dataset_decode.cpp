@@ -5,7 +5,9 @@
 // premature end of data and fills the rest, so the container structure is checked first.
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -33,6 +35,18 @@ std::string lower_extension(const fs::path& file) {
     return ext;
 }
 
+std::string image_file_problem(const fs::path& file) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(file, ec);
+    if (!fs::exists(st)) return "missing image file";
+    if (fs::is_directory(st)) return "is a folder, not an image file";
+    if (!fs::is_regular_file(st))
+        return "is not a regular file (a FIFO, socket or device), not an image file";
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return std::string("cannot be read: ") + std::strerror(errno);
+    return {};
+}
+
 bool is_image_extension(const fs::path& file) {
     const std::string ext = lower_extension(file);
     return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".exr";
@@ -47,8 +61,8 @@ Storage storage_of(const BtfDataset& set) {
 }
 
 void read_image_size(const fs::path& file, int& width, int& height) {
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw InputError(file, "missing image file");
+    if (const std::string problem = image_file_problem(file); !problem.empty())
+        throw InputError(file, problem);
     auto in = OIIO::ImageInput::open(file.string());
     if (!in) {
         std::string why = OIIO::geterror();
@@ -67,9 +81,8 @@ namespace {
 std::vector<unsigned char> read_whole_file(const fs::path& file) {
     std::ifstream in(file, std::ios::binary | std::ios::ate);
     if (!in) {
-        std::error_code ec;
-        throw InputError(file,
-                         fs::exists(file, ec) ? "cannot open image file" : "missing image file");
+        const std::string problem = image_file_problem(file);
+        throw InputError(file, problem.empty() ? "cannot open image file" : problem);
     }
     const std::streamsize size = in.tellg();
     if (size <= 0) throw InputError(file, "empty image file");
@@ -143,8 +156,8 @@ void decode_bytes8(const fs::path& file, int width, int height, std::uint8_t* ds
 }
 
 void decode_half(const fs::path& file, int width, int height, std::uint16_t* dst) {
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw InputError(file, "missing image file");
+    if (const std::string problem = image_file_problem(file); !problem.empty())
+        throw InputError(file, problem);
     auto in = OIIO::ImageInput::open(file.string());
     if (!in) {
         std::string why = OIIO::geterror();

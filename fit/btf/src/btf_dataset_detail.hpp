@@ -17,6 +17,10 @@ enum class Storage { Bytes8, Half };
 
 // Lower-case extension with the dot (".png"); "" when there is none.
 std::string lower_extension(const std::filesystem::path& file);
+// Why `file` cannot be read as an image file, or empty when it is a readable regular file:
+// "missing image file", "is a folder, not an image file", "is not a regular file (a FIFO,
+// socket or device), not an image file" or "cannot be read: <errno text>".
+std::string image_file_problem(const std::filesystem::path& file);
 // True for the extensions a data set may hold: .jpg .jpeg .png .exr (any case).
 bool is_image_extension(const std::filesystem::path& file);
 // Storage for one file, from its extension.

@@ -370,9 +370,9 @@ BtfDataset open_dataset(const fs::path& root_in, const OpenOptions& options, Pro
         set = read_manifest(root, manifest);
         for (std::size_t i = 0; i < set.samples.size(); ++i) {
             const fs::path file = root / set.samples[i].file;
-            if (!fs::is_regular_file(file, ec))
-                throw InputError(file, "missing (listed in " + manifest.string() + " samples[" +
-                                           std::to_string(i) + "])");
+            if (const std::string problem = detail::image_file_problem(file); !problem.empty())
+                throw InputError(file, problem + " (listed in " + manifest.string() +
+                                           " samples[" + std::to_string(i) + "])");
             check_angles(file, set.samples[i]);
         }
         reference = manifest.string();

@@ -446,7 +446,10 @@ void validate(const TraceOptions& options) {
     const int n = int(std::lround(std::sqrt(double(std::max(options.spp, 0)))));
     if (options.spp < 1 || n * n != options.spp || options.spp > 1024)
         throw InputError("--spp " + std::to_string(options.spp) +
-                         ": expected a square number of samples per pixel (1, 4, 9, 16, ...)");
+                         (n * n == options.spp && options.spp > 1024
+                              ? ": at most 1024 samples per pixel"
+                              : ": expected a square number of samples per pixel from 1 to 1024 "
+                                "(1, 4, 9, 16, ...)"));
     if (options.ambient && !(*options.ambient >= 0.f && std::isfinite(*options.ambient)))
         throw InputError("--ambient: expected a finite value >= 0");
 }
