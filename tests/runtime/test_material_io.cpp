@@ -13,6 +13,7 @@
 
 #include <Imath/half.h>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
 
 #include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/half_float.hpp>
@@ -124,6 +125,34 @@ TEST_CASE("writing refuses to replace a folder that is not a material", "[io]") 
     REQUIRE_THROWS_AS(write_material(sample_material(BrdfModel::Diffuse), dir / "photos"),
                       InputError);
     REQUIRE(fs::exists(dir / "photos" / "keep.txt"));
+}
+
+TEST_CASE("a folder or a FIFO in place of a material's file is named as such, and read "
+          "without waiting",
+          "[io]") {
+    const fs::path dir = scratch("io_not_a_file");
+    const Material m = sample_material(BrdfModel::Diffuse);
+    for (const char* name : {"layer_00.exr", "material.json"}) {
+        for (const bool fifo : {false, true}) {
+            const fs::path folder = dir / (std::string(fifo ? "fifo_" : "folder_") + name);
+            write_material(m, folder);
+            fs::remove(folder / name);
+            if (fifo)
+                REQUIRE(::mkfifo((folder / name).c_str(), 0600) == 0);  // opening it blocked
+            else
+                fs::create_directory(folder / name);
+            INFO(folder / name);
+            try {
+                (void)read_material(folder);
+                FAIL("read");
+            } catch (const InputError& e) {
+                const std::string what = e.what();
+                CHECK(what.find((folder / name).string()) == 0);
+                CHECK(what.find(fifo ? "is not a regular file (a FIFO" : "is a folder, not a file") !=
+                      std::string::npos);
+            }
+        }
+    }
 }
 
 TEST_CASE("reading rejects broken material folders with a message naming the file", "[io]") {

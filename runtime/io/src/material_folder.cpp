@@ -116,6 +116,20 @@ void write_layer_png(const Material& m, const Layer& layer, std::size_t index,
     entry["ranges"] = ranges;
 }
 
+// A folder, FIFO, socket or device where a file of the material belongs, or a file that
+// cannot be read, named for what it is (opening a FIFO would wait for a writer forever). A
+// missing file is left to the caller's message.
+void refuse_unusual_file(const fs::path& file) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(file, ec);
+    if (!fs::exists(st)) return;
+    if (fs::is_directory(st)) throw InputError(file, "is a folder, not a file");
+    if (!fs::is_regular_file(st))
+        throw InputError(file, "is not a regular file (a FIFO, socket or device)");
+    if (std::ifstream probe(file, std::ios::binary); !probe)
+        throw InputError(file, std::string("cannot be read: ") + std::strerror(errno));
+}
+
 std::string shortest_text(float v) {
     char text[32];
     std::snprintf(text, sizeof text, "%.6g", double(v));
@@ -179,6 +193,7 @@ void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs
         if (file_name.find("..") != std::string::npos || fs::path(file_name).is_absolute())
             throw InputError(json_file, "layer file '" + file_name + "' must lie inside the folder");
         const fs::path file = folder / file_name;
+        refuse_unusual_file(file);
         auto in = OIIO::ImageInput::open(file.string());
         if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
         // libpng decodes a PNG that lost the end of its last chunk without a word.
@@ -260,6 +275,7 @@ void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file
 }
 
 void read_layer_exr(const Material& m, Layer& layer, const fs::path& file) {
+    refuse_unusual_file(file);
     auto in = OIIO::ImageInput::open(file.string());
     if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
@@ -473,6 +489,7 @@ Material read_material(const fs::path& folder, PlaneEncoding* encoding_out) {
     const fs::path json_file = folder / "material.json";
     if (!fs::is_directory(folder))
         throw InputError(folder, "not an .lvst material folder (no such directory)");
+    refuse_unusual_file(json_file);
     std::ifstream in(json_file);
     if (!in) throw InputError(json_file, "cannot open (is this an .lvst folder?)");
     json doc;
