@@ -16,6 +16,7 @@
 #include <lvst/gl_tools/offscreen_context.hpp>
 #include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/output_policy.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/error.hpp>
@@ -117,6 +118,11 @@ int main(int argc, char** argv) try {
             material_path = a;
         }
     }
+    // The toolkit's output rule (lvst/io/output_policy.hpp), before any work: the material
+    // written may not replace or lie inside the one read, nor replace a folder that is not one.
+    if (!write_to.empty())
+        lvst::io::check_output(write_to, lvst::io::OutputKind::MaterialFolder,
+                               {{material_path, "material"}});
     const Material material =
         material_path.empty() ? tufts_material(64) : read_material(material_path);
     if (!write_to.empty()) write_material(material, write_to);
