@@ -47,6 +47,7 @@ for preset in carpet pebbles weave pile stalks; do
   if [ -f "$dir/tile.lvst/material.json" ]; then
     echo "make_gallery: $dir/tile.lvst exists; keeping its fit" >&2
   else
+    mkdir -p "$dir"  # lvst creates no folders: an output's parent must exist
     run "$LVST" -q gen "$preset" --size $SIZE -o "$dir/btf"
     run "$LVST" -q fit "$dir/btf" -o "$dir/fit.lvst"
     run "$LVST" -q synth "$dir/fit.lvst" -o "$dir/tile.lvst" --size $TILE --tileable --seed 1
