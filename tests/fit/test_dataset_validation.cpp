@@ -1,5 +1,9 @@
 // Bad data sets are rejected with one InputError that names the file and the problem.
 #include <fstream>
+#include <string>
+#include <utility>
+
+#include <sys/stat.h>
 
 #include "test_dataset_common.hpp"
 
@@ -42,6 +46,32 @@ TEST_CASE("a truncated JPEG is rejected naming the file, never decoded as grey",
     CHECK(contains(m1, "truncated"));
     const std::string m2 = input_error_of([&] { SampleStore::load(set, 2); });
     CHECK(contains(m2, bad.string()));
+}
+
+TEST_CASE("a JPEG with data after its end-of-image marker is rejected like such a PNG",
+          "[dataset][validation]") {
+    const fs::path root = scratch("jpeg_trailing_junk");
+    write_sample_image(root / "tv000_pv000/00000 tl000 pl000 tv000 pv000.jpg", ramp(32, 32, 0),
+                       ColorSpace::Srgb);
+    const fs::path bad = root / "tv000_pv000/00001 tl015 pl000 tv000 pv000.jpg";
+    write_sample_image(bad, ramp(32, 32, 1), ColorSpace::Srgb);
+    {
+        std::ofstream out(bad, std::ios::binary | std::ios::app);
+        out << std::string(1000, 'j');  // decoded before as if it were not there
+    }
+    const BtfDataset set = open_dataset(root);
+    CHECK_NOTHROW(load_sample_linear(set, 0));
+    const std::string m = input_error_of([&] { load_sample_linear(set, 1); });
+    CHECK(contains(m, bad.string()));
+    CHECK(contains(m, "end-of-image"));
+    // A few bytes of padding are tolerated, as after a PNG's IEND.
+    const fs::path padded = root / "tv000_pv000/00002 tl030 pl000 tv000 pv000.jpg";
+    write_sample_image(padded, ramp(32, 32, 2), ColorSpace::Srgb);
+    {
+        std::ofstream out(padded, std::ios::binary | std::ios::app);
+        out << std::string(8, '\0');
+    }
+    CHECK_NOTHROW(load_sample_linear(open_dataset(root), 2));
 }
 
 TEST_CASE("a truncated PNG is rejected naming the file", "[dataset][validation]") {
@@ -209,6 +239,26 @@ TEST_CASE("a file listed in the manifest but missing is rejected naming it",
     const std::string m = input_error_of([&] { open_dataset(root); });
     CHECK(contains(m, (root / "gone.png").string()));
     CHECK(contains(m, "missing"));
+}
+
+TEST_CASE("a folder or a FIFO in place of an image is named as such, not as missing",
+          "[dataset][validation]") {
+    const fs::path root = scratch("not_a_file");
+    write_code_png(root / "a.png", 4, 4, 0);
+    fs::create_directories(root / "folder.png");
+    REQUIRE(::mkfifo((root / "fifo.png").c_str(), 0600) == 0);
+    for (const auto& [name, expected] :
+         {std::pair{"folder.png", "is a folder, not an image file"},
+          std::pair{"fifo.png", "is not a regular file (a FIFO"}}) {
+        write_text(root / "btf.json", std::string(R"({"width": 4, "height": 4, "samples": [
+            {"file": "a.png", "light": [0, 0], "view": [0, 0]},
+            {"file": ")") + name + R"(", "light": [15, 0], "view": [0, 0]}]})");
+        const std::string m = input_error_of([&] { open_dataset(root); });
+        INFO(m);
+        CHECK(contains(m, (root / name).string()));
+        CHECK(contains(m, expected));
+        CHECK_FALSE(contains(m, "missing"));
+    }
 }
 
 TEST_CASE("an empty folder or a missing folder is rejected", "[dataset][validation]") {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/synth/coord_map.hpp>
 #include <lvst/synth/synthesize.hpp>
@@ -37,11 +38,7 @@ struct SynthArgs {
 void run(const SynthArgs& a) {
     const glm::ivec2 size = lvst::tool::parse_size(a.size, "--size");
     const fs::path in(a.input), out(a.output);
-    if (lvst::tool::is_within(out, in) || lvst::tool::is_within(in, out))
-        throw lvst::InputError(out, lvst::tool::resolved(in) == lvst::tool::resolved(out)
-                                        ? "output would replace the exemplar; choose another name"
-                                        : "output and exemplar lie one inside the other; choose "
-                                          "another name");
+    lvst::io::check_output(out, lvst::io::OutputKind::MaterialFolder, {{in, "exemplar"}});
     const fs::path default_map = out / "synth_map.exr";
     // A map inside either material folder could replace one of its layers or its
     // material.json; the default name in the output folder is the one such place it belongs.
@@ -54,6 +51,9 @@ void run(const SynthArgs& a) {
             throw lvst::InputError(a.map, "--map lies inside the output material " + out.string() +
                                               "; leave --map out for " + default_map.string() +
                                               ", or choose a path outside it");
+        if (!lvst::tool::is_within(a.map, out))
+            lvst::io::check_output(a.map, lvst::io::OutputKind::CoordinateMap,
+                                   {{in, "exemplar"}, {out, "output material"}});
     }
     const lvst::Material exemplar = lvst::read_material(in);
     // The output lives in memory while it is made and written (its planes, the map, the write's
@@ -95,10 +95,38 @@ void run(const SynthArgs& a) {
                             (exemplar.fit.source.empty() ? "" : " (exemplar from " + exemplar.fit.source + ")");
 
     progress->begin("synth: writing " + std::to_string(r.material.layer_count()) + " layer(s)", 1.0);
-    lvst::write_material(r.material, out);
-    progress->end();
+    // The map is written first, beside the output (the default one lives in the material
+    // folder, which write_material replaces whole), and moved into place once the material is:
+    // a map that cannot be written leaves the old material and map as they were.
     const fs::path map = a.map.empty() ? default_map : fs::path(a.map);
-    lvst::synth::write_coord_map(r.map, map);
+    const fs::path shown_out = lvst::tool::resolved(out);
+    const fs::path map_temp =
+        lvst::tool::is_within(map, out)
+            ? lvst::io::sibling_temp(shown_out.parent_path() /
+                                         (shown_out.filename().string() + "_synth_map.exr"),
+                                     "tmp", /*keep_extension=*/true)
+            : lvst::io::sibling_temp(map, "tmp", /*keep_extension=*/true);
+    const auto discard_map = [&] {
+        std::error_code ec;
+        fs::remove(map_temp, ec);
+    };
+    try {
+        lvst::synth::write_coord_map(r.map, map_temp);
+        lvst::write_material(r.material, out);
+    } catch (const lvst::InputError& e) {
+        discard_map();
+        // Named as the user gave it, not by its hidden temporary.
+        std::string why = e.what();
+        const std::string hidden = map_temp.string();
+        for (std::size_t at = why.find(hidden); at != std::string::npos; at = why.find(hidden, at))
+            why.replace(at, hidden.size(), map.string());
+        throw lvst::InputError(why);
+    } catch (...) {
+        discard_map();
+        throw;
+    }
+    lvst::io::replace_with(map_temp, map);
+    progress->end();
 
     const auto& s = r.stats;
     char line[512];

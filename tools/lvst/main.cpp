@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,11 @@ int main(int argc, char** argv) {
     app.add_option("--threads", g.threads, "worker threads (0: all hardware threads)")
         ->check(integer_in(0, 4096, "(0: all hardware threads)"));
     app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+    // A refused option value is one line, like every other error: "lvst: error: --sweeps: '-1'
+    // is outside 1..1000" (CLI11's default adds a second line pointing to --help).
+    app.failure_message([](const CLI::App*, const CLI::Error& e) {
+        return std::string("lvst: error: ") + e.what() + "\n";
+    });
 
     auto& registry = command_registry();
     std::sort(registry.begin(), registry.end(),
@@ -64,6 +70,13 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const lvst::InputError& e) {
         std::fprintf(stderr, "lvst: error: %s\n", e.what());
+        return 1;
+    } catch (const std::filesystem::filesystem_error& e) {
+        // What a path cannot be looked at for (a link loop, a folder without permission), in
+        // the form of every other error: "<path>: <errno text>", not the library's
+        // "filesystem error: status: ... [<path>]".
+        std::fprintf(stderr, "lvst: error: %s: %s\n", e.path1().c_str(),
+                     e.code().message().c_str());
         return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "lvst: error: %s\n", e.what());

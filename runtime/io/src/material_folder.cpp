@@ -1,13 +1,16 @@
 #include <lvst/io/material_folder.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
@@ -113,6 +116,37 @@ void write_layer_png(const Material& m, const Layer& layer, std::size_t index,
     entry["ranges"] = ranges;
 }
 
+// A folder, FIFO, socket or device where a file of the material belongs, or a file that
+// cannot be read, named for what it is (opening a FIFO would wait for a writer forever). A
+// missing file is left to the caller's message.
+void refuse_unusual_file(const fs::path& file) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(file, ec);
+    if (!fs::exists(st)) return;
+    if (fs::is_directory(st)) throw InputError(file, "is a folder, not a file");
+    if (!fs::is_regular_file(st))
+        throw InputError(file, "is not a regular file (a FIFO, socket or device)");
+    if (std::ifstream probe(file, std::ios::binary); !probe)
+        throw InputError(file, std::string("cannot be read: ") + std::strerror(errno));
+}
+
+std::string shortest_text(float v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", double(v));
+    return text;
+}
+
+// Whether the file's last 12 bytes are the IEND chunk every PNG ends with (PNG spec 5.6).
+bool png_ends_with_iend(const fs::path& file) {
+    static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    if (!in || in.tellg() < 12) return false;
+    in.seekg(-12, std::ios::end);
+    unsigned char tail[12] = {};
+    in.read(reinterpret_cast<char*>(tail), 12);
+    return in && std::memcmp(tail, iend, 12) == 0;
+}
+
 void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs::path& folder,
                     int bits, const fs::path& json_file) {
     const auto files = entry.find("files");
@@ -140,6 +174,13 @@ void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs
         if (!std::isfinite(g.lo) || !std::isfinite(g.hi) || g.hi < g.lo)
             throw InputError(json_file, "a layer's range " + std::to_string(c) +
                                             " is not a finite [min, max]");
+        // Normals lie in the unit disc: a wider range is no rounding, and was clamped unseen.
+        const Channel ch = static_cast<Channel>(c);
+        if ((ch == Channel::Nx || ch == Channel::Ny) && (g.lo < -1.f || g.hi > 1.f))
+            throw InputError(json_file, "a layer's range for " +
+                                            std::string(channel_name(ch)) + " is [" +
+                                            shortest_text(g.lo) + ", " + shortest_text(g.hi) +
+                                            "]; normal components lie in [-1, 1]");
         grids.push_back(g);
     }
     const TexelRect& e = layer.extent;
@@ -152,8 +193,13 @@ void read_layer_png(const Material& m, Layer& layer, const json& entry, const fs
         if (file_name.find("..") != std::string::npos || fs::path(file_name).is_absolute())
             throw InputError(json_file, "layer file '" + file_name + "' must lie inside the folder");
         const fs::path file = folder / file_name;
+        refuse_unusual_file(file);
         auto in = OIIO::ImageInput::open(file.string());
         if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
+        // libpng decodes a PNG that lost the end of its last chunk without a word.
+        if (!png_ends_with_iend(file))
+            throw InputError(file, "truncated or corrupt PNG (it does not end with its IEND "
+                                   "chunk)");
         const OIIO::ImageSpec& spec = in->spec();
         if (spec.width != e.width || spec.height != e.height || spec.nchannels != 3)
             throw InputError(file, "is " + std::to_string(spec.width) + "x" +
@@ -229,6 +275,7 @@ void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file
 }
 
 void read_layer_exr(const Material& m, Layer& layer, const fs::path& file) {
+    refuse_unusual_file(file);
     auto in = OIIO::ImageInput::open(file.string());
     if (!in) throw InputError(file, "cannot open layer image: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
@@ -335,6 +382,20 @@ std::size_t material_parameter_bytes(const Material& m, PlaneEncoding encoding) 
     return m.stored_texels() * static_cast<std::size_t>(group_count(m)) * 3 * bytes;
 }
 
+std::string half_precision_problem(const Material& m) {
+    constexpr float kHalfMax = 65504.f;
+    for (std::size_t l = 0; l < m.layers.size(); ++l)
+        for (int c = 0; c < m.channels(); ++c)
+            for (const float v : m.layers[l].planes[c])
+                if (!(std::fabs(v) <= kHalfMax)) {
+                    char value[32];
+                    std::snprintf(value, sizeof value, "%.6g", double(v));
+                    return "layer " + std::to_string(l) + " channel " +
+                           std::string(channel_name(static_cast<Channel>(c))) + " holds " + value;
+                }
+    return {};
+}
+
 void write_material(const Material& m, const fs::path& folder) {
     write_material(m, folder, PlaneEncoding::ExrHalf);
 }
@@ -343,6 +404,19 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
     validate(m, folder.string());
     if (fs::exists(folder) && !fs::exists(folder / "material.json"))
         throw InputError(folder, "exists and is not an .lvst material folder; not overwriting it");
+    // What the readers would refuse is not written: a value a half float cannot hold, a fit
+    // record that JSON would store as null.
+    if (encoding == PlaneEncoding::ExrHalf)
+        if (const std::string problem = half_precision_problem(m); !problem.empty())
+            throw InputError(folder, problem + ", beyond half precision (65504); not writing "
+                                               "it as half floats (png16 keeps its range)");
+    for (const auto& [name, value] : {std::pair{"rmse", m.fit.rmse},
+                                      std::pair{"psnr_srgb", m.fit.psnr_srgb},
+                                      std::pair{"seconds", m.fit.seconds}})
+        if (!std::isfinite(value))
+            throw InputError(folder, std::string("the fit's ") + name +
+                                         " is not finite (the data's values overflow?); not "
+                                         "writing a material no reader would take");
 
     const bool png = encoding != PlaneEncoding::ExrHalf;
     json doc;
@@ -381,7 +455,8 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
     const fs::path temp = sibling_temp(folder, "tmp");
     std::error_code ec;
     try {
-        fs::create_directories(temp);
+        fs::create_directories(temp, ec);
+        if (ec) throw InputError(folder, "cannot write: " + ec.message());
         for (std::size_t l = 0; l < m.layers.size(); ++l) {
             if (png)
                 write_layer_png(m, m.layers[l], l, temp, encoding == PlaneEncoding::Png8 ? 8 : 16,
@@ -392,7 +467,17 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
         std::ofstream json_out(temp / "material.json");
         json_out << doc.dump(2) << "\n";
         json_out.close();
-        if (!json_out) throw InputError(temp / "material.json", "cannot write");
+        if (!json_out)
+            throw InputError(folder / "material.json",
+                             std::string("cannot write: ") + std::strerror(errno));
+    } catch (const InputError& e) {
+        // The messages name the files as the user will find them, not the hidden temporary.
+        std::string why = e.what();
+        const std::string hidden = temp.string();
+        for (std::size_t at = why.find(hidden); at != std::string::npos; at = why.find(hidden, at))
+            why.replace(at, hidden.size(), folder.string());
+        fs::remove_all(temp, ec);
+        throw InputError(why);
     } catch (...) {
         fs::remove_all(temp, ec);
         throw;
@@ -404,6 +489,7 @@ Material read_material(const fs::path& folder, PlaneEncoding* encoding_out) {
     const fs::path json_file = folder / "material.json";
     if (!fs::is_directory(folder))
         throw InputError(folder, "not an .lvst material folder (no such directory)");
+    refuse_unusual_file(json_file);
     std::ifstream in(json_file);
     if (!in) throw InputError(json_file, "cannot open (is this an .lvst folder?)");
     json doc;
