@@ -5,7 +5,7 @@
 //
 //   lvst_bench_render [--size 1280x720] [--frames 3] [--rounds 5] [--texels 64] [--layers 4]
 //                     [--mesh sphere|plane|cylinder|torus] [--beyond B] [--distances D,D,...]
-//                     [--collapse P] [--same-size]
+//                     [--collapse P] [--same-size] [--brdf diffuse|lafortune]
 // --beyond B > 0 benches a capture window instead of a tile: layer n holds B h_n / h_1 texels
 // beyond the window on every side (what a fit of oblique views gives), so the layer textures
 // are larger than the window; default 0, a tileable material.
@@ -15,6 +15,11 @@
 // bench_distances), frame times and each render's error against the full evaluation
 // supersampled 4 x 4 (the image an ideal filter gives), and against the full evaluation at one
 // sample per pixel. --collapse P: RendererOptions::collapse_pixels.
+// "cpu ratio": the same ratio of the process's CPU time (every llvmpipe thread), steadier than
+// wall time where other jobs share the cores. "max/p99 err": the largest and the 99th
+// percentile |difference| in 8-bit sRGB codes against the full evaluation, for the cases that
+// take a shortcut (RendererOptions::shadow_layers, transmittance_cutoff); "ambient" lights with
+// ambient light as well, which the programs otherwise compile out.
 // The benchmark needs lvst::runtime_gl (LVST_BUILD_GL=ON); without it, it only says so.
 #if __has_include(<lvst/runtime/gl/renderer.hpp>)
 
@@ -27,6 +32,7 @@
 #include <new>
 #include <random>
 #include <string>
+#include <ctime>
 #include <utility>
 #include <vector>
 
@@ -124,6 +130,29 @@ std::vector<float> box_down(std::vector<float> big, int w, int h, int s) {
     return std::vector<float>(p, p + std::size_t(w) * std::size_t(h) * 4);
 }
 
+// Process CPU time in ms (every llvmpipe thread): on a shared machine it counts the work, where
+// wall time also counts the waits for the cores others hold.
+double cpu_ms() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+double g_last_cpu_ms = 0.0;  // CPU ms per frame of the last ms_per_frame()
+
+// |difference| of two RGBA renders in 8-bit sRGB codes over the colour channels of every
+// pixel: the largest and the 99th percentile.
+std::pair<int, int> code_error(const std::vector<float>& image, const std::vector<float>& reference) {
+    std::vector<int> d;
+    d.reserve(image.size());
+    for (std::size_t i = 0; i + 3 < image.size(); i += 4)
+        for (int c = 0; c < 3; ++c)
+            d.push_back(std::abs(int(linear_to_srgb8(image[i + c])) -
+                                 int(linear_to_srgb8(reference[i + c]))));
+    if (d.empty()) return {0, 0};
+    std::sort(d.begin(), d.end());
+    return {d.back(), d[(d.size() - 1) * 99 / 100]};
+}
+
 double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Framebuffer& fb,
                     int frames) {
     float pixel[4];
@@ -136,7 +165,9 @@ double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Fr
     };
     frame();  // compiles the program and warms the caches
     const auto t0 = Clock::now();
+    const double c0 = cpu_ms();
     for (int i = 0; i < frames; ++i) frame();
+    g_last_cpu_ms = (cpu_ms() - c0) / frames;
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / frames;
 }
 
@@ -249,6 +280,7 @@ int main(int argc, char** argv) {
     std::vector<float> distances;
     float collapse_pixels = RendererOptions{}.collapse_pixels;
     bool same_size = false;
+    std::string only_brdf;  // --brdf diffuse|lafortune: bench that one only
     for (int i = 1; i < argc; i += 2) {
         const std::string a = argv[i];
         if (a == "--same-size") {
@@ -287,6 +319,8 @@ int main(int argc, char** argv) {
             beyond = std::atoi(argv[i + 1]);
         } else if (a == "--mesh") {
             mesh_name = argv[i + 1];
+        } else if (a == "--brdf") {
+            only_brdf = argv[i + 1];
         } else {
             std::fprintf(stderr, "unknown option %s\n", argv[i]);
             return 2;
@@ -324,8 +358,10 @@ int main(int argc, char** argv) {
                                width, height, frames, rounds, distances, collapse_pixels,
                                same_size);
     }
-    std::printf("%-10s %-20s %10s %8s\n", "brdf", "draw", "ms/frame", "ratio");
+    std::printf("%-10s %-20s %10s %8s %9s %12s\n", "brdf", "draw", "ms/frame", "ratio",
+                "cpu ratio", "max/p99 err");
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        if (!only_brdf.empty() && only_brdf != brdf_model_name(brdf)) continue;
         const Material m = bench_material(texels, layers, brdf, beyond);
         RendererOptions ro;
         ro.format = TextureFormat::Half;
@@ -346,6 +382,9 @@ int main(int argc, char** argv) {
             bool shadows;
             bool lod = true;
             bool reading = false;  // draw fitted_reading
+            int shadow_layers = 0;             // shortcuts (RendererOptions)
+            float transmittance_cutoff = 0.f;
+            bool ambient = false;  // lit with ambient light too (the ambient term's cost)
         };
         const Case cases[] = {
             {"plain diffuse", DrawMode::Diffuse, false, true},
@@ -355,7 +394,13 @@ int main(int argc, char** argv) {
             {"parallax + fins", DrawMode::Parallax, true, true},
             {"parallax, no LOD", DrawMode::Parallax, false, true, false},
             {"parallax, fit reading", DrawMode::Parallax, false, true, true, true},
-            {"shells, fit reading", DrawMode::Shells, false, true, true, true}};
+            {"shells, fit reading", DrawMode::Shells, false, true, true, true},
+            {"parallax, ambient", DrawMode::Parallax, false, true, true, false, 0, 0.f, true},
+            {"parallax, 1 shadow", DrawMode::Parallax, false, true, true, false, 1},
+            {"parallax, 2 shadow", DrawMode::Parallax, false, true, true, false, 2},
+            {"parallax, T<1/256", DrawMode::Parallax, false, true, true, false, 0, 1.f / 256},
+            {"shells, 1 shadow", DrawMode::Shells, false, true, true, false, 1},
+            {"no LOD, 1 shadow", DrawMode::Parallax, false, true, false, false, 1}};
         constexpr int kCases = sizeof(cases) / sizeof(cases[0]);
         // On a shared machine the load drifts: every measurement of a draw is paired with a
         // measurement of the baseline right before it, and the figures are the medians over
@@ -365,18 +410,38 @@ int main(int argc, char** argv) {
             ro.fins = c.fins;
             ro.shadows = c.shadows;
             ro.level_of_detail = c.lod;
+            ro.shadow_layers = c.shadow_layers;
+            ro.transmittance_cutoff = c.transmittance_cutoff;
             Renderer& drawn = c.reading ? r_reading : r;
             drawn.set_options(ro);
             return drawn;
         };
-        std::vector<std::vector<double>> ms(kCases), ratio(kCases);
+        Light ambient_light = light;
+        ambient_light.ambient = glm::vec3(0.2f);
+        const auto light_of = [&](const Case& c) -> const Light& {
+            return c.ambient ? ambient_light : light;
+        };
+        // Image error of each case against the full evaluation (the same case, shortcuts off).
+        std::vector<std::pair<int, int>> error(kCases, {0, 0});
+        for (int c = 1; c < kCases; ++c) {
+            if (cases[c].shadow_layers == 0 && cases[c].transmittance_cutoff == 0.f) continue;
+            Case full = cases[c];
+            full.shadow_layers = 0;
+            full.transmittance_cutoff = 0.f;
+            const std::vector<float> reference = render_once(set(full), cam, light_of(full), fb);
+            error[c] = code_error(render_once(set(cases[c]), cam, light_of(cases[c]), fb),
+                                  reference);
+        }
+        std::vector<std::vector<double>> ms(kCases), ratio(kCases), cpu_ratio(kCases);
         for (int round = 0; round < rounds; ++round) {
             for (int c = 1; c < kCases; ++c) {
                 const double base = ms_per_frame(set(cases[0]), cam, light, fb, frames);
-                const double t = ms_per_frame(set(cases[c]), cam, light, fb, frames);
+                const double base_cpu = g_last_cpu_ms;
+                const double t = ms_per_frame(set(cases[c]), cam, light_of(cases[c]), fb, frames);
                 ms[0].push_back(base);
                 ms[c].push_back(t);
                 ratio[c].push_back(t / base);
+                cpu_ratio[c].push_back(g_last_cpu_ms / base_cpu);
             }
         }
         const auto median = [](std::vector<double> v) {
@@ -384,8 +449,10 @@ int main(int argc, char** argv) {
             return v[v.size() / 2];
         };
         for (int c = 0; c < kCases; ++c) {
-            std::printf("%-10s %-20s %10.2f %8.2f\n", std::string(brdf_model_name(brdf)).c_str(),
-                        cases[c].name, median(ms[c]), c == 0 ? 1.0 : median(ratio[c]));
+            std::printf("%-10s %-20s %10.2f %8.2f %9.2f %8d/%d\n",
+                        std::string(brdf_model_name(brdf)).c_str(), cases[c].name, median(ms[c]),
+                        c == 0 ? 1.0 : median(ratio[c]), c == 0 ? 1.0 : median(cpu_ratio[c]),
+                        error[c].first, error[c].second);
         }
         // Steady state of the last case: draws with nothing changed but the frame.
         reset_gl_call_counts();

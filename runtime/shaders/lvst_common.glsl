@@ -14,6 +14,17 @@
 //                        shadow offsets are below lvst_lod_params.y pixels the collapsed layer
 //                        replaces the layers; needs lvst_layers with the collapsed layer and
 //                        mip levels (below); 0 (default): level 0, every layer, always
+//   LVST_AMBIENT         1 (default): the ambient term (lvst_ambient) through the layers above;
+//                        0: compiled out, for a renderer that knows lvst_ambient is 0 (exact:
+//                        the term is 0 then; it saves the ambient shadow lookups, which a
+//                        uniform test does not skip on every driver, llvmpipe among them)
+//   Shortcuts, off by default (docs/integration.md, Frame time, states their measured error):
+//   LVST_SHADOW_LAYERS   K > 0: a layer's shadow from the K layers right above it only (the
+//                        lookups of the layers higher up skipped: they pass all the light);
+//                        0 (default): every layer above, the CPU model
+//   LVST_TRANSMITTANCE_CUTOFF  eps > 0: the parallax layers stop where the view ray's
+//                        transmittance is at most eps; what is left out is at most
+//                        eps * the largest radiance of the layers below. 0.0 (default): exact
 //
 // Uniform blocks (std140), mirrored in C++ by lvst/runtime/gl/uniform_blocks.hpp and split by
 // how often they change. Binding points LVST_VIEW_BINDING (0), LVST_OBJECT_BINDING (1),
@@ -111,6 +122,15 @@
 #endif
 #ifndef LVST_LOD
 #define LVST_LOD 0
+#endif
+#ifndef LVST_AMBIENT
+#define LVST_AMBIENT 1
+#endif
+#ifndef LVST_SHADOW_LAYERS
+#define LVST_SHADOW_LAYERS 0
+#endif
+#ifndef LVST_TRANSMITTANCE_CUTOFF
+#define LVST_TRANSMITTANCE_CUTOFF 0.0
 #endif
 
 #if LVST_BRDF_LAFORTUNE

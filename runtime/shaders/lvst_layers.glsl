@@ -76,13 +76,23 @@ LvstTexel lvst_sample_layer(int n, vec2 p) {
     return t;
 }
 
+// The top layer of those that shadow layer n: 0, or with LVST_SHADOW_LAYERS K the K right
+// above it.
+int lvst_first_shadow_layer(int n) {
+#if LVST_SHADOW_LAYERS > 0
+    return max(0, n - LVST_SHADOW_LAYERS);
+#else
+    return 0;
+#endif
+}
+
 // prod_{m<n} a_m(q + (h_m - h_n) t(wi)): the fraction of the light that reaches layer n at q
 // through the layers above it (1 without LVST_SHADOWS).
 float lvst_light_transmittance(int n, vec2 q, vec2 light_shift) {
     float s = 1.0;
 #if LVST_SHADOWS
     float hn = lvst_layer_height_of(n);
-    for (int m = 0; m < n; ++m)  // the bound: see lvst_shadow()
+    for (int m = lvst_first_shadow_layer(n); m < n; ++m)  // the bound: see lvst_shadow()
         s *= lvst_attenuation(m, q + (lvst_layer_height_of(m) - hn) * light_shift);
 #endif
     return s;
@@ -122,7 +132,7 @@ float lvst_shadow(int n, vec2 q, vec2 light_shift, float s_i, float shift_gap) {
     // its n lookups. Where it is not (the shells' layer index) the loop ends where n does:
     // shells, 8 layers, llvmpipe, 0.8x the frame time of a constant bound with m < n tested
     // inside, which runs every lookup with the ones past n masked off.
-    for (int m = 0; m < n; ++m) {
+    for (int m = lvst_first_shadow_layer(n); m < n; ++m) {
         float dh = lvst_layer_height_of(m) - hn;
         float a = lvst_ray_attenuation(lvst_attenuation(m, q + dh * light_shift), s_i);
         s *= mix(a, 1.0, clamp(1.0 - dh * gap_per_length, 0.0, 1.0));
@@ -198,7 +208,9 @@ vec3 lvst_shade_collapsed(vec2 p, vec3 wi, vec3 wo, vec3 li, vec2 light_shift, f
     lit = mix(t.lit, t.a, clamp(length(light_shift), 0.0, 1.0));
 #endif
     vec3 lo = vec3(0.0);
+#if LVST_AMBIENT
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0)))) lo += t.kd * lvst_ambient.rgb * lit_above;
+#endif
     float horizon = lvst_horizon(wi);
     if (horizon > 0.0) lo += horizon * lvst_layer_reflected(t, wi, wo, li * lit, phase);
     return lo;
@@ -226,6 +238,9 @@ struct LvstRays {
 // layer heights dynamically (parallax with shadows, 4 layers, llvmpipe: 0.5x the frame time
 // of the loop).
 void lvst_composite_layer(int n, vec2 p, LvstRays r, inout vec3 lo, inout float transmittance) {
+    // The layers below add at most transmittance * their largest radiance: left out (a
+    // constant test, gone with the default cutoff 0).
+    if (LVST_TRANSMITTANCE_CUTOFF > 0.0 && transmittance <= LVST_TRANSMITTANCE_CUTOFF) return;
     vec3 wi = r.wi;
     vec2 q = p + lvst_layer_height_of(n) * r.view_shift;
     LvstTexel t = lvst_seen_from(lvst_sample_layer(n, q), r.lean);
@@ -235,8 +250,10 @@ void lvst_composite_layer(int n, vec2 p, LvstRays r, inout vec3 lo, inout float 
     // sink below the base surface (wi.z <= 0), a case the model (fitted to directions above
     // the surface) does not cover: the light fades from the theta cap to 0 there
     // (lvst_horizon()).
+#if LVST_AMBIENT
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
         lo += transmittance * t.kd * lvst_ambient.rgb * lvst_light_transmittance(n, q, vec2(0.0));
+#endif
     vec3 nn = lvst_normal(t.nxy);
     float cos_i = dot(nn, wi);
     bool phased = lvst_material_params.w > 0.0;

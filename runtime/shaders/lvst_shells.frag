@@ -58,8 +58,10 @@ void main() {
                   : vec3(0.0);
     // The slab reading: the layer's transmittance along the view ray.
     texel.a = lvst_ray_attenuation(texel.a, lvst_slab_exponent(view_shift));
+#if LVST_AMBIENT
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))))
         ll += texel.kd * lvst_ambient.rgb * lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
+#endif
 #if LVST_LOD
     if (collapsed > 0.0) {
         // The bottom shell becomes the collapsed layer (opaque, as the bottom layer is), the

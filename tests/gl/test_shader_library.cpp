@@ -114,6 +114,11 @@ std::vector<Variant> all_switch_combinations(ShaderEntry entry) {
         f.level_of_detail = (bits & 8) != 0;
         f.object_push_constant = (bits & 16) != 0;
         f.shell_coverage = (bits & 32) != 0;
+        // The switches that only take lookups or terms out, folded onto the bits above (each
+        // value is compiled with every other switch in some variant).
+        f.ambient = (bits & 1) == 0;
+        f.shadow_layers = (bits & 8) != 0 ? 2 : 0;
+        f.transmittance_cutoff = (bits & 2) != 0 ? 1.f / 256.f : 0.f;
         std::ostringstream name;
         name << 'n' << f.layer_count << '_' << bits;
         variants.push_back({name.str(), f});

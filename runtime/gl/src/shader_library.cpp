@@ -99,6 +99,9 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         throw std::invalid_argument("shader layer count " + std::to_string(f.layer_count) +
                                     " outside 1.." + std::to_string(kMaxShaderLayers));
     }
+    if (f.shadow_layers < 0 || !(f.transmittance_cutoff >= 0.f && f.transmittance_cutoff < 1.f)) {
+        throw std::invalid_argument("shadow_layers below 0 or transmittance cutoff outside [0, 1)");
+    }
     if (f.object_push_constant && dialect != GlslDialect::Glsl450) {
         throw std::invalid_argument("push constants need GLSL 4.50 for Vulkan");
     }
@@ -120,6 +123,10 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_FINS " << (f.fins ? 1 : 0) << '\n'
         << "#define LVST_LOD " << (f.level_of_detail ? 1 : 0) << '\n'
         << "#define LVST_SHELL_COVERAGE " << (f.shell_coverage ? 1 : 0) << '\n'
+        << "#define LVST_AMBIENT " << (f.ambient ? 1 : 0) << '\n'
+        << "#define LVST_SHADOW_LAYERS " << f.shadow_layers << '\n'
+        << "#define LVST_TRANSMITTANCE_CUTOFF " << std::scientific << f.transmittance_cutoff
+        << std::defaultfloat << '\n'
         << "#define LVST_VIEW_BINDING " << f.bindings.view_block << '\n'
         << "#define LVST_OBJECT_BINDING " << f.bindings.object_block << '\n'
         << "#define LVST_MATERIAL_BINDING " << f.bindings.material_block << '\n'

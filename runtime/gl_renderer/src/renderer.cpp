@@ -231,7 +231,9 @@ void Renderer::set_options(const RendererOptions& options) {
 unsigned Renderer::program(ShaderEntry entry) {
     const bool coverage = entry == ShaderEntry::Shells && options_.shell_coverage;
     const auto key = std::make_tuple(static_cast<int>(entry), options_.shadows, coverage,
-                                     entry == ShaderEntry::Fins, options_.level_of_detail);
+                                     entry == ShaderEntry::Fins, options_.level_of_detail,
+                                     ambient_, options_.shadow_layers,
+                                     options_.transmittance_cutoff);
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     ShaderFeatures f = ShaderFeatures::of(*material_);
@@ -239,6 +241,9 @@ unsigned Renderer::program(ShaderEntry entry) {
     f.shell_coverage = coverage;
     f.fins = entry == ShaderEntry::Fins;
     f.level_of_detail = options_.level_of_detail;
+    f.ambient = ambient_;
+    f.shadow_layers = options_.shadow_layers;
+    f.transmittance_cutoff = options_.transmittance_cutoff;
     f.bindings = options_.bindings;
     const ShaderStageFiles files = shader_entry_files(entry);
     const GLuint p =
@@ -278,6 +283,8 @@ void Renderer::draw(const Camera& camera, const Light& light, const glm::mat4& m
     view_.light_dir = glm::vec4(glm::normalize(light.direction), 0.f);
     view_.light_radiance = glm::vec4(light.radiance, 1.f);
     view_.ambient = glm::vec4(light.ambient, 0.f);
+    // Without ambient light the programs leave the ambient term out (0 then: exact).
+    ambient_ = light.ambient.x > 0.f || light.ambient.y > 0.f || light.ambient.z > 0.f;
     object_.model = model;
     object_.normal_matrix = glm::inverseTranspose(model);
     object_.params = {units_per_texel_ * options_.height_scale, 0.f, options_.fin_fade_full,

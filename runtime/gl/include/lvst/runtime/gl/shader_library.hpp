@@ -52,6 +52,9 @@ struct ShaderFeatures {
     bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
     bool level_of_detail = false;         // LVST_LOD (mip levels and the collapsed layer)
     bool object_push_constant = false;    // LVST_OBJECT_PUSH_CONSTANT (Vulkan only)
+    bool ambient = true;                  // LVST_AMBIENT (0: the ambient term compiled out)
+    int shadow_layers = 0;                // LVST_SHADOW_LAYERS (0: every layer above)
+    float transmittance_cutoff = 0.f;     // LVST_TRANSMITTANCE_CUTOFF
     Bindings bindings;                    // LVST_*_BINDING, LVST_*_UNIT, LVST_*_SET
 
     static ShaderFeatures of(const Material& m) {

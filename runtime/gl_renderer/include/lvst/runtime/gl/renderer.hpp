@@ -55,6 +55,9 @@ struct RendererOptions {
     bool level_of_detail = true;
     float collapse_pixels = 1.f;
     float lod_bias = 0.f;  // added to the mip level (negative: sharper, more aliasing)
+    // Shortcuts, off by default (docs/integration.md, Frame time: their image error):
+    int shadow_layers = 0;             // LVST_SHADOW_LAYERS: shadows from the K layers above
+    float transmittance_cutoff = 0.f;  // LVST_TRANSMITTANCE_CUTOFF: stop below this
     TextureFormat format = TextureFormat::Float;
     FinSliceOptions fin_slices;
     Bindings bindings;  // uniform buffer binding points and texture units
@@ -114,7 +117,8 @@ private:
     LvstObjectBlock object_;
     LvstMaterialBlock material_block_;
     bool material_block_stale_ = true;
-    std::map<std::tuple<int, bool, bool, bool, bool>, unsigned> programs_;
+    bool ambient_ = false;  // the light of the current draw has an ambient term (LVST_AMBIENT)
+    std::map<std::tuple<int, bool, bool, bool, bool, bool, int, float>, unsigned> programs_;
 };
 
 // Compiles and links a program from assembled vertex and fragment sources and points its
