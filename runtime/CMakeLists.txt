@@ -6,6 +6,8 @@
 #                      the project's own tools and offline parts use.
 #   lvst::runtime_gl   the GLSL library and everything around it that needs no GL calls.
 #   lvst::gl_renderer  an optional renderer that calls GL through the application's functions.
+#   lvst::asset        KTX2 texture arrays with GPU-compressed planes (libsquish, astcenc), on
+#                      lvst::runtime_gl's packing and mip levels; no I/O (never installed yet).
 #   lvst::gl_tools     contexts, the interactive viewer, OBJ loading and the GL loader of the
 #                      project's own tools (never installed for engines).
 # None of them depends on fit/ or synth/.
@@ -34,4 +36,6 @@ if(LVST_BUILD_IO)
 endif()
 if(LVST_BUILD_GL)
   add_subdirectory(gl)
+  # KTX2 and GPU-compressed planes (on lvst::runtime_gl's packing and mip levels).
+  add_subdirectory(asset)
 endif()

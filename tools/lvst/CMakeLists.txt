@@ -3,6 +3,7 @@ add_executable(lvst
   cmd_demo.cpp
   cmd_eval.cpp
   cmd_export.cpp
+  cmd_export_ktx2.cpp
   cmd_fit.cpp
   cmd_gen.cpp
   cmd_info.cpp
@@ -19,5 +20,9 @@ target_link_libraries(lvst PRIVATE lvst::runtime lvst::io lvst::btf lvst::ground
 if(TARGET lvst::gl_tools)
   target_link_libraries(lvst PRIVATE lvst::runtime_gl lvst::gl_renderer lvst::gl_tools)
   target_compile_definitions(lvst PRIVATE LVST_HAVE_GL=1)
+endif()
+if(TARGET lvst::asset)
+  target_link_libraries(lvst PRIVATE lvst::asset)
+  target_compile_definitions(lvst PRIVATE LVST_HAVE_ASSET=1)
 endif()
 lvst_target_defaults(lvst)

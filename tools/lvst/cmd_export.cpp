@@ -26,6 +26,7 @@
 #include <lvst/runtime/evaluate.hpp>
 
 #include "commands.hpp"
+#include "export_ktx2.hpp"
 #include "tool_common.hpp"
 
 namespace fs = std::filesystem;
@@ -37,6 +38,7 @@ struct ExportArgs {
     std::string output;
     std::string format;
     std::string data;
+    std::string compress = "auto";
     int samples = 256;
 };
 
@@ -94,9 +96,10 @@ std::string psnr_text(double p) {
 
 void run_export(const ExportArgs& a) {
     using namespace lvst;
+    if (a.format == "ktx2") return tool::export_ktx2(a.input, a.output, a.compress);
     const auto encoding = plane_encoding_from_name(a.format);
     if (!encoding)
-        throw InputError("--format '" + a.format + "': expected png8, png16 or exr-half");
+        throw InputError("--format '" + a.format + "': expected png8, png16, exr-half or ktx2");
     const fs::path in(a.input), out(a.output);
     if (fs::exists(out) && fs::weakly_canonical(in) == fs::weakly_canonical(out))
         throw InputError(out, "would overwrite the input");
@@ -195,7 +198,10 @@ LVST_COMMAND(56, [](CLI::App& app) {
     sub->add_option("material", a->input, "the .lvst material folder (or a packed file)")
         ->required();
     sub->add_option("-o,--output", a->output, "the material folder to write")->required();
-    sub->add_option("--format", a->format, "png8 | png16 | exr-half")->required();
+    sub->add_option("--format", a->format, "png8 | png16 | exr-half | ktx2")->required();
+    sub->add_option("--compress", a->compress,
+                    "ktx2: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8")
+        ->capture_default_str();
     sub->add_option("--data", a->data,
                     "data set to measure the error on (default: the fit's source, if present)");
     sub->add_option("--samples", a->samples, "samples (or directions) compared")

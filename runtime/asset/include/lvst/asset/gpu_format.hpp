@@ -1,0 +1,39 @@
+#pragma once
+// The texel formats the KTX2 export writes (docs/format.md, KTX2 containers): uncompressed half
+// floats and 8-bit normalised integers, and the block-compressed BC and ASTC LDR formats, with
+// their Vulkan format numbers and block geometry. No I/O, no compression library.
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace lvst::asset {
+
+enum class GpuFormat {
+    R16F, RG16F, RGBA16F,        // half floats: the parameter values themselves
+    R8, RG8, RGBA8,              // UNORM: offset + scale * stored (docs/format.md)
+    BC1, BC3, BC4, BC5,          // S3TC / RGTC, UNORM
+    Astc4x4, Astc6x6, Astc8x8,   // ASTC LDR, UNORM
+};
+
+struct GpuFormatInfo {
+    std::string_view name;       // "rgba16f", "bc1", "astc6x6", ...
+    std::uint32_t vk_format;     // VkFormat value (Vulkan 1.0 numbering)
+    int components;              // colour components it holds (1, 2, 3 or 4)
+    int block_width, block_height;  // 1 x 1 for uncompressed formats
+    int block_bytes;             // bytes of a block (of a texel when uncompressed)
+    int type_size;               // KTX2 typeSize: bytes of the data type (1 for block formats)
+    bool is_float;               // half floats: stores values, not offset + scale * stored
+    bool is_compressed;
+};
+
+const GpuFormatInfo& format_info(GpuFormat f);
+std::optional<GpuFormat> format_from_name(std::string_view name);
+
+// Bytes of one width x height image in `f` (whole blocks).
+std::size_t image_bytes(GpuFormat f, int width, int height);
+
+// Bits per texel (block bytes * 8 / texels of a block).
+double bits_per_texel(GpuFormat f);
+
+}  // namespace lvst::asset

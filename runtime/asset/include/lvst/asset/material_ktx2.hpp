@@ -1,0 +1,58 @@
+#pragma once
+// A material as KTX2 texture arrays, one file per parameter kind (plane_kind.hpp), each array
+// layer a layer of the material (top first), with the mip levels the runtime builds for level
+// of detail (layer_mips.hpp: coverage kept), in formats chosen by measured error
+// (docs/format.md, KTX2 containers). Bytes in memory; no I/O.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <lvst/asset/gpu_format.hpp>
+#include <lvst/asset/plane_kind.hpp>
+#include <lvst/runtime/material.hpp>
+
+namespace lvst::asset {
+
+// The error of one format on one kind's base level, in parameter units, over every layer and
+// every texel of the texture extent.
+struct FormatMeasurement {
+    GpuFormat format = GpuFormat::RGBA16F;
+    std::size_t bytes = 0;   // base level, every layer
+    double rmse = 0, max_error = 0;
+    bool within = false;     // rmse <= the kind's tolerance
+};
+
+struct KindExport {
+    PlaneKind kind = PlaneKind::Colour;
+    GpuFormat format = GpuFormat::RGBA16F;     // the one written
+    float offset = 0.f, scale = 1.f;           // value = offset + scale * stored (UNORM, BC, ASTC)
+    double tolerance = 0;                      // RMSE, parameter units
+    FormatMeasurement chosen;                  // its measurement
+    std::vector<FormatMeasurement> measured;   // every format measured, in the order tried
+    std::size_t file_bytes = 0;                // the KTX2 file, every level
+    std::size_t level_bytes = 0;               // texel data of every level
+    std::size_t half_level_bytes = 0;          // the same levels' components as half floats
+};
+
+struct MaterialKtx2 {
+    std::vector<KindExport> kinds;
+    std::vector<std::string> names;                   // file names, one per kind
+    std::vector<std::vector<std::uint8_t>> files;     // their bytes
+    int width = 0, height = 0, layers = 0, levels = 0;  // the arrays (texture_extent()'s size)
+    // What the runtime's RGBA16F layer array of the same levels takes (material_textures.hpp).
+    std::size_t runtime_half_bytes = 0;
+};
+
+// Exports `m` (valid: validate()) with the formats `c` chooses. Auto measures the candidates of
+// each kind from the fewest bits per texel up and takes the first that meets the tolerance
+// (at equal bits the smaller error); the half-float format ends every list and is taken when
+// nothing else meets it.
+MaterialKtx2 export_material_ktx2(const Material& m, Compression c);
+
+// The texels of kind `k` in the runtime's packed layer slices (`spl` slices per layer) for
+// layer `layer` of `level`: width * height texels of components values, in parameter units.
+std::vector<float> kind_texels(PlaneKind k, const float* slices, std::size_t texels, int spl,
+                               int layer);
+
+}  // namespace lvst::asset

@@ -1,0 +1,56 @@
+#include <lvst/asset/gpu_format.hpp>
+
+#include <array>
+#include <stdexcept>
+
+namespace lvst::asset {
+
+namespace {
+
+// VkFormat values from the Vulkan specification (vk.xml): R16_SFLOAT 76, R16G16_SFLOAT 83,
+// R16G16B16A16_SFLOAT 97, R8_UNORM 9, R8G8_UNORM 16, R8G8B8A8_UNORM 37, BC1_RGB_UNORM_BLOCK 131,
+// BC3_UNORM_BLOCK 137, BC4_UNORM_BLOCK 139, BC5_UNORM_BLOCK 141, ASTC_4x4_UNORM_BLOCK 157,
+// ASTC_6x6_UNORM_BLOCK 165, ASTC_8x8_UNORM_BLOCK 171.
+constexpr std::array<GpuFormatInfo, 13> kFormats{{
+    {"r16f", 76, 1, 1, 1, 2, 2, true, false},
+    {"rg16f", 83, 2, 1, 1, 4, 2, true, false},
+    {"rgba16f", 97, 4, 1, 1, 8, 2, true, false},
+    {"r8", 9, 1, 1, 1, 1, 1, false, false},
+    {"rg8", 16, 2, 1, 1, 2, 1, false, false},
+    {"rgba8", 37, 4, 1, 1, 4, 1, false, false},
+    {"bc1", 131, 3, 4, 4, 8, 1, false, true},
+    {"bc3", 137, 4, 4, 4, 16, 1, false, true},
+    {"bc4", 139, 1, 4, 4, 8, 1, false, true},
+    {"bc5", 141, 2, 4, 4, 16, 1, false, true},
+    {"astc4x4", 157, 4, 4, 4, 16, 1, false, true},
+    {"astc6x6", 165, 4, 6, 6, 16, 1, false, true},
+    {"astc8x8", 171, 4, 8, 8, 16, 1, false, true},
+}};
+
+}  // namespace
+
+const GpuFormatInfo& format_info(GpuFormat f) {
+    const auto i = static_cast<std::size_t>(f);
+    if (i >= kFormats.size()) throw std::invalid_argument("format_info: unknown format");
+    return kFormats[i];
+}
+
+std::optional<GpuFormat> format_from_name(std::string_view name) {
+    for (std::size_t i = 0; i < kFormats.size(); ++i)
+        if (kFormats[i].name == name) return static_cast<GpuFormat>(i);
+    return std::nullopt;
+}
+
+std::size_t image_bytes(GpuFormat f, int width, int height) {
+    const GpuFormatInfo& i = format_info(f);
+    const auto bx = static_cast<std::size_t>((width + i.block_width - 1) / i.block_width);
+    const auto by = static_cast<std::size_t>((height + i.block_height - 1) / i.block_height);
+    return bx * by * static_cast<std::size_t>(i.block_bytes);
+}
+
+double bits_per_texel(GpuFormat f) {
+    const GpuFormatInfo& i = format_info(f);
+    return 8.0 * i.block_bytes / (i.block_width * i.block_height);
+}
+
+}  // namespace lvst::asset

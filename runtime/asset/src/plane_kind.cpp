@@ -1,0 +1,83 @@
+#include <lvst/asset/plane_kind.hpp>
+
+#include <stdexcept>
+
+namespace lvst::asset {
+
+namespace {
+
+using C = Channel;
+using F = GpuFormat;
+
+// Tolerances (RMSE, as a fraction of the encoded range): 1%, 2.55 steps of an 8-bit encoding.
+// For the colour that is 0.01 of linear albedo; for the attenuation 0.01 of transmittance per
+// layer; for the normal 0.02 in N.x and N.y (about 1.1 degrees); for Ld 1% of its largest value.
+const PlaneKindInfo kKinds[] = {
+    {"colour", "colour.ktx2", 3, {C::KdR, C::KdG, C::KdB, C::KdR}, 0, 0, 0.f, 1.f, 0.01, false},
+    {"attenuation", "attenuation.ktx2", 1, {C::A, C::A, C::A, C::A}, 0, 3, 0.f, 1.f, 0.01, false},
+    {"normal", "normal.ktx2", 2, {C::Nx, C::Ny, C::Nx, C::Nx}, 1, 1, -1.f, 1.f, 0.01, false},
+    {"radiance", "radiance.ktx2", 1, {C::Ld, C::Ld, C::Ld, C::Ld}, 1, 0, 0.f, 0.f, 0.01, false},
+    {"specular", "specular.ktx2", 4, {C::KsR, C::KsG, C::KsB, C::K}, 2, 0, 0.f, 1.f, 0.01, true},
+    {"lobe", "lobe.ktx2", 3, {C::Cx, C::Cy, C::Cz, C::Cx}, 3, 0, -1.f, 1.f, 0.01, true},
+};
+
+const PlaneKind kDiffuseKinds[] = {PlaneKind::Colour, PlaneKind::Attenuation, PlaneKind::Normal,
+                                   PlaneKind::Radiance};
+const PlaneKind kLafortuneKinds[] = {PlaneKind::Colour,   PlaneKind::Attenuation,
+                                     PlaneKind::Normal,   PlaneKind::Radiance,
+                                     PlaneKind::Specular, PlaneKind::Lobe};
+
+const F kAuto1[] = {F::Astc8x8, F::Astc6x6, F::BC4, F::Astc4x4, F::R8, F::R16F};
+const F kAuto2[] = {F::Astc8x8, F::Astc6x6, F::BC5, F::Astc4x4, F::RG8, F::RG16F};
+const F kAuto3[] = {F::Astc8x8, F::Astc6x6, F::BC1, F::Astc4x4, F::RGBA8, F::RGBA16F};
+const F kHalf[] = {F::R16F, F::RG16F, F::RGBA16F, F::RGBA16F};
+const F kUnorm[] = {F::R8, F::RG8, F::RGBA8, F::RGBA8};
+const F kBc[] = {F::BC4, F::BC5, F::BC1};
+const F kAstc[] = {F::Astc4x4, F::Astc6x6, F::Astc8x8};
+
+constexpr std::string_view kCompressionNames[] = {"auto", "none",    "unorm8", "bc",
+                                                  "astc4x4", "astc6x6", "astc8x8"};
+
+}  // namespace
+
+const PlaneKindInfo& plane_kind_info(PlaneKind k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (i >= std::size(kKinds)) throw std::invalid_argument("plane_kind_info: unknown kind");
+    return kKinds[i];
+}
+
+std::span<const PlaneKind> plane_kinds(BrdfModel brdf) {
+    if (brdf == BrdfModel::Lafortune) return kLafortuneKinds;
+    return kDiffuseKinds;
+}
+
+std::optional<Compression> compression_from_name(std::string_view name) {
+    for (std::size_t i = 0; i < std::size(kCompressionNames); ++i)
+        if (kCompressionNames[i] == name) return static_cast<Compression>(i);
+    return std::nullopt;
+}
+
+std::string_view compression_name(Compression c) {
+    return kCompressionNames[static_cast<std::size_t>(c)];
+}
+
+std::span<const GpuFormat> candidate_formats(PlaneKind k, Compression c) {
+    const PlaneKindInfo& info = plane_kind_info(k);
+    const auto n = static_cast<std::size_t>(info.components - 1);
+    if (info.lafortune) return std::span<const GpuFormat>(kHalf + n, 1);
+    switch (c) {
+    case Compression::Auto:
+        return info.components == 1 ? std::span<const F>(kAuto1)
+               : info.components == 2 ? std::span<const F>(kAuto2)
+                                      : std::span<const F>(kAuto3);
+    case Compression::None: return std::span<const GpuFormat>(kHalf + n, 1);
+    case Compression::Unorm8: return std::span<const GpuFormat>(kUnorm + n, 1);
+    case Compression::Bc: return std::span<const GpuFormat>(kBc + n, 1);
+    case Compression::Astc4x4: return std::span<const GpuFormat>(kAstc + 0, 1);
+    case Compression::Astc6x6: return std::span<const GpuFormat>(kAstc + 1, 1);
+    case Compression::Astc8x8: return std::span<const GpuFormat>(kAstc + 2, 1);
+    }
+    throw std::invalid_argument("candidate_formats: unknown compression");
+}
+
+}  // namespace lvst::asset
