@@ -55,6 +55,13 @@ if(TARGET lvst::gl_tools)
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
          lvst::groundtruth lvst::btf ${OpenCV_LIBS})
 endif()
+if(TARGET lvst::asset)
+  lvst_add_test_suite(asset
+    SOURCES test_ktx2_cli.cpp test_ktx2_codec.cpp test_ktx2_material.cpp
+    LIBS lvst::asset lvst::runtime_gl lvst::runtime lvst::io nlohmann_json::nlohmann_json)
+  # The npm package with the independent KTX2 reader (ktx-parse; scripts/setup.sh runs npm ci).
+  target_compile_definitions(lvst_tests_asset PRIVATE LVST_NPM_DIR="${PROJECT_SOURCE_DIR}/tools/npm")
+endif()
 # The fuzz targets' seed checks and saved crash inputs, replayed without libFuzzer.
 add_subdirectory(fuzz)
 add_subdirectory(packaging)
