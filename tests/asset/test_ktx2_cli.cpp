@@ -58,14 +58,20 @@ TEST_CASE("ktx2 export cli: files parse with ktx-parse and the report lists ever
                                                          "KiB .*rmse [0-9.e-]+ +max [0-9.e-]+")));
         }
         if (compress == "bc") CHECK(r.output.find("colour:      bc1") != std::string::npos);
+        // The renders of what the files decode to, against the material's (half floats: the
+        // material was written as half floats, so they are identical).
+        CHECK(std::regex_search(r.output, std::regex("renders against the material's: ([0-9.]+ dB|identical)")));
+        if (compress == "none") CHECK(r.output.find("material's: identical") != std::string::npos);
         // Nothing but the files: the temporary folder was renamed into place.
         int entries = 0;
         for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename().string()[0] == '.';
         CHECK(entries == 0);
         if (!have_ktx_parse()) continue;
-        std::string cmd = "node " + quoted(fs::path(LVST_NPM_DIR) / "check_ktx2.mjs");
-        for (const auto& e : fs::directory_iterator(out)) cmd += " " + quoted(e.path());
-        cmd += " > " + quoted(dir / "node.txt") + " 2>&1";
+        // Built by appending: GCC 12 reports a false -Wrestrict on " " + std::string.
+        std::string cmd = "node ";
+        cmd.append(quoted(fs::path(LVST_NPM_DIR) / "check_ktx2.mjs"));
+        for (const auto& e : fs::directory_iterator(out)) cmd.append(" ").append(quoted(e.path()));
+        cmd.append(" > ").append(quoted(dir / "node.txt")).append(" 2>&1");
         const int status = std::system(cmd.c_str());
         std::ifstream log(dir / "node.txt");
         std::stringstream ss;

@@ -150,3 +150,41 @@ TEST_CASE("ktx2 export: forced compressions write their formats") {
     CHECK(compression_from_name("astc8x8") == Compression::Astc8x8);
     CHECK_FALSE(compression_from_name("bc7"));
 }
+
+// The property: decoded_material() (what `lvst export` renders and evaluates on the data set)
+// reads each layer's texels from where its extent lies in the arrays. Checked on a capture
+// window whose layers reach beyond it by different amounts: with half floats every value comes
+// back as its half-float rounding, exactly; with BC the material stays valid.
+TEST_CASE("ktx2 export: the decoded material is what the files hold, layer extents included") {
+    const float heights[] = {2.f, 1.f, 0.f};
+    const TexelRect extents[] = {{-3, -2, 15, 12}, {-1, -1, 11, 10}, {0, 0, 9, 8}};
+    Material m = Material::create(9, 8, BrdfModel::Diffuse, heights, false, extents);
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        Layer& layer = m.layers[l];
+        const TexelRect& e = layer.extent;
+        for (int y = 0; y < e.height; ++y)
+            for (int x = 0; x < e.width; ++x) {
+                const std::size_t t = std::size_t(y * e.width + x);
+                const float wx = float(x + e.x), wy = float(y + e.y);  // window coordinates
+                layer.plane(Channel::KdR)[t] = 0.3f + 0.02f * wx + 0.1f * float(l);
+                layer.plane(Channel::KdG)[t] = 0.3f + 0.03f * wy;
+                layer.plane(Channel::Ld)[t] = 0.01f * (wx + 4.f) * (wy + 3.f);
+                layer.plane(Channel::Nx)[t] = 0.02f * wx;
+                if (l + 1 < m.layers.size()) layer.plane(Channel::A)[t] = 0.5f + 0.03f * wy;
+            }
+    }
+    REQUIRE(material_problem(m).empty());
+    const MaterialKtx2 none = export_material_ktx2(m, Compression::None);
+    CHECK(none.width == 15);
+    CHECK(none.height == 12);
+    const Material back = decoded_material(m, none);
+    for (std::size_t l = 0; l < m.layers.size(); ++l)
+        for (int c = 0; c < m.channels(); ++c) {
+            const auto want = m.layers[l].plane(Channel(c));
+            const auto got = back.layers[l].plane(Channel(c));
+            REQUIRE(got.size() == want.size());
+            for (std::size_t t = 0; t < want.size(); ++t) REQUIRE(got[t] == round_to_half(want[t]));
+        }
+    const Material bc = decoded_material(m, export_material_ktx2(m, Compression::Bc));
+    CHECK(material_problem(bc).empty());
+}

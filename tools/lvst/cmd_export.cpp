@@ -96,8 +96,8 @@ std::string psnr_text(double p) {
 
 void run_export(const ExportArgs& a) {
     using namespace lvst;
-    if (a.format == "ktx2") return tool::export_ktx2(a.input, a.output, a.compress);
-    const auto encoding = plane_encoding_from_name(a.format);
+    const bool ktx2 = a.format == "ktx2";
+    const auto encoding = plane_encoding_from_name(ktx2 ? "exr-half" : a.format);
     if (!encoding)
         throw InputError("--format '" + a.format + "': expected png8, png16, exr-half or ktx2");
     const fs::path in(a.input), out(a.output);
@@ -105,13 +105,13 @@ void run_export(const ExportArgs& a) {
         throw InputError(out, "would overwrite the input");
     if (fs::exists(out) && !fs::is_directory(out))
         throw InputError(out, "exists and is not a folder");
-    tool::check_material_output(out);
+    if (!ktx2) tool::check_material_output(out);
     const int threads = tool::global_options().threads;
     const bool packed = is_packed_material_file(in);
     const Material m = packed ? read_packed_material(in) : read_material(in);
 
-    write_material(m, out, *encoding);
-    const Material exported = read_material(out);
+    if (!ktx2) write_material(m, out, *encoding);
+    const Material exported = ktx2 ? tool::export_ktx2(m, in, out, a.compress) : read_material(out);
 
     // What the format costs in the parameters themselves.
     const std::vector<double> worst = max_channel_error(m, exported);
@@ -168,11 +168,12 @@ void run_export(const ExportArgs& a) {
 
     const double bytes = double(material_parameter_bytes(m, *encoding));
     const double half_bytes = double(material_parameter_bytes(m, PlaneEncoding::ExrHalf));
-    std::printf("export: %s -> %s, %s, %.1f KiB of planes uncompressed (%.2fx the half floats), "
-                "%.1f KiB on disk\n",
-                in.string().c_str(), out.string().c_str(),
-                std::string(plane_encoding_name(*encoding)).c_str(), bytes / 1024.0,
-                bytes / half_bytes, double(folder_bytes(out)) / 1024.0);
+    if (!ktx2)  // the KTX2 export printed its own bytes
+        std::printf("export: %s -> %s, %s, %.1f KiB of planes uncompressed (%.2fx the half floats), "
+                    "%.1f KiB on disk\n",
+                    in.string().c_str(), out.string().c_str(),
+                    std::string(plane_encoding_name(*encoding)).c_str(), bytes / 1024.0,
+                    bytes / half_bytes, double(folder_bytes(out)) / 1024.0);
     std::printf("  largest parameter error: %s\n", params.c_str());
     std::printf("  renders against the material's: %s PSNR (8-bit sRGB) over %zu directions%s\n",
                 psnr_text(against_original).c_str(), dirs.size(),

@@ -1,7 +1,8 @@
 // `lvst export M.lvst --format ktx2 [--compress auto|none|unorm8|bc|astc4x4|astc6x6|astc8x8]
 // -o DIR`: the material as KTX2 texture arrays in GPU formats (docs/format.md, KTX2 containers),
 // and what each format costs: bytes, and the RMSE and largest error of every format measured
-// against the material's planes.
+// against the material's planes. cmd_export.cpp then compares the renders and the data set's
+// PSNR of what the files decode to, as for the other formats.
 #include "export_ktx2.hpp"
 
 #include <cstdio>
@@ -10,8 +11,6 @@
 #include <string>
 #include <system_error>
 
-#include <lvst/io/material_folder.hpp>
-#include <lvst/io/packed_file.hpp>
 #include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/error.hpp>
 
@@ -40,12 +39,12 @@ void write_file(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
 
 }  // namespace
 
-void export_ktx2(const std::string& input, const std::string& output, const std::string& compress) {
+Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
+                     const std::string& compress) {
     using namespace lvst::asset;
     const auto compression = compression_from_name(compress);
     if (!compression)
         throw InputError("--compress '" + compress + "': expected " + kCompressions);
-    const fs::path in(input), out(output);
     std::error_code ec;
     if (fs::exists(out, ec)) {
         if (fs::weakly_canonical(in, ec) == fs::weakly_canonical(out, ec))
@@ -54,7 +53,6 @@ void export_ktx2(const std::string& input, const std::string& output, const std:
         if (!fs::is_empty(out, ec) && !fs::exists(out / "colour.ktx2", ec))
             throw InputError(out, "exists and is not a KTX2 export folder; not overwriting it");
     }
-    const Material m = is_packed_material_file(in) ? read_packed_material(in) : read_material(in);
     validate(m, in.string());
     const MaterialKtx2 result = export_material_ktx2(m, *compression);
 
@@ -105,11 +103,12 @@ void export_ktx2(const std::string& input, const std::string& output, const std:
         }
     }
     std::fflush(stdout);
+    return decoded_material(m, result);
 }
 
 #else
 
-void export_ktx2(const std::string&, const std::string&, const std::string&) {
+Material export_ktx2(const Material&, const fs::path&, const fs::path&, const std::string&) {
     throw InputError("--format ktx2: this lvst was built without lvst::asset (LVST_BUILD_GL=OFF)");
 }
 

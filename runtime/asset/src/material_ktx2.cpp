@@ -191,4 +191,44 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c) {
     return out;
 }
 
+Material decoded_material(const Material& m, const MaterialKtx2& ktx) {
+    Material out = m;
+    const TexelRect extent = gl::texture_extent(m);
+    for (std::size_t i = 0; i < ktx.kinds.size(); ++i) {
+        const KindExport& k = ktx.kinds[i];
+        const PlaneKindInfo& info = plane_kind_info(k.kind);
+        const std::vector<std::uint8_t>& file = ktx.files[i];
+        std::size_t base = 0;  // level 0's byteOffset, the first entry of the level index
+        for (int b = 0; b < 8; ++b) base |= std::size_t(file.at(80 + std::size_t(b))) << (8 * b);
+        const std::size_t bytes = image_bytes(k.format, ktx.width, ktx.height);
+        for (int l = 0; l < m.layer_count(); ++l) {
+            const std::span<const std::uint8_t> image(file.data() + base + std::size_t(l) * bytes,
+                                                      bytes);
+            const std::vector<float> v = to_values(
+                decode_image(k.format, ktx.width, ktx.height, info.components, image), k.format,
+                k.offset, k.scale);
+            Layer& layer = out.layers[std::size_t(l)];
+            const TexelRect& e = layer.extent;
+            for (int y = 0; y < e.height; ++y)
+                for (int x = 0; x < e.width; ++x) {
+                    const std::size_t src =
+                        std::size_t(y + e.y - extent.y) * std::size_t(ktx.width) +
+                        std::size_t(x + e.x - extent.x);
+                    const std::size_t dst = std::size_t(y) * std::size_t(e.width) + std::size_t(x);
+                    for (int c = 0; c < info.components; ++c)
+                        layer.plane(info.channels[std::size_t(c)])[dst] =
+                            v[src * std::size_t(info.components) + std::size_t(c)];
+                }
+            for (float& a : layer.plane(Channel::A)) a = std::clamp(a, 0.f, 1.f);
+            auto nx = layer.plane(Channel::Nx);
+            auto ny = layer.plane(Channel::Ny);
+            for (std::size_t t = 0; t < nx.size(); ++t) {
+                const float r = std::sqrt(nx[t] * nx[t] + ny[t] * ny[t]);
+                if (r > 1.f) nx[t] /= r, ny[t] /= r;
+            }
+        }
+    }
+    return out;
+}
+
 }  // namespace lvst::asset

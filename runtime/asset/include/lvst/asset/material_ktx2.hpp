@@ -50,6 +50,12 @@ struct MaterialKtx2 {
 // nothing else meets it.
 MaterialKtx2 export_material_ktx2(const Material& m, Compression c);
 
+// `m` as a GPU samples the exported files' base levels (`ktx` from export_material_ktx2(m, ...)):
+// every plane decoded and mapped back with its offset and scale, each layer at its own extent.
+// A decoded normal outside the unit disc is scaled onto it (the model needs |N.xy| <= 1), and
+// the attenuation is clamped to [0, 1]; everything else is as decoded.
+Material decoded_material(const Material& m, const MaterialKtx2& ktx);
+
 // The texels of kind `k` in the runtime's packed layer slices (`spl` slices per layer) for
 // layer `layer` of `level`: width * height texels of components values, in parameter units.
 std::vector<float> kind_texels(PlaneKind k, const float* slices, std::size_t texels, int spl,
