@@ -12,10 +12,10 @@ PACKAGES=(
   catch2 libeigen3-dev nlohmann-json3-dev libcli11-dev libtbb-dev libtinyobjloader-dev
   glslang-tools spirv-tools python3-glad xvfb xauth
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer (clang only recommends the rt package)
-  libsquish-dev libastcenc-dev  # lvst::asset: BC1-BC5 and ASTC planes in KTX2 files
+  libsquish-dev libastcenc-dev libtinygltf-dev  # lvst::asset: BC and ASTC planes, KTX2, glTF
 )
 # Node.js and npm run the independent readers the tests check exported files with (tools/npm:
-# ktx-parse). A Node.js from elsewhere (NodeSource bundles npm and conflicts with Debian's npm)
+# ktx-parse, the Khronos gltf-validator). A Node.js from elsewhere (NodeSource bundles npm and conflicts with Debian's npm)
 # is used as it is.
 command -v npm > /dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
@@ -34,8 +34,9 @@ if [ "${LVST_SKIP_INSTALL:-0}" != "1" ]; then
     echo "setup: all ${#PACKAGES[@]} packages present" >&2
   fi
   # The npm packages of the tests, as locked in tools/npm/package-lock.json (nothing is
-  # downloaded when the tests run; without them the KTX2 test says it skipped ktx-parse).
-  if [ ! -f tools/npm/node_modules/ktx-parse/package.json ]; then
+  # downloaded when the tests run; without them the KTX2 and glTF tests say they skipped them).
+  if [ ! -f tools/npm/node_modules/ktx-parse/package.json ] ||
+     [ ! -f tools/npm/node_modules/gltf-validator/package.json ]; then
     npm ci --prefix tools/npm --no-audit --no-fund >&2
   fi
 fi

@@ -57,9 +57,10 @@ if(TARGET lvst::gl_tools)
 endif()
 if(TARGET lvst::asset)
   lvst_add_test_suite(asset
-    SOURCES test_ktx2_cli.cpp test_ktx2_codec.cpp test_ktx2_material.cpp
+    SOURCES test_gltf_export.cpp test_ktx2_cli.cpp test_ktx2_codec.cpp test_ktx2_material.cpp
     LIBS lvst::asset lvst::runtime_gl lvst::runtime lvst::io nlohmann_json::nlohmann_json)
-  # The npm package with the independent KTX2 reader (ktx-parse; scripts/setup.sh runs npm ci).
+  # The npm package with the independent readers (ktx-parse, gltf-validator; scripts/setup.sh
+  # runs npm ci).
   target_compile_definitions(lvst_tests_asset PRIVATE LVST_NPM_DIR="${PROJECT_SOURCE_DIR}/tools/npm")
 endif()
 # The fuzz targets' seed checks and saved crash inputs, replayed without libFuzzer.

@@ -1,10 +1,12 @@
 # lvst::asset: the material in the containers and GPU formats engines load: KTX 2.0 texture
-# arrays (written to the Khronos specification; Debian has no libktx), BC1/BC3/BC4/BC5 through
+# arrays (written to the Khronos specification; Debian has no libktx) and a glTF 2.0 asset with a
+# vendor extension (tinygltf), BC1/BC3/BC4/BC5 through
 # libsquish and ASTC LDR through astcenc, with formats chosen by measured error. Uses the
 # runtime's packing and mip levels (lvst::runtime_gl, no GL calls); no I/O.
 find_package(astcenc CONFIG REQUIRED)   # astcenc::astcenc (defines ASTCENC_DYNAMIC_LIBRARY)
 # libsquish has no CMake config, and Debian's libsquish.pc names "/include" (a prefix left
 # empty), which CMake rejects in an imported target: find the header and library directly.
+find_package(TinyGLTF CONFIG REQUIRED)  # TinyGLTF::TinyGLTF, <tiny_gltf.h> (a shared library)
 find_path(LVST_SQUISH_INCLUDE_DIR squish.h REQUIRED)
 find_library(LVST_SQUISH_LIBRARY squish REQUIRED)
 
@@ -12,6 +14,7 @@ add_library(lvst_asset
   src/block_codec.cpp
   src/gpu_format.cpp
   src/ktx2_file.cpp
+  src/material_gltf.cpp
   src/material_ktx2.cpp
   src/plane_kind.cpp)
 add_library(lvst::asset ALIAS lvst_asset)
@@ -20,7 +23,7 @@ target_include_directories(lvst_asset PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lvst_asset
   PUBLIC lvst::runtime
-  PRIVATE lvst::runtime_gl astcenc::astcenc ${LVST_SQUISH_LIBRARY})
+  PRIVATE lvst::runtime_gl astcenc::astcenc TinyGLTF::TinyGLTF ${LVST_SQUISH_LIBRARY})
 target_include_directories(lvst_asset SYSTEM PRIVATE ${LVST_SQUISH_INCLUDE_DIR})
 target_compile_definitions(lvst_asset PRIVATE LVST_ASSET_VERSION="${PROJECT_VERSION}")
 lvst_target_defaults(lvst_asset)

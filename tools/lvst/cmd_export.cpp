@@ -96,10 +96,10 @@ std::string psnr_text(double p) {
 
 void run_export(const ExportArgs& a) {
     using namespace lvst;
-    const bool ktx2 = a.format == "ktx2";
+    const bool gltf = a.format == "gltf", ktx2 = gltf || a.format == "ktx2";
     const auto encoding = plane_encoding_from_name(ktx2 ? "exr-half" : a.format);
     if (!encoding)
-        throw InputError("--format '" + a.format + "': expected png8, png16, exr-half or ktx2");
+        throw InputError("--format '" + a.format + "': expected png8, png16, exr-half, ktx2 or gltf");
     const fs::path in(a.input), out(a.output);
     if (fs::exists(out) && fs::weakly_canonical(in) == fs::weakly_canonical(out))
         throw InputError(out, "would overwrite the input");
@@ -111,7 +111,8 @@ void run_export(const ExportArgs& a) {
     const Material m = packed ? read_packed_material(in) : read_material(in);
 
     if (!ktx2) write_material(m, out, *encoding);
-    const Material exported = ktx2 ? tool::export_ktx2(m, in, out, a.compress) : read_material(out);
+    const Material exported = ktx2 ? tool::export_ktx2(m, in, out, a.compress, gltf)
+                                    : read_material(out);
 
     // What the format costs in the parameters themselves.
     const std::vector<double> worst = max_channel_error(m, exported);
@@ -199,9 +200,9 @@ LVST_COMMAND(56, [](CLI::App& app) {
     sub->add_option("material", a->input, "the .lvst material folder (or a packed file)")
         ->required();
     sub->add_option("-o,--output", a->output, "the material folder to write")->required();
-    sub->add_option("--format", a->format, "png8 | png16 | exr-half | ktx2")->required();
+    sub->add_option("--format", a->format, "png8 | png16 | exr-half | ktx2 | gltf")->required();
     sub->add_option("--compress", a->compress,
-                    "ktx2: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8")
+                    "ktx2, gltf: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8")
         ->capture_default_str();
     sub->add_option("--data", a->data,
                     "data set to measure the error on (default: the fit's source, if present)");

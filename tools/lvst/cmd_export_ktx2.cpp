@@ -1,4 +1,4 @@
-// `lvst export M.lvst --format ktx2 [--compress auto|none|unorm8|bc|astc4x4|astc6x6|astc8x8]
+// `lvst export M.lvst --format ktx2|gltf [--compress auto|none|unorm8|bc|astc4x4|astc6x6|astc8x8]
 // -o DIR`: the material as KTX2 texture arrays in GPU formats (docs/format.md, KTX2 containers),
 // and what each format costs: bytes, and the RMSE and largest error of every format measured
 // against the material's planes. cmd_export.cpp then compares the renders and the data set's
@@ -15,7 +15,10 @@
 #include <lvst/runtime/error.hpp>
 
 #if LVST_HAVE_ASSET
+#include <lvst/asset/material_gltf.hpp>
 #include <lvst/asset/material_ktx2.hpp>
+#include <lvst/io/image_file.hpp>
+#include <lvst/runtime/gl/texture_layout.hpp>
 #endif
 
 namespace fs = std::filesystem;
@@ -40,7 +43,7 @@ void write_file(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
 }  // namespace
 
 Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
-                     const std::string& compress) {
+                     const std::string& compress, bool gltf) {
     using namespace lvst::asset;
     const auto compression = compression_from_name(compress);
     if (!compression)
@@ -64,6 +67,11 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
         fs::create_directories(temp);
         for (std::size_t i = 0; i < result.files.size(); ++i)
             write_file(temp / result.names[i], result.files[i]);
+        if (gltf) {
+            write_image(temp / "baseline.png", gl::baseline_color(m));
+            const std::string json = material_gltf(m, result, "baseline.png");
+            write_file(temp / "material.gltf", std::vector<std::uint8_t>(json.begin(), json.end()));
+        }
     } catch (...) {
         fs::remove_all(temp, ec);
         throw;
@@ -72,6 +80,10 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
 
     std::size_t gpu = 0, disk = 0;
     for (const KindExport& k : result.kinds) gpu += k.level_bytes, disk += k.file_bytes;
+    if (gltf)
+        std::printf("export: %s -> %s, glTF 2.0: material.gltf (a plane, the %s extension, "
+                    "baseline.png as the fallback base colour) and the KTX2 arrays:\n",
+                    in.string().c_str(), out.string().c_str(), std::string(kGltfExtension).c_str());
     std::printf("export: %s -> %s, ktx2 (--compress %s), %zu arrays of %d layers, %dx%d, %d "
                 "levels: %.1f KiB on GPU (%.3fx the runtime's RGBA16F layers, %.1f KiB), %.1f KiB "
                 "on disk\n",
@@ -108,7 +120,7 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
 
 #else
 
-Material export_ktx2(const Material&, const fs::path&, const fs::path&, const std::string&) {
+Material export_ktx2(const Material&, const fs::path&, const fs::path&, const std::string&, bool) {
     throw InputError("--format ktx2: this lvst was built without lvst::asset (LVST_BUILD_GL=OFF)");
 }
 
