@@ -80,7 +80,8 @@ inline Ktx2View view_ktx2(std::span<const std::uint8_t> b) {
     k.level_count = u32(40);
     k.supercompression = u32(44);
     for (std::uint32_t l = 0; l < k.level_count; ++l) {
-        const std::uint64_t offset = read_le(b, 80 + 24 * l, 8), length = read_le(b, 88 + 24 * l, 8);
+        const std::uint64_t offset = read_le(b, 80 + 24 * l, 8),
+                            length = read_le(b, 88 + 24 * l, 8);
         if (offset + length > b.size()) throw std::runtime_error("KTX2 level past the end");
         k.level_offsets.push_back(offset);
         k.levels.push_back(b.subspan(std::size_t(offset), std::size_t(length)));
@@ -91,7 +92,8 @@ inline Ktx2View view_ktx2(std::span<const std::uint8_t> b) {
         const auto* p = reinterpret_cast<const char*>(b.data() + at + 4);
         const std::string key(p);
         k.keys.push_back(key);
-        if (key == "LVSTmaterial") k.material = nlohmann::json::parse(std::string(p + key.size() + 1));
+        if (key == "LVSTmaterial")
+            k.material = nlohmann::json::parse(std::string(p + key.size() + 1));
         at += 4 + (length + 3) / 4 * 4;
     }
     return k;

@@ -41,7 +41,8 @@ TEST_CASE("gltf export: the extension carries the stack and the KTX2 files' deco
     CHECK(e["surface_height"] == Approx(0.5));
     CHECK(e["window"] == nlohmann::json::array({24, 16}));
     REQUIRE(e["layers"].size() == 3);
-    for (std::size_t l = 0; l < 3; ++l) CHECK(e["layers"][l]["height"] == Approx(m.layers[l].height));
+    for (std::size_t l = 0; l < 3; ++l)
+        CHECK(e["layers"][l]["height"] == Approx(m.layers[l].height));
     REQUIRE(e["planes"].size() == ktx.kinds.size());
     for (std::size_t i = 0; i < ktx.kinds.size(); ++i) {
         const nlohmann::json& p = e["planes"][std::string(plane_kind_info(ktx.kinds[i].kind).name)];
@@ -52,7 +53,8 @@ TEST_CASE("gltf export: the extension carries the stack and the KTX2 files' deco
     }
     CHECK(e["planes"]["normal"]["channels"] == nlohmann::json::array({"N.x", "N.y"}));
     // The plane keeps the window's aspect: 1 wide, 16 / 24 tall.
-    const nlohmann::json& pos = g["accessors"][int(g["meshes"][0]["primitives"][0]["attributes"]["POSITION"])];
+    const nlohmann::json& pos =
+        g["accessors"][int(g["meshes"][0]["primitives"][0]["attributes"]["POSITION"])];
     CHECK(pos["max"][0] == Approx(0.5));
     CHECK(pos["max"][1] == Approx(0.5 * 16 / 24));
 }
@@ -62,18 +64,20 @@ TEST_CASE("gltf export cli: the asset passes the glTF-Validator with the extensi
     const fs::path m = dir / "m.lvst";
     write_material(test_asset::smooth_material(26, 19, BrdfModel::Lafortune), m);
     const fs::path out = dir / "asset";
-    const Run r = lvst_run("export " + quoted(m) + " --format gltf -o " + quoted(out), dir / "log.txt");
+    const Run r =
+        lvst_run("export " + quoted(m) + " --format gltf -o " + quoted(out), dir / "log.txt");
     INFO(r.output);
     REQUIRE(r.status == 0);
     for (const char* f : {"material.gltf", "baseline.png", "colour.ktx2", "lobe.ktx2"})
         CHECK(fs::exists(out / f));
     CHECK(r.output.find("glTF 2.0: material.gltf") != std::string::npos);
-    const bool have = std::system("node --version > /dev/null 2>&1") == 0 &&
-                      fs::exists(fs::path(LVST_NPM_DIR) / "node_modules" / "gltf-validator" /
-                                 "package.json");
+    const bool have =
+        std::system("node --version > /dev/null 2>&1") == 0 &&
+        fs::exists(fs::path(LVST_NPM_DIR) / "node_modules" / "gltf-validator" / "package.json");
     if (!have) {
-        WARN("LVST_TEST_SKIPPED: node or gltf-validator missing (scripts/setup.sh installs them "
-             "into tools/npm); the asset was not validated");
+        WARN(
+            "LVST_TEST_SKIPPED: node or gltf-validator missing (scripts/setup.sh installs them "
+            "into tools/npm); the asset was not validated");
         return;
     }
     // Built by appending: GCC 12 reports a false -Wrestrict on " " + std::string.

@@ -46,25 +46,29 @@ TEST_CASE("ktx2 export cli: files parse with ktx-parse and the report lists ever
     for (const std::string compress : {"auto", "bc", "astc8x8", "none"}) {
         INFO("--compress " << compress);
         const fs::path out = dir / ("k_" + compress);
-        const Run r = lvst_run("export " + quoted(m) + " --format ktx2 --compress " + compress +
-                                   " -o " + quoted(out),
-                               dir / "log.txt");
+        const Run r = lvst_run(
+            "export " + quoted(m) + " --format ktx2 --compress " + compress + " -o " + quoted(out),
+            dir / "log.txt");
         INFO(r.output);
         REQUIRE(r.status == 0);
-        for (const char* kind : {"colour", "attenuation", "normal", "radiance", "specular", "lobe"}) {
+        for (const char* kind :
+             {"colour", "attenuation", "normal", "radiance", "specular", "lobe"}) {
             CHECK(fs::exists(out / (std::string(kind) + ".ktx2")));
-            CHECK(std::regex_search(r.output, std::regex(std::string("\\n  ") + kind +
-                                                         ": +[a-z0-9]+ +[0-9.]+ bits/texel +[0-9.]+ "
-                                                         "KiB .*rmse [0-9.e-]+ +max [0-9.e-]+")));
+            CHECK(
+                std::regex_search(r.output, std::regex(std::string("\\n  ") + kind +
+                                                       ": +[a-z0-9]+ +[0-9.]+ bits/texel +[0-9.]+ "
+                                                       "KiB .*rmse [0-9.e-]+ +max [0-9.e-]+")));
         }
         if (compress == "bc") CHECK(r.output.find("colour:      bc1") != std::string::npos);
         // The renders of what the files decode to, against the material's (half floats: the
         // material was written as half floats, so they are identical).
-        CHECK(std::regex_search(r.output, std::regex("renders against the material's: ([0-9.]+ dB|identical)")));
+        CHECK(std::regex_search(
+            r.output, std::regex("renders against the material's: ([0-9.]+ dB|identical)")));
         if (compress == "none") CHECK(r.output.find("material's: identical") != std::string::npos);
         // Nothing but the files: the temporary folder was renamed into place.
         int entries = 0;
-        for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename().string()[0] == '.';
+        for (const auto& e : fs::directory_iterator(dir))
+            entries += e.path().filename().string()[0] == '.';
         CHECK(entries == 0);
         if (!have_ktx_parse()) continue;
         // Built by appending: GCC 12 reports a false -Wrestrict on " " + std::string.
@@ -82,8 +86,9 @@ TEST_CASE("ktx2 export cli: files parse with ktx-parse and the report lists ever
         CHECK(lines_of(text) == 6);
     }
     if (!have_ktx_parse())
-        WARN("LVST_TEST_SKIPPED: node or ktx-parse missing (scripts/setup.sh installs them into "
-             "tools/npm); the files were not read by ktx-parse");
+        WARN(
+            "LVST_TEST_SKIPPED: node or ktx-parse missing (scripts/setup.sh installs them into "
+            "tools/npm); the files were not read by ktx-parse");
 }
 
 TEST_CASE("ktx2 export cli: bad input is one error line and writes nothing") {
@@ -115,6 +120,7 @@ TEST_CASE("ktx2 export cli: bad input is one error line and writes nothing") {
     CHECK(fs::exists(dir / "other" / "keep.txt"));
     // A second export replaces the first.
     REQUIRE(lvst_quiet("export " + quoted(m) + " --format ktx2 -o " + quoted(out)) == 0);
-    REQUIRE(lvst_quiet("export " + quoted(m) + " --format ktx2 --compress none -o " + quoted(out)) == 0);
+    REQUIRE(lvst_quiet("export " + quoted(m) + " --format ktx2 --compress none -o " +
+                       quoted(out)) == 0);
     CHECK(fs::exists(out / "colour.ktx2"));
 }

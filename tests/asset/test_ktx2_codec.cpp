@@ -25,8 +25,9 @@ std::vector<float> gradient(int comps) {
     for (int y = 0; y < kH; ++y)
         for (int x = 0; x < kW; ++x)
             for (int c = 0; c < comps; ++c) {
-                const float u = c == 0 ? float(x) / (kW - 1) : c == 1 ? float(y) / (kH - 1)
-                                                                      : float(x + y) / (kW + kH - 2);
+                const float u = c == 0   ? float(x) / (kW - 1)
+                                : c == 1 ? float(y) / (kH - 1)
+                                         : float(x + y) / (kW + kH - 2);
                 v[std::size_t((y * kW + x) * comps + c)] = 0.05f + 0.9f * u;
             }
     return v;
@@ -52,10 +53,12 @@ Error error_of(const std::vector<float>& a, const std::vector<float>& b) {
 TEST_CASE("ktx2 export codecs: uncompressed formats round within their quantisation step") {
     for (const int comps : {1, 2, 3}) {
         const std::vector<float> v = gradient(comps);
-        const GpuFormat half = comps == 1 ? GpuFormat::R16F : comps == 2 ? GpuFormat::RG16F
-                                                                        : GpuFormat::RGBA16F;
-        const GpuFormat unorm = comps == 1 ? GpuFormat::R8 : comps == 2 ? GpuFormat::RG8
-                                                                       : GpuFormat::RGBA8;
+        const GpuFormat half = comps == 1   ? GpuFormat::R16F
+                               : comps == 2 ? GpuFormat::RG16F
+                                            : GpuFormat::RGBA16F;
+        const GpuFormat unorm = comps == 1   ? GpuFormat::R8
+                                : comps == 2 ? GpuFormat::RG8
+                                             : GpuFormat::RGBA8;
         // Half floats: 11 significant bits, a relative rounding error of at most 2^-11.
         const auto hb = encode_image(half, kW, kH, comps, v);
         REQUIRE(hb.size() == std::size_t(kW * kH) * std::size_t(format_info(half).block_bytes));

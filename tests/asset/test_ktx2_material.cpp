@@ -67,8 +67,8 @@ TEST_CASE("ktx2 export: reported errors are the files' and auto meets each kind'
             double sum = 0, worst = 0;
             std::size_t count = 0;
             for (int l = 0; l < m.layer_count(); ++l) {
-                const std::vector<float> want = kind_texels(kind.kind, slices.data(),
-                                                            m.texel_count(), spl, l);
+                const std::vector<float> want =
+                    kind_texels(kind.kind, slices.data(), m.texel_count(), spl, l);
                 const std::vector<float> got = decoded(k, 0, l, info.components);
                 REQUIRE(got.size() == want.size());
                 for (std::size_t t = 0; t < got.size(); ++t) {
@@ -119,17 +119,20 @@ TEST_CASE("ktx2 export: mip levels are the runtime's coverage-keeping levels") {
     // so the check above tells the two apart.
     const gl::LayerSliceLevel& l0 = levels[0];
     const gl::LayerSliceLevel& l1 = levels[1];
-    const std::vector<float> kd0 = kind_texels(PlaneKind::Colour, l0.rgba.data(),
-                                               l0.texel_count(), spl, 1);
-    const std::vector<float> kd1 = kind_texels(PlaneKind::Colour, l1.rgba.data(),
-                                               l1.texel_count(), spl, 1);
+    const std::vector<float> kd0 =
+        kind_texels(PlaneKind::Colour, l0.rgba.data(), l0.texel_count(), spl, 1);
+    const std::vector<float> kd1 =
+        kind_texels(PlaneKind::Colour, l1.rgba.data(), l1.texel_count(), spl, 1);
     double largest = 0;
     for (int y = 0; y < l1.height; ++y)
         for (int x = 0; x < l1.width; ++x) {
-            const auto at = [&](int xx, int yy) { return kd0[std::size_t(yy * l0.width + xx) * 3]; };
+            const auto at = [&](int xx, int yy) {
+                return kd0[std::size_t(yy * l0.width + xx) * 3];
+            };
             const float plain = 0.25f * (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) +
                                          at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1));
-            largest = std::max(largest, double(std::abs(plain - kd1[std::size_t(y * l1.width + x) * 3])));
+            largest =
+                std::max(largest, double(std::abs(plain - kd1[std::size_t(y * l1.width + x) * 3])));
         }
     CHECK(largest > 1e-3);
 }

@@ -2,7 +2,8 @@
 // material with its planes in a format engines load as ordinary textures (docs/format.md, Plane
 // encodings), and what that format costs: the largest parameter error per channel, the renders
 // of the export against those of the material, and, on the material's own data set (the fit's
-// source, or --data), the PSNR of both against the measured images.
+// source, or --data), the PSNR of both against the measured images. KTX2 and glTF:
+// cmd_export_ktx2.cpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -99,7 +100,10 @@ void run_export(const ExportArgs& a) {
     const bool gltf = a.format == "gltf", ktx2 = gltf || a.format == "ktx2";
     const auto encoding = plane_encoding_from_name(ktx2 ? "exr-half" : a.format);
     if (!encoding)
-        throw InputError("--format '" + a.format + "': expected png8, png16, exr-half, ktx2 or gltf");
+        throw InputError("--format '" + a.format +
+                         "': expected png8, png16, exr-half, ktx2 or gltf");
+    if (!ktx2 && a.compress != "auto")
+        throw InputError("--compress: only --format ktx2 and gltf compress planes");
     const fs::path in(a.input), out(a.output);
     if (fs::exists(out) && fs::weakly_canonical(in) == fs::weakly_canonical(out))
         throw InputError(out, "would overwrite the input");
@@ -170,11 +174,12 @@ void run_export(const ExportArgs& a) {
     const double bytes = double(material_parameter_bytes(m, *encoding));
     const double half_bytes = double(material_parameter_bytes(m, PlaneEncoding::ExrHalf));
     if (!ktx2)  // the KTX2 export printed its own bytes
-        std::printf("export: %s -> %s, %s, %.1f KiB of planes uncompressed (%.2fx the half floats), "
-                    "%.1f KiB on disk\n",
-                    in.string().c_str(), out.string().c_str(),
-                    std::string(plane_encoding_name(*encoding)).c_str(), bytes / 1024.0,
-                    bytes / half_bytes, double(folder_bytes(out)) / 1024.0);
+        std::printf(
+            "export: %s -> %s, %s, %.1f KiB of planes uncompressed (%.2fx the half floats), "
+            "%.1f KiB on disk\n",
+            in.string().c_str(), out.string().c_str(),
+            std::string(plane_encoding_name(*encoding)).c_str(), bytes / 1024.0, bytes / half_bytes,
+            double(folder_bytes(out)) / 1024.0);
     std::printf("  largest parameter error: %s\n", params.c_str());
     std::printf("  renders against the material's: %s PSNR (8-bit sRGB) over %zu directions%s\n",
                 psnr_text(against_original).c_str(), dirs.size(),

@@ -46,8 +46,7 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
                      const std::string& compress, bool gltf) {
     using namespace lvst::asset;
     const auto compression = compression_from_name(compress);
-    if (!compression)
-        throw InputError("--compress '" + compress + "': expected " + kCompressions);
+    if (!compression) throw InputError("--compress '" + compress + "': expected " + kCompressions);
     std::error_code ec;
     if (fs::exists(out, ec)) {
         if (fs::weakly_canonical(in, ec) == fs::weakly_canonical(out, ec))
@@ -81,34 +80,35 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
     std::size_t gpu = 0, disk = 0;
     for (const KindExport& k : result.kinds) gpu += k.level_bytes, disk += k.file_bytes;
     if (gltf)
-        std::printf("export: %s -> %s, glTF 2.0: material.gltf (a plane, the %s extension, "
-                    "baseline.png as the fallback base colour) and the KTX2 arrays:\n",
-                    in.string().c_str(), out.string().c_str(), std::string(kGltfExtension).c_str());
-    std::printf("export: %s -> %s, ktx2 (--compress %s), %zu arrays of %d layers, %dx%d, %d "
-                "levels: %.1f KiB on GPU (%.3fx the runtime's RGBA16F layers, %.1f KiB), %.1f KiB "
-                "on disk\n",
-                in.string().c_str(), out.string().c_str(),
-                std::string(compression_name(*compression)).c_str(), result.kinds.size(),
-                result.layers, result.width, result.height, result.levels, kib(gpu),
-                double(gpu) / double(result.runtime_half_bytes), kib(result.runtime_half_bytes),
-                kib(disk));
+        std::printf(
+            "export: %s -> %s, glTF 2.0: material.gltf (a plane, the %s extension, "
+            "baseline.png as the fallback base colour) and the KTX2 arrays:\n",
+            in.string().c_str(), out.string().c_str(), std::string(kGltfExtension).c_str());
+    std::printf(
+        "export: %s -> %s, ktx2 (--compress %s), %zu arrays of %d layers, %dx%d, %d "
+        "levels: %.1f KiB on GPU (%.3fx the runtime's RGBA16F layers, %.1f KiB), %.1f KiB "
+        "on disk\n",
+        in.string().c_str(), out.string().c_str(),
+        std::string(compression_name(*compression)).c_str(), result.kinds.size(), result.layers,
+        result.width, result.height, result.levels, kib(gpu),
+        double(gpu) / double(result.runtime_half_bytes), kib(result.runtime_half_bytes), kib(disk));
     for (const KindExport& k : result.kinds) {
         const PlaneKindInfo& info = plane_kind_info(k.kind);
-        std::printf("  %-12s %-8s %5.2f bits/texel %9.1f KiB (%.3fx its half floats)  rmse %.3g  "
-                    "max %.3g  (tolerance: rmse %.3g)\n",
-                    (std::string(info.name) + ":").c_str(),
-                    std::string(format_info(k.format).name).c_str(), bits_per_texel(k.format),
-                    kib(k.level_bytes), double(k.level_bytes) / double(k.half_level_bytes),
-                    k.chosen.rmse, k.chosen.max_error, k.tolerance);
+        std::printf(
+            "  %-12s %-8s %5.2f bits/texel %9.1f KiB (%.3fx its half floats)  rmse %.3g  "
+            "max %.3g  (tolerance: rmse %.3g)\n",
+            (std::string(info.name) + ":").c_str(), std::string(format_info(k.format).name).c_str(),
+            bits_per_texel(k.format), kib(k.level_bytes),
+            double(k.level_bytes) / double(k.half_level_bytes), k.chosen.rmse, k.chosen.max_error,
+            k.tolerance);
         if (k.measured.size() > 1) {
             std::string tried;
             for (const FormatMeasurement& f : k.measured) {
                 char buf[160];
-                std::snprintf(buf, sizeof buf, "%s%s %.2f bits rmse %.3g max %.3g%s",
-                              tried.empty() ? "" : "; ",
-                              std::string(format_info(f.format).name).c_str(),
-                              bits_per_texel(f.format), f.rmse, f.max_error,
-                              f.within ? "" : " (over)");
+                std::snprintf(
+                    buf, sizeof buf, "%s%s %.2f bits rmse %.3g max %.3g%s",
+                    tried.empty() ? "" : "; ", std::string(format_info(f.format).name).c_str(),
+                    bits_per_texel(f.format), f.rmse, f.max_error, f.within ? "" : " (over)");
                 tried += buf;
             }
             std::printf("      measured: %s\n", tried.c_str());

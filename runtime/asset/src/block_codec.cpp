@@ -28,8 +28,10 @@ std::vector<float> expand_rgba(int components, std::span<const float> texels, st
     for (std::size_t t = 0; t < n; ++t)
         for (int c = 0; c < 4; ++c) {
             float v = c == 3 ? 1.f : 0.f;
-            if (c < components) v = texels[t * std::size_t(components) + std::size_t(c)];
-            else if (replicate && components == 1 && c < 3) v = texels[t];
+            if (c < components)
+                v = texels[t * std::size_t(components) + std::size_t(c)];
+            else if (replicate && components == 1 && c < 3)
+                v = texels[t];
             rgba[t * 4 + std::size_t(c)] = v;
         }
     return rgba;
@@ -37,10 +39,14 @@ std::vector<float> expand_rgba(int components, std::span<const float> texels, st
 
 int squish_flags(GpuFormat f) {
     switch (f) {
-    case GpuFormat::BC1: return squish::kDxt1;
-    case GpuFormat::BC3: return squish::kDxt5;
-    case GpuFormat::BC4: return squish::kBc4;
-    default: return squish::kBc5;
+        case GpuFormat::BC1:
+            return squish::kDxt1;
+        case GpuFormat::BC3:
+            return squish::kDxt5;
+        case GpuFormat::BC4:
+            return squish::kBc4;
+        default:
+            return squish::kBc5;
     }
 }
 
@@ -94,7 +100,8 @@ struct AstcContext {
 
 void check_astc(astcenc_error e, const char* what) {
     if (e != ASTCENC_SUCCESS)
-        throw std::runtime_error(std::string("astcenc ") + what + ": " + astcenc_get_error_string(e));
+        throw std::runtime_error(std::string("astcenc ") + what + ": " +
+                                 astcenc_get_error_string(e));
 }
 
 void make_astc_context(AstcContext& ctx, GpuFormat f, int components);
@@ -167,7 +174,8 @@ std::vector<std::uint8_t> encode_image(GpuFormat f, int width, int height, int c
     void* slices[1] = {clamped.data()};
     astcenc_image image{unsigned(width), unsigned(height), 1, ASTCENC_TYPE_F32, slices};
     const astcenc_swizzle swizzle{ASTCENC_SWZ_R, ASTCENC_SWZ_G, ASTCENC_SWZ_B, ASTCENC_SWZ_A};
-    const astcenc_error e = astcenc_compress_image(ctx, &image, &swizzle, out.data(), out.size(), 0);
+    const astcenc_error e =
+        astcenc_compress_image(ctx, &image, &swizzle, out.data(), out.size(), 0);
     astcenc_compress_reset(ctx);
     check_astc(e, "compression");
     return out;
@@ -179,16 +187,16 @@ std::vector<float> decode_image(GpuFormat f, int width, int height, int componen
     const std::size_t n = std::size_t(width) * std::size_t(height);
     if (width < 1 || height < 1 || components < 1 || components > info.components ||
         data.size() != image_bytes(f, width, height))
-        throw std::invalid_argument("decode_image: " + std::string(info.name) +
-                                    ": sizes disagree");
+        throw std::invalid_argument("decode_image: " + std::string(info.name) + ": sizes disagree");
     std::vector<float> rgba(n * 4);
     if (!info.is_compressed) {
         for (std::size_t t = 0; t < n; ++t)
             for (int c = 0; c < info.components; ++c) {
                 const std::size_t i = t * std::size_t(info.components) + std::size_t(c);
                 rgba[t * 4 + std::size_t(c)] =
-                    info.is_float ? half_to_float(std::uint16_t(data[2 * i] | (data[2 * i + 1] << 8)))
-                                  : float(data[i]) / 255.f;
+                    info.is_float
+                        ? half_to_float(std::uint16_t(data[2 * i] | (data[2 * i + 1] << 8)))
+                        : float(data[i]) / 255.f;
             }
     } else if (f == GpuFormat::BC4 || f == GpuFormat::BC5) {
         decode_rgtc(f, width, height, data, rgba);

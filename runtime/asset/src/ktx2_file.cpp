@@ -51,38 +51,38 @@ std::vector<std::uint32_t> data_format_descriptor(GpuFormat f, bool colour) {
     } else {
         const std::uint32_t all = 0xFFFFFFFFu;
         switch (f) {
-        case GpuFormat::BC1:
-            model = kModelBc1a;
-            samples = {{0, 64, 0, 0, all}};  // KHR_DF_CHANNEL_BC1A_COLOR
-            break;
-        case GpuFormat::BC3:
-            model = kModelBc3;
-            samples = {{0, 64, 15, 0, all}, {64, 64, 0, 0, all}};  // BC3_ALPHA, BC3_COLOR
-            break;
-        case GpuFormat::BC4:
-            model = kModelBc4;
-            samples = {{0, 64, 0, 0, all}};  // BC4_DATA
-            break;
-        case GpuFormat::BC5:
-            model = kModelBc5;
-            samples = {{0, 64, 0, 0, all}, {64, 64, 1, 0, all}};  // BC5_RED, BC5_GREEN
-            break;
-        default:
-            model = kModelAstc;
-            samples = {{0, 128, 0, 0, all}};  // ASTC_DATA
-            break;
+            case GpuFormat::BC1:
+                model = kModelBc1a;
+                samples = {{0, 64, 0, 0, all}};  // KHR_DF_CHANNEL_BC1A_COLOR
+                break;
+            case GpuFormat::BC3:
+                model = kModelBc3;
+                samples = {{0, 64, 15, 0, all}, {64, 64, 0, 0, all}};  // BC3_ALPHA, BC3_COLOR
+                break;
+            case GpuFormat::BC4:
+                model = kModelBc4;
+                samples = {{0, 64, 0, 0, all}};  // BC4_DATA
+                break;
+            case GpuFormat::BC5:
+                model = kModelBc5;
+                samples = {{0, 64, 0, 0, all}, {64, 64, 1, 0, all}};  // BC5_RED, BC5_GREEN
+                break;
+            default:
+                model = kModelAstc;
+                samples = {{0, 128, 0, 0, all}};  // ASTC_DATA
+                break;
         }
     }
     const auto block_size = std::uint32_t(24 + 16 * samples.size());
     std::vector<std::uint32_t> w;
-    w.push_back(4 + block_size);                      // dfdTotalSize
-    w.push_back(0);                                   // vendorId 0 (Khronos), descriptorType 0
-    w.push_back(2u | (block_size << 16));             // versionNumber 2, descriptorBlockSize
+    w.push_back(4 + block_size);           // dfdTotalSize
+    w.push_back(0);                        // vendorId 0 (Khronos), descriptorType 0
+    w.push_back(2u | (block_size << 16));  // versionNumber 2, descriptorBlockSize
     w.push_back(model | ((colour ? kPrimariesBt709 : kPrimariesUnspecified) << 8) |
-                (kTransferLinear << 16));             // flags 0: straight alpha
+                (kTransferLinear << 16));  // flags 0: straight alpha
     w.push_back(std::uint32_t(info.block_width - 1) | (std::uint32_t(info.block_height - 1) << 8));
-    w.push_back(std::uint32_t(info.block_bytes));     // bytesPlane0
-    w.push_back(0);                                   // bytesPlane4..7
+    w.push_back(std::uint32_t(info.block_bytes));  // bytesPlane0
+    w.push_back(0);                                // bytesPlane4..7
     for (const Sample& s : samples) {
         w.push_back(s.offset | ((s.bits - 1) << 16) | (s.channel << 24));
         w.push_back(0);  // sample position 0, 0, 0, 0
@@ -140,7 +140,7 @@ std::vector<std::uint8_t> encode_ktx2(const Ktx2Texture& t) {
         end += t.levels[l].size();
     }
 
-    static const std::uint8_t kIdentifier[12] = {0xAB, 'K', 'T', 'X', ' ', '2',
+    static const std::uint8_t kIdentifier[12] = {0xAB, 'K',  'T',  'X',  ' ',  '2',
                                                  '0',  0xBB, '\r', '\n', 0x1A, '\n'};
     std::vector<std::uint8_t> out(end, 0);
     for (std::size_t i = 0; i < sizeof kIdentifier; ++i) out[i] = kIdentifier[i];
@@ -148,16 +148,16 @@ std::vector<std::uint8_t> encode_ktx2(const Ktx2Texture& t) {
     put32(out, 16, std::uint32_t(info.type_size));
     put32(out, 20, std::uint32_t(t.width));
     put32(out, 24, std::uint32_t(t.height));
-    put32(out, 28, 0);                          // pixelDepth: 2D
-    put32(out, 32, std::uint32_t(t.layers));    // layerCount
-    put32(out, 36, 1);                          // faceCount
-    put32(out, 40, std::uint32_t(levels));      // levelCount
-    put32(out, 44, 0);                          // supercompressionScheme: none
+    put32(out, 28, 0);                        // pixelDepth: 2D
+    put32(out, 32, std::uint32_t(t.layers));  // layerCount
+    put32(out, 36, 1);                        // faceCount
+    put32(out, 40, std::uint32_t(levels));    // levelCount
+    put32(out, 44, 0);                        // supercompressionScheme: none
     put32(out, 48, std::uint32_t(dfd_offset));
     put32(out, 52, std::uint32_t(dfd_length));
     put32(out, 56, kvd.empty() ? 0u : std::uint32_t(kvd_offset));
     put32(out, 60, std::uint32_t(kvd.size()));
-    put64(out, 64, 0);                          // no supercompression global data
+    put64(out, 64, 0);  // no supercompression global data
     put64(out, 72, 0);
     for (std::size_t l = 0; l < levels; ++l) {
         put64(out, 80 + 24 * l, level_offset[l]);

@@ -23,8 +23,8 @@ Value array_of(const std::vector<double>& v) {
 }
 
 // Appends `count` elements of `bytes` each to buffer 0 as a buffer view and an accessor.
-int add_accessor(tinygltf::Model& model, const void* data, std::size_t bytes, int count,
-                 int type, int component, int target, std::vector<double> min = {},
+int add_accessor(tinygltf::Model& model, const void* data, std::size_t bytes, int count, int type,
+                 int component, int target, std::vector<double> min = {},
                  std::vector<double> max = {}) {
     tinygltf::Buffer& buffer = model.buffers.front();
     while (buffer.data.size() % 4) buffer.data.push_back(0);
@@ -109,10 +109,9 @@ std::string material_gltf(const Material& m, const MaterialKtx2& ktx,
     const std::uint16_t indices[] = {0, 3, 2, 0, 2, 1};
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
-    prim.attributes["POSITION"] =
-        add_accessor(model, positions, sizeof positions, 4, TINYGLTF_TYPE_VEC3,
-                     TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER,
-                     {-hx, -hy, 0}, {hx, hy, 0});
+    prim.attributes["POSITION"] = add_accessor(
+        model, positions, sizeof positions, 4, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT,
+        TINYGLTF_TARGET_ARRAY_BUFFER, {-hx, -hy, 0}, {hx, hy, 0});
     prim.attributes["NORMAL"] =
         add_accessor(model, normals, sizeof normals, 4, TINYGLTF_TYPE_VEC3,
                      TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER);
@@ -120,11 +119,11 @@ std::string material_gltf(const Material& m, const MaterialKtx2& ktx,
         add_accessor(model, tangents, sizeof tangents, 4, TINYGLTF_TYPE_VEC4,
                      TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER);
     prim.attributes["TEXCOORD_0"] =
-        add_accessor(model, uvs, sizeof uvs, 4, TINYGLTF_TYPE_VEC2,
-                     TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TARGET_ARRAY_BUFFER);
-    prim.indices = add_accessor(model, indices, sizeof indices, 6, TINYGLTF_TYPE_SCALAR,
-                                TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        add_accessor(model, uvs, sizeof uvs, 4, TINYGLTF_TYPE_VEC2, TINYGLTF_COMPONENT_TYPE_FLOAT,
+                     TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim.indices =
+        add_accessor(model, indices, sizeof indices, 6, TINYGLTF_TYPE_SCALAR,
+                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     prim.material = 0;
     tinygltf::Mesh mesh;
     mesh.name = "lvst plane";

@@ -82,11 +82,11 @@ FormatMeasurement measure(const gl::LayerSliceLevel& base, PlaneKind k, GpuForma
     for (int l = 0; l < layers; ++l) {
         const std::vector<float> values =
             kind_texels(k, base.rgba.data(), base.texel_count(), spl, l);
-        const std::vector<std::uint8_t> bytes = encode_image(
-            f, base.width, base.height, comps, to_stored(values, f, offset, scale));
+        const std::vector<std::uint8_t> bytes =
+            encode_image(f, base.width, base.height, comps, to_stored(values, f, offset, scale));
         r.bytes += bytes.size();
-        const std::vector<float> back = to_values(
-            decode_image(f, base.width, base.height, comps, bytes), f, offset, scale);
+        const std::vector<float> back =
+            to_values(decode_image(f, base.width, base.height, comps, bytes), f, offset, scale);
         for (std::size_t i = 0; i < values.size(); ++i) {
             const double e = double(back[i]) - double(values[i]);
             sum += e * e;
@@ -104,8 +104,8 @@ FormatMeasurement measure(const gl::LayerSliceLevel& base, PlaneKind k, GpuForma
 std::vector<float> kind_texels(PlaneKind k, const float* slices, std::size_t texels, int spl,
                                int layer) {
     const PlaneKindInfo& info = plane_kind_info(k);
-    const float* s = slices + (std::size_t(layer) * std::size_t(spl) + std::size_t(info.slice)) *
-                                  texels * 4;
+    const float* s =
+        slices + (std::size_t(layer) * std::size_t(spl) + std::size_t(info.slice)) * texels * 4;
     std::vector<float> out(texels * std::size_t(info.components));
     for (std::size_t t = 0; t < texels; ++t)
         for (int c = 0; c < info.components; ++c)
@@ -149,8 +149,8 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c) {
         for (std::size_t i = 0; i < candidates.size(); ++i) {
             const double bits = bits_per_texel(candidates[i]);
             if (accepted_bits >= 0 && bits > accepted_bits) break;
-            k.measured.push_back(measure(base, kind, candidates[i], spl, layers, k.offset, k.scale,
-                                         k.tolerance));
+            k.measured.push_back(
+                measure(base, kind, candidates[i], spl, layers, k.offset, k.scale, k.tolerance));
             const FormatMeasurement& f = k.measured.back();
             const bool last = i + 1 == candidates.size();
             if (f.within || last || candidates.size() == 1) {
@@ -204,9 +204,9 @@ Material decoded_material(const Material& m, const MaterialKtx2& ktx) {
         for (int l = 0; l < m.layer_count(); ++l) {
             const std::span<const std::uint8_t> image(file.data() + base + std::size_t(l) * bytes,
                                                       bytes);
-            const std::vector<float> v = to_values(
-                decode_image(k.format, ktx.width, ktx.height, info.components, image), k.format,
-                k.offset, k.scale);
+            const std::vector<float> v =
+                to_values(decode_image(k.format, ktx.width, ktx.height, info.components, image),
+                          k.format, k.offset, k.scale);
             Layer& layer = out.layers[std::size_t(l)];
             const TexelRect& e = layer.extent;
             for (int y = 0; y < e.height; ++y)

@@ -23,9 +23,8 @@ const PlaneKindInfo kKinds[] = {
 
 const PlaneKind kDiffuseKinds[] = {PlaneKind::Colour, PlaneKind::Attenuation, PlaneKind::Normal,
                                    PlaneKind::Radiance};
-const PlaneKind kLafortuneKinds[] = {PlaneKind::Colour,   PlaneKind::Attenuation,
-                                     PlaneKind::Normal,   PlaneKind::Radiance,
-                                     PlaneKind::Specular, PlaneKind::Lobe};
+const PlaneKind kLafortuneKinds[] = {PlaneKind::Colour,   PlaneKind::Attenuation, PlaneKind::Normal,
+                                     PlaneKind::Radiance, PlaneKind::Specular,    PlaneKind::Lobe};
 
 const F kAuto1[] = {F::Astc8x8, F::Astc6x6, F::BC4, F::Astc4x4, F::R8, F::R16F};
 const F kAuto2[] = {F::Astc8x8, F::Astc6x6, F::BC5, F::Astc4x4, F::RG8, F::RG16F};
@@ -35,7 +34,7 @@ const F kUnorm[] = {F::R8, F::RG8, F::RGBA8, F::RGBA8};
 const F kBc[] = {F::BC4, F::BC5, F::BC1};
 const F kAstc[] = {F::Astc4x4, F::Astc6x6, F::Astc8x8};
 
-constexpr std::string_view kCompressionNames[] = {"auto", "none",    "unorm8", "bc",
+constexpr std::string_view kCompressionNames[] = {"auto",    "none",    "unorm8", "bc",
                                                   "astc4x4", "astc6x6", "astc8x8"};
 
 }  // namespace
@@ -66,16 +65,22 @@ std::span<const GpuFormat> candidate_formats(PlaneKind k, Compression c) {
     const auto n = static_cast<std::size_t>(info.components - 1);
     if (info.lafortune) return std::span<const GpuFormat>(kHalf + n, 1);
     switch (c) {
-    case Compression::Auto:
-        return info.components == 1 ? std::span<const F>(kAuto1)
-               : info.components == 2 ? std::span<const F>(kAuto2)
-                                      : std::span<const F>(kAuto3);
-    case Compression::None: return std::span<const GpuFormat>(kHalf + n, 1);
-    case Compression::Unorm8: return std::span<const GpuFormat>(kUnorm + n, 1);
-    case Compression::Bc: return std::span<const GpuFormat>(kBc + n, 1);
-    case Compression::Astc4x4: return std::span<const GpuFormat>(kAstc + 0, 1);
-    case Compression::Astc6x6: return std::span<const GpuFormat>(kAstc + 1, 1);
-    case Compression::Astc8x8: return std::span<const GpuFormat>(kAstc + 2, 1);
+        case Compression::Auto:
+            return info.components == 1   ? std::span<const F>(kAuto1)
+                   : info.components == 2 ? std::span<const F>(kAuto2)
+                                          : std::span<const F>(kAuto3);
+        case Compression::None:
+            return std::span<const GpuFormat>(kHalf + n, 1);
+        case Compression::Unorm8:
+            return std::span<const GpuFormat>(kUnorm + n, 1);
+        case Compression::Bc:
+            return std::span<const GpuFormat>(kBc + n, 1);
+        case Compression::Astc4x4:
+            return std::span<const GpuFormat>(kAstc + 0, 1);
+        case Compression::Astc6x6:
+            return std::span<const GpuFormat>(kAstc + 1, 1);
+        case Compression::Astc8x8:
+            return std::span<const GpuFormat>(kAstc + 2, 1);
     }
     throw std::invalid_argument("candidate_formats: unknown compression");
 }

@@ -10,20 +10,29 @@
 namespace lvst::asset {
 
 enum class GpuFormat {
-    R16F, RG16F, RGBA16F,        // half floats: the parameter values themselves
-    R8, RG8, RGBA8,              // UNORM: offset + scale * stored (docs/format.md)
-    BC1, BC3, BC4, BC5,          // S3TC / RGTC, UNORM
-    Astc4x4, Astc6x6, Astc8x8,   // ASTC LDR, UNORM
+    R16F,
+    RG16F,
+    RGBA16F,  // half floats: the parameter values themselves
+    R8,
+    RG8,
+    RGBA8,  // UNORM: offset + scale * stored (docs/format.md)
+    BC1,
+    BC3,
+    BC4,
+    BC5,  // S3TC / RGTC, UNORM
+    Astc4x4,
+    Astc6x6,
+    Astc8x8,  // ASTC LDR, UNORM
 };
 
 struct GpuFormatInfo {
-    std::string_view name;       // "rgba16f", "bc1", "astc6x6", ...
-    std::uint32_t vk_format;     // VkFormat value (Vulkan 1.0 numbering)
-    int components;              // colour components it holds (1, 2, 3 or 4)
+    std::string_view name;          // "rgba16f", "bc1", "astc6x6", ...
+    std::uint32_t vk_format;        // VkFormat value (Vulkan 1.0 numbering)
+    int components;                 // colour components it holds (1, 2, 3 or 4)
     int block_width, block_height;  // 1 x 1 for uncompressed formats
-    int block_bytes;             // bytes of a block (of a texel when uncompressed)
-    int type_size;               // KTX2 typeSize: bytes of the data type (1 for block formats)
-    bool is_float;               // half floats: stores values, not offset + scale * stored
+    int block_bytes;                // bytes of a block (of a texel when uncompressed)
+    int type_size;                  // KTX2 typeSize: bytes of the data type (1 for block formats)
+    bool is_float;                  // half floats: stores values, not offset + scale * stored
     bool is_compressed;
 };
 

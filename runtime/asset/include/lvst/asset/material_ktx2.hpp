@@ -18,27 +18,27 @@ namespace lvst::asset {
 // every texel of the texture extent.
 struct FormatMeasurement {
     GpuFormat format = GpuFormat::RGBA16F;
-    std::size_t bytes = 0;   // base level, every layer
+    std::size_t bytes = 0;  // base level, every layer
     double rmse = 0, max_error = 0;
-    bool within = false;     // rmse <= the kind's tolerance
+    bool within = false;  // rmse <= the kind's tolerance
 };
 
 struct KindExport {
     PlaneKind kind = PlaneKind::Colour;
-    GpuFormat format = GpuFormat::RGBA16F;     // the one written
-    float offset = 0.f, scale = 1.f;           // value = offset + scale * stored (UNORM, BC, ASTC)
-    double tolerance = 0;                      // RMSE, parameter units
-    FormatMeasurement chosen;                  // its measurement
-    std::vector<FormatMeasurement> measured;   // every format measured, in the order tried
-    std::size_t file_bytes = 0;                // the KTX2 file, every level
-    std::size_t level_bytes = 0;               // texel data of every level
-    std::size_t half_level_bytes = 0;          // the same levels' components as half floats
+    GpuFormat format = GpuFormat::RGBA16F;    // the one written
+    float offset = 0.f, scale = 1.f;          // value = offset + scale * stored (UNORM, BC, ASTC)
+    double tolerance = 0;                     // RMSE, parameter units
+    FormatMeasurement chosen;                 // its measurement
+    std::vector<FormatMeasurement> measured;  // every format measured, in the order tried
+    std::size_t file_bytes = 0;               // the KTX2 file, every level
+    std::size_t level_bytes = 0;              // texel data of every level
+    std::size_t half_level_bytes = 0;         // the same levels' components as half floats
 };
 
 struct MaterialKtx2 {
     std::vector<KindExport> kinds;
-    std::vector<std::string> names;                   // file names, one per kind
-    std::vector<std::vector<std::uint8_t>> files;     // their bytes
+    std::vector<std::string> names;                     // file names, one per kind
+    std::vector<std::vector<std::uint8_t>> files;       // their bytes
     int width = 0, height = 0, layers = 0, levels = 0;  // the arrays (texture_extent()'s size)
     // What the runtime's RGBA16F layer array of the same levels takes (material_textures.hpp).
     std::size_t runtime_half_bytes = 0;

@@ -23,18 +23,18 @@ enum class PlaneKind {
 };
 
 struct PlaneKindInfo {
-    std::string_view name;       // "colour", "attenuation", "normal", "radiance", ...
-    std::string_view file;       // "colour.ktx2", ...
-    int components;              // 1-4
+    std::string_view name;            // "colour", "attenuation", "normal", "radiance", ...
+    std::string_view file;            // "colour.ktx2", ...
+    int components;                   // 1-4
     std::array<Channel, 4> channels;  // the first `components` are used
-    int slice;                   // slice of a layer in pack_layer_slices() (0-3)
-    int first;                   // first RGBA component of that slice
+    int slice;                        // slice of a layer in pack_layer_slices() (0-3)
+    int first;                        // first RGBA component of that slice
     // The range the 8-bit and compressed formats always encode, widened to the data's own:
     // offset = min(lo, data min), scale = max(hi, data max) - offset.
     float lo, hi;
     // The largest RMSE a format may have, as a fraction of that range, to be chosen.
     double tolerance;
-    bool lafortune;              // only in Lafortune materials
+    bool lafortune;  // only in Lafortune materials
 };
 
 const PlaneKindInfo& plane_kind_info(PlaneKind k);
@@ -43,10 +43,10 @@ std::span<const PlaneKind> plane_kinds(BrdfModel brdf);
 
 // How the formats are chosen (`lvst export --compress`).
 enum class Compression {
-    Auto,     // per kind, the fewest bits per texel whose RMSE meets the tolerance
-    None,     // half floats (R16F, RG16F, RGBA16F)
-    Unorm8,   // R8, RG8, RGBA8
-    Bc,       // BC1 colour, BC4 attenuation and radiance, BC5 normal
+    Auto,    // per kind, the fewest bits per texel whose RMSE meets the tolerance
+    None,    // half floats (R16F, RG16F, RGBA16F)
+    Unorm8,  // R8, RG8, RGBA8
+    Bc,      // BC1 colour, BC4 attenuation and radiance, BC5 normal
     Astc4x4,
     Astc6x6,
     Astc8x8,
