@@ -73,8 +73,11 @@ std::vector<float> to_values(std::vector<float> stored, GpuFormat f, float offse
     return stored;
 }
 
+// Encodes the base level of every layer in `f` (into `encoded`, layer 0 first) and measures it.
 FormatMeasurement measure(const gl::LayerSliceLevel& base, PlaneKind k, GpuFormat f, int spl,
-                          int layers, float offset, float scale, double tolerance) {
+                          int layers, float offset, float scale, double tolerance,
+                          std::vector<std::uint8_t>& encoded) {
+    encoded.clear();
     const int comps = plane_kind_info(k).components;
     FormatMeasurement r{f, 0, 0, 0, false};
     double sum = 0;
@@ -85,6 +88,7 @@ FormatMeasurement measure(const gl::LayerSliceLevel& base, PlaneKind k, GpuForma
         const std::vector<std::uint8_t> bytes =
             encode_image(f, base.width, base.height, comps, to_stored(values, f, offset, scale));
         r.bytes += bytes.size();
+        encoded.insert(encoded.end(), bytes.begin(), bytes.end());
         const std::vector<float> back =
             to_values(decode_image(f, base.width, base.height, comps, bytes), f, offset, scale);
         for (std::size_t i = 0; i < values.size(); ++i) {
@@ -146,15 +150,19 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c) {
         k.tolerance = info.tolerance * double(k.scale);
         const std::span<const GpuFormat> candidates = candidate_formats(kind, c);
         double accepted_bits = -1;
+        std::vector<std::uint8_t> encoded, chosen_base;  // the chosen format's base level
         for (std::size_t i = 0; i < candidates.size(); ++i) {
             const double bits = bits_per_texel(candidates[i]);
             if (accepted_bits >= 0 && bits > accepted_bits) break;
-            k.measured.push_back(
-                measure(base, kind, candidates[i], spl, layers, k.offset, k.scale, k.tolerance));
+            k.measured.push_back(measure(base, kind, candidates[i], spl, layers, k.offset,
+                                         k.scale, k.tolerance, encoded));
             const FormatMeasurement& f = k.measured.back();
             const bool last = i + 1 == candidates.size();
             if (f.within || last || candidates.size() == 1) {
-                if (accepted_bits < 0 || f.rmse < k.chosen.rmse) k.chosen = f;
+                if (accepted_bits < 0 || f.rmse < k.chosen.rmse) {
+                    k.chosen = f;
+                    chosen_base.swap(encoded);
+                }
                 if (accepted_bits < 0) accepted_bits = bits;
             }
         }
@@ -168,7 +176,8 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c) {
         t.colour = kind == PlaneKind::Colour || kind == PlaneKind::Specular;
         for (const gl::LayerSliceLevel& level : levels) {
             std::vector<std::uint8_t> bytes;
-            for (int l = 0; l < layers; ++l) {
+            if (&level == &base) bytes.swap(chosen_base);  // encoded while measuring
+            for (int l = 0; l < layers && &level != &base; ++l) {
                 const std::vector<std::uint8_t> image = encode_image(
                     k.format, level.width, level.height, info.components,
                     to_stored(kind_texels(kind, level.rgba.data(), level.texel_count(), spl, l),
