@@ -56,8 +56,9 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c);
 // the attenuation is clamped to [0, 1]; everything else is as decoded.
 Material decoded_material(const Material& m, const MaterialKtx2& ktx);
 
-// The texels of kind `k` in the runtime's packed layer slices (`spl` slices per layer) for
-// layer `layer` of `level`: width * height texels of components values, in parameter units.
+// The texels of kind `k` of layer `layer` in the runtime's packed layer slices `slices`
+// (pack_layer_slices() or a level of build_layer_mips(): `spl` slices per layer, `texels` RGBA
+// texels each): `texels` texels of the kind's components, in parameter units.
 std::vector<float> kind_texels(PlaneKind k, const float* slices, std::size_t texels, int spl,
                                int layer);
 
