@@ -14,7 +14,12 @@ PACKAGES=(
   libvulkan-dev glslang-dev mesa-vulkan-drivers  # samples/vulkan_render on lavapipe
   chromium nodejs npm  # samples/web's test: headless chromium driven by puppeteer-core
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer (clang only recommends the rt package)
+  libsquish-dev libastcenc-dev libtinygltf-dev  # lvst::asset: BC and ASTC planes, KTX2, glTF
 )
+# Node.js and npm run the independent readers the tests check exported files with (tools/npm:
+# ktx-parse, the Khronos gltf-validator). A Node.js from elsewhere (NodeSource bundles npm and conflicts with Debian's npm)
+# is used as it is.
+command -v npm > /dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
 if [ "${LVST_SKIP_INSTALL:-0}" != "1" ]; then
   missing=()
@@ -29,6 +34,12 @@ if [ "${LVST_SKIP_INSTALL:-0}" != "1" ]; then
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
   else
     echo "setup: all ${#PACKAGES[@]} packages present" >&2
+  fi
+  # The npm packages of the tests, as locked in tools/npm/package-lock.json (nothing is
+  # downloaded when the tests run; without them the KTX2 and glTF tests say they skipped them).
+  if [ ! -f tools/npm/node_modules/ktx-parse/package.json ] ||
+     [ ! -f tools/npm/node_modules/gltf-validator/package.json ]; then
+    npm ci --prefix tools/npm --no-audit --no-fund >&2
   fi
 fi
 

@@ -2,7 +2,8 @@
 // material with its planes in a format engines load as ordinary textures (docs/format.md, Plane
 // encodings), and what that format costs: the largest parameter error per channel, the renders
 // of the export against those of the material, and, on the material's own data set (the fit's
-// source, or --data), the PSNR of both against the measured images.
+// source, or --data), the PSNR of both against the measured images. KTX2 and glTF:
+// cmd_export_ktx2.cpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -26,6 +27,7 @@
 #include <lvst/runtime/evaluate.hpp>
 
 #include "commands.hpp"
+#include "export_ktx2.hpp"
 #include "tool_common.hpp"
 
 namespace fs = std::filesystem;
@@ -37,6 +39,7 @@ struct ExportArgs {
     std::string output;
     std::string format;
     std::string data;
+    std::string compress = "auto";
     int samples = 256;
 };
 
@@ -94,17 +97,23 @@ std::string psnr_text(double p) {
 
 void run_export(const ExportArgs& a) {
     using namespace lvst;
-    const auto encoding = plane_encoding_from_name(a.format);
+    const bool gltf = a.format == "gltf", ktx2 = gltf || a.format == "ktx2";
+    const auto encoding = plane_encoding_from_name(ktx2 ? "exr-half" : a.format);
     if (!encoding)
-        throw InputError("--format '" + a.format + "': expected png8, png16 or exr-half");
+        throw InputError("--format '" + a.format +
+                         "': expected png8, png16, exr-half, ktx2 or gltf");
+    if (!ktx2 && a.compress != "auto")
+        throw InputError("--compress: only --format ktx2 and gltf compress planes");
     const fs::path in(a.input), out(a.output);
-    io::check_output(out, io::OutputKind::MaterialFolder, {{in, "material"}});
+    io::check_output(out, ktx2 ? io::OutputKind::AssetFolder : io::OutputKind::MaterialFolder,
+                     {{in, "material"}});
     const int threads = tool::global_options().threads;
     const bool packed = is_packed_material_file(in);
     const Material m = packed ? read_packed_material(in) : read_material(in);
 
-    write_material(m, out, *encoding);
-    const Material exported = read_material(out);
+    if (!ktx2) write_material(m, out, *encoding);
+    const Material exported = ktx2 ? tool::export_ktx2(m, in, out, a.compress, gltf)
+                                    : read_material(out);
 
     // What the format costs in the parameters themselves.
     const std::vector<double> worst = max_channel_error(m, exported);
@@ -161,11 +170,13 @@ void run_export(const ExportArgs& a) {
 
     const double bytes = double(material_parameter_bytes(m, *encoding));
     const double half_bytes = double(material_parameter_bytes(m, PlaneEncoding::ExrHalf));
-    std::printf("export: %s -> %s, %s, %.1f KiB of planes uncompressed (%.2fx the half floats), "
-                "%.1f KiB on disk\n",
-                in.string().c_str(), out.string().c_str(),
-                std::string(plane_encoding_name(*encoding)).c_str(), bytes / 1024.0,
-                bytes / half_bytes, double(folder_bytes(out)) / 1024.0);
+    if (!ktx2)  // the KTX2 export printed its own bytes
+        std::printf(
+            "export: %s -> %s, %s, %.1f KiB of planes uncompressed (%.2fx the half floats), "
+            "%.1f KiB on disk\n",
+            in.string().c_str(), out.string().c_str(),
+            std::string(plane_encoding_name(*encoding)).c_str(), bytes / 1024.0, bytes / half_bytes,
+            double(folder_bytes(out)) / 1024.0);
     std::printf("  largest parameter error: %s\n", params.c_str());
     std::printf("  renders against the material's: %s PSNR (8-bit sRGB) over %zu directions%s\n",
                 psnr_text(against_original).c_str(), dirs.size(),
@@ -191,7 +202,10 @@ LVST_COMMAND(56, [](CLI::App& app) {
     sub->add_option("material", a->input, "the .lvst material folder (or a packed file)")
         ->required();
     sub->add_option("-o,--output", a->output, "the material folder to write")->required();
-    sub->add_option("--format", a->format, "png8 | png16 | exr-half")->required();
+    sub->add_option("--format", a->format, "png8 | png16 | exr-half | ktx2 | gltf")->required();
+    sub->add_option("--compress", a->compress,
+                    "ktx2, gltf: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8")
+        ->capture_default_str();
     sub->add_option("--data", a->data,
                     "data set to measure the error on (default: the fit's source, if present)");
     sub->add_option("--samples", a->samples, "samples (or directions) compared")

@@ -61,12 +61,14 @@ const char* kind_name(OutputKind kind) {
         case OutputKind::DataSet: return "a data set written by lvst (btf.json with \"written_by\")";
         case OutputKind::Report: return "a report written by lvst (JSON with \"written_by\")";
         case OutputKind::CoordinateMap: return "a coordinate map written by lvst synth";
+        case OutputKind::AssetFolder: return "a KTX2 export folder (colour.ktx2)";
     }
     return "";
 }
 
 bool is_folder_kind(OutputKind kind) {
-    return kind == OutputKind::MaterialFolder || kind == OutputKind::DataSet;
+    return kind == OutputKind::MaterialFolder || kind == OutputKind::DataSet ||
+           kind == OutputKind::AssetFolder;
 }
 
 }  // namespace
@@ -96,6 +98,9 @@ bool is_replaceable_output(const fs::path& output, OutputKind kind) {
             return fs::is_directory(output, ec) &&
                    (fs::is_empty(output, ec) ||
                     starts_with_lvst(written_by(output / "btf.json", /*also_render_btf=*/true)));
+        case OutputKind::AssetFolder:
+            return fs::is_directory(output, ec) &&
+                   (fs::is_empty(output, ec) || fs::is_regular_file(output / "colour.ktx2", ec));
         case OutputKind::Report:
             return fs::is_regular_file(output, ec) && starts_with_lvst(written_by(output, false));
     }

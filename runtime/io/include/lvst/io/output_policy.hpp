@@ -21,6 +21,7 @@ enum class OutputKind {
     DataSet,         // a BTF data set folder whose btf.json records the lvst command (below)
     Report,          // a JSON file (eval --json) whose "written_by" starts with kWrittenBy
     CoordinateMap,   // synth's exemplar-coordinate map, an OpenEXR whose "Software" is lvst's
+    AssetFolder,     // export --format ktx2|gltf: a folder holding its colour.ktx2 (or empty)
 };
 
 // What lvst writes into an output to say it made it: images' and maps' "Software" attribute,
