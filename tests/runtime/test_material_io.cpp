@@ -12,6 +12,7 @@
 #include <limits>
 
 #include <Imath/half.h>
+#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 #include <sys/stat.h>
 
@@ -175,6 +176,59 @@ TEST_CASE("reading rejects broken material folders with a message naming the fil
         const fs::path f = dir / "m.lvst" / "layer_00.exr";
         fs::resize_file(f, fs::file_size(f) / 2);
         REQUIRE_THROWS_WITH(read_material(dir / "m.lvst"), Catch::Contains("layer_00.exr"));
+    }
+}
+
+namespace {
+
+// Rewrites `file` (a layer EXR) with `edit` applied to its spec, pixels kept.
+template <class Edit>
+void rewrite_layer_exr(const fs::path& file, Edit edit) {
+    auto in = OIIO::ImageInput::open(file.string());
+    REQUIRE(in);
+    OIIO::ImageSpec spec = in->spec();
+    std::vector<float> px(std::size_t(spec.width) * spec.height * spec.nchannels);
+    REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    in->close();
+    edit(spec);
+    spec.set_format(OIIO::TypeDesc::HALF);
+    auto out = OIIO::ImageOutput::create(file.string());
+    REQUIRE(out);
+    REQUIRE(out->open(file.string(), spec));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    out->close();
+}
+
+}  // namespace
+
+TEST_CASE("a layer EXR with a renamed channel or an unstated data window is refused naming it",
+          "[io]") {
+    const fs::path dir = scratch("exr_layers");
+    const Material m = sample_material(BrdfModel::Diffuse);
+    const fs::path folder = dir / "m.lvst", layer = folder / "layer_00.exr";
+    write_material(m, folder);
+    SECTION("a channel renamed to one the material does not name") {
+        rewrite_layer_exr(layer, [](OIIO::ImageSpec& s) { s.channelnames.back() = "Z"; });
+        REQUIRE_THROWS_WITH(read_material(folder),
+                            Catch::Contains("layer_00.exr") && Catch::Contains("unexpected channel 'Z'"));
+    }
+    SECTION("a data window shifted off the window that material.json does not state") {
+        rewrite_layer_exr(layer, [](OIIO::ImageSpec& s) {
+            s.x -= 1;
+            s.width += 1;
+        });
+        nlohmann::json doc = nlohmann::json::parse(std::ifstream(folder / "material.json"));
+        doc["layers"][0].erase("extent");
+        std::ofstream(folder / "material.json") << doc.dump();
+        REQUIRE_THROWS_WITH(read_material(folder),
+                            Catch::Contains("material.json") && Catch::Contains("layer_00.exr") &&
+                                Catch::Contains("no 'extent'"));
+    }
+    SECTION("a layer the size of the window needs no extent (files before extents)") {
+        nlohmann::json doc = nlohmann::json::parse(std::ifstream(folder / "material.json"));
+        doc["layers"][0].erase("extent");
+        std::ofstream(folder / "material.json") << doc.dump();
+        CHECK_NOTHROW(read_material(folder));
     }
 }
 
