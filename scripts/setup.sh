@@ -12,13 +12,13 @@ PACKAGES=(
   catch2 libeigen3-dev nlohmann-json3-dev libcli11-dev libtbb-dev libtinyobjloader-dev
   glslang-tools spirv-tools python3-glad xvfb xauth
   libvulkan-dev glslang-dev mesa-vulkan-drivers  # samples/vulkan_render on lavapipe
-  chromium nodejs npm  # samples/web's test: headless chromium driven by puppeteer-core
+  chromium  # samples/web's test: headless chromium driven by puppeteer-core (npm, below)
   clang libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer (clang only recommends the rt package)
   libsquish-dev libastcenc-dev libtinygltf-dev  # lvst::asset: BC and ASTC planes, KTX2, glTF
 )
 # Node.js and npm run the independent readers the tests check exported files with (tools/npm:
-# ktx-parse, the Khronos gltf-validator). A Node.js from elsewhere (NodeSource bundles npm and conflicts with Debian's npm)
-# is used as it is.
+# ktx-parse, the Khronos gltf-validator) and drive chromium for samples/web. A Node.js from
+# elsewhere (NodeSource bundles npm and conflicts with Debian's npm) is used as it is.
 command -v npm > /dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
 if [ "${LVST_SKIP_INSTALL:-0}" != "1" ]; then
@@ -41,12 +41,11 @@ if [ "${LVST_SKIP_INSTALL:-0}" != "1" ]; then
      [ ! -f tools/npm/node_modules/gltf-validator/package.json ]; then
     npm ci --prefix tools/npm --no-audit --no-fund >&2
   fi
-fi
-
-# puppeteer-core for samples/web's test, at the versions of its package-lock.json (the test
-# downloads nothing; it uses Debian's chromium).
-if command -v npm > /dev/null; then
-  (cd samples/web && npm ci --no-audit --no-fund --loglevel=error) >&2
+  # puppeteer-core for samples/web's test, as locked in its package-lock.json (it uses
+  # Debian's chromium and downloads no browser).
+  if [ ! -f samples/web/node_modules/puppeteer-core/package.json ]; then
+    (cd samples/web && npm ci --no-audit --no-fund --loglevel=error) >&2
+  fi
 fi
 
 BUILD_DIR="${LVST_BUILD_DIR:-build}"
