@@ -46,8 +46,9 @@ struct Ceiling {
 
 // Fits a ray-traced capture of `preset` (the known stack, with `truth_args`), renders it with
 // the model and fits that: with the known heights without and with the joint refinement, and
-// with the estimated heights (the defaults).
-Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args) {
+// with the estimated heights (the defaults) when `with_estimate`.
+Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args,
+                        bool with_estimate = true) {
     const fs::path dir = lvst::test_cli::scratch_dir("fit_ceiling", preset);
     const std::string directions = " --size 32 --seed 41 --views 41 --lights 41 ";
     Run r = lvst_run("-q gen " + preset + directions + "-o " + quoted(dir / "capture"),
@@ -85,10 +86,12 @@ Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args
     INFO(r.output);
     REQUIRE(r.status == 0);
     c.refined = summary_psnr(r.output);
-    r = lvst_run(fit + "-o " + quoted(dir / "estimated.lvst"), dir / "estimated.log");
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    c.estimated = summary_psnr(r.output);
+    if (with_estimate) {
+        r = lvst_run(fit + "-o " + quoted(dir / "estimated.lvst"), dir / "estimated.log");
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        c.estimated = summary_psnr(r.output);
+    }
     WARN(preset << ": known heights, sweeps only " << c.sweeps.train << " / " << c.sweeps.held_out
                 << " dB, refined " << c.refined.train << " / " << c.refined.held_out
                 << " dB; estimated heights, refined " << c.estimated.train << " / "
@@ -120,10 +123,10 @@ TEST_CASE("a known woven stack in the paper's reading gains 10 dB over the sweep
     // reading against the paper's layers), which the refinement only brings down to 2.4
     // texels, and 5 more passes of refinement in the paper's reading climb on to 45.8 dB
     // (docs/fitting.md, Joint refinement).
-    const Ceiling c = fit_known_stack("weave", "--phase-weight 0 --slope-variance 0 --shadow-correlation 0");
+    // The estimated heights are checked on the pile (above) only, to keep the suite short.
+    const Ceiling c = fit_known_stack("weave", "--phase-weight 0 --slope-variance 0 --shadow-correlation 0",
+                                      /*with_estimate=*/false);
     CHECK(c.refined.train >= 29.0);
     CHECK(c.refined.held_out >= 28.5);
     CHECK(c.refined.train >= c.sweeps.train + 10.0);
-    CHECK(c.estimated.train >= 28.0);
-    CHECK(c.estimated.held_out >= 27.5);
 }

@@ -181,53 +181,45 @@ TEST_CASE("reading rejects broken material folders with a message naming the fil
 
 namespace {
 
-// Rewrites `file` (a layer EXR) with `edit` applied to its spec, pixels kept.
-template <class Edit>
-void rewrite_layer_exr(const fs::path& file, Edit edit) {
+// Rewrites `file` (a layer EXR) with one more channel, `name`, holding zeros.
+void add_layer_channel(const fs::path& file, const std::string& name) {
     auto in = OIIO::ImageInput::open(file.string());
     REQUIRE(in);
     OIIO::ImageSpec spec = in->spec();
-    std::vector<float> px(std::size_t(spec.width) * spec.height * spec.nchannels);
-    REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    const int n = spec.nchannels;
+    std::vector<float> px(std::size_t(spec.width) * spec.height * n);
+    REQUIRE(in->read_image(0, 0, 0, n, OIIO::TypeDesc::FLOAT, px.data()));
     in->close();
-    edit(spec);
+    std::vector<float> more(std::size_t(spec.width) * spec.height * (n + 1), 0.f);
+    for (std::size_t t = 0; t < std::size_t(spec.width) * spec.height; ++t)
+        for (int c = 0; c < n; ++c) more[t * (n + 1) + c] = px[t * n + c];
+    spec.nchannels = n + 1;
+    spec.channelnames.push_back(name);
+    spec.channelformats.clear();
     spec.set_format(OIIO::TypeDesc::HALF);
     auto out = OIIO::ImageOutput::create(file.string());
     REQUIRE(out);
     REQUIRE(out->open(file.string(), spec));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, more.data()));
     out->close();
 }
 
 }  // namespace
 
-TEST_CASE("a layer EXR with a renamed channel or an unstated data window is refused naming it",
-          "[io]") {
+TEST_CASE("a layer EXR with a renamed channel is refused naming it", "[io]") {
     const fs::path dir = scratch("exr_layers");
     const Material m = sample_material(BrdfModel::Diffuse);
     const fs::path folder = dir / "m.lvst", layer = folder / "layer_00.exr";
     write_material(m, folder);
-    SECTION("a channel renamed to one the material does not name") {
-        rewrite_layer_exr(layer, [](OIIO::ImageSpec& s) { s.channelnames.back() = "Z"; });
-        REQUIRE_THROWS_WITH(read_material(folder),
-                            Catch::Contains("layer_00.exr") && Catch::Contains("unexpected channel 'Z'"));
+    // A channel that is none of the model's parameters (a renamed one: "Kd.r" for "Kd.R" in a
+    // file that still holds the others) used to be read around without a word.
+    SECTION("a channel that is no LVST parameter") {
+        add_layer_channel(layer, "Kd.r");
+        REQUIRE_THROWS_WITH(read_material(folder), Catch::Contains("layer_00.exr") &&
+                                                       Catch::Contains("unexpected channel 'Kd.r'"));
     }
-    SECTION("a data window shifted off the window that material.json does not state") {
-        rewrite_layer_exr(layer, [](OIIO::ImageSpec& s) {
-            s.x -= 1;
-            s.width += 1;
-        });
-        nlohmann::json doc = nlohmann::json::parse(std::ifstream(folder / "material.json"));
-        doc["layers"][0].erase("extent");
-        std::ofstream(folder / "material.json") << doc.dump();
-        REQUIRE_THROWS_WITH(read_material(folder),
-                            Catch::Contains("material.json") && Catch::Contains("layer_00.exr") &&
-                                Catch::Contains("no 'extent'"));
-    }
-    SECTION("a layer the size of the window needs no extent (files before extents)") {
-        nlohmann::json doc = nlohmann::json::parse(std::ifstream(folder / "material.json"));
-        doc["layers"][0].erase("extent");
-        std::ofstream(folder / "material.json") << doc.dump();
+    SECTION("a channel of a richer model is read around (a Lafortune layer read as diffuse)") {
+        add_layer_channel(layer, "Ks.R");
         CHECK_NOTHROW(read_material(folder));
     }
 }

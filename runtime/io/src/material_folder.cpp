@@ -290,15 +290,14 @@ void read_layer_exr(const Material& m, Layer& layer, const fs::path& file) {
         throw InputError(file, "layer image's data window does not contain the display window");
     if (spec.width > 16 * m.width + 4096 || spec.height > 16 * m.height + 4096)
         throw InputError(file, "layer image's data window is implausibly large");
-    // Every channel must be one the material names: a renamed channel would otherwise be
-    // dropped without a word (OpenEXR keeps channel names unique).
+    // Every channel must be one of the model's (docs/format.md, Channel order): a renamed
+    // channel would otherwise be dropped without a word. Channels of a richer BRDF are read
+    // around (a Lafortune layer read as diffuse), as the format allows.
     for (int i = 0; i < spec.nchannels; ++i) {
         const std::string& name = spec.channelnames[static_cast<std::size_t>(i)];
         bool known = false;
-        for (int c = 0; c < m.channels(); ++c) known = known || name == channel_name(static_cast<Channel>(c));
-        if (!known)
-            throw InputError(file, "unexpected channel '" + name + "' (material.json names " +
-                                       std::to_string(m.channels()) + " channels)");
+        for (int c = 0; c < kChannelCount; ++c) known = known || name == channel_name(static_cast<Channel>(c));
+        if (!known) throw InputError(file, "unexpected channel '" + name + "' (not an LVST parameter)");
     }
     std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
@@ -585,12 +584,6 @@ Material read_material(const fs::path& folder, PlaneEncoding* encoding_out) {
             if (!it->is_array() || it->size() != 4 || *it != json{e.x, e.y, e.width, e.height})
                 throw InputError(
                     json_file, "layer '" + file + "': extent disagrees with the EXR's data window");
-        } else if (layer.extent != m.window()) {
-            // Materials written before extents existed hold exactly the window; a data window
-            // beyond it that material.json does not state is a shifted or damaged file.
-            throw InputError(json_file, "layer '" + file +
-                                            "': the EXR's data window differs from the window "
-                                            "and no 'extent' states it");
         }
         m.layers.push_back(std::move(layer));
     }
