@@ -235,7 +235,8 @@ TEST_CASE("a path that cannot be looked at is one line naming it and the reason"
     const fs::path m = dir / "loop" / "m.lvst";
     for (const std::string& args :
          {"info " + q(m), "pack " + q(m) + " -o " + q(dir / "m.lvstpack"),
-          "eval " + q(m) + " " + q(dir / "loop" / "btf"), "view " + q(m)}) {
+          "eval " + q(m) + " " + q(dir / "loop" / "btf"),
+          "synth " + q(m) + " -o " + q(dir / "big.lvst") + " --size 64"}) {  // (view: gl tests)
         const auto r = lvst::test_cli::lvst_run("-q " + args, dir / "lvst.log");
         INFO(args << " -> " << r.output);
         CHECK(r.status != 0);
