@@ -29,6 +29,7 @@ add_library(lvst_runtime_gl
   src/shader_library.cpp
   src/layer_mips.cpp
   src/texture_layout.cpp
+  src/uniform_blocks.cpp
   ${LVST_EMBEDDED_SHADERS})
 add_library(lvst::runtime_gl ALIAS lvst_runtime_gl)
 set_target_properties(lvst_runtime_gl PROPERTIES EXPORT_NAME runtime_gl POSITION_INDEPENDENT_CODE ON)

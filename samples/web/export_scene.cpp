@@ -109,19 +109,8 @@ int run(const Args& a) {
     object.normal_matrix = glm::inverseTranspose(object.model);
     object.params = {object_units_per_tile(mesh) / texels, 0.f, 0.25f, 0.55f};
     const TexelRect extent = texture_extent(material);
-    LvstMaterialBlock mat;
-    mat.size = {float(material.width), float(material.height), 1.f / float(material.width),
-                1.f / float(material.height)};
-    mat.extent = {float(extent.x), float(extent.y), 1.f / float(extent.width),
-                  1.f / float(extent.height)};
-    mat.params = {std::tan(85.f * kDegToRad), 0.f, material.shadow_correlation,
-                  material.phase_weight};
-    mat.lod = {std::abs(material.layers.front().height - material.layers.back().height), 1.f, 0.f,
-               0.f};
-    mat.normals = {material.slope_variance, 0.f, 0.f, 0.f};
-    const float surface = mesh_surface_height(material);
-    for (int n = 0; n < material.layer_count(); ++n)
-        mat.layer_height[n] = {material.layers[n].height - surface, 0.f, 0.f, 0.f};
+    const LvstMaterialBlock mat = material_block(material, extent, 85.f,
+                                                 mesh_surface_height(material), 1.f, 0.f);
     const std::size_t material_bytes = LvstMaterialBlock::upload_size(material.layer_count());
     write_file(a.output / "object.bin", &object, sizeof object);
     write_file(a.output / "material.bin", &mat, material_bytes);

@@ -255,19 +255,10 @@ unsigned Renderer::program(ShaderEntry entry) {
 
 void Renderer::update_material_block() {
     const Material& m = *material_;
-    LvstMaterialBlock& b = material_block_;
-    // uv -> window texel positions use the window; lookups use what the slices cover.
-    b.size = {float(m.width), float(m.height), 1.f / float(m.width), 1.f / float(m.height)};
-    const TexelRect& e = textures_.extent();
-    b.extent = {float(e.x), float(e.y), 1.f / float(e.width), 1.f / float(e.height)};
-    b.params = {std::tan(options_.theta_cap_deg * kDegToRad), 0.f, m.shadow_correlation,
-                m.phase_weight};
-    b.lod = {std::abs(m.layers.front().height - m.layers.back().height), options_.collapse_pixels,
-             options_.lod_bias, 0.f};
-    b.normals = {m.slope_variance, 0.f, 0.f, 0.f};
-    const float surface = options_.surface_height.value_or(mesh_surface_height(m));
-    for (int n = 0; n < m.layer_count(); ++n)
-        b.layer_height[n] = {m.layers[n].height - surface, 0.f, 0.f, 0.f};
+    material_block_ = lvst::gl::material_block(m, textures_.extent(), options_.theta_cap_deg,
+                                     options_.surface_height.value_or(mesh_surface_height(m)),
+                                     options_.collapse_pixels, options_.lod_bias);
+    const LvstMaterialBlock& b = material_block_;
     gl_->BindBuffer(GL_UNIFORM_BUFFER, material_ubo_);
     gl_->BufferSubData(GL_UNIFORM_BUFFER, 0,
                        static_cast<GLsizeiptr>(LvstMaterialBlock::upload_size(m.layer_count())),

@@ -12,6 +12,8 @@
 #include <glm/vec4.hpp>
 
 #include <lvst/runtime/gl/shader_library.hpp>
+#include <lvst/runtime/material.hpp>
+#include <lvst/runtime/texel_rect.hpp>
 
 namespace lvst::gl {
 
@@ -68,5 +70,12 @@ static_assert(offsetof(LvstMaterialBlock, lod) == 48);
 static_assert(offsetof(LvstMaterialBlock, normals) == 64);
 static_assert(offsetof(LvstMaterialBlock, layer_height) == 80);
 static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
+
+// The Material block of `m`, as every drawer of the library fills it (the GL renderer, the
+// Vulkan and web samples): `slices` the texels the uploaded layer slices cover
+// (texture_extent()), `surface` the height of the mesh surface (mesh_surface_height() unless
+// the application moves it), `collapse_pixels` and `lod_bias` the level of detail's settings.
+LvstMaterialBlock material_block(const Material& m, const TexelRect& slices, float theta_cap_deg,
+                                 float surface, float collapse_pixels, float lod_bias);
 
 }  // namespace lvst::gl
