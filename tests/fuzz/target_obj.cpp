@@ -44,6 +44,10 @@ bool run_one(std::span<const std::uint8_t> input) {
                 finding("an accepted mesh has a non-finite texture coordinate");
             if (!finite(v.normal) || std::fabs(glm::length(v.normal) - 1.f) > 1e-3f)
                 finding("an accepted mesh has a normal that is not of unit length");
+            const glm::vec3 t{v.tangent};
+            if (!finite(t) || std::fabs(glm::length(t) - 1.f) > 1e-3f ||
+                std::fabs(glm::dot(t, v.normal)) > 1e-3f)
+                finding("an accepted mesh has a tangent that is not a unit vector across its normal");
         }
     } catch (const InputError&) {
         return false;

@@ -113,20 +113,25 @@ MeshData make_torus(glm::vec2 tiles, int segments, int sides, float major, float
 }
 
 void compute_tangents(MeshData& mesh) {
+    // In double: the differences and products of float positions far from the origin (a mesh
+    // read from a file may put them anywhere float reaches) overflow float, and an infinite
+    // gradient would normalise to a NaN tangent.
     const std::size_t n = mesh.vertices.size();
-    std::vector<glm::vec3> tu(n, glm::vec3{0.f}), tv(n, glm::vec3{0.f});
+    std::vector<glm::dvec3> tu(n, glm::dvec3{0.0}), tv(n, glm::dvec3{0.0});
     for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
         const std::uint32_t i[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
         const Vertex& a = mesh.vertices[i[0]];
         const Vertex& b = mesh.vertices[i[1]];
         const Vertex& c = mesh.vertices[i[2]];
-        const glm::vec3 e1 = b.position - a.position, e2 = c.position - a.position;
-        const glm::vec2 d1 = b.uv - a.uv, d2 = c.uv - a.uv;
-        const float det = d1.x * d2.y - d2.x * d1.y;
-        if (std::fabs(det) < 1e-20f) continue;
-        const float r = 1.f / det;
-        const glm::vec3 dpdu = (e1 * d2.y - e2 * d1.y) * r;
-        const glm::vec3 dpdv = (e2 * d1.x - e1 * d2.x) * r;
+        const glm::dvec3 e1 = glm::dvec3(b.position) - glm::dvec3(a.position);
+        const glm::dvec3 e2 = glm::dvec3(c.position) - glm::dvec3(a.position);
+        const glm::dvec2 d1 = glm::dvec2(b.uv) - glm::dvec2(a.uv);
+        const glm::dvec2 d2 = glm::dvec2(c.uv) - glm::dvec2(a.uv);
+        const double det = d1.x * d2.y - d2.x * d1.y;
+        if (std::fabs(det) < 1e-20) continue;
+        const double r = 1.0 / det;
+        const glm::dvec3 dpdu = (e1 * d2.y - e2 * d1.y) * r;
+        const glm::dvec3 dpdv = (e2 * d1.x - e1 * d2.x) * r;
         for (std::uint32_t k : i) {
             tu[k] += dpdu;
             tv[k] += dpdv;
@@ -134,17 +139,18 @@ void compute_tangents(MeshData& mesh) {
     }
     for (std::size_t k = 0; k < n; ++k) {
         Vertex& v = mesh.vertices[k];
-        const glm::vec3 nn = glm::normalize(v.normal);
-        glm::vec3 t = tu[k] - nn * glm::dot(nn, tu[k]);
-        if (glm::dot(t, t) < 1e-24f) {
-            // No uv gradient here: any perpendicular keeps the frame orthonormal.
-            t = std::fabs(nn.x) < 0.9f ? glm::cross(nn, glm::vec3{1.f, 0.f, 0.f})
-                                       : glm::cross(nn, glm::vec3{0.f, 1.f, 0.f});
+        const glm::dvec3 nn = glm::normalize(glm::dvec3(v.normal));
+        glm::dvec3 t = tu[k] - nn * glm::dot(nn, tu[k]);
+        const double len = glm::length(t);
+        if (!(len > 1e-12 * (1.0 + glm::length(tu[k]))) || !std::isfinite(len)) {
+            // No usable uv gradient here: any perpendicular keeps the frame orthonormal.
+            t = std::fabs(nn.x) < 0.9 ? glm::cross(nn, glm::dvec3{1.0, 0.0, 0.0})
+                                      : glm::cross(nn, glm::dvec3{0.0, 1.0, 0.0});
             t = glm::cross(t, nn);
         }
         t = glm::normalize(t);
-        const float w = glm::dot(glm::cross(nn, t), tv[k]) < 0.f ? -1.f : 1.f;
-        v.tangent = {t, w};
+        const float w = glm::dot(glm::cross(nn, t), tv[k]) < 0.0 ? -1.f : 1.f;
+        v.tangent = {glm::vec3(t), w};
     }
 }
 

@@ -177,21 +177,39 @@ MeshData load_obj(const std::filesystem::path& file, glm::vec2 tiles) {
         if (!std::isfinite(v.uv.x) || !std::isfinite(v.uv.y))
             throw InputError(file, "OBJ has a non-finite texture coordinate");
     }
-    if (!has_normals) {
-        // Smooth normals: area-weighted face normals summed per position.
-        std::map<std::tuple<float, float, float>, glm::vec3> acc;
-        for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            const glm::vec3 a = m.vertices[m.indices[t]].position;
-            const glm::vec3 b = m.vertices[m.indices[t + 1]].position;
-            const glm::vec3 c = m.vertices[m.indices[t + 2]].position;
-            const glm::vec3 f = glm::cross(b - a, c - a);
-            for (const glm::vec3& p : {a, b, c}) acc[{p.x, p.y, p.z}] += f;
+    // Normals are summed and normalised in double: a cross product of float positions far
+    // from the origin overflows float (1e20 squared), which would leave an infinite or NaN
+    // normal behind a finite mesh.
+    std::vector<glm::dvec3> normal(m.vertices.size());
+    if (has_normals) {
+        for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+            const glm::vec3 n = m.vertices[i].normal;
+            if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
+                throw InputError(file, "OBJ has a non-finite normal (vn)");
+            normal[i] = glm::dvec3(n);
         }
-        for (Vertex& v : m.vertices) v.normal = acc[{v.position.x, v.position.y, v.position.z}];
+    } else {
+        // Smooth normals: area-weighted face normals summed per position.
+        std::map<std::tuple<float, float, float>, glm::dvec3> acc;
+        for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            const glm::dvec3 a{m.vertices[m.indices[t]].position};
+            const glm::dvec3 b{m.vertices[m.indices[t + 1]].position};
+            const glm::dvec3 c{m.vertices[m.indices[t + 2]].position};
+            const glm::dvec3 f = glm::cross(b - a, c - a);
+            for (const std::uint32_t k : {m.indices[t], m.indices[t + 1], m.indices[t + 2]}) {
+                const glm::vec3 p = m.vertices[k].position;
+                acc[{p.x, p.y, p.z}] += f;
+            }
+        }
+        for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+            const glm::vec3 p = m.vertices[i].position;
+            normal[i] = acc[{p.x, p.y, p.z}];
+        }
     }
-    for (Vertex& v : m.vertices) {
-        const float len = glm::length(v.normal);
-        v.normal = len > 0.f ? v.normal / len : glm::vec3{0.f, 0.f, 1.f};
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+        const double len = glm::length(normal[i]);
+        m.vertices[i].normal = len > 0.0 && std::isfinite(len) ? glm::vec3(normal[i] / len)
+                                                              : glm::vec3{0.f, 0.f, 1.f};
     }
     compute_tangents(m);
     return m;
