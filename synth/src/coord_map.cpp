@@ -5,11 +5,11 @@
 #include <string>
 #include <system_error>
 
-#include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
 
 #include <lvst/io/parallel.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/error.hpp>
 
 namespace lvst::synth {
@@ -89,19 +89,6 @@ Material apply_coord_map(const Material& exemplar_in, const CoordMap& map, bool 
     return out;
 }
 
-namespace {
-
-fs::path temp_sibling(const fs::path& target) {
-    static std::atomic<unsigned> counter{0};
-    const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-    std::string name(1, '.');
-    name.append(target.stem().string()).append(".tmp-").append(std::to_string(::getpid()));
-    name.append("-").append(std::to_string(counter++)).append(target.extension().string());
-    return parent / name;
-}
-
-}  // namespace
-
 void write_coord_map(const CoordMap& map, const fs::path& file) {
     if (!is_valid(map)) throw InputError(file, "refusing to write an invalid coordinate map");
     OIIO::ImageSpec spec(map.width, map.height, 2, OIIO::TypeDesc::FLOAT);
@@ -110,26 +97,24 @@ void write_coord_map(const CoordMap& map, const fs::path& file) {
     spec.attribute("compression", "zip");
     spec.attribute("lvst:exemplar_width", map.exemplar_width);
     spec.attribute("lvst:exemplar_height", map.exemplar_height);
+    // An empty DateTime keeps OIIO from stamping the current time: the same synthesis always
+    // gives the same bytes.
+    spec.attribute("DateTime", "");
     std::vector<float> pixels(map.texel_count() * 2);
     for (std::size_t i = 0; i < map.texel_count(); ++i) {
         pixels[2 * i] = static_cast<float>(map.x[i]);
         pixels[2 * i + 1] = static_cast<float>(map.y[i]);
     }
-    const fs::path temp = temp_sibling(file);
-    std::error_code ec;
+    const fs::path temp = io::sibling_temp(file, "tmp", /*keep_extension=*/true);
     auto out = OIIO::ImageOutput::create(file.string());  // format from the real extension
     if (!out || !out->open(temp.string(), spec) ||
         !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close()) {
         const std::string why = out ? out->geterror() : OIIO::geterror();
+        std::error_code ec;
         fs::remove(temp, ec);
         throw InputError(file, "cannot write coordinate map: " + why);
     }
-    fs::rename(temp, file, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        fs::remove(temp, ec);
-        throw InputError(file, "cannot write coordinate map: " + why);
-    }
+    io::replace_with(temp, file);
 }
 
 CoordMap read_coord_map(const fs::path& file) {
