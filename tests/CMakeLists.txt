@@ -20,9 +20,15 @@ function(lvst_add_test_suite part)
   add_dependencies(${exe} lvst)
   lvst_target_defaults(${exe})
   # A case that cannot run here (e.g. no xvfb-run for a window) prints LVST_TEST_SKIPPED and
-  # returns; ctest reports it as skipped rather than passed.
-  catch_discover_tests(${exe} TEST_PREFIX "${part}: "
-                       PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED")
+  # returns; ctest reports it as skipped rather than passed. Cases tagged [slow] (more than
+  # about 2.5 s on 2 cores) are labelled slow, every other case fast: `ctest -L fast` is the
+  # loop after a change (docs/testing.md, Labels).
+  catch_discover_tests(${exe} TEST_PREFIX "${part}: " TEST_SPEC "~[slow]"
+                       PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED"
+                                  LABELS "fast;${part}")
+  catch_discover_tests(${exe} TEST_PREFIX "${part}: " TEST_SPEC "[slow]"
+                       PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED"
+                                  LABELS "slow;${part}")
 endfunction()
 
 lvst_add_test_suite(runtime

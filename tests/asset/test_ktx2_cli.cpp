@@ -40,7 +40,7 @@ bool have_ktx_parse() {
 
 }  // namespace
 
-TEST_CASE("ktx2 export cli: files parse with ktx-parse and the report lists every kind") {
+TEST_CASE("ktx2 export cli: files parse with ktx-parse and the report lists every kind", "[slow]") {
     const fs::path dir = scratch_dir("ktx2_cli", "parse");
     const fs::path m = material_in(dir, BrdfModel::Lafortune);
     for (const std::string compress : {"auto", "bc", "astc8x8", "none"}) {
@@ -91,7 +91,7 @@ TEST_CASE("ktx2 export cli: files parse with ktx-parse and the report lists ever
             "tools/npm); the files were not read by ktx-parse");
 }
 
-TEST_CASE("ktx2 export cli: bad input is one error line and writes nothing") {
+TEST_CASE("ktx2 export cli: bad input is one error line and writes nothing", "[slow]") {
     const fs::path dir = scratch_dir("ktx2_cli", "bad");
     const fs::path m = material_in(dir, BrdfModel::Diffuse);
     const fs::path out = dir / "out";

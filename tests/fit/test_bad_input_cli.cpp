@@ -70,7 +70,7 @@ int hidden_entries(const fs::path& folder) {
 
 }  // namespace
 
-TEST_CASE("manifest file names must stay inside the data set folder", "[fit][cli][bad-input]") {
+TEST_CASE("manifest file names must stay inside the data set folder", "[fit][cli][bad-input][slow]") {
     Fixture f("manifest_names");
     const nlohmann::json good = f.manifest();
     const std::string first = good["samples"][0]["file"].get<std::string>();
@@ -107,7 +107,7 @@ TEST_CASE("manifest file names must stay inside the data set folder", "[fit][cli
 
 TEST_CASE("render-btf never writes into its inputs or a foreign folder, and replaces its own "
           "output whole",
-          "[fit][cli][bad-input]") {
+          "[fit][cli][bad-input][slow]") {
     Fixture f("render_btf_outputs");
     const std::string truth = slurp(f.data / "btf.json");
     const std::string render = "-q render-btf " + q(f.material) + " --like " + q(f.data) + " -o ";
@@ -209,7 +209,7 @@ TEST_CASE("synth leaves the existing output and its map as they were when the ma
 }
 
 TEST_CASE("an unreadable part of a UBO2003 folder is an error, not a smaller data set",
-          "[fit][cli][bad-input]") {
+          "[fit][cli][bad-input][slow]") {
     Fixture f("ubo2003_unreadable");
     fs::remove(f.data / "btf.json");  // the UBO2003 scan, not the manifest
     REQUIRE(lvst_run("info " + q(f.data), f.dir).status == 0);
@@ -243,7 +243,7 @@ TEST_CASE("an unreadable part of a UBO2003 folder is an error, not a smaller dat
 }
 
 TEST_CASE("option values out of range and outputs that cannot be written fail up front",
-          "[fit][cli][bad-input]") {
+          "[fit][cli][bad-input][slow]") {
     Fixture f("options");
     for (const char* cap : {"-1", "nan", "90"}) {
         INFO(cap);

@@ -103,7 +103,7 @@ void check_targets(const Gains& g) {
 }  // namespace
 
 TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing views",
-          "[fit][captures]") {
+          "[fit][captures][slow]") {
     // Measured +1.40 / +2.92 dB on this seed (+1.24 / +3.07 on the tuning seed), layers over
     // 100% of the visible heights (the ground layer on the backing): the margins are what the
     // fit has to spare.
@@ -112,7 +112,7 @@ TEST_CASE("a windowed carpet capture is fitted 1 dB above kNN, 2 dB at grazing v
 
 TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, 2 dB at grazing views, and 1.5 dB "
           "above the paper's discrete layers there",
-          "[fit][captures]") {
+          "[fit][captures][slow]") {
     // Measured +1.50 / +2.27 dB over kNN on this seed, layers over 99.5%. The grazing margin
     // owes much to the push-pull fill of the texels beyond what the training rays saw: before
     // visible normals, copying the nearest seen texel gave +1.49 where the fill gave +2.19.
@@ -131,7 +131,7 @@ TEST_CASE("a windowed pile capture is fitted 1 dB above kNN, 2 dB at grazing vie
 }
 
 TEST_CASE("a windowed weave capture is fitted 1 dB above kNN, 2 dB at grazing views",
-          "[fit][captures]") {
+          "[fit][captures][slow]") {
     // Measured +3.16 / +2.35 dB on this seed (+2.86 / +2.56 on the tuning seed), layers over
     // 100% (the estimate reaches the crowns at 10.9, the ground layer the felt): threads over
     // gaps down to a felt base, about 10 texels of relief.

@@ -304,7 +304,7 @@ TEST_CASE("empty-layer removal refuses a bad epsilon with one line", "[fit][empt
 TEST_CASE(
     "fit removes the layers it left empty when asked, says so, and keeps them by default "
     "for a given layer count",
-    "[fit][cli][empty_layers]") {
+    "[fit][cli][empty_layers][slow]") {
     using test_cli::lvst_run;
     using test_cli::quoted;
     const auto dir = test_cli::scratch_dir("empty_layers", "cli");

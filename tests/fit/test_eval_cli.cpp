@@ -48,7 +48,7 @@ static const fs::path& prepared() {
 }
 
 TEST_CASE("lvst eval --baselines prints one table and writes the baselines to the JSON",
-          "[fit][eval][cli]") {
+          "[fit][eval][cli][slow]") {
     const fs::path dir = prepared();
     const std::string split = " --holdout 0.2 --seed 4";
     Run r;

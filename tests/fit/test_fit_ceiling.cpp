@@ -103,7 +103,7 @@ Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args
 
 TEST_CASE("a known fibre stack in the fitted reading is fitted back to 38 dB, the sweeps alone "
           "stay far below",
-          "[fit][ceiling]") {
+          "[fit][ceiling][slow]") {
     // Measured 41.6 / 40.7 dB (train / held out) with the known heights, 24.7 from the sweeps
     // alone; 33.3 / 32.8 with the estimated heights. Margins of about 2.5 dB: the figures move
     // by tenths of a decibel with the sample order.
@@ -116,7 +116,7 @@ TEST_CASE("a known fibre stack in the fitted reading is fitted back to 38 dB, th
 }
 
 TEST_CASE("a known woven stack in the paper's reading gains 10 dB over the sweeps alone",
-          "[fit][ceiling]") {
+          "[fit][ceiling][slow]") {
     // Measured 31.8 / 31.3 dB with the known heights, 19.7 from the sweeps alone, 30.3 / 29.9
     // with the estimated ones. This stack needs more than the default budget: the sweeps'
     // search picks a correlation length the truth does not have (docs/fitting.md, The fitted

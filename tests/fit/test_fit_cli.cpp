@@ -34,7 +34,7 @@ double psnr_at(const nlohmann::json& j) { return j["overall"]["psnr_srgb"].get<d
 }  // namespace
 
 TEST_CASE("gen --from renders of known materials are fitted back to 40 dB on held-out pairs",
-          "[fit][cli]") {
+          "[fit][cli][slow]") {
     struct Case {
         std::string name;
         std::vector<float> heights;
@@ -93,7 +93,7 @@ TEST_CASE("gen --from renders of known materials are fitted back to 40 dB on hel
 TEST_CASE(
     "fit with no options estimates the height range of gen presets of different "
     "thicknesses and resolutions",
-    "[fit][cli]") {
+    "[fit][cli][slow]") {
     struct Case {
         std::string preset;
         int size;
@@ -140,7 +140,7 @@ TEST_CASE(
 }
 
 TEST_CASE("on ray-traced presets the layered fit beats a one-layer fit, clearly at grazing views",
-          "[fit][cli]") {
+          "[fit][cli][slow]") {
     struct Case {
         std::string preset;
         std::string gen_args;
@@ -246,7 +246,7 @@ TEST_CASE("fit and eval reject bad input with one line naming the problem", "[fi
 
 // The outlier screen as a user meets it: a capture with a flashed and a misregistered frame
 // has both left out, named on stderr; a clean capture loses nothing; --keep-outliers fits all.
-TEST_CASE("fit leaves out a flashed and a misregistered frame, and says so", "[fit][cli]") {
+TEST_CASE("fit leaves out a flashed and a misregistered frame, and says so", "[fit][cli][slow]") {
     const fs::path dir = scratch("outliers");
     REQUIRE(lvst_run("-q gen pile --size 32 --views 27 --lights 27 -o \"" +
                          (dir / "btf").string() + "\"",
@@ -295,7 +295,7 @@ TEST_CASE("fit leaves out a flashed and a misregistered frame, and says so", "[f
 // 8-bit grids of a 64-texel-range channel move renders by well under one sRGB code (measured
 // 53-55 dB against the material's renders and +0.000 to +0.001 dB on the data for the
 // presets' fits); 16 bits by nothing an 8-bit image shows.
-TEST_CASE("lvst export: the cost of each format on the fit's own data set", "[fit][cli][export]") {
+TEST_CASE("lvst export: the cost of each format on the fit's own data set", "[fit][cli][export][slow]") {
     const fs::path dir = scratch("export");
     REQUIRE(lvst_run("-q gen weave --size 32 --views 27 --lights 27 -o \"" +
                          (dir / "btf").string() + "\"",
@@ -344,7 +344,7 @@ TEST_CASE("lvst export: the cost of each format on the fit's own data set", "[fi
 // candidates' held-out errors, which keep their order at this budget (measured: plane 33.2 dB
 // for 1 layer, 28.3 for 4, 32.4 for 7; weave 14.2 for 1, 15.3 for 4, 15.2 for 8).
 TEST_CASE("fit --layers auto --brdf auto chooses the smallest model the data needs",
-          "[fit][cli][auto]") {
+          "[fit][cli][auto][slow]") {
     const fs::path dir = scratch("auto");
     // The short budget leaves out the joint refinement too: refined, the plane's 7-layer
     // candidate (35.1 dB) passes its 1-layer one (34.6), whose single layer sits at the middle

@@ -210,7 +210,7 @@ TEST_CASE("hard case: very dark, saturated and black data", "[fit][hard]") {
     }
 }
 
-TEST_CASE("hard case: a few outlier images (a flash, a misregistered frame)", "[fit][hard]") {
+TEST_CASE("hard case: a few outlier images (a flash, a misregistered frame)", "[fit][hard][slow]") {
     // A denser, larger set than the other cases (24x24 texels, 41 x 41 directions): the
     // screen compares each image with those of nearby directions, which a 9 x 9 set lacks.
     constexpr int size = 24;
@@ -333,7 +333,7 @@ TEST_CASE("hard case: a featureless region leaves the attenuation at its prior",
 }
 
 TEST_CASE("hard case: Lafortune exponents from 1 to 10000 and lobe bases near 0 and 1",
-          "[fit][hard]") {
+          "[fit][hard][slow]") {
     for (float k : {1.f, 100.f, 10000.f})
         for (float c : {0.02f, 1.f}) {
             DYNAMIC_SECTION("k = " << k << ", |C| = " << c) {
@@ -373,7 +373,7 @@ TEST_CASE("hard case: duplicated directions and too few samples for the paramete
 }
 
 TEST_CASE("hard case: height ranges far too small and far too large, 1 and 16 layers",
-          "[fit][hard]") {
+          "[fit][hard][slow]") {
     const Material truth = test::known_material(kSize, {2.f, 0.f}, BrdfModel::Diffuse, 29);
     const SampleSource source = test::render_source(truth, test::ubo_pairs(9, 9));
     SECTION("3 layers within 0.01 texel") { fit_checked(source, quick_options({0.01f, 0.005f, 0.f})); }

@@ -102,7 +102,7 @@ TEST_CASE("one diffuse layer is fitted back to 40 dB with its albedo", "[fit][so
 }
 
 TEST_CASE("three diffuse layers are fitted back to 40 dB with attenuation and albedo",
-          "[fit][solver]") {
+          "[fit][solver][slow]") {
     const Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Diffuse, 2);
     FitOptions o;
     o.sweeps = 8;  // three layers sweep against each other; 8 x 512 samples settle them
@@ -122,7 +122,7 @@ TEST_CASE("three diffuse layers are fitted back to 40 dB with attenuation and al
 
 TEST_CASE("a fitted phase weight recovers the particle share of a known material, and none "
           "where there is none",
-          "[fit][solver]") {
+          "[fit][solver][slow]") {
     for (const float truth_weight : {0.6f, 0.f}) {
         const Recovery r =
             fit_reading([&](Material& truth) { truth.phase_weight = truth_weight; },
@@ -141,7 +141,7 @@ TEST_CASE("a fitted phase weight recovers the particle share of a known material
 
 TEST_CASE("a fitted slope variance recovers the visible-normal lean of a known material, and "
           "none where there is none",
-          "[fit][solver]") {
+          "[fit][solver][slow]") {
     for (const float truth_variance : {0.2f, 0.f}) {
         const Recovery r =
             fit_reading([&](Material& truth) { truth.slope_variance = truth_variance; },
@@ -158,7 +158,7 @@ TEST_CASE("a fitted slope variance recovers the visible-normal lean of a known m
 
 TEST_CASE("a fitted shadow correlation finds the length of a known material, and independent "
           "lookups in the paper's model",
-          "[fit][solver]") {
+          "[fit][solver][slow]") {
     for (const float truth_length : {8.f, 0.f}) {
         const Recovery r =
             fit_reading([&](Material& truth) { truth.shadow_correlation = truth_length; },
@@ -190,7 +190,7 @@ TEST_CASE("one lafortune layer is fitted back to 40 dB with its albedo", "[fit][
 }
 
 TEST_CASE("three lafortune layers are fitted back to 40 dB with attenuation and albedo",
-          "[fit][solver]") {
+          "[fit][solver][slow]") {
     const Material truth = test::known_material(16, {2.f, 1.f, 0.f}, BrdfModel::Lafortune, 4);
     FitOptions o;
     o.sweeps = 12;  // the lobes of three layers converge more slowly than diffuse layers

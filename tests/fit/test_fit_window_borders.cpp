@@ -73,7 +73,7 @@ BandError band_error(const fs::path& capture, const fs::path& rendered,
 }  // namespace
 
 TEST_CASE("render-btf of a capture window's fit has no clamped streaks at the image borders",
-          "[fit][cli][extents]") {
+          "[fit][cli][extents][slow]") {
     const fs::path dir = scratch("stalks");
     // A 32 texel window onto stalks up to 8 texels tall (a quarter of the window): at 60-75
     // degree views the top layer is met 14-30 texels outside the window. Scene seed 3 is not

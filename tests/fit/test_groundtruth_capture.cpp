@@ -273,7 +273,7 @@ TEST_CASE("the deep presets are deep: visible heights span most of their relief"
 }
 
 TEST_CASE("lvst gen: --capture, default windows, random held-out directions",
-          "[groundtruth][capture]") {
+          "[groundtruth][capture][slow]") {
     const fs::path held = scratch("held");
     REQUIRE(run("gen pile -o \"" + held.string() +
                 "\" --size 12 --views random:3 --lights random:2 --seed 7 --spp 1") == 0);

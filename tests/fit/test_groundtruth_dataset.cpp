@@ -122,7 +122,7 @@ TEST_CASE("gen --from renders the known LVST with the model", "[groundtruth][dat
     }
 }
 
-TEST_CASE("lvst gen writes a set, lists presets and refuses bad input", "[groundtruth][dataset]") {
+TEST_CASE("lvst gen writes a set, lists presets and refuses bad input", "[groundtruth][dataset][slow]") {
     const fs::path out = scratch("cli_weave");
     REQUIRE(run("gen weave -o \"" + out.string() + "\" --size 16 --views 2 --lights 3 --spp 1") == 0);
     CHECK(open_dataset(out).samples.size() == 6);

@@ -56,7 +56,7 @@ fit::HeightEstimate estimate(const btf::SampleSource& s) {
 }  // namespace
 
 TEST_CASE("the height estimate covers the visible relief of windowed deep captures",
-          "[fit][height]") {
+          "[fit][height][slow]") {
     // Measured (40 views x 9 lights, JPEG): pile 48 [4.4, 12.0] covers 94% of the true visible
     // heights (its relief 0-11.9, 10%-90% at 5.8-10.7), pile 64 [5.3, 15.9] 96%, stalks 48
     // [-1.8, 11.1] 98%. The 90% asked for leaves room for a different JPEG or scene seed; the
@@ -141,7 +141,7 @@ TEST_CASE("the height estimate compares only pixels inside the window", "[fit][h
 }
 
 TEST_CASE("fit --layers 3 on a capture with nothing to measure fits over the fallback range",
-          "[fit][height][cli]") {
+          "[fit][height][cli][slow]") {
     // A flat, untextured Lambert plane seen as a 48x48 window: every image is one colour, so no
     // parallax can be measured. Radiance Kd cos(theta_i) (the model's convention, Li = 1).
     const fs::path dir = scratch("flat");
@@ -215,7 +215,7 @@ TEST_CASE("the bottom layer goes on the reference plane when the estimate stops 
 }
 
 TEST_CASE("fit --ground-layer puts the opaque layer on the reference plane, the mesh above it",
-          "[fit][height][cli]") {
+          "[fit][height][cli][slow]") {
     // A weave tile with a range given well above its felt: the flag alone places the ground
     // layer (on tiles and given ranges it is off unless asked for).
     const fs::path dir = fs::path(LVST_TEST_TMP) / "ground_layer";
@@ -245,7 +245,7 @@ TEST_CASE("fit --ground-layer puts the opaque layer on the reference plane, the 
 }
 
 TEST_CASE("the ground layer is the default for an estimated range of a capture window",
-          "[fit][height][cli]") {
+          "[fit][height][cli][slow]") {
     // A windowed pile: the estimate stops at the fibres, texels above the ground between them.
     const fs::path dir = fs::path(LVST_TEST_TMP) / "ground_layer_default";
     fs::remove_all(dir);

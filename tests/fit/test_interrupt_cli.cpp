@@ -123,7 +123,7 @@ TEST_CASE("gen interrupted while tracing leaves no data set and no temporary fol
 }
 
 TEST_CASE("an interrupted run leaves the existing output exactly as it was",
-          "[fit][cli][interrupt]") {
+          "[fit][cli][interrupt][slow]") {
     Fixture f("existing");
     const auto data_before = snapshot(f.data);
     const auto material_before = snapshot(f.material);
@@ -168,7 +168,7 @@ TEST_CASE("an interrupted run leaves the existing output exactly as it was",
 }
 
 TEST_CASE("what a killed run left beside an output is removed by the next write of it",
-          "[fit][cli][interrupt]") {
+          "[fit][cli][interrupt][slow]") {
     Fixture f("stale");
     // A pid that no longer runs: a child that has exited and been reaped.
     const pid_t dead = ::fork();

@@ -86,7 +86,7 @@ void check_refused(const Fixture& f, const std::vector<Refusal>& cases) {
 }  // namespace
 
 TEST_CASE("every command refuses an output that is, lies inside or holds one of its inputs",
-          "[fit][cli][bad-input][output-policy]") {
+          "[fit][cli][bad-input][output-policy][slow]") {
     Fixture f("into_inputs");
     const std::string m = q(f.material), d = q(f.data);
     const std::string layer = q(f.material / "layer_00.exr");
@@ -135,7 +135,7 @@ TEST_CASE("every command refuses an output that is, lies inside or holds one of 
 }
 
 TEST_CASE("a command replaces an existing output only when it made one of that kind",
-          "[fit][cli][bad-input][output-policy]") {
+          "[fit][cli][bad-input][output-policy][slow]") {
     Fixture f("foreign_outputs");
     const std::string m = q(f.material), d = q(f.data);
     // A measured data set: images and a manifest that lvst did not write.
@@ -176,7 +176,7 @@ TEST_CASE("a command replaces an existing output only when it made one of that k
 }
 
 TEST_CASE("an output whose folder does not exist or takes no file is refused before the work",
-          "[fit][cli][bad-input][output-policy]") {
+          "[fit][cli][bad-input][output-policy][slow]") {
     Fixture f("parents");
     const std::string m = q(f.material), d = q(f.data);
     const fs::path missing = f.dir / "no" / "such";
@@ -196,7 +196,7 @@ TEST_CASE("an output whose folder does not exist or takes no file is refused bef
 }
 
 TEST_CASE("fit and eval refuse option values out of range naming the option",
-          "[fit][cli][bad-input]") {
+          "[fit][cli][bad-input][slow]") {
     const fs::path dir = lvst::test_cli::scratch_dir("output_policy_cli", "option_values");
     // Parsed before anything is read: the data set and material need not exist.
     const std::string fit = "-q fit " + q(dir / "btf") + " -o " + q(dir / "m.lvst") + " ";

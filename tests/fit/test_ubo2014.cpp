@@ -341,7 +341,7 @@ TEST_CASE("UBO2014 factors whose products overflow are refused naming the sample
     CHECK(slurp(model / "material.json") == before);
 }
 
-TEST_CASE("lvst fit, eval and info read a .btf end to end", "[btf][ubo2014][cli]") {
+TEST_CASE("lvst fit, eval and info read a .btf end to end", "[btf][ubo2014][cli][slow]") {
     const fs::path dir = scratch("cli");
     Ubo2014Spec s = small_spec(0, 2, true, false);
     s.width = 12;

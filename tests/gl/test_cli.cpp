@@ -59,7 +59,7 @@ int count_lines(const std::string& s) {
 
 }  // namespace
 
-TEST_CASE("lvst render writes a PNG of the requested size for every mode", "[gl][cli]") {
+TEST_CASE("lvst render writes a PNG of the requested size for every mode", "[gl][cli][slow]") {
     const fs::path m = material_file();
     const char* modes[] = {"parallax", "shells", "fins", "diffuse"};
     for (const char* mode : modes) {
@@ -130,7 +130,7 @@ TEST_CASE("lvst render refuses an OBJ face index past its list with one line nam
 }
 
 TEST_CASE("lvst render draws a material whose layers hold texels beyond its window",
-          "[gl][cli][extents]") {
+          "[gl][cli][extents][slow]") {
     // A capture window with layers grown by 4, 2 and 0 texels, written (EXR data windows beyond
     // the display window) and its copy cut to the window. Every mode must render it; at an
     // oblique view of the plane the parallax lookups near the window's edges read the texels
@@ -168,7 +168,7 @@ TEST_CASE("lvst render draws a material whose layers hold texels beyond its wind
     CHECK(differing > 20);
 }
 
-TEST_CASE("lvst render rejects bad input with one line and keeps existing output", "[gl][cli]") {
+TEST_CASE("lvst render rejects bad input with one line and keeps existing output", "[gl][cli][slow]") {
     const fs::path m = material_file();
     const fs::path out = test_dir() / "keep.png";
     {
@@ -210,7 +210,7 @@ TEST_CASE("lvst render rejects bad input with one line and keeps existing output
 
 TEST_CASE("lvst render refuses NaN, infinite and absurd light and background values naming "
           "the option, and keeps existing output",
-          "[gl][cli]") {
+          "[gl][cli][slow]") {
     const fs::path m = material_file();
     const fs::path out = test_dir() / "keep_values.png";
     REQUIRE(run("-q render \"" + m.string() + "\" -o \"" + out.string() + "\" --size 8x8").status ==

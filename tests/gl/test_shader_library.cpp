@@ -368,7 +368,7 @@ TEST_CASE("assembled shaders start with the dialect's version and carry the feat
 }
 
 TEST_CASE("every entry point and switch combination compiles to SPIR-V that spirv-val accepts",
-          "[gl][shaders][spirv]") {
+          "[gl][shaders][spirv][slow]") {
     REQUIRE(spirv_tools_present());
     int pipelines = 0;
     for (const ShaderEntry entry : kAllShaderEntries) {

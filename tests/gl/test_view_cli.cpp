@@ -146,7 +146,7 @@ Picture view_screenshot(const std::string& name, const std::string& args, int fr
 }  // namespace
 
 TEST_CASE("lvst view's screenshot is the picture lvst render draws of the same view",
-          "[gl][cli][view][xvfb]") {
+          "[gl][cli][view][xvfb][slow]") {
     if (!have_xvfb_run()) return skip_without_xvfb();
     const Picture viewed = view_screenshot("same_as_render", "--mode shells --light 40,20", 2);
     CHECK(viewed.width == 96);
@@ -169,7 +169,7 @@ TEST_CASE("lvst view's screenshot is the picture lvst render draws of the same v
 }
 
 TEST_CASE("lvst view's keys switch the mode, fins and tiling, and each changes the frame",
-          "[gl][cli][view][xvfb]") {
+          "[gl][cli][view][xvfb][slow]") {
     if (!have_xvfb_run()) return skip_without_xvfb();
     std::string log;
     const Picture parallax = view_screenshot("parallax", "", 2, &log);
@@ -213,7 +213,7 @@ TEST_CASE("lvst view's keys switch the mode, fins and tiling, and each changes t
 }
 
 TEST_CASE("lvst view rejects bad input with one line naming the problem, before any window",
-          "[gl][cli][view]") {
+          "[gl][cli][view][slow]") {
     // No display: each error must come from the check of the input, not from the window.
     const std::string env = "env -u DISPLAY -u WAYLAND_DISPLAY";
     const fs::path missing = view_dir() / "missing.lvst";

@@ -47,7 +47,7 @@ std::string vulkan_env() {
 
 }  // namespace
 
-TEST_CASE("the Vulkan sample matches the GL render within 2/255 on 99% of pixels", "[gl][vulkan]") {
+TEST_CASE("the Vulkan sample matches the GL render within 2/255 on 99% of pixels", "[gl][vulkan][slow]") {
     const fs::path dir = fs::path(LVST_TEST_TMP) / "vulkan";
     fs::create_directories(dir);
     const fs::path material = dir / "m.lvst";
@@ -126,7 +126,7 @@ TEST_CASE("the Vulkan sample matches the GL render within 2/255 on 99% of pixels
 
 #else
 
-TEST_CASE("the Vulkan sample matches the GL render within 2/255 on 99% of pixels", "[gl][vulkan]") {
+TEST_CASE("the Vulkan sample matches the GL render within 2/255 on 99% of pixels", "[gl][vulkan][slow]") {
     std::printf(
         "LVST_TEST_SKIPPED: samples/vulkan_render is not built (no Vulkan loader or "
         "glslang: scripts/setup.sh installs libvulkan-dev, glslang-dev)\n");

@@ -52,7 +52,7 @@ std::string quoted(const fs::path& p) {
 
 }  // namespace
 
-TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[gl][web]") {
+TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[gl][web][slow]") {
     const fs::path dir = fs::path(LVST_TEST_TMP) / "web";
     fs::create_directories(dir);
     const fs::path material = dir / "m.lvst";
@@ -152,7 +152,7 @@ TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[
 
 #else
 
-TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[gl][web]") {
+TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[gl][web][slow]") {
     std::printf(
         "LVST_TEST_SKIPPED: samples/web is not tested here (no node, or the exporter is not "
         "built: scripts/setup.sh installs nodejs, npm and chromium)\n");

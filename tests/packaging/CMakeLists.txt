@@ -1,4 +1,6 @@
 # Packaging tests: what an engine links. Each runs a CMake script against this build tree.
+# The symbol and documentation checks are labelled fast; the two that configure and build
+# another tree slow (docs/testing.md, Labels).
 set(LVST_PACKAGING_TMP ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 # The GL-side libraries an engine links contain no GL entry points and no loader globals
@@ -10,6 +12,8 @@ if(TARGET lvst::gl_renderer)
                    "-DLIBRARIES=$<TARGET_FILE:lvst_runtime_gl>;$<TARGET_FILE:lvst_gl_renderer>"
                    "-DFORBIDDEN=^_?(gl[A-Z]|glad|GLAD|OSMesa|glfw|glX|egl[A-Z])"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+  set_tests_properties("package: runtime_gl and gl_renderer neither define nor call GL symbols"
+                       PROPERTIES LABELS "fast;package")
 endif()
 # lvst::runtime references nothing from the I/O and threading libraries.
 add_test(NAME "package: lvst::runtime references no OpenImageIO, oneTBB, JSON or GL symbol"
@@ -18,6 +22,8 @@ add_test(NAME "package: lvst::runtime references no OpenImageIO, oneTBB, JSON or
                  "-DLIBRARIES=$<TARGET_FILE:lvst_runtime>"
                  "-DFORBIDDEN=(OpenImageIO|OIIO|tbb|nlohmann|Imath|Imf|^_?gl[A-Z]|glad)"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+set_tests_properties("package: lvst::runtime references no OpenImageIO, oneTBB, JSON or GL symbol"
+                     PROPERTIES LABELS "fast;package")
 
 # Building only the runtime needs GLM alone: a fresh configure of this source tree with every
 # other part off, then a build of it.
@@ -27,6 +33,8 @@ add_test(NAME "package: the runtime alone configures and builds with GLM only"
                  -DWORK_DIR=${LVST_PACKAGING_TMP}/runtime-only
                  -DGENERATOR=${CMAKE_GENERATOR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_runtime_alone.cmake)
+set_tests_properties("package: the runtime alone configures and builds with GLM only"
+                     PROPERTIES LABELS "slow;package")
 
 # Install into a temporary prefix, build samples/engine_consumer against it with
 # find_package(lvst COMPONENTS ...), and run both of its programs headless.
@@ -42,7 +50,7 @@ if(TARGET lvst::gl_renderer AND TARGET lvst_sample_headless_render)
                    -DSAMPLE_EXE=$<TARGET_FILE:lvst_sample_headless_render>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_installed_consumer.cmake)
   set_tests_properties("package: an installed lvst serves a standalone consumer (runtime and GL)"
-                       PROPERTIES TIMEOUT 600)
+                       PROPERTIES TIMEOUT 600 LABELS "slow;package")
 endif()
 
 # The walkthrough in docs/integration.md shows the code the consumer test builds.
@@ -50,3 +58,5 @@ add_test(NAME "package: the integration guide's code is the consumer sample's co
          COMMAND ${CMAKE_COMMAND} -DDOC=${PROJECT_SOURCE_DIR}/docs/integration.md
                  -DSAMPLE_DIR=${PROJECT_SOURCE_DIR}/samples/engine_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_snippets.cmake)
+set_tests_properties("package: the integration guide's code is the consumer sample's code"
+                     PROPERTIES LABELS "fast;package")

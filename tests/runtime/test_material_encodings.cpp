@@ -205,7 +205,7 @@ TEST_CASE("a damaged PNG export is one error naming the file", "[io][export]") {
 }
 
 TEST_CASE("lvst export writes each format, prints what it costs and refuses bad requests",
-          "[io][export][cli]") {
+          "[io][export][cli][slow]") {
     const fs::path dir = scratch_dir("encodings", "cli");
     write_material(varied_material(BrdfModel::Lafortune), dir / "m.lvst");
     for (const char* format : {"png8", "png16", "exr-half"}) {

@@ -15,7 +15,8 @@ if(LVST_NINJA_EXECUTABLE)
                    -DLVST_EXE=$<TARGET_FILE:lvst>
                    -DNINJA=${LVST_NINJA_EXECUTABLE}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_asset_pipeline.cmake)
-  set_tests_properties("${name}" PROPERTIES TIMEOUT 300)
+  # Fast although it takes about 6 s: it is the one test of samples/ (docs/testing.md, Labels).
+  set_tests_properties("${name}" PROPERTIES TIMEOUT 300 LABELS "fast;samples")
 else()
   message(STATUS "ninja not found: the asset pipeline sample's test is not added")
 endif()
