@@ -1,9 +1,13 @@
 # lvst::synth: patch-based synthesis of LVST materials (FLANN search over layer features).
 add_library(lvst_synth
+  src/candidate_search.cpp
   src/coord_map.cpp
   src/features.cpp
   src/knn_index.cpp
+  src/patch_grid.cpp
+  src/place_patch.cpp
   src/quality.cpp
+  src/seam_cut.cpp
   src/synthesize.cpp)
 add_library(lvst::synth ALIAS lvst_synth)
 target_include_directories(lvst_synth PUBLIC

@@ -35,30 +35,33 @@ struct SynthArgs {
     std::string features = "all";
 };
 
-void run(const SynthArgs& a) {
-    const glm::ivec2 size = lvst::tool::parse_size(a.size, "--size");
-    const fs::path in(a.input), out(a.output);
+// Where the map goes: --map, or by default OUTPUT/synth_map.exr.
+fs::path default_map_path(const fs::path& out) { return out / "synth_map.exr"; }
+
+// Takes the arguments; checks that the output material and the map may be written, before
+// anything is read. A map inside either material folder could replace one of its layers or its
+// material.json; the default name in the output folder is the one such place it belongs.
+void check_outputs(const SynthArgs& a, const fs::path& in, const fs::path& out) {
     lvst::io::check_output(out, lvst::io::OutputKind::MaterialFolder, {{in, "exemplar"}});
-    const fs::path default_map = out / "synth_map.exr";
-    // A map inside either material folder could replace one of its layers or its
-    // material.json; the default name in the output folder is the one such place it belongs.
-    if (!a.map.empty()) {
-        if (lvst::tool::is_within(a.map, in))
-            throw lvst::InputError(a.map, "--map lies inside the exemplar " + in.string() +
-                                              "; choose a path outside it");
-        if (lvst::tool::is_within(a.map, out) &&
-            lvst::tool::resolved(a.map) != lvst::tool::resolved(default_map))
-            throw lvst::InputError(a.map, "--map lies inside the output material " + out.string() +
-                                              "; leave --map out for " + default_map.string() +
-                                              ", or choose a path outside it");
-        if (!lvst::tool::is_within(a.map, out))
-            lvst::io::check_output(a.map, lvst::io::OutputKind::CoordinateMap,
-                                   {{in, "exemplar"}, {out, "output material"}});
-    }
-    const lvst::Material exemplar = lvst::read_material(in);
-    // The output lives in memory while it is made and written (its planes, the map, the write's
-    // half-float copy of a layer): refuse up front what this machine cannot hold, rather than
-    // swap for minutes and fail.
+    if (a.map.empty()) return;
+    const fs::path default_map = default_map_path(out);
+    if (lvst::tool::is_within(a.map, in))
+        throw lvst::InputError(a.map, "--map lies inside the exemplar " + in.string() +
+                                          "; choose a path outside it");
+    if (lvst::tool::is_within(a.map, out) &&
+        lvst::tool::resolved(a.map) != lvst::tool::resolved(default_map))
+        throw lvst::InputError(a.map, "--map lies inside the output material " + out.string() +
+                                          "; leave --map out for " + default_map.string() +
+                                          ", or choose a path outside it");
+    if (!lvst::tool::is_within(a.map, out))
+        lvst::io::check_output(a.map, lvst::io::OutputKind::CoordinateMap,
+                               {{in, "exemplar"}, {out, "output material"}});
+}
+
+// The output lives in memory while it is made and written (its planes, the map, the write's
+// half-float copy of a layer): refuse up front what this machine cannot hold, rather than swap
+// for minutes and fail.
+void check_memory(const lvst::Material& exemplar, glm::ivec2 size, const std::string& size_arg) {
     const double texels = double(size.x) * double(size.y);
     const double needed =
         texels * (double(exemplar.layer_count()) * exemplar.channels() * 4.0 + 2.0 * 4.0) +
@@ -70,9 +73,12 @@ void run(const SynthArgs& a) {
                       "a %dx%d material of %d layer(s) needs about %.1f GB while it is made; this "
                       "machine has %.1f GB (at most 3/4 of it is used)",
                       size.x, size.y, exemplar.layer_count(), needed / 1e9, physical / 1e9);
-        throw lvst::InputError("--size " + a.size, line);
+        throw lvst::InputError("--size " + size_arg, line);
     }
+}
 
+// The command line's choices as synthesis options.
+lvst::synth::SynthOptions synth_options(const SynthArgs& a, glm::ivec2 size) {
     lvst::synth::SynthOptions o;
     o.width = size.x;
     o.height = size.y;
@@ -86,19 +92,30 @@ void run(const SynthArgs& a) {
     o.search = a.brute_force ? lvst::synth::CandidateSearch::BruteForce
                              : lvst::synth::CandidateSearch::Flann;
     o.threads = lvst::tool::global_options().threads;
-    auto progress = lvst::tool::make_progress();
-    lvst::synth::SynthResult r = lvst::synth::synthesize(exemplar, o, *progress);
+    return o;
+}
+
+// Synthesizes the material; it keeps the exemplar's fit information, its source naming the
+// command that made it.
+lvst::synth::SynthResult synthesize_material(const lvst::Material& exemplar, const fs::path& in,
+                                             const lvst::synth::SynthOptions& o,
+                                             lvst::Progress& progress) {
+    lvst::synth::SynthResult r = lvst::synth::synthesize(exemplar, o, progress);
     r.material.fit = exemplar.fit;
     r.material.fit.source = "lvst synth " + in.filename().string() + " --size " +
                             std::to_string(o.width) + "x" + std::to_string(o.height) +
                             (o.tileable ? " --tileable" : "") + " --seed " + std::to_string(o.seed) +
                             (exemplar.fit.source.empty() ? "" : " (exemplar from " + exemplar.fit.source + ")");
+    return r;
+}
 
-    progress->begin("synth: writing " + std::to_string(r.material.layer_count()) + " layer(s)", 1.0);
-    // The map is written first, beside the output (the default one lives in the material
-    // folder, which write_material replaces whole), and moved into place once the material is:
-    // a map that cannot be written leaves the old material and map as they were.
-    const fs::path map = a.map.empty() ? default_map : fs::path(a.map);
+// Writes the material and the map. The map is written first, beside the output (the default
+// one lives in the material folder, which write_material replaces whole), and moved into place
+// once the material is: a map that cannot be written leaves the old material and map as they
+// were.
+void write_outputs(const lvst::synth::SynthResult& r, const fs::path& out, const fs::path& map,
+                   lvst::Progress& progress) {
+    progress.begin("synth: writing " + std::to_string(r.material.layer_count()) + " layer(s)", 1.0);
     const fs::path shown_out = lvst::tool::resolved(out);
     const fs::path map_temp =
         lvst::tool::is_within(map, out)
@@ -126,8 +143,12 @@ void run(const SynthArgs& a) {
         throw;
     }
     lvst::io::replace_with(map_temp, map);
-    progress->end();
+    progress.end();
+}
 
+// One line: sizes, patches and where the time went.
+void report(const lvst::synth::SynthResult& r, const lvst::Material& exemplar,
+            const lvst::synth::SynthOptions& o, const fs::path& map, lvst::Progress& progress) {
     const auto& s = r.stats;
     char line[512];
     std::snprintf(line, sizeof line,
@@ -137,7 +158,21 @@ void run(const SynthArgs& a) {
                   s.patches, s.patch, s.overlap, s.seconds_index + s.seconds_place + s.seconds_apply,
                   s.seconds_index, s.seconds_place, s.seconds_apply, s.mean_overlap_error,
                   map.string().c_str());
-    progress->note(line);
+    progress.note(line);
+}
+
+void run(const SynthArgs& a) {
+    const glm::ivec2 size = lvst::tool::parse_size(a.size, "--size");
+    const fs::path in(a.input), out(a.output);
+    const fs::path map = a.map.empty() ? default_map_path(out) : fs::path(a.map);
+    check_outputs(a, in, out);
+    const lvst::Material exemplar = lvst::read_material(in);
+    check_memory(exemplar, size, a.size);
+    const lvst::synth::SynthOptions o = synth_options(a, size);
+    auto progress = lvst::tool::make_progress();
+    const lvst::synth::SynthResult r = synthesize_material(exemplar, in, o, *progress);
+    write_outputs(r, out, map, *progress);
+    report(r, exemplar, o, map, *progress);
 }
 
 }  // namespace

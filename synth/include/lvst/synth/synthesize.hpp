@@ -32,10 +32,12 @@ enum class FeatureSet {
     // get seams like the material's too.
     AllPlanes,
     // The paper's Section 6 choice: a and Kd of every layer (plus normals with normal_weight),
-    // each scaled to unit variance when standardize_features.
+    // each scaled to unit variance.
     AttenuationKd,
 };
 
+// What a caller chooses. The search's tuning (shortlist sizes, the choice tolerance, descriptor
+// dimensions, the weight of a against Kd) is internal, with its defaults (synth/src/tuning.hpp).
 struct SynthOptions {
     int width = 0;            // output size in texels: any, non-square and larger than the exemplar
     int height = 0;
@@ -45,29 +47,17 @@ struct SynthOptions {
     std::uint64_t seed = 1;   // the whole result is a function of (exemplar, options)
     FeatureSet features = FeatureSet::AllPlanes;
     int pca_dims = 16;        // per-texel feature dimensions kept by PCA; 0: no reduction
-    float attenuation_weight = 1.f;  // weight of a against Kd in the features
-    // Weight of the normals (N.x, N.y of every layer) as extra features; 0 leaves them out.
-    // The paper found a and Kd sufficient; normals make seams match in shading as well.
+    // AttenuationKd: weight of the normals (N.x, N.y of every layer) as extra features; 0 leaves
+    // them out. The paper found a and Kd sufficient; normals make seams match in shading as well.
     float normal_weight = 0.f;
-    // Scale every feature (a, Kd.R, ... of each layer) to unit variance before PCA, so that a
-    // channel with little contrast still gets seams that match in it.
-    bool standardize_features = true;
     CandidateSearch search = CandidateSearch::Flann;
-    int candidates = 24;      // FLANN neighbours re-ranked by the exact overlap error
-    int descriptor_dims = 16; // PCA dimensions of the overlap descriptors the k-d tree indexes
-    int cut_candidates = 8;   // best of those by overlap error whose boundary cuts are compared
-    // Choose uniformly among the candidates whose cut costs within (1 + tolerance) x the best.
-    float tolerance = 0.1f;
     // Patches that close the torus (placed sides right or below: about nx + ny of them) make
     // the wrap seams and have three or four sides to match. They rank every candidate position
-    // by exact overlap error (closing_exhaustive, up to 8 M candidate-texel evaluations a patch,
-    // beyond that FLANN with 16x the candidates; otherwise FLANN with 4x the candidates),
-    // compare the cuts of the best closing_cut_candidates of them and take the cheapest cut.
+    // by exact overlap error (closing_exhaustive, up to a bound on the work, beyond it FLANN with
+    // a wider shortlist; otherwise FLANN with a shortlist widened less), compare the cuts of the
+    // best closing_cut_candidates of them and take the cheapest cut.
     bool closing_exhaustive = true;
     int closing_cut_candidates = 128;
-    // Candidates that would continue a placed neighbour's source (within overlap / 2 texels of
-    // it) are skipped, so the output is a rearrangement and never the exemplar copied verbatim.
-    bool allow_verbatim = false;
     bool measure_recall = false;  // Flann only: also run the brute-force search, for SynthStats
     int threads = 0;          // <= 0: all hardware threads; the result does not depend on it
 };
