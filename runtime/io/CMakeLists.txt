@@ -7,7 +7,8 @@ add_library(lvst_io
   src/packed_file.cpp
   src/parallel.cpp
   src/progress.cpp
-  src/temporary_names.cpp)
+  src/temporary_names.cpp
+  src/text_format.cpp)
 add_library(lvst::io ALIAS lvst_io)
 set_target_properties(lvst_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 target_include_directories(lvst_io PUBLIC

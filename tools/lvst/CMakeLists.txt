@@ -17,6 +17,8 @@ add_executable(lvst
   tool_common.cpp)
 target_link_libraries(lvst PRIVATE lvst::runtime lvst::io lvst::btf lvst::groundtruth lvst::fit
                                    lvst::synth CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+# The version `lvst --version` prints is the project's (CMakeLists.txt), written once.
+target_compile_definitions(lvst PRIVATE LVST_VERSION="${PROJECT_VERSION}")
 if(TARGET lvst::gl_tools)
   target_link_libraries(lvst PRIVATE lvst::runtime_gl lvst::gl_renderer lvst::gl_tools)
   target_compile_definitions(lvst PRIVATE LVST_HAVE_GL=1)

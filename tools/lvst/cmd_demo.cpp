@@ -22,6 +22,7 @@
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/text_format.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
 
@@ -32,6 +33,8 @@ extern char** environ;
 namespace fs = std::filesystem;
 
 namespace {
+
+using lvst::io::fixed;
 
 using namespace lvst;
 
@@ -82,12 +85,6 @@ void run_step(const fs::path& exe, const std::vector<std::string>& args) {
         throw lvst::InputError("demo step failed: " + line);
     step_log().emplace_back(
         line, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-}
-
-std::string fixed(double v, int digits) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-    return buf;
 }
 
 std::string thousands(double v) {

@@ -22,6 +22,7 @@
 #include <lvst/io/material_folder.hpp>
 #include <lvst/io/packed_file.hpp>
 #include <lvst/io/parallel.hpp>
+#include <lvst/io/text_format.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
@@ -34,6 +35,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using lvst::io::format_text;
+
 struct ExportArgs {
     std::string input;
     std::string output;
@@ -42,12 +45,6 @@ struct ExportArgs {
     std::string compress = "auto";
     int samples = 256;
 };
-
-std::string format_number(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
 
 // The largest |difference| of each channel over every texel of every layer.
 std::vector<double> max_channel_error(const lvst::Material& a, const lvst::Material& b) {
@@ -92,7 +89,7 @@ std::uintmax_t folder_bytes(const fs::path& folder) {
 }
 
 std::string psnr_text(double p) {
-    return std::isinf(p) ? std::string("identical") : format_number("%.2f dB", p);
+    return std::isinf(p) ? std::string("identical") : format_text("%.2f dB", p);
 }
 
 void run_export(const ExportArgs& a) {
@@ -120,7 +117,7 @@ void run_export(const ExportArgs& a) {
     std::string params;
     for (int c = 0; c < m.channels(); ++c)
         params += (c ? ", " : "") + std::string(channel_name(static_cast<Channel>(c))) + " " +
-                  format_number("%.2g", worst[static_cast<std::size_t>(c)]);
+                  format_text("%.2g", worst[static_cast<std::size_t>(c)]);
 
     // The directions to compare renders over: the data set's (an even subset), or the 81 x 81
     // UBO2003 directions when there is none.

@@ -21,6 +21,7 @@
 #include <lvst/fit/height_estimate.hpp>
 #include <lvst/fit/outlier_screen.hpp>
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/text_format.hpp>
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
@@ -29,6 +30,8 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+using lvst::io::format_text;
 
 struct FitArgs {
     std::string dataset;
@@ -101,12 +104,6 @@ FittedOrFixed parse_fitted_or_fixed(const char* option, const std::string& text,
     return {v, false};
 }
 
-std::string format(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
-
 // ----- --layers auto / --brdf auto (docs/fitting.md, Choosing the model) -----
 
 struct AutoRequest {
@@ -175,11 +172,11 @@ AutoChoice choose_model(
         c.psnr = fit::evaluate_material(m, source, judge_ids, {}, threads).overall.psnr_srgb();
         c.bytes = material_parameter_bytes(m);
         progress.note("auto: " + std::to_string(layers) + " " +
-                      std::string(brdf_model_name(model)) + " layer(s): " + format("%.2f", c.psnr) +
+                      std::string(brdf_model_name(model)) + " layer(s): " + format_text("%.2f", c.psnr) +
                       " dB on " + std::to_string(judge_ids.size()) +
-                      " held-out training samples, " + format("%.1f", c.seconds) + " s, " +
-                      format("%.0f", double(m.stored_floats()) / texels) + " values per texel, " +
-                      format("%.0f", double(c.bytes) / 1024.0) + " KiB");
+                      " held-out training samples, " + format_text("%.1f", c.seconds) + " s, " +
+                      format_text("%.0f", double(m.stored_floats()) / texels) + " values per texel, " +
+                      format_text("%.0f", double(c.bytes) / 1024.0) + " KiB");
         return c;
     };
 
@@ -203,9 +200,9 @@ AutoChoice choose_model(
             pick = 0;
             for (std::size_t i = 1; i < candidates.size(); ++i)
                 if (candidates[i].psnr > candidates[pick].psnr) pick = i;
-            why = "none reached " + format("%.2f", r.target_psnr) + " dB: the best";
+            why = "none reached " + format_text("%.2f", r.target_psnr) + " dB: the best";
         } else {
-            why = "the fewest layers reaching " + format("%.2f", r.target_psnr) + " dB";
+            why = "the fewest layers reaching " + format_text("%.2f", r.target_psnr) + " dB";
         }
     } else if (r.max_bytes > 0) {
         bool any = false;
@@ -220,19 +217,19 @@ AutoChoice choose_model(
     } else {
         const double best = best_psnr(candidates);
         while (candidates[pick].psnr < best - kTolerance) ++pick;
-        why = "the fewest layers within " + format("%.1f", kTolerance) + " dB of the best (" +
-              format("%.2f", best) + " dB)";
+        why = "the fewest layers within " + format_text("%.1f", kTolerance) + " dB of the best (" +
+              format_text("%.2f", best) + " dB)";
     }
     Candidate chosen = std::move(candidates[pick]);
     if (r.try_lafortune) {
         Candidate lobe = try_one(chosen.fit.layers, BrdfModel::Lafortune);
         const bool fits = r.max_bytes == 0 || lobe.bytes <= r.max_bytes;
         if (fits && lobe.psnr >= chosen.psnr + kTolerance) {
-            why += "; the Lafortune lobe buys " + format("%.2f", lobe.psnr - chosen.psnr) + " dB";
+            why += "; the Lafortune lobe buys " + format_text("%.2f", lobe.psnr - chosen.psnr) + " dB";
             chosen = std::move(lobe);
         } else {
             why += "; diffuse: the Lafortune lobe bought " +
-                   format("%+.2f", lobe.psnr - chosen.psnr) + " dB" +
+                   format_text("%+.2f", lobe.psnr - chosen.psnr) + " dB" +
                    (fits ? "" : " and exceeds the byte budget");
         }
     }
@@ -354,7 +351,7 @@ void run(const FitArgs& a) {
         if (est.found) {
             bottom = est.bottom;
             top = est.top;
-            progress->note("heights: " + format("%.2f", bottom) + ":" + format("%.2f", top) +
+            progress->note("heights: " + format_text("%.2f", bottom) + ":" + format_text("%.2f", top) +
                            " estimated (" + est.explanation + ")");
         } else if (requested_layers > 1) {
             // Several layers asked for: fit them over the documented fallback range rather
@@ -362,7 +359,7 @@ void run(const FitArgs& a) {
             const fit::FallbackRange f = fit::fallback_height_range(train.width, train.height);
             bottom = f.bottom;
             top = f.top;
-            progress->note("heights: " + format("%.2f", bottom) + ":" + format("%.2f", top) +
+            progress->note("heights: " + format_text("%.2f", bottom) + ":" + format_text("%.2f", top) +
                            ", fell back: no height range could be measured (" + est.explanation +
                            "); the " + std::to_string(requested_layers) + " layers span " +
                            f.explanation + " (--heights BOTTOM:TOP sets it)");
@@ -451,7 +448,7 @@ void run(const FitArgs& a) {
         const fit::FitOptions options = options_for(placement, model);
         std::string heights_text;
         for (float h : options.heights)
-            heights_text += (heights_text.empty() ? "" : " ") + format("%.2f", h);
+            heights_text += (heights_text.empty() ? "" : " ") + format_text("%.2f", h);
         progress->note("fitting " + std::to_string(layers) + " " +
                        std::string(brdf_model_name(model)) + " layer(s) at heights " +
                        heights_text + " to " + std::to_string(train_ids.size()) + " samples of " +
@@ -495,8 +492,8 @@ void run(const FitArgs& a) {
     if (!split.holdout.empty()) {
         const fit::EvaluationReport h =
             fit::evaluate_material(m, source, split.holdout, {}, threads, progress.get());
-        held = ", held-out RMSE " + format("%.5f", h.overall.rmse()) + " PSNR " +
-               format("%.2f", h.overall.psnr_srgb()) + " dB (" +
+        held = ", held-out RMSE " + format_text("%.5f", h.overall.rmse()) + " PSNR " +
+               format_text("%.2f", h.overall.psnr_srgb()) + " dB (" +
                std::to_string(split.holdout.size()) + " samples)";
     }
     quantize_to_half(m);

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     using namespace lvst::tool;
     CLI::App app{"lvst: fit, synthesize and render Layered Volumetric Surface Textures", "lvst"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", "lvst 0.1.0");
+    app.set_version_flag("--version", "lvst " LVST_VERSION);
     auto& g = global_options();
     app.add_option("--threads", g.threads, "worker threads (0: all hardware threads)")
         ->check(integer_in(0, 4096, "(0: all hardware threads)"));

@@ -8,10 +8,13 @@
 #include <stdexcept>
 #include <string>
 
+#include <lvst/io/text_format.hpp>
 #include <lvst/runtime/error.hpp>
 
 namespace lvst::fit {
 namespace {
+
+using lvst::io::format_text;
 
 void check_options(const EmptyLayerOptions& o) {
     if (!(o.epsilon > 0.f && o.epsilon <= 0.5f))
@@ -35,17 +38,11 @@ double exponent_sum(const Material& m, const EmptyLayerOptions& o) {
     return 2.0 / std::cos(cap);
 }
 
-std::string format(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
-
 // "1/1024" for the reciprocal of an integer, else the value.
 std::string epsilon_text(float eps) {
     const double inv = 1.0 / double(eps);
-    if (std::fabs(inv - std::round(inv)) < 1e-6 * inv) return format("1/%.0f", inv);
-    return format("%g", eps);
+    if (std::fabs(inv - std::round(inv)) < 1e-6 * inv) return format_text("1/%.0f", inv);
+    return format_text("%g", eps);
 }
 
 // v >= 0 to two significant digits, rounded up: a stated bound must not shrink in print.
@@ -53,7 +50,7 @@ std::string rounded_up(double v) {
     if (!(v > 0.0)) return "0";
     if (!std::isfinite(v)) return "inf";
     const double scale = std::pow(10.0, std::floor(std::log10(v)) - 1.0);
-    return format("%.3g", std::ceil(v / scale * (1.0 - 1e-12)) * scale);
+    return format_text("%.3g", std::ceil(v / scale * (1.0 - 1e-12)) * scale);
 }
 
 }  // namespace
@@ -155,15 +152,15 @@ EmptyLayerRemoval remove_empty_layers(Material& m, const EmptyLayerOptions& opti
     line += k == 1 ? " " : "s ";
     for (std::size_t i = 0; i < k; ++i) {
         if (i > 0) line += ", ";
-        line += format("%.2f", r.heights[i]);
+        line += format_text("%.2f", r.heights[i]);
     }
     line += "): ";
     line += k == 1 ? "within " : "each within ";
     line += epsilon_text(options.epsilon);
     line += " of transparent and black (a >= ";
-    line += format("%.5f", 1.0 - double(options.epsilon));
+    line += format_text("%.5f", 1.0 - double(options.epsilon));
     line += ", reflectance <= ";
-    line += format("%.5f", double(options.epsilon));
+    line += format_text("%.5f", double(options.epsilon));
     line += "), so a render at unit light changes by at most ";
     line += rounded_up(r.bound.absolute);
     line += " + ";

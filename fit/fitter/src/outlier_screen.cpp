@@ -15,9 +15,12 @@
 
 #include <lvst/fit/baselines.hpp>
 #include <lvst/io/parallel.hpp>
+#include <lvst/io/text_format.hpp>
 
 namespace lvst::fit {
 namespace {
+
+using lvst::io::format_text;
 
 using Clock = std::chrono::steady_clock;
 
@@ -144,12 +147,6 @@ ViewResult screen_view(const btf::SampleSource& s, const std::vector<std::size_t
     return r;
 }
 
-std::string format(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
-
 }  // namespace
 
 OutlierScreen screen_outlier_samples(const btf::SampleSource& source,
@@ -215,23 +212,23 @@ OutlierScreen screen_outlier_samples(const btf::SampleSource& source,
     out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const std::string tests =
         "brightness against the " + std::to_string(o.neighbours) +
-        " nearest directions beyond x" + format("%.2f", std::exp(brightness_limit)) +
+        " nearest directions beyond x" + format_text("%.2f", std::exp(brightness_limit)) +
         ", shift against the " + std::to_string(o.registration_neighbours) +
-        " nearest lights of the view beyond " + format("%.1f", o.max_shift_texels) +
+        " nearest lights of the view beyond " + format_text("%.1f", o.max_shift_texels) +
         " texels; the kept differ from their neighbours by at most x" +
-        format("%.2f", out.kept_max_brightness_factor) +
+        format_text("%.2f", out.kept_max_brightness_factor) +
         (out.kept_max_shift > 0 ? ", a frame shifted alike by " +
-                                      format("%.1f", out.kept_max_shift) + " texels"
+                                      format_text("%.1f", out.kept_max_shift) + " texels"
                                 : ", none shifted alike against its neighbours");
     if (out.rejected.empty()) {
         out.explanation = "none among " + std::to_string(n) + " samples (" + tests + "; " +
-                          format("%.1f", out.seconds) + " s)";
+                          format_text("%.1f", out.seconds) + " s)";
     } else {
         out.explanation = std::to_string(out.rejected.size()) + " of " + std::to_string(n) +
                           " samples left out of the fit: " + std::to_string(bright) +
                           " brighter, " + std::to_string(dark) + " darker than their neighbours, " +
                           std::to_string(shifted) + " shifted (" + tests + "; " +
-                          format("%.1f", out.seconds) + " s)";
+                          format_text("%.1f", out.seconds) + " s)";
     }
     if (progress) progress->end();
     return out;
