@@ -10,6 +10,9 @@ add_library(lvst_fit
   src/ray_gradient.cpp
   src/texel_fill.cpp
   src/height_estimate.cpp
+  src/height_estimate_consensus.cpp
+  src/height_estimate_ncc.cpp
+  src/height_estimate_pairs.cpp
   src/outlier_screen.cpp)
 add_library(lvst::fit ALIAS lvst_fit)
 target_include_directories(lvst_fit PUBLIC
