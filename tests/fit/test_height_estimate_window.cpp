@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -271,4 +272,33 @@ TEST_CASE("the ground layer is the default for an estimated range of a capture w
     const Material spread = read_material(dir / "off.lvst");
     CHECK(spread.layers.back().height == Approx(*m.surface_height));
     CHECK_FALSE(spread.surface_height.has_value());
+}
+
+TEST_CASE("a set with no view near the normal gets a height estimate or the fallback, no crash",
+          "[fit][height]") {
+    // Every view 40-70 degrees off the normal: the first reference view is an oblique one, whose
+    // pairs must then search every candidate (they once went unsearched, and the consensus read
+    // empty maps). Whether the oblique pairs agree enough to measure a range depends on the
+    // data; either way the estimate explains itself and `lvst fit` goes on.
+    const fs::path dir = scratch("no-normal-view");
+    const Run g = lvst_run("-q --threads 2 gen pile --capture window --size 40 --spp 1 "
+                           "--views '40,0;40,90;50,180;55,270;60,45;65,135;45,225;70,315;"
+                           "50,20;60,200' --lights 9 -o \"" + (dir / "btf").string() + "\"",
+                           dir / "gen.log");
+    INFO(g.output);
+    REQUIRE(g.status == 0);
+    const btf::BtfDataset set = btf::open_dataset(dir / "btf");
+    const btf::SampleStore store = btf::SampleStore::load(set, 2);
+    const fit::HeightEstimate e = estimate(btf::make_sample_source(set, store));
+    INFO(e.explanation);
+    CHECK(!e.explanation.empty());
+    CHECK(std::isfinite(e.bottom));
+    CHECK(std::isfinite(e.top));
+    CHECK(e.top >= e.bottom);
+    const Run f = lvst_run("--threads 2 fit \"" + (dir / "btf").string() + "\" --refine off -o \"" +
+                               (dir / "m.lvst").string() + "\"",
+                           dir / "fit.log");
+    INFO(f.output);
+    CHECK(f.status == 0);
+    CHECK(f.output.find("heights: ") != std::string::npos);
 }

@@ -271,6 +271,10 @@ std::vector<cv::Mat> coarse_height_maps(const HeightSearch& search,
         maps[0] = consensus(search, coarse_peaks, 0);
         oblique_search_band(maps[0], search.tuning->oblique_search_margin, oblique_min,
                             oblique_max);
+    } else {
+        // No view near the normal (a set of random directions): group 0 is an oblique
+        // reference with nothing to narrow its search, so its pairs search every candidate.
+        window_peaks(search, true, -inf, inf, coarse_peaks, pair_reach);
     }
     window_peaks(search, false, oblique_min, oblique_max, coarse_peaks, pair_reach);
     for (std::size_t g = have_normal ? 1 : 0; g < groups.size(); ++g)
