@@ -5,6 +5,7 @@ add_library(lvst_btf
   src/btf_dataset_open.cpp
   src/btf_dataset_store.cpp
   src/btf_dataset_write.cpp
+  src/opened_data_set.cpp
   src/sample_source.cpp
   src/ubo2014.cpp)
 add_library(lvst::btf ALIAS lvst_btf)

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -20,8 +21,8 @@
 #include <nlohmann/json.hpp>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/btf/opened_data_set.hpp>
 #include <lvst/btf/sample_source.hpp>
-#include <lvst/btf/ubo2014.hpp>
 #include <lvst/fit/baselines.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/io/material_folder.hpp>
@@ -121,9 +122,10 @@ void print_baselines(const std::vector<lvst::fit::BaselineReport>& rows) {
     }
 }
 
-void run(const EvalArgs& a) {
+// Refuses argument combinations that cannot work, and an output that would damage an input,
+// before anything is read.
+void check_arguments(const EvalArgs& a) {
     using namespace lvst;
-    const int threads = tool::global_options().threads;
     if (!a.train.empty() && !a.baselines)
         throw InputError("--train " + a.train + ": only used with --baselines");
     if (a.baselines && a.train.empty() && !(a.holdout > 0.0))
@@ -134,109 +136,79 @@ void run(const EvalArgs& a) {
         io::check_output(a.json, io::OutputKind::Report,
                          {{a.material, "material"}, tool::dataset_input(a.dataset),
                           tool::dataset_input(a.train, "--train data set")});
-    const Material m = read_material(a.material);
-    auto progress = tool::make_progress();
-    btf::OpenOptions open_options;
-    open_options.threads = threads;
-    // A UBO2014 .btf decodes on demand from its resident factors; a folder uses the store.
-    std::optional<btf::Ubo2014File> ubo;
-    btf::BtfDataset set;
-    if (btf::is_ubo2014_file(a.dataset)) {
-        ubo = btf::Ubo2014File::open(a.dataset);
-        set.width = ubo->width();
-        set.height = ubo->height();
+}
+
+// Takes the material's size; gives the check open_data_set() runs before decoding, with the
+// message for `what` ("data set", "training set").
+std::function<void(int, int)> same_size_as(const lvst::Material& m, const std::string& path,
+                                           const char* what) {
+    return [&m, path, what](int width, int height) {
+        if (width != m.width || height != m.height)
+            throw lvst::InputError(path, std::string(what) + " is " + std::to_string(width) +
+                                             "x" + std::to_string(height) +
+                                             " but the material is " + std::to_string(m.width) +
+                                             "x" + std::to_string(m.height));
+    };
+}
+
+// The samples evaluated (--on: holdout, train or all of the --holdout split) and the name of
+// that choice; an empty list means every sample.
+struct EvaluatedSubset {
+    std::string on;
+    std::vector<std::size_t> samples;
+};
+
+EvaluatedSubset evaluated_subset(const EvalArgs& a, const std::optional<lvst::btf::SampleSplit>& split) {
+    using lvst::InputError;
+    EvaluatedSubset out;
+    out.on = a.on.empty() ? (a.holdout > 0.0 ? "holdout" : "all") : a.on;
+    if (out.on == "all") return out;
+    if (!split) throw InputError("--on " + out.on + ": needs --holdout F (and --seed S)");
+    if (out.on == "holdout")
+        out.samples = split->holdout;
+    else if (out.on == "train")
+        out.samples = split->train;
+    else
+        throw InputError("--on '" + out.on + "': expected holdout, train or all");
+    if (out.samples.empty()) throw InputError("--on " + out.on + ": the split leaves no samples");
+    return out;
+}
+
+// The training set of the baselines: --train, or the training part of the --holdout split of
+// the evaluated set (also when --train names it: the material never saw the held-out part).
+struct TrainingSet {
+    std::unique_ptr<lvst::btf::OpenedDataSet> opened;  // --train when it is another set
+    const lvst::btf::SampleSource* source = nullptr;
+    std::vector<std::size_t> samples;
+    std::string name;
+};
+
+TrainingSet training_set(const EvalArgs& a, const lvst::Material& m,
+                         const lvst::btf::SampleSource& evaluated,
+                         const std::optional<lvst::btf::SampleSplit>& split, lvst::Progress* progress) {
+    TrainingSet t;
+    const bool same = a.train.empty() || same_folder(a.train, a.dataset);
+    if (same) {
+        t.name = a.dataset;
+        t.source = &evaluated;
+        if (split) t.samples = split->train;
     } else {
-        set = btf::open_dataset(a.dataset, open_options, progress.get());
+        t.name = a.train;
+        t.opened = lvst::btf::open_data_set(a.train, lvst::tool::global_options().threads, progress,
+                                            same_size_as(m, a.train, "training set"));
+        t.source = &t.opened->source;
     }
-    if (set.width != m.width || set.height != m.height)
-        throw InputError(a.dataset, "data set is " + std::to_string(set.width) + "x" +
-                                        std::to_string(set.height) + " but the material is " +
-                                        std::to_string(m.width) + "x" + std::to_string(m.height));
-    const btf::SampleStore store =
-        ubo ? btf::SampleStore{} : btf::SampleStore::load(set, threads, progress.get());
-    const btf::SampleSource source =
-        ubo ? btf::make_sample_source(*ubo) : btf::make_sample_source(set, store);
-
-    std::string on = a.on.empty() ? (a.holdout > 0.0 ? "holdout" : "all") : a.on;
-    std::vector<std::size_t> subset;
-    std::optional<btf::SampleSplit> split;
-    if (a.holdout > 0.0) split = btf::split_samples(source.size(), a.holdout, a.seed);
-    if (on != "all") {
-        if (!split) throw InputError("--on " + on + ": needs --holdout F (and --seed S)");
-        if (on == "holdout")
-            subset = split->holdout;
-        else if (on == "train")
-            subset = split->train;
-        else
-            throw InputError("--on '" + on + "': expected holdout, train or all");
-        if (subset.empty()) throw InputError("--on " + on + ": the split leaves no samples");
+    if (t.samples.empty()) {
+        t.samples.resize(t.source->size());
+        for (std::size_t i = 0; i < t.samples.size(); ++i) t.samples[i] = i;
     }
-    EvalOptions eval;
-    eval.shadows = !a.no_shadows;
-    eval.theta_cap_deg = a.theta_cap;
+    if (t.samples.empty()) throw lvst::InputError(t.name, "no training samples");
+    return t;
+}
 
-    // The training set of the baselines: --train, or the training part of the --holdout split
-    // of DIR (also when --train names DIR itself: the material never saw the held-out part).
-    std::optional<btf::BtfDataset> train_set;
-    std::optional<btf::Ubo2014File> train_ubo;
-    std::optional<btf::SampleStore> train_store;
-    std::optional<btf::SampleSource> train_source;
-    std::vector<std::size_t> train_ids;
-    std::string train_name;
-    if (a.baselines) {
-        const bool same = a.train.empty() || same_folder(a.train, a.dataset);
-        if (same) {
-            train_name = a.dataset;
-            if (split) train_ids = split->train;
-        } else {
-            train_name = a.train;
-            int train_width = 0, train_height = 0;
-            if (btf::is_ubo2014_file(a.train)) {
-                // Decoded on demand from the file's resident factors, like the evaluated set.
-                train_ubo = btf::Ubo2014File::open(a.train);
-                train_width = train_ubo->width();
-                train_height = train_ubo->height();
-            } else {
-                train_set = btf::open_dataset(a.train, open_options, progress.get());
-                train_width = train_set->width;
-                train_height = train_set->height;
-            }
-            if (train_width != m.width || train_height != m.height)
-                throw InputError(a.train, "training set is " + std::to_string(train_width) + "x" +
-                                              std::to_string(train_height) +
-                                              " but the material is " + std::to_string(m.width) +
-                                              "x" + std::to_string(m.height));
-            if (train_ubo) {
-                train_source = btf::make_sample_source(*train_ubo);
-            } else {
-                train_store = btf::SampleStore::load(*train_set, threads, progress.get());
-                train_source = btf::make_sample_source(*train_set, *train_store);
-            }
-        }
-        if (same && train_ids.empty()) {
-            train_ids.resize(source.size());
-            for (std::size_t i = 0; i < train_ids.size(); ++i) train_ids[i] = i;
-        }
-        if (train_ids.empty() && train_source) {
-            train_ids.resize(train_source->size());
-            for (std::size_t i = 0; i < train_ids.size(); ++i) train_ids[i] = i;
-        }
-        if (train_ids.empty()) throw InputError(train_name, "no training samples");
-    }
-
-    std::vector<fit::BaselineReport> rows;
-    fit::EvaluationReport r;
-    if (a.baselines) {
-        fit::BaselineOptions bo;
-        bo.eval = eval;
-        bo.seed = a.seed;
-        rows = fit::evaluate_with_baselines(m, train_source ? *train_source : source, train_ids,
-                                            source, subset, bo, threads, progress.get());
-        r = rows.front().error;
-    } else {
-        r = fit::evaluate_material(m, source, subset, eval, threads, progress.get());
-    }
-
+// Prints the summary line, the coverage note, the table by view theta and the baselines.
+void print_report(const EvalArgs& a, const std::string& on, const lvst::fit::EvaluationReport& r,
+                  const std::vector<lvst::fit::BaselineReport>& rows, const TrainingSet* train) {
     std::printf(
         "eval: %s on %s (%s, %zu samples): RMSE %.5g, PSNR %.2f dB (8-bit sRGB), %.2f dB "
         "at half resolution\n",
@@ -254,50 +226,89 @@ void run(const EvalArgs& a) {
         std::printf("  %10d   %7zu   %.5f   %6.2f    %6.2f    %6.1f%%\n", b.view_theta_deg,
                     b.stats.samples, b.stats.rmse(), b.stats.psnr_srgb(), b.stats.psnr_srgb_half(),
                     100.0 * b.stats.coverage());
-    if (a.baselines) {
+    if (train) {
         std::printf("baselines on the same %zu images, trained on %zu samples of %s:\n",
-                    r.overall.samples, train_ids.size(), train_name.c_str());
+                    r.overall.samples, train->samples.size(), train->name.c_str());
         print_baselines(rows);
     }
     std::fflush(stdout);
+}
 
-    if (!a.json.empty()) {
-        nlohmann::json j;
-        j["written_by"] = "lvst eval";  // the mark that lets a later run replace the file
-        j["material"] = a.material;
-        j["dataset"] = a.dataset;
-        j["subset"] = on;
-        if (a.holdout > 0.0) {
-            j["holdout"] = a.holdout;
-            j["seed"] = a.seed;
-        }
-        j["overall"] = stats_json(r.overall);
-        j["coverage"] = r.overall.coverage();
-        j["valid_only"] = stats_json(r.valid_only);
-        j["seconds"] = r.seconds;
-        j["by_view_theta"] = by_theta_json(r);
-        if (a.baselines) {
-            nlohmann::json b;
-            b["train"] = train_name;
-            b["train_samples"] = train_ids.size();
-            nlohmann::json methods;
-            for (const auto& row : rows) {
-                nlohmann::json e = stats_json(row.error.overall);
-                e["label"] = row.label;
-                e["floats"] = row.floats;
-                e["build_seconds"] = row.build_seconds;
-                e["eval_seconds"] = row.eval_seconds;
-                if (row.method == "pca") e["components"] = row.components;
-                if (row.method == "knn") e["k"] = fit::KnnOptions{}.k;
-                if (row.method == "one_layer") e["height"] = row.height;
-                e["by_view_theta"] = by_theta_json(row.error);
-                methods[row.method] = e;
-            }
-            b["methods"] = methods;
-            j["baselines"] = b;
-        }
-        write_json_atomically(a.json, j);
+// The figures of print_report() as JSON, marked as written by `lvst eval`.
+nlohmann::json report_json(const EvalArgs& a, const std::string& on,
+                           const lvst::fit::EvaluationReport& r,
+                           const std::vector<lvst::fit::BaselineReport>& rows,
+                           const TrainingSet* train) {
+    nlohmann::json j;
+    j["written_by"] = "lvst eval";  // the mark that lets a later run replace the file
+    j["material"] = a.material;
+    j["dataset"] = a.dataset;
+    j["subset"] = on;
+    if (a.holdout > 0.0) {
+        j["holdout"] = a.holdout;
+        j["seed"] = a.seed;
     }
+    j["overall"] = stats_json(r.overall);
+    j["coverage"] = r.overall.coverage();
+    j["valid_only"] = stats_json(r.valid_only);
+    j["seconds"] = r.seconds;
+    j["by_view_theta"] = by_theta_json(r);
+    if (train) {
+        nlohmann::json b;
+        b["train"] = train->name;
+        b["train_samples"] = train->samples.size();
+        nlohmann::json methods;
+        for (const auto& row : rows) {
+            nlohmann::json e = stats_json(row.error.overall);
+            e["label"] = row.label;
+            e["floats"] = row.floats;
+            e["build_seconds"] = row.build_seconds;
+            e["eval_seconds"] = row.eval_seconds;
+            if (row.method == "pca") e["components"] = row.components;
+            if (row.method == "knn") e["k"] = lvst::fit::KnnOptions{}.k;
+            if (row.method == "one_layer") e["height"] = row.height;
+            e["by_view_theta"] = by_theta_json(row.error);
+            methods[row.method] = e;
+        }
+        b["methods"] = methods;
+        j["baselines"] = b;
+    }
+    return j;
+}
+
+void run(const EvalArgs& a) {
+    using namespace lvst;
+    const int threads = tool::global_options().threads;
+    check_arguments(a);
+    const Material m = read_material(a.material);
+    auto progress = tool::make_progress();
+    const auto data =
+        btf::open_data_set(a.dataset, threads, progress.get(), same_size_as(m, a.dataset, "data set"));
+    const btf::SampleSource& source = data->source;
+    std::optional<btf::SampleSplit> split;
+    if (a.holdout > 0.0) split = btf::split_samples(source.size(), a.holdout, a.seed);
+    const EvaluatedSubset subset = evaluated_subset(a, split);
+    EvalOptions eval;
+    eval.shadows = !a.no_shadows;
+    eval.theta_cap_deg = a.theta_cap;
+
+    std::optional<TrainingSet> train;
+    std::vector<fit::BaselineReport> rows;
+    fit::EvaluationReport r;
+    if (a.baselines) {
+        train = training_set(a, m, source, split, progress.get());
+        fit::BaselineOptions bo;
+        bo.eval = eval;
+        bo.seed = a.seed;
+        rows = fit::evaluate_with_baselines(m, *train->source, train->samples, source,
+                                            subset.samples, bo, threads, progress.get());
+        r = rows.front().error;
+    } else {
+        r = fit::evaluate_material(m, source, subset.samples, eval, threads, progress.get());
+    }
+    const TrainingSet* shown = train ? &*train : nullptr;
+    print_report(a, subset.on, r, rows, shown);
+    if (!a.json.empty()) write_json_atomically(a.json, report_json(a, subset.on, r, rows, shown));
 }
 
 }  // namespace

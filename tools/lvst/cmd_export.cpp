@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <lvst/btf/btf_dataset.hpp>
+#include <lvst/btf/opened_data_set.hpp>
 #include <lvst/btf/sample_source.hpp>
 #include <lvst/btf/ubo2014.hpp>
 #include <lvst/fit/evaluation.hpp>
@@ -125,27 +126,18 @@ void run_export(const ExportArgs& a) {
     if (data.empty() && !m.fit.source.empty() && fs::exists(m.fit.source) &&
         (btf::is_ubo2014_file(m.fit.source) || fs::is_directory(m.fit.source)))
         data = m.fit.source;
-    std::optional<btf::Ubo2014File> ubo;
-    btf::BtfDataset set;
-    btf::SampleStore store;
-    btf::SampleSource source;
+    std::unique_ptr<btf::OpenedDataSet> opened;
     if (!data.empty()) {
         auto progress = tool::make_progress();
-        if (btf::is_ubo2014_file(data)) {
-            ubo = btf::Ubo2014File::open(data);
-            source = btf::make_sample_source(*ubo);
-        } else {
-            btf::OpenOptions oo;
-            oo.threads = threads;
-            set = btf::open_dataset(data, oo, progress.get());
-            store = btf::SampleStore::load(set, threads, progress.get());
-            source = btf::make_sample_source(set, store);
-        }
-        if (source.width != m.width || source.height != m.height)
-            throw InputError(data, "is " + std::to_string(source.width) + "x" +
-                                       std::to_string(source.height) + ", the material " +
-                                       std::to_string(m.width) + "x" + std::to_string(m.height));
+        opened = btf::open_data_set(data, threads, progress.get(), [&](int width, int height) {
+            if (width != m.width || height != m.height)
+                throw InputError(data, "is " + std::to_string(width) + "x" +
+                                           std::to_string(height) + ", the material " +
+                                           std::to_string(m.width) + "x" + std::to_string(m.height));
+        });
     }
+    const btf::SampleSource empty_source;
+    const btf::SampleSource& source = opened ? opened->source : empty_source;
     std::vector<DirectionPair> dirs;
     std::vector<std::size_t> probe;
     const auto wanted = static_cast<std::size_t>(std::max(1, a.samples));
