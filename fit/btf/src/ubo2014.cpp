@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <tuple>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -173,15 +174,9 @@ std::string trim_c_string(const std::string& s) {
     return t;
 }
 
-}  // namespace
-
-Ubo2014File Ubo2014File::open(const fs::path& file) {
-    Reader r(file);
-    Ubo2014File f;
-    f.file_ = file;
-
-    // 1. Signature, longest match first as the Bonn readers do: a tenth byte 'R' means a
-    // rotations block follows the size.
+// 1. The signature, longest match first as the Bonn readers do: a tenth byte 'R' means a
+// rotations block follows the texture size. Gives whether it does.
+bool read_signature(Reader& r) {
     const std::string sig = r.chars(9, "signature");
     if (sig != kSignature) {
         if (sig.starts_with("!FMF") || sig.starts_with("!PVF") || sig.starts_with("!BDI"))
@@ -192,13 +187,22 @@ Ubo2014File Ubo2014File::open(const fs::path& file) {
     if (r.left() >= 1) {
         char c = 0;
         r.read(&c, 1, "signature");
-        if (c == 'R')
-            f.rotations_ = true;
-        else
-            r.seek(9, "signature");
+        if (c == 'R') return true;
+        r.seek(9, "signature");
     }
+    return false;
+}
 
-    // 2. Meta block; it ends at its start plus its size, whatever the version wrote.
+// 2. The meta block; it ends at its start plus its size, whatever the version wrote.
+struct MetaBlock {
+    std::uint32_t version = 0;
+    std::string setup;
+    float ppmm = 0.f;
+    bool cosine_flag = false;
+};
+
+MetaBlock read_meta_block(Reader& r) {
+    MetaBlock m;
     const std::uint64_t meta_start = r.pos();
     const std::uint32_t meta_size = r.get<std::uint32_t>("meta block size");
     const std::uint64_t meta_end = meta_start + meta_size;
@@ -206,23 +210,23 @@ Ubo2014File Ubo2014File::open(const fs::path& file) {
         r.fail("truncated: meta block of " + std::to_string(meta_size) + " bytes at offset " +
                std::to_string(meta_start) + " runs past the end of the file (" +
                std::to_string(r.size()) + " bytes)");
-    f.meta_version_ = r.get<std::uint32_t>("meta block version");
-    f.setup_ = trim_c_string(r.chars(80, "meta block (measurement setup)"));
+    m.version = r.get<std::uint32_t>("meta block version");
+    m.setup = trim_c_string(r.chars(80, "meta block (measurement setup)"));
     r.chars(80, "meta block (sensor)");
     r.chars(80, "meta block (light source)");
-    f.ppmm_ = r.get<float>("meta block (ppmm)");
+    m.ppmm = r.get<float>("meta block (ppmm)");
     float rgb_scale[3];
     r.read(rgb_scale, sizeof rgb_scale, "meta block (rgb scale factor)");
     std::uint32_t channel_count = 3;
-    if (f.meta_version_ > 1) f.cosine_flag_ = r.get<std::uint32_t>("meta block (cosine flag)") != 0;
-    if (f.meta_version_ > 2) {
+    if (m.version > 1) m.cosine_flag = r.get<std::uint32_t>("meta block (cosine flag)") != 0;
+    if (m.version > 2) {
         const auto xml_len = r.get<std::uint32_t>("meta block (XML length)");
         if (r.pos() + xml_len > meta_end)
             r.fail("inconsistent sizes: XML of " + std::to_string(xml_len) +
                    " bytes runs past the meta block");
         r.seek(r.pos() + xml_len, "meta block (XML)");
     }
-    if (f.meta_version_ > 3) {
+    if (m.version > 3) {
         channel_count = r.get<std::uint32_t>("meta block (channel count)");
         for (std::uint32_t c = 0; c < channel_count && c < 1024; ++c) {
             const auto len = r.get<std::uint32_t>("meta block (channel name length)");
@@ -237,8 +241,16 @@ Ubo2014File Ubo2014File::open(const fs::path& file) {
     r.seek(meta_end, "meta block");
     if (channel_count != 3)
         r.fail("has " + std::to_string(channel_count) + " colour channels; 3 expected");
+    return m;
+}
 
-    // 3. Sampling: views, each with the same light list.
+// 3. The sampling: views, each with the same light list. Gives both lists in degrees.
+struct Sampling {
+    std::vector<std::pair<float, float>> views, lights;
+};
+
+Sampling read_sampling(Reader& r) {
+    Sampling s;
     const auto nv = r.get<std::uint32_t>("number of views");
     if (nv == 0) r.fail("no views");
     r.need(mul(r, nv, 12, "view table"), "view table");  // at least (theta, phi, nL) per view
@@ -246,7 +258,7 @@ Ubo2014File Ubo2014File::open(const fs::path& file) {
     for (std::uint32_t v = 0; v < nv; ++v) {
         const std::string vname = "view " + std::to_string(v);
         const float vt = r.get<float>(vname), vp = r.get<float>(vname);
-        f.view_dirs_.push_back(to_degrees(r, vt, vp, vname));
+        s.views.push_back(to_degrees(r, vt, vp, vname));
         const auto n = r.get<std::uint32_t>(vname + " light count");
         if (v == 0) {
             if (n == 0) r.fail("no light directions");
@@ -261,61 +273,85 @@ Ubo2014File Ubo2014File::open(const fs::path& file) {
         r.read(dirs.data(), bytes, vname + " light directions");
         if (v == 0)
             for (std::uint32_t l = 0; l < n; ++l)
-                f.light_dirs_.push_back(to_degrees(r, dirs[2 * l], dirs[2 * l + 1],
-                                                   "light " + std::to_string(l)));
+                s.lights.push_back(to_degrees(r, dirs[2 * l], dirs[2 * l + 1],
+                                              "light " + std::to_string(l)));
     }
+    return s;
+}
 
-    // 4. Texture size and optional rotations (unused: the images are rectified).
+// 4. The texture size, then the rotations when the signature announced them (skipped: the
+// images are rectified).
+std::pair<int, int> read_texture_size(Reader& r, bool rotations) {
     const auto w = r.get<std::uint32_t>("width"), h = r.get<std::uint32_t>("height");
     if (w == 0 || h == 0 || w > 65536 || h > 65536 || std::uint64_t(w) * h > kMaxCount)
         r.fail("bad texture size " + std::to_string(w) + "x" + std::to_string(h));
-    f.width_ = static_cast<int>(w);
-    f.height_ = static_cast<int>(h);
-    if (f.rotations_) {
+    if (rotations) {
         const auto nrot = r.get<std::uint32_t>("rotation count");
         r.seek(r.pos() + mul(r, nrot, 36, "rotations"), "rotations");
     }
+    return {static_cast<int>(w), static_cast<int>(h)};
+}
 
-    // 5. DFMF header.
+// 5. The DFMF header. Gives the colour model.
+Ubo2014ColorModel read_dfmf_header(Reader& r) {
     r.get<std::uint32_t>("component count");
     const auto model = r.get<std::int32_t>("colour model");
     if (model != 0 && model != 11)
         r.fail("colour model " + std::to_string(model) +
                " is not supported (only 0 = RGB and 11 = Ylog-U/Y-V/Y)");
-    f.color_model_ = static_cast<Ubo2014ColorModel>(model);
     float mean_and_transform[12];
     r.read(mean_and_transform, sizeof mean_and_transform, "colour mean and transform");
+    return static_cast<Ubo2014ColorModel>(model);
+}
 
-    // 6. Per channel factors.
-    const std::uint64_t rows = std::uint64_t(nv) * nl, cols = std::uint64_t(w) * h;
-    for (int c = 0; c < 3; ++c) {
-        const std::string cname = "channel " + std::to_string(c);
-        Ubo2014Channel ch;
-        ch.scalar_size = r.get<std::uint8_t>(cname + " scalar size");
-        if (ch.scalar_size != 2 && ch.scalar_size != 4 && ch.scalar_size != 8)
-            r.fail(cname + ": unknown scalar size " + std::to_string(ch.scalar_size) +
-                   " (2, 4 or 8 expected)");
-        const auto kc = r.get<std::uint32_t>(cname + " rank");
-        const auto frows = r.get<std::uint32_t>(cname + " rows");
-        const auto fcols = r.get<std::uint32_t>(cname + " columns");
-        if (kc == 0 || kc > 65536)
-            r.fail(cname + ": bad rank " + std::to_string(kc));
-        if (frows != rows)
-            r.fail("inconsistent sizes: " + cname + " has " + std::to_string(frows) +
-                   " rows, lights x views = " + std::to_string(rows));
-        if (fcols != cols)
-            r.fail("inconsistent sizes: " + cname + " has " + std::to_string(fcols) +
-                   " columns, width x height = " + std::to_string(cols));
-        // The whole channel must be in the file before anything is allocated for it.
-        const std::uint64_t elems = kc + mul(r, rows + cols, kc, cname);
-        r.need(mul(r, elems, ch.scalar_size, cname), cname + " factors");
-        ch.rank = static_cast<int>(kc);
-        r.seek(r.pos() + std::uint64_t(kc) * ch.scalar_size, cname + " S");  // folded into SxV
-        ch.u = read_scalars(r, rows * kc, ch.scalar_size, cname + " U");
-        ch.sxv = read_scalars(r, cols * kc, ch.scalar_size, cname + " SxV");
-        f.channels_.push_back(std::move(ch));
-    }
+// 6. Channel c's factors U (rows x rank) and S x V (cols x rank), checked against the
+// sampling and the texture size before anything is allocated for them.
+Ubo2014Channel read_channel(Reader& r, int c, std::uint64_t rows, std::uint64_t cols) {
+    const std::string cname = "channel " + std::to_string(c);
+    Ubo2014Channel ch;
+    ch.scalar_size = r.get<std::uint8_t>(cname + " scalar size");
+    if (ch.scalar_size != 2 && ch.scalar_size != 4 && ch.scalar_size != 8)
+        r.fail(cname + ": unknown scalar size " + std::to_string(ch.scalar_size) +
+               " (2, 4 or 8 expected)");
+    const auto kc = r.get<std::uint32_t>(cname + " rank");
+    const auto frows = r.get<std::uint32_t>(cname + " rows");
+    const auto fcols = r.get<std::uint32_t>(cname + " columns");
+    if (kc == 0 || kc > 65536) r.fail(cname + ": bad rank " + std::to_string(kc));
+    if (frows != rows)
+        r.fail("inconsistent sizes: " + cname + " has " + std::to_string(frows) +
+               " rows, lights x views = " + std::to_string(rows));
+    if (fcols != cols)
+        r.fail("inconsistent sizes: " + cname + " has " + std::to_string(fcols) +
+               " columns, width x height = " + std::to_string(cols));
+    const std::uint64_t elems = kc + mul(r, rows + cols, kc, cname);
+    r.need(mul(r, elems, ch.scalar_size, cname), cname + " factors");
+    ch.rank = static_cast<int>(kc);
+    r.seek(r.pos() + std::uint64_t(kc) * ch.scalar_size, cname + " S");  // folded into SxV
+    ch.u = read_scalars(r, rows * kc, ch.scalar_size, cname + " U");
+    ch.sxv = read_scalars(r, cols * kc, ch.scalar_size, cname + " SxV");
+    return ch;
+}
 
+}  // namespace
+
+Ubo2014File Ubo2014File::open(const fs::path& file) {
+    Reader r(file);
+    Ubo2014File f;
+    f.file_ = file;
+    f.rotations_ = read_signature(r);
+    MetaBlock meta = read_meta_block(r);
+    f.meta_version_ = meta.version;
+    f.setup_ = std::move(meta.setup);
+    f.ppmm_ = meta.ppmm;
+    f.cosine_flag_ = meta.cosine_flag;
+    Sampling sampling = read_sampling(r);
+    f.view_dirs_ = std::move(sampling.views);
+    f.light_dirs_ = std::move(sampling.lights);
+    std::tie(f.width_, f.height_) = read_texture_size(r, f.rotations_);
+    f.color_model_ = read_dfmf_header(r);
+    const std::uint64_t rows = std::uint64_t(f.view_dirs_.size()) * f.light_dirs_.size();
+    const std::uint64_t cols = std::uint64_t(f.width_) * std::uint64_t(f.height_);
+    for (int c = 0; c < 3; ++c) f.channels_.push_back(read_channel(r, c, rows, cols));
     f.inv_cos_light_.assign(f.light_dirs_.size(), 1.f);
     if (f.cosine_flag_)
         for (std::size_t l = 0; l < f.light_dirs_.size(); ++l)
