@@ -274,122 +274,154 @@ bool has_command(CLI::App& app, const std::string& name) {
     return false;
 }
 
-void run(CLI::App& app, const DemoOptions& o) {
-    const auto start = std::chrono::steady_clock::now();
-    const fs::path exe = self_executable();
-    const fs::path dir(o.output);
-    fs::create_directories(dir);
-    const std::string size = std::to_string(o.size);
-    const std::string btf = (dir / "btf").string();
-    const std::string material = (dir / (o.preset + ".lvst")).string();
-    const std::string sweeps_only = (dir / (o.preset + "-sweeps.lvst")).string();
+using Captions = std::vector<std::pair<std::string, std::string>>;  // file, caption
 
-    // A capture window onto a deep sample (gen's default for materials), the same sample seen
-    // from off-grid directions the fit never gets, and at grazing views beyond the capture's
-    // 75 degrees: the two sets the material is judged on, against the baselines.
-    const std::string held = (dir / "held-out").string();
-    const std::string grazing = (dir / "grazing").string();
-    run_step(exe, {"gen", o.preset, "-o", btf, "--size", size, "--seed", "1"});
-    run_step(exe, {"gen", o.preset, "-o", held, "--size", size, "--seed", "1", "--views",
+// Where every step of the demo reads and writes, under the output folder.
+struct DemoPaths {
+    fs::path dir;
+    std::string btf, held, grazing;   // the capture, and the two sets it is judged on
+    std::string material, sweeps_only, big;  // the fit, the fit without refinement, the tile
+
+    DemoPaths(const DemoOptions& o)
+        : dir(o.output),
+          btf((dir / "btf").string()),
+          held((dir / "held-out").string()),
+          grazing((dir / "grazing").string()),
+          material((dir / (o.preset + ".lvst")).string()),
+          sweeps_only((dir / (o.preset + "-sweeps.lvst")).string()),
+          big((dir / (o.preset + "-big.lvst")).string()) {}
+};
+
+// A capture window onto a deep sample (gen's default for materials), the same sample seen
+// from off-grid directions the fit never gets, and at grazing views beyond the capture's
+// 75 degrees: the two sets the material is judged on, against the baselines.
+void generate_captures(const fs::path& exe, const DemoOptions& o, const DemoPaths& p) {
+    const std::string size = std::to_string(o.size);
+    run_step(exe, {"gen", o.preset, "-o", p.btf, "--size", size, "--seed", "1"});
+    run_step(exe, {"gen", o.preset, "-o", p.held, "--size", size, "--seed", "1", "--views",
                    "random:16", "--lights", "random:16"});
-    run_step(exe, {"gen", o.preset, "-o", grazing, "--size", size, "--seed", "1", "--grazing",
+    run_step(exe, {"gen", o.preset, "-o", p.grazing, "--size", size, "--seed", "1", "--grazing",
                    "--lights", "random:8"});
-    if (has_command(app, "fit")) {
-        std::vector<std::string> fit{"fit", btf, "-o", material};
-        if (o.layers > 0) {
-            fit.push_back("--layers");
-            fit.push_back(std::to_string(o.layers));
-        }
-        run_step(exe, fit);
-        // The same fit without the joint refinement: what the paper's sweeps alone give.
-        fit[3] = sweeps_only;
-        fit.push_back("--refine");
-        fit.push_back("off");
-        run_step(exe, fit);
-    } else {
-        // Without the fitter, show the model on a known material instead.
-        throw lvst::InputError("this build has no `lvst fit`; the demo needs it");
+}
+
+// The default fit, and the same fit without the joint refinement: what the paper's sweeps
+// alone give.
+void fit_both(const fs::path& exe, const DemoOptions& o, const DemoPaths& p) {
+    std::vector<std::string> fit{"fit", p.btf, "-o", p.material};
+    if (o.layers > 0) {
+        fit.push_back("--layers");
+        fit.push_back(std::to_string(o.layers));
     }
-    run_step(exe, {"info", material});
-    run_step(exe, {"eval", material, held, "--baselines", "--train", btf, "--json",
+    run_step(exe, fit);
+    fit[3] = p.sweeps_only;
+    fit.push_back("--refine");
+    fit.push_back("off");
+    run_step(exe, fit);
+}
+
+// Both fits against the held-out and grazing sets (the default one against the baselines
+// too), re-rendered for every sample of the three sets, and packed.
+void evaluate_and_render(const fs::path& exe, const DemoOptions& o, const DemoPaths& p) {
+    const fs::path& dir = p.dir;
+    run_step(exe, {"info", p.material});
+    run_step(exe, {"eval", p.material, p.held, "--baselines", "--train", p.btf, "--json",
                    (dir / "eval-held-out.json").string()});
-    run_step(exe, {"eval", material, grazing, "--baselines", "--train", btf, "--json",
+    run_step(exe, {"eval", p.material, p.grazing, "--baselines", "--train", p.btf, "--json",
                    (dir / "eval-grazing.json").string()});
-    run_step(exe, {"eval", sweeps_only, held, "--json", (dir / "eval-held-out-sweeps.json").string()});
-    run_step(exe, {"eval", sweeps_only, grazing, "--json", (dir / "eval-grazing-sweeps.json").string()});
-    run_step(exe, {"render-btf", material, "--like", btf, "-o", (dir / "rendered").string()});
-    run_step(exe, {"render-btf", material, "--like", held, "-o",
+    run_step(exe, {"eval", p.sweeps_only, p.held, "--json",
+                   (dir / "eval-held-out-sweeps.json").string()});
+    run_step(exe, {"eval", p.sweeps_only, p.grazing, "--json",
+                   (dir / "eval-grazing-sweeps.json").string()});
+    run_step(exe, {"render-btf", p.material, "--like", p.btf, "-o", (dir / "rendered").string()});
+    run_step(exe, {"render-btf", p.material, "--like", p.held, "-o",
                    (dir / "rendered-held-out").string()});
-    run_step(exe, {"render-btf", material, "--like", grazing, "-o",
+    run_step(exe, {"render-btf", p.material, "--like", p.grazing, "-o",
                    (dir / "rendered-grazing").string()});
-    run_step(exe, {"render-btf", sweeps_only, "--like", held, "-o",
+    run_step(exe, {"render-btf", p.sweeps_only, "--like", p.held, "-o",
                    (dir / "rendered-held-out-sweeps").string()});
-    run_step(exe, {"render-btf", sweeps_only, "--like", grazing, "-o",
+    run_step(exe, {"render-btf", p.sweeps_only, "--like", p.grazing, "-o",
                    (dir / "rendered-grazing-sweeps").string()});
-    run_step(exe, {"pack", material, "-o", (dir / (o.preset + ".lvstpack")).string()});
-    // The synthesized tile, drawn tiled on meshes: parallax layers with fins at the silhouettes,
-    // shells, and the plain diffuse texture of the same material for comparison.
-    std::vector<std::pair<std::string, std::string>> pictures;
-    const std::string big = (dir / (o.preset + "-big.lvst")).string();
-    if (has_command(app, "synth")) {
-        run_step(exe, {"synth", material, "-o", big, "--size", "256x256", "--tileable", "--seed",
-                       "1"});
-        if (has_command(app, "render")) {
-            const struct {
-                const char* file;
-                const char* mesh;
-                const char* mode;
-                bool fins;
-                const char* caption;
-            } views[] = {
-                {"sphere-parallax-fins.png", "sphere", "parallax", true,
-                 "synthesized 256x256 tile on a sphere: parallax layers + fins"},
-                {"cylinder-shells.png", "cylinder", "shells", false,
-                 "the same on a cylinder: shells"},
-                {"torus-parallax-fins.png", "torus", "parallax", true,
-                 "the same on a torus: parallax layers + fins"},
-                {"sphere-diffuse.png", "sphere", "diffuse", false,
-                 "baseline: a plain diffuse texture of the same material"},
-            };
-            for (const auto& v : views) {
-                std::vector<std::string> args{"render", big, "-o", (dir / v.file).string(),
-                                              "--mesh", v.mesh, "--mode", v.mode, "--size",
-                                              "512x512", "--camera", "60,-90,3", "--samples", "4"};
-                if (v.fins) args.push_back("--fins");
-                run_step(exe, args);
-                pictures.emplace_back(v.file, v.caption);
-            }
-        }
+    run_step(exe, {"pack", p.material, "-o", (dir / (o.preset + ".lvstpack")).string()});
+}
+
+// The synthesized tile, drawn tiled on meshes where this build renders: parallax layers with
+// fins at the silhouettes, shells, and the plain diffuse texture of the same material for
+// comparison. Gives the pictures drawn.
+Captions synthesize_and_draw(CLI::App& app, const fs::path& exe, const DemoPaths& p) {
+    Captions pictures;
+    run_step(exe, {"synth", p.material, "-o", p.big, "--size", "256x256", "--tileable", "--seed",
+                   "1"});
+    if (!has_command(app, "render")) return pictures;  // a build without GL
+    const struct {
+        const char* file;
+        const char* mesh;
+        const char* mode;
+        bool fins;
+        const char* caption;
+    } views[] = {
+        {"sphere-parallax-fins.png", "sphere", "parallax", true,
+         "synthesized 256x256 tile on a sphere: parallax layers + fins"},
+        {"cylinder-shells.png", "cylinder", "shells", false, "the same on a cylinder: shells"},
+        {"torus-parallax-fins.png", "torus", "parallax", true,
+         "the same on a torus: parallax layers + fins"},
+        {"sphere-diffuse.png", "sphere", "diffuse", false,
+         "baseline: a plain diffuse texture of the same material"},
+    };
+    for (const auto& v : views) {
+        std::vector<std::string> args{"render", p.big, "-o", (p.dir / v.file).string(),
+                                      "--mesh", v.mesh, "--mode", v.mode, "--size",
+                                      "512x512", "--camera", "60,-90,3", "--samples", "4"};
+        if (v.fins) args.push_back("--fins");
+        run_step(exe, args);
+        pictures.emplace_back(v.file, v.caption);
     }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    // Sheets: captured against rendered (held out and grazing), and the fitted layers.
-    std::vector<std::pair<std::string, std::string>> sheets;
+    return pictures;
+}
+
+// Sheets: captured against rendered (held out and grazing), and the fitted layers.
+Captions write_sheets(const DemoPaths& p) {
+    const fs::path& dir = p.dir;
+    Captions sheets;
     sheets.emplace_back(
         "sheet-held-out.png",
         "held-out directions: captured (top), the sweeps alone (middle), the default fit with "
         "the joint refinement (bottom); " +
-            write_comparison_sheet(held, {dir / "rendered-held-out-sweeps", dir / "rendered-held-out"},
+            write_comparison_sheet(p.held, {dir / "rendered-held-out-sweeps", dir / "rendered-held-out"},
                                    dir / "sheet-held-out.png", 8));
     sheets.emplace_back(
         "sheet-grazing.png",
         "grazing views beyond the capture: captured (top), the sweeps alone (middle), the "
         "default fit with the joint refinement (bottom); " +
-            write_comparison_sheet(grazing, {dir / "rendered-grazing-sweeps", dir / "rendered-grazing"},
+            write_comparison_sheet(p.grazing, {dir / "rendered-grazing-sweeps", dir / "rendered-grazing"},
                                    dir / "sheet-grazing.png", 8));
-    write_layer_sheet(material, dir / "sheet-layers.png");
+    write_layer_sheet(p.material, dir / "sheet-layers.png");
     sheets.emplace_back("sheet-layers.png",
                         "the fitted layers over the window, top layer first: Kd, attenuation a "
                         "(white: transparent), normal ((N + 1) / 2), diffuse radiance term Ld");
+    return sheets;
+}
+
+void run(CLI::App& app, const DemoOptions& o) {
+    const auto start = std::chrono::steady_clock::now();
+    const fs::path exe = self_executable();
+    const DemoPaths p(o);
+    fs::create_directories(p.dir);
+    generate_captures(exe, o, p);
+    fit_both(exe, o, p);
+    evaluate_and_render(exe, o, p);
+    Captions pictures = synthesize_and_draw(app, exe, p);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const Captions sheets = write_sheets(p);
     pictures.insert(pictures.begin(), sheets.begin(), sheets.end());
-    write_report(dir, o.preset, material, sweeps_only, pictures, seconds);
+    write_report(p.dir, o.preset, p.material, p.sweeps_only, pictures, seconds);
     std::fprintf(stderr,
                  "\ndemo: done in %.1f s. Results in %s: btf/ (the capture), held-out/ and grazing/ "
                  "(directions the fit never saw), %s (fitted material), rendered/ (the material "
                  "re-rendered for every sample of btf/), eval-held-out.json and eval-grazing.json "
                  "(errors against kNN, PCA and one layer), meshes rendered from a synthesized tile; "
                  "report.md shows the figures and pictures.\n",
-                 seconds, dir.string().c_str(), fs::path(material).filename().string().c_str());
+                 seconds, p.dir.string().c_str(), fs::path(p.material).filename().string().c_str());
 }
 
 }  // namespace
