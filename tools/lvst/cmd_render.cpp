@@ -55,33 +55,43 @@ struct RenderArgs {
     int samples = 0;
 };
 
-void run_render(const RenderArgs& a) {
-    using namespace lvst;
-    using namespace lvst::gl;
-    const glm::ivec2 size = tool::parse_size(a.size, "--size");
-    if (size.x > 8192 || size.y > 8192) {
+// The picture's geometry from the options: image size, light and camera directions, tiling.
+struct RenderView {
+    glm::ivec2 size{0};
+    glm::vec2 light_theta_phi{0.f};
+    glm::vec3 camera{0.f};  // theta, phi, distance (0: orthographic)
+    glm::vec2 tiles{0.f};   // 0: the mesh's default
+};
+
+RenderView parse_view(const RenderArgs& a) {
+    using lvst::InputError;
+    namespace tool = lvst::tool;
+    RenderView v;
+    v.size = tool::parse_size(a.size, "--size");
+    if (v.size.x > 8192 || v.size.y > 8192)
         throw InputError("--size '" + a.size + "': at most 8192x8192");
-    }
-    const glm::vec2 light_tp = tool::parse_pair(a.light, "--light");
-    if (light_tp.x < 0.f || light_tp.x > 180.f) {
+    v.light_theta_phi = tool::parse_pair(a.light, "--light");
+    if (v.light_theta_phi.x < 0.f || v.light_theta_phi.x > 180.f)
         throw InputError("--light '" + a.light + "': theta must be in [0, 180] degrees");
-    }
-    const glm::vec3 camera = tool::parse_camera(a.camera, "--camera");
-    const float cam_theta = camera.x, cam_phi = camera.y, cam_distance = camera.z;
-    glm::vec2 tiles{0.f, 0.f};
+    v.camera = tool::parse_camera(a.camera, "--camera");
     if (!a.tiles.empty()) {
-        tiles = tool::parse_pair(a.tiles, "--tiles");
-        if (!(tiles.x > 0.f && tiles.y > 0.f)) {
+        v.tiles = tool::parse_pair(a.tiles, "--tiles");
+        if (!(v.tiles.x > 0.f && v.tiles.y > 0.f))
             throw InputError("--tiles '" + a.tiles + "': both counts must be positive");
-        }
     }
+    return v;
+}
+
+// The renderer's options from --mode, --fins, --shell-alpha and the level-of-detail and height
+// options, each checked.
+lvst::gl::RendererOptions renderer_options(const RenderArgs& a) {
+    using lvst::InputError;
+    using lvst::gl::DrawMode;
     if (a.surface_height && !std::isfinite(*a.surface_height))
         throw InputError("--surface-height: must be a finite number of texels");
-    if (!(a.height_scale >= 0.f) || !std::isfinite(a.height_scale)) {
+    if (!(a.height_scale >= 0.f) || !std::isfinite(a.height_scale))
         throw InputError("--height-scale: must be a finite number >= 0");
-    }
-
-    RendererOptions ro;
+    lvst::gl::RendererOptions ro;
     ro.fins = a.fins;
     if (a.mode == "parallax") {
         ro.mode = DrawMode::Parallax;
@@ -101,44 +111,43 @@ void run_render(const RenderArgs& a) {
     ro.height_scale = a.height_scale;
     ro.surface_height = a.surface_height;
     ro.shell_coverage = a.shell_alpha == "coverage";
-    if (a.shell_alpha != "blend" && a.shell_alpha != "coverage") {
+    if (a.shell_alpha != "blend" && a.shell_alpha != "coverage")
         throw InputError("--shell-alpha '" + a.shell_alpha + "': expected blend or coverage");
-    }
-    if (ro.shell_coverage && a.samples < 2) {
+    if (ro.shell_coverage && a.samples < 2)
         throw InputError("--shell-alpha coverage: needs a multisampled target (--samples 4)");
-    }
+    return ro;
+}
 
-    // Output checks before the work: the extension decides the format.
+// Output checks before the work: the extension decides the format, and the output may not
+// be or damage an input.
+fs::path checked_output(const RenderArgs& a) {
     const fs::path out{a.output};
     std::string ext = out.extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".png" && ext != ".exr") {
-        throw InputError(out, "output must be a .png (sRGB 8-bit) or .exr (linear) image");
-    }
-    std::vector<io::OutputInput> inputs{{a.material, "material"}};
+    if (ext != ".png" && ext != ".exr")
+        throw lvst::InputError(out, "output must be a .png (sRGB 8-bit) or .exr (linear) image");
+    std::vector<lvst::io::OutputInput> inputs{{a.material, "material"}};
     if (fs::path(a.mesh).extension() != "") inputs.push_back({a.mesh, "mesh"});
-    io::check_output(out, io::OutputKind::Image, inputs);
+    lvst::io::check_output(out, lvst::io::OutputKind::Image, inputs);
+    return out;
+}
 
-    const Material material = read_material(a.material);
-    if (material.layer_count() > kMaxShaderLayers) {
-        throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
-                                         " layers; the GLSL library draws at most " +
-                                         std::to_string(kMaxShaderLayers));
-    }
-    const MeshData mesh = make_named_mesh(a.mesh, tiles);
-
-    const auto t0 = std::chrono::steady_clock::now();
+// Draws `material` on `mesh` in an offscreen context; gives the linear RGB picture.
+lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
+                              const lvst::gl::RendererOptions& ro, const lvst::Material& material,
+                              const lvst::gl::MeshData& mesh) {
+    using namespace lvst;
+    using namespace lvst::gl;
     // llvmpipe takes its thread count from the environment, read when the context is made.
-    if (tool::global_options().threads > 0) {
+    if (tool::global_options().threads > 0)
         setenv("LP_NUM_THREADS", std::to_string(tool::global_options().threads).c_str(), 1);
-    }
     OffscreenContext context;
     const GlApi gl = context.gl_api();
     Renderer renderer(gl, material, ro);
     renderer.set_mesh(mesh);
     Framebuffer fb = [&] {
         try {
-            return Framebuffer(gl, size.x, size.y, a.samples);
+            return Framebuffer(gl, v.size.x, v.size.y, a.samples);
         } catch (const std::invalid_argument& e) {
             throw InputError("--samples " + std::to_string(a.samples), e.what());
         }
@@ -147,26 +156,41 @@ void run_render(const RenderArgs& a) {
     glClearColor(a.background, a.background, a.background, 1.f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     Light light;
-    light.direction = direction_from_degrees(light_tp.x, light_tp.y);
+    light.direction = direction_from_degrees(v.light_theta_phi.x, v.light_theta_phi.y);
     light.radiance = glm::vec3(a.intensity);
     light.ambient = glm::vec3(a.ambient * a.intensity);
-    const Camera cam = orbit_camera(bounding_sphere(mesh), cam_theta, cam_phi, cam_distance,
-                                    float(size.x) / float(size.y));
+    const Camera cam = orbit_camera(bounding_sphere(mesh), v.camera.x, v.camera.y, v.camera.z,
+                                    float(v.size.x) / float(v.size.y));
     renderer.draw(cam, light);
     const std::vector<float> rgba = fb.read_rgba(true);
+    RgbImage img(v.size.x, v.size.y);
+    for (std::size_t i = 0; i < img.pixel_count(); ++i)
+        for (int c = 0; c < 3; ++c) img.rgb[i * 3 + c] = rgba[i * 4 + c];
+    return img;
+}
+
+void run_render(const RenderArgs& a) {
+    using namespace lvst;
+    const RenderView view = parse_view(a);
+    const gl::RendererOptions ro = renderer_options(a);
+    const fs::path out = checked_output(a);
+    const Material material = read_material(a.material);
+    if (material.layer_count() > gl::kMaxShaderLayers)
+        throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
+                                         " layers; the GLSL library draws at most " +
+                                         std::to_string(gl::kMaxShaderLayers));
+    const gl::MeshData mesh = gl::make_named_mesh(a.mesh, view.tiles);
+    const auto t0 = std::chrono::steady_clock::now();
+    const RgbImage img = draw_offscreen(a, view, ro, material, mesh);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-
-    RgbImage img(size.x, size.y);
-    for (std::size_t i = 0; i < img.pixel_count(); ++i) {
-        for (int c = 0; c < 3; ++c) img.rgb[i * 3 + c] = rgba[i * 4 + c];
-    }
     write_image(out, img);
     auto progress = tool::make_progress();
-    progress->note(
-        "rendered " + out.string() + ": " + std::to_string(size.x) + "x" + std::to_string(size.y) +
-        ", " + a.mode + (ro.fins && a.mode != "fins" ? " + fins" : "") + " on " + a.mesh + ", " +
-        std::to_string(static_cast<int>(std::lround(ms))) + " ms (" + gl_description() + ")");
+    progress->note("rendered " + out.string() + ": " + std::to_string(view.size.x) + "x" +
+                   std::to_string(view.size.y) + ", " + a.mode +
+                   (ro.fins && a.mode != "fins" ? " + fins" : "") + " on " + a.mesh + ", " +
+                   std::to_string(static_cast<int>(std::lround(ms))) + " ms (" +
+                   gl::gl_description() + ")");
 }
 
 }  // namespace
