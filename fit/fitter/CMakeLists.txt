@@ -7,6 +7,8 @@ add_library(lvst_fit
   src/fit_schedule.cpp
   src/fitter.cpp
   src/joint_refine.cpp
+  src/layer_plan.cpp
+  src/model_choice.cpp
   src/ray_gradient.cpp
   src/texel_fill.cpp
   src/height_estimate.cpp

@@ -279,7 +279,7 @@ using Captions = std::vector<std::pair<std::string, std::string>>;  // file, cap
 // Where every step of the demo reads and writes, under the output folder.
 struct DemoPaths {
     fs::path dir;
-    std::string btf, held, grazing;   // the capture, and the two sets it is judged on
+    std::string btf, held, grazing;          // the capture, and the two sets it is judged on
     std::string material, sweeps_only, big;  // the fit, the fit without refinement, the tile
 
     DemoPaths(const DemoOptions& o)
@@ -349,8 +349,8 @@ void evaluate_and_render(const fs::path& exe, const DemoOptions& o, const DemoPa
 // comparison. Gives the pictures drawn.
 Captions synthesize_and_draw(CLI::App& app, const fs::path& exe, const DemoPaths& p) {
     Captions pictures;
-    run_step(exe, {"synth", p.material, "-o", p.big, "--size", "256x256", "--tileable", "--seed",
-                   "1"});
+    run_step(exe,
+             {"synth", p.material, "-o", p.big, "--size", "256x256", "--tileable", "--seed", "1"});
     if (!has_command(app, "render")) return pictures;  // a build without GL
     const struct {
         const char* file;
@@ -368,9 +368,10 @@ Captions synthesize_and_draw(CLI::App& app, const fs::path& exe, const DemoPaths
          "baseline: a plain diffuse texture of the same material"},
     };
     for (const auto& v : views) {
-        std::vector<std::string> args{"render", p.big, "-o", (p.dir / v.file).string(),
-                                      "--mesh", v.mesh, "--mode", v.mode, "--size",
-                                      "512x512", "--camera", "60,-90,3", "--samples", "4"};
+        std::vector<std::string> args{"render",    p.big,     "-o",       (p.dir / v.file).string(),
+                                      "--mesh",    v.mesh,    "--mode",   v.mode,
+                                      "--size",    "512x512", "--camera", "60,-90,3",
+                                      "--samples", "4"};
         if (v.fins) args.push_back("--fins");
         run_step(exe, args);
         pictures.emplace_back(v.file, v.caption);
@@ -386,13 +387,15 @@ Captions write_sheets(const DemoPaths& p) {
         "sheet-held-out.png",
         "held-out directions: captured (top), the sweeps alone (middle), the default fit with "
         "the joint refinement (bottom); " +
-            write_comparison_sheet(p.held, {dir / "rendered-held-out-sweeps", dir / "rendered-held-out"},
+            write_comparison_sheet(p.held,
+                                   {dir / "rendered-held-out-sweeps", dir / "rendered-held-out"},
                                    dir / "sheet-held-out.png", 8));
     sheets.emplace_back(
         "sheet-grazing.png",
         "grazing views beyond the capture: captured (top), the sweeps alone (middle), the "
         "default fit with the joint refinement (bottom); " +
-            write_comparison_sheet(p.grazing, {dir / "rendered-grazing-sweeps", dir / "rendered-grazing"},
+            write_comparison_sheet(p.grazing,
+                                   {dir / "rendered-grazing-sweeps", dir / "rendered-grazing"},
                                    dir / "sheet-grazing.png", 8));
     write_layer_sheet(p.material, dir / "sheet-layers.png");
     sheets.emplace_back("sheet-layers.png",
@@ -415,13 +418,14 @@ void run(CLI::App& app, const DemoOptions& o) {
     const Captions sheets = write_sheets(p);
     pictures.insert(pictures.begin(), sheets.begin(), sheets.end());
     write_report(p.dir, o.preset, p.material, p.sweeps_only, pictures, seconds);
-    std::fprintf(stderr,
-                 "\ndemo: done in %.1f s. Results in %s: btf/ (the capture), held-out/ and grazing/ "
-                 "(directions the fit never saw), %s (fitted material), rendered/ (the material "
-                 "re-rendered for every sample of btf/), eval-held-out.json and eval-grazing.json "
-                 "(errors against kNN, PCA and one layer), meshes rendered from a synthesized tile; "
-                 "report.md shows the figures and pictures.\n",
-                 seconds, p.dir.string().c_str(), fs::path(p.material).filename().string().c_str());
+    std::fprintf(
+        stderr,
+        "\ndemo: done in %.1f s. Results in %s: btf/ (the capture), held-out/ and grazing/ "
+        "(directions the fit never saw), %s (fitted material), rendered/ (the material "
+        "re-rendered for every sample of btf/), eval-held-out.json and eval-grazing.json "
+        "(errors against kNN, PCA and one layer), meshes rendered from a synthesized tile; "
+        "report.md shows the figures and pictures.\n",
+        seconds, p.dir.string().c_str(), fs::path(p.material).filename().string().c_str());
 }
 
 }  // namespace

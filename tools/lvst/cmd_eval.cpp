@@ -134,7 +134,8 @@ void check_arguments(const EvalArgs& a) {
             "the --holdout F --seed S of the fit");
     if (!a.json.empty())
         io::check_output(a.json, io::OutputKind::Report,
-                         {{a.material, "material"}, tool::dataset_input(a.dataset),
+                         {{a.material, "material"},
+                          tool::dataset_input(a.dataset),
                           tool::dataset_input(a.train, "--train data set")});
 }
 
@@ -144,10 +145,10 @@ std::function<void(int, int)> same_size_as(const lvst::Material& m, const std::s
                                            const char* what) {
     return [&m, path, what](int width, int height) {
         if (width != m.width || height != m.height)
-            throw lvst::InputError(path, std::string(what) + " is " + std::to_string(width) +
-                                             "x" + std::to_string(height) +
-                                             " but the material is " + std::to_string(m.width) +
-                                             "x" + std::to_string(m.height));
+            throw lvst::InputError(path, std::string(what) + " is " + std::to_string(width) + "x" +
+                                             std::to_string(height) + " but the material is " +
+                                             std::to_string(m.width) + "x" +
+                                             std::to_string(m.height));
     };
 }
 
@@ -158,7 +159,8 @@ struct EvaluatedSubset {
     std::vector<std::size_t> samples;
 };
 
-EvaluatedSubset evaluated_subset(const EvalArgs& a, const std::optional<lvst::btf::SampleSplit>& split) {
+EvaluatedSubset evaluated_subset(const EvalArgs& a,
+                                 const std::optional<lvst::btf::SampleSplit>& split) {
     using lvst::InputError;
     EvaluatedSubset out;
     out.on = a.on.empty() ? (a.holdout > 0.0 ? "holdout" : "all") : a.on;
@@ -185,7 +187,8 @@ struct TrainingSet {
 
 TrainingSet training_set(const EvalArgs& a, const lvst::Material& m,
                          const lvst::btf::SampleSource& evaluated,
-                         const std::optional<lvst::btf::SampleSplit>& split, lvst::Progress* progress) {
+                         const std::optional<lvst::btf::SampleSplit>& split,
+                         lvst::Progress* progress) {
     TrainingSet t;
     const bool same = a.train.empty() || same_folder(a.train, a.dataset);
     if (same) {
@@ -282,8 +285,8 @@ void run(const EvalArgs& a) {
     check_arguments(a);
     const Material m = read_material(a.material);
     auto progress = tool::make_progress();
-    const auto data =
-        btf::open_data_set(a.dataset, threads, progress.get(), same_size_as(m, a.dataset, "data set"));
+    const auto data = btf::open_data_set(a.dataset, threads, progress.get(),
+                                         same_size_as(m, a.dataset, "data set"));
     const btf::SampleSource& source = data->source;
     std::optional<btf::SampleSplit> split;
     if (a.holdout > 0.0) split = btf::split_samples(source.size(), a.holdout, a.seed);

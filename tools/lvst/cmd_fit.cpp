@@ -14,11 +14,13 @@
 #include <string>
 
 #include <lvst/btf/btf_dataset.hpp>
-#include <lvst/btf/ubo2014.hpp>
+#include <lvst/btf/opened_data_set.hpp>
 #include <lvst/fit/empty_layers.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/fit/fitter.hpp>
 #include <lvst/fit/height_estimate.hpp>
+#include <lvst/fit/layer_plan.hpp>
+#include <lvst/fit/model_choice.hpp>
 #include <lvst/fit/outlier_screen.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/io/text_format.hpp>
@@ -61,33 +63,6 @@ struct FitArgs {
     std::string phase_weight = "auto";        // a share in [0, 1] (0: the cosine law)
 };
 
-// The training samples only, as a source of their own (so that nothing the fit decides, the
-// height range included, ever looks at held-out directions).
-lvst::btf::SampleSource subset_source(const lvst::btf::SampleSource& all,
-                                      const std::vector<std::size_t>& ids) {
-    lvst::btf::SampleSource s;
-    s.width = all.width;
-    s.height = all.height;
-    s.tileable = all.tileable;
-    s.name = all.name;
-    for (std::size_t k : ids) {
-        s.directions.push_back(all.directions[k]);
-        s.view_theta_deg.push_back(all.view_theta_deg[k]);
-        if (!all.masks.empty()) s.masks.push_back(all.masks[k]);
-    }
-    auto decode = all.decode;
-    s.decode = [decode, ids](std::size_t k, std::span<float> rgb) { decode(ids[k], rgb); };
-    if (all.decode_batch) {
-        auto batch = all.decode_batch;
-        s.decode_batch = [batch, ids](std::span<const std::size_t> local, std::span<float> rgb) {
-            std::vector<std::size_t> global(local.size());
-            for (std::size_t i = 0; i < local.size(); ++i) global[i] = ids[local[i]];
-            batch(global, rgb);
-        };
-    }
-    return s;
-}
-
 // A material constant given as "auto" (fitted, from 0) or as a number in [0, max].
 struct FittedOrFixed {
     float value = 0.f;
@@ -104,406 +79,258 @@ FittedOrFixed parse_fitted_or_fixed(const char* option, const std::string& text,
     return {v, false};
 }
 
-// ----- --layers auto / --brdf auto (docs/fitting.md, Choosing the model) -----
-
-struct AutoRequest {
-    std::vector<int> layer_counts;  // candidates, ascending
-    bool try_lafortune = false;     // --brdf auto: a Lafortune fit at the chosen layer count
-    lvst::BrdfModel brdf = lvst::BrdfModel::Diffuse;  // the BRDF otherwise
-    double target_psnr = 0.0;
-    std::size_t max_bytes = 0;
-    std::uint64_t seed = 1;
+// What the options ask of the fit, parsed and checked before anything is read.
+struct FitChoices {
+    std::optional<lvst::BrdfModel> brdf;  // empty: --brdf auto
+    lvst::Transmittance transmittance = lvst::Transmittance::Discrete;
+    FittedOrFixed shadow_correlation, phase_weight, slope_variance;
+    int refine_steps = 0;
+    int layers = 0;  // 0: the estimate's choice (or --layers auto)
+    bool auto_layers = false, auto_brdf = false;
 };
 
-struct AutoChoice {
-    int layers = 1;
-    lvst::BrdfModel brdf = lvst::BrdfModel::Diffuse;
-    lvst::fit::LayerPlacement placement;
-    lvst::fit::FitResult result;
-};
-
-// 1 layer, half the estimate's count and the estimate's count (one layer when there is no
-// range): the speed-against-error runs (docs/speed_vs_error.md) found 1 layer within 0.1 dB
-// of 8 on one preset and 1.3-3 dB below on others, with 4 in between, so these three bracket
-// the answer at 1.5x the cost of the default fit.
-std::vector<int> auto_layer_candidates(int estimated, bool have_range) {
-    std::vector<int> c = {1};
-    if (have_range && estimated >= 4) c.push_back((estimated + 1) / 2);
-    if (have_range && estimated > 1) c.push_back(estimated);
-    return c;
+int parse_refine_steps(const std::string& text) {
+    if (text == "off") return 0;
+    if (text.empty()) return lvst::fit::FitOptions{}.refine_steps;
+    char* end = nullptr;
+    const long n = std::strtol(text.c_str(), &end, 10);
+    if (*end != '\0' || n < 0 || n > 1000000)
+        throw lvst::InputError("--refine '" + text +
+                               "': expected a number of steps 0..1000000 or off");
+    return static_cast<int>(n);
 }
 
-// Fits every candidate on 90% of the training samples and judges it on the rest (at most 256
-// samples, whole images, 8-bit sRGB PSNR); returns the chosen fit itself (no refit).
-AutoChoice choose_model(
-    const lvst::btf::SampleSource& source, const std::vector<std::size_t>& train_ids,
-    const AutoRequest& r, const std::function<lvst::fit::LayerPlacement(int)>& place,
-    const std::function<lvst::fit::FitOptions(const lvst::fit::LayerPlacement&, lvst::BrdfModel)>&
-        options_for,
-    int threads, lvst::Progress& progress) {
-    using namespace lvst;
-    constexpr double kTolerance = 0.1;  // dB: below what the held-out part resolves
-    const btf::SampleSplit split = btf::split_samples(train_ids.size(), 0.1, r.seed ^ 0xA5A5u);
-    std::vector<std::size_t> fit_ids, judge_ids;
-    for (std::size_t i : split.train) fit_ids.push_back(train_ids[i]);
-    const std::size_t judged = std::min<std::size_t>(split.holdout.size(), 256);
-    for (std::size_t i = 0; i < judged; ++i)
-        judge_ids.push_back(train_ids[split.holdout[i * split.holdout.size() / judged]]);
-    if (fit_ids.empty() || judge_ids.empty())
-        throw InputError(source.name, "too few samples to choose a model automatically (" +
-                                          std::to_string(train_ids.size()) + ")");
-    struct Candidate {
-        AutoChoice fit;
-        double psnr = 0, seconds = 0;
-        std::size_t bytes = 0;
-    };
-    const auto texels = double(source.width) * source.height;
-    const auto try_one = [&](int layers, BrdfModel model) {
-        Candidate c;
-        c.fit.layers = layers;
-        c.fit.brdf = model;
-        c.fit.placement = place(layers);
-        const auto t0 = std::chrono::steady_clock::now();
-        c.fit.result =
-            fit::fit_material(source, fit_ids, options_for(c.fit.placement, model), &progress);
-        c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        Material m = c.fit.result.material;
-        quantize_to_half(m);  // judged as it will be stored
-        c.psnr = fit::evaluate_material(m, source, judge_ids, {}, threads).overall.psnr_srgb();
-        c.bytes = material_parameter_bytes(m);
-        progress.note("auto: " + std::to_string(layers) + " " +
-                      std::string(brdf_model_name(model)) + " layer(s): " + format_text("%.2f", c.psnr) +
-                      " dB on " + std::to_string(judge_ids.size()) +
-                      " held-out training samples, " + format_text("%.1f", c.seconds) + " s, " +
-                      format_text("%.0f", double(m.stored_floats()) / texels) + " values per texel, " +
-                      format_text("%.0f", double(c.bytes) / 1024.0) + " KiB");
-        return c;
-    };
-
-    const BrdfModel base = r.try_lafortune ? BrdfModel::Diffuse : r.brdf;
-    std::vector<Candidate> candidates;
-    for (int n : r.layer_counts) candidates.push_back(try_one(n, base));
-    const auto best_psnr = [](const std::vector<Candidate>& cs) {
-        double best = -1e30;
-        for (const Candidate& c : cs) best = std::max(best, c.psnr);
-        return best;
-    };
-    // The fewest layers: that reach the target; within budget and best; or within the tolerance
-    // of the best.
-    std::size_t pick = 0;
-    std::string why;
-    if (r.target_psnr > 0) {
-        pick = candidates.size();
-        for (std::size_t i = 0; i < candidates.size() && pick == candidates.size(); ++i)
-            if (candidates[i].psnr >= r.target_psnr) pick = i;
-        if (pick == candidates.size()) {
-            pick = 0;
-            for (std::size_t i = 1; i < candidates.size(); ++i)
-                if (candidates[i].psnr > candidates[pick].psnr) pick = i;
-            why = "none reached " + format_text("%.2f", r.target_psnr) + " dB: the best";
-        } else {
-            why = "the fewest layers reaching " + format_text("%.2f", r.target_psnr) + " dB";
-        }
-    } else if (r.max_bytes > 0) {
-        bool any = false;
-        for (std::size_t i = 0; i < candidates.size(); ++i)
-            if (candidates[i].bytes <= r.max_bytes &&
-                (!any || candidates[i].psnr > candidates[pick].psnr)) {
-                pick = i;
-                any = true;
-            }
-        why = any ? "the best within " + std::to_string(r.max_bytes) + " bytes"
-                  : "none fits in " + std::to_string(r.max_bytes) + " bytes: the smallest";
-    } else {
-        const double best = best_psnr(candidates);
-        while (candidates[pick].psnr < best - kTolerance) ++pick;
-        why = "the fewest layers within " + format_text("%.1f", kTolerance) + " dB of the best (" +
-              format_text("%.2f", best) + " dB)";
+FitChoices parse_choices(const FitArgs& a) {
+    using lvst::InputError;
+    FitChoices c;
+    c.auto_brdf = a.brdf == "auto";
+    if (!c.auto_brdf) {
+        c.brdf = lvst::brdf_model_from_name(a.brdf);
+        if (!c.brdf)
+            throw InputError("--brdf '" + a.brdf + "': expected diffuse, lafortune or auto");
     }
-    Candidate chosen = std::move(candidates[pick]);
-    if (r.try_lafortune) {
-        Candidate lobe = try_one(chosen.fit.layers, BrdfModel::Lafortune);
-        const bool fits = r.max_bytes == 0 || lobe.bytes <= r.max_bytes;
-        if (fits && lobe.psnr >= chosen.psnr + kTolerance) {
-            why += "; the Lafortune lobe buys " + format_text("%.2f", lobe.psnr - chosen.psnr) + " dB";
-            chosen = std::move(lobe);
-        } else {
-            why += "; diffuse: the Lafortune lobe bought " +
-                   format_text("%+.2f", lobe.psnr - chosen.psnr) + " dB" +
-                   (fits ? "" : " and exceeds the byte budget");
-        }
-    }
-    progress.note("auto: chose " + std::to_string(chosen.fit.layers) + " " +
-                  std::string(brdf_model_name(chosen.fit.brdf)) + " layer(s), " + why +
-                  "; the candidates were fitted on " + std::to_string(fit_ids.size()) +
-                  " of the " + std::to_string(train_ids.size()) +
-                  " training samples, and the chosen fit is the result");
-    return std::move(chosen.fit);
-}
-
-void run(const FitArgs& a) {
-    using namespace lvst;
-    const int threads = a.threads >= 0 ? a.threads : tool::global_options().threads;
-    const auto brdf = a.brdf == "auto" ? std::optional<BrdfModel>() : brdf_model_from_name(a.brdf);
-    if (!brdf && a.brdf != "auto")
-        throw InputError("--brdf '" + a.brdf + "': expected diffuse, lafortune or auto");
     if (!(a.target_psnr > 0.0 || a.target_psnr == 0.0) || a.target_psnr > 100.0)
         throw InputError("--target-psnr: expected a PSNR in dB (0, 100]");
     if ((a.target_psnr > 0.0 || a.max_bytes > 0) && a.layers_text != "auto" && a.brdf != "auto")
-        throw InputError("--target-psnr and --max-bytes choose among models: they need "
-                         "--layers auto or --brdf auto");
-    const auto transmittance = transmittance_from_name(a.transmittance);
+        throw InputError(
+            "--target-psnr and --max-bytes choose among models: they need "
+            "--layers auto or --brdf auto");
+    const auto transmittance = lvst::transmittance_from_name(a.transmittance);
     if (!transmittance)
         throw InputError("--transmittance '" + a.transmittance + "': expected discrete or slab");
+    c.transmittance = *transmittance;
     // A fitted constant starts from the paper's model: independent shadow lookups, the cosine
     // law, one normal for every view (the first sweep runs as without it).
-    const FittedOrFixed shadow_correlation = parse_fitted_or_fixed(
-        "--shadow-correlation", a.shadow_correlation, 1e4f, "a length in texels >= 0");
-    const FittedOrFixed phase_weight =
+    c.shadow_correlation = parse_fitted_or_fixed("--shadow-correlation", a.shadow_correlation, 1e4f,
+                                                 "a length in texels >= 0");
+    c.phase_weight =
         parse_fitted_or_fixed("--phase-weight", a.phase_weight, 1.f, "a share in [0, 1]");
-    const FittedOrFixed slope_variance =
+    c.slope_variance =
         parse_fitted_or_fixed("--slope-variance", a.slope_variance, 4.f, "a variance in [0, 4]");
     if (!(a.empty_layer_epsilon > 0.f && a.empty_layer_epsilon <= 0.5f))
         throw InputError("--empty-layer-epsilon: expected a tolerance in (0, 0.5]");
     if (a.empty_layer_epsilon_given && a.empty_layers < 0)
-        throw InputError("--empty-layer-epsilon removes empty layers, --keep-empty-layers keeps "
-                         "them: give one of the two");
-    int refine_steps = lvst::fit::FitOptions{}.refine_steps;
-    if (a.refine == "off") {
-        refine_steps = 0;
-    } else if (!a.refine.empty()) {
-        char* end = nullptr;
-        const long n = std::strtol(a.refine.c_str(), &end, 10);
-        if (*end != '\0' || n < 0 || n > 1000000)
-            throw InputError("--refine '" + a.refine + "': expected a number of steps 0..1000000 or off");
-        refine_steps = static_cast<int>(n);
-    }
-    const bool auto_layers = a.layers_text == "auto";
-    const bool auto_brdf = a.brdf == "auto";
-    int requested_layers = 0;  // 0: the estimate's choice
-    if (!auto_layers && !a.layers_text.empty()) {
+        throw InputError(
+            "--empty-layer-epsilon removes empty layers, --keep-empty-layers keeps "
+            "them: give one of the two");
+    c.refine_steps = parse_refine_steps(a.refine);
+    c.auto_layers = a.layers_text == "auto";
+    if (!c.auto_layers && !a.layers_text.empty()) {
         char* end = nullptr;
         const long n = std::strtol(a.layers_text.c_str(), &end, 10);
         if (*end != '\0' || n < 1 || n > 16)
             throw InputError("--layers '" + a.layers_text + "': expected 1..16 or auto");
-        requested_layers = static_cast<int>(n);
+        c.layers = static_cast<int>(n);
     }
-    const fs::path out(a.output);
-    if (out.empty()) throw InputError("fit: -o M.lvst is required");
-    // Before loading: a refused output must not cost a fit.
-    io::check_output(out, io::OutputKind::MaterialFolder, {tool::dataset_input(a.dataset)});
+    return c;
+}
 
-    auto progress = tool::make_progress();
-    btf::OpenOptions open_options;
-    open_options.threads = threads;
-    // A UBO2014 .btf keeps its factors resident and decodes on demand (no store); `set` then
-    // only carries the root and size the rest of this function reports.
-    std::optional<btf::Ubo2014File> ubo;
-    btf::BtfDataset set;
-    btf::SampleStore store;
-    btf::SampleSource source;
-    if (btf::is_ubo2014_file(a.dataset)) {
-        ubo = btf::Ubo2014File::open(a.dataset);
-        source = btf::make_sample_source(*ubo);
-        set.root = a.dataset;
-        set.width = source.width;
-        set.height = source.height;
-    } else {
-        set = btf::open_dataset(a.dataset, open_options, progress.get());
-        store = btf::SampleStore::load(set, threads, progress.get());
-        source = btf::make_sample_source(set, store);
-    }
-    const btf::SampleSplit split = btf::split_samples(source.size(), a.holdout, a.seed);
+// The training samples: the --holdout split's training part, less the images the outlier
+// screen leaves out (unless --keep-outliers). Says what it kept out.
+std::vector<std::size_t> screened_training(const FitArgs& a, const lvst::btf::SampleSource& source,
+                                           const lvst::btf::SampleSplit& split, int threads,
+                                           lvst::Progress& progress) {
+    using namespace lvst;
     if (split.train.empty())
         throw InputError(a.dataset, "no samples left to fit after the holdout");
     if (a.holdout > 0.0)
-        progress->note("holdout: " + std::to_string(split.holdout.size()) + " of " +
-                       std::to_string(source.size()) +
-                       " (light, view) pairs kept out of the fit (seed " + std::to_string(a.seed) +
-                       ")");
-    std::vector<std::size_t> train_ids = split.train;
-    if (!a.keep_outliers) {
-        fit::OutlierScreenOptions so;
-        so.threads = threads;
-        const fit::OutlierScreen screen =
-            fit::screen_outlier_samples(subset_source(source, train_ids), so, progress.get());
-        progress->note("outliers: " + screen.explanation +
-                       (screen.rejected.empty() ? "" : "; --keep-outliers fits them too"));
-        std::vector<std::size_t> kept;
-        for (std::size_t i : screen.kept) kept.push_back(train_ids[i]);
-        train_ids = std::move(kept);
-        if (train_ids.empty())
-            throw InputError(a.dataset, "every sample was screened out as an outlier "
-                                        "(--keep-outliers fits them)");
-    }
-    const btf::SampleSource train = subset_source(source, train_ids);
+        progress.note("holdout: " + std::to_string(split.holdout.size()) + " of " +
+                      std::to_string(source.size()) +
+                      " (light, view) pairs kept out of the fit (seed " + std::to_string(a.seed) +
+                      ")");
+    if (a.keep_outliers) return split.train;
+    fit::OutlierScreenOptions so;
+    so.threads = threads;
+    const fit::OutlierScreen screen =
+        fit::screen_outlier_samples(btf::subset_source(source, split.train), so, &progress);
+    progress.note("outliers: " + screen.explanation +
+                  (screen.rejected.empty() ? "" : "; --keep-outliers fits them too"));
+    std::vector<std::size_t> kept;
+    for (std::size_t i : screen.kept) kept.push_back(split.train[i]);
+    if (kept.empty())
+        throw InputError(a.dataset,
+                         "every sample was screened out as an outlier "
+                         "(--keep-outliers fits them)");
+    return kept;
+}
 
-    // Height range and layer count: given, or chosen from the data.
-    float bottom = 0.f, top = 0.f;
-    if (!a.heights.empty()) {
-        const glm::vec2 r = tool::parse_range(a.heights, "--heights");
-        bottom = r.x;
-        top = r.y;
-    } else {
-        fit::HeightEstimateOptions ho;
-        ho.threads = threads;
-        const fit::HeightEstimate est = fit::estimate_height_range(train, ho);
-        if (est.found) {
-            bottom = est.bottom;
-            top = est.top;
-            progress->note("heights: " + format_text("%.2f", bottom) + ":" + format_text("%.2f", top) +
-                           " estimated (" + est.explanation + ")");
-        } else if (requested_layers > 1) {
-            // Several layers asked for: fit them over the documented fallback range rather
-            // than refuse (fit::fallback_height_range says why that range).
-            const fit::FallbackRange f = fit::fallback_height_range(train.width, train.height);
-            bottom = f.bottom;
-            top = f.top;
-            progress->note("heights: " + format_text("%.2f", bottom) + ":" + format_text("%.2f", top) +
-                           ", fell back: no height range could be measured (" + est.explanation +
-                           "); the " + std::to_string(requested_layers) + " layers span " +
-                           f.explanation + " (--heights BOTTOM:TOP sets it)");
-        } else {
-            // No layer count asked for: without a measured range any layer heights would be a
-            // guess, and one layer needs no range.
-            progress->note("heights: 0:0, no height range could be measured (" + est.explanation +
-                           "); fitting one flat layer at the reference plane, which needs no range "
-                           "(--layers N fits N layers over " +
-                           fit::fallback_height_range(train.width, train.height).explanation +
-                           ", --heights BOTTOM:TOP over a given one)");
-        }
+// The fitter's options for every candidate; the heights and BRDF are set per fit.
+lvst::fit::FitOptions base_options(const FitArgs& a, const FitChoices& c, int threads) {
+    lvst::fit::FitOptions options;
+    options.threads = threads;
+    options.seed = a.seed;
+    if (a.sweeps > 0) options.sweeps = a.sweeps;
+    options.refine_steps = c.refine_steps;
+    options.extend_beyond_window = !a.window_only;
+    options.transmittance = c.transmittance;
+    options.shadow_correlation = c.shadow_correlation.value;
+    options.fit_shadow_correlation = c.shadow_correlation.fitted;
+    options.slope_variance = c.slope_variance.value;
+    options.fit_slope_variance = c.slope_variance.fitted;
+    options.phase_weight = c.phase_weight.value;
+    options.fit_phase_weight = c.phase_weight.fitted;
+    if (a.max_samples > 0) {
+        options.max_samples = a.max_samples;
+        options.min_samples = std::min(options.min_samples, a.max_samples);
     }
-    int layers = requested_layers;  // 0: the estimate's choice
-    if (layers == 0) {
-        const fit::LayerChoice choice = fit::choose_layer_count(bottom, top);
-        layers = choice.layers;
-        if (!auto_layers) progress->note("layers: " + choice.explanation);
-    }
-    if (layers > 1 && !(top > bottom))
-        throw InputError("--layers " + std::to_string(layers) +
-                         ": several layers need a height range (--heights BOTTOM:TOP)");
+    return options;
+}
 
-    // The ground layer by default where the ground seen through gaps is what the estimate
-    // misses: a capture window onto a larger sample whose range was estimated (see
-    // fit::place_layers_over_ground for the measurements).
-    const bool ground = a.ground_layer > 0 ||
-                        (a.ground_layer == 0 && a.heights.empty() && !train.tileable);
-    const auto place = [&](int n) {
-        fit::LayerPlacement placement;
-        if (ground)
-            placement = fit::place_layers_over_ground(bottom, top, n);
-        else
-            placement.heights = fit::layer_heights(bottom, top, n);
-        return placement;
-    };
-    const auto options_for = [&](const fit::LayerPlacement& placement, BrdfModel model) {
-        fit::FitOptions options;
-        options.brdf = model;
-        options.heights = placement.heights;
-        options.threads = threads;
-        options.seed = a.seed;
-        if (a.sweeps > 0) options.sweeps = a.sweeps;
-        options.refine_steps = refine_steps;
-        options.extend_beyond_window = !a.window_only;
-        options.transmittance = *transmittance;
-        options.shadow_correlation = shadow_correlation.value;
-        options.fit_shadow_correlation = shadow_correlation.fitted;
-        options.slope_variance = slope_variance.value;
-        options.fit_slope_variance = slope_variance.fitted;
-        options.phase_weight = phase_weight.value;
-        options.fit_phase_weight = phase_weight.fitted;
-        if (a.max_samples > 0) {
-            options.max_samples = a.max_samples;
-            options.min_samples = std::min(options.min_samples, a.max_samples);
-        }
-        return options;
-    };
-
-    BrdfModel model = brdf.value_or(BrdfModel::Diffuse);
-    fit::LayerPlacement placement;
-    fit::FitResult result;
-    if (auto_layers || auto_brdf) {
-        AutoRequest request;
-        request.layer_counts = auto_layers ? auto_layer_candidates(layers, top > bottom)
-                                           : std::vector<int>{layers};
-        request.try_lafortune = auto_brdf;
+// The fit itself: the model chosen by measurement (--layers/--brdf auto), or the planned one.
+lvst::fit::ModelChoice fit_planned(const FitArgs& a, const FitChoices& c,
+                                   const lvst::fit::LayerPlan& plan,
+                                   const lvst::fit::FitOptions& base,
+                                   const lvst::btf::SampleSource& source,
+                                   const std::vector<std::size_t>& train_ids,
+                                   lvst::Progress& progress) {
+    using namespace lvst;
+    const BrdfModel model = c.brdf.value_or(BrdfModel::Diffuse);
+    if (c.auto_layers || c.auto_brdf) {
+        fit::ModelRequest request;
+        request.layer_counts = c.auto_layers
+                                   ? fit::auto_layer_candidates(plan.layers, plan.top > plan.bottom)
+                                   : std::vector<int>{plan.layers};
+        request.try_lafortune = c.auto_brdf;
         request.brdf = model;
         request.target_psnr = a.target_psnr;
         request.max_bytes = a.max_bytes;
         request.seed = a.seed;
-        AutoChoice choice = choose_model(source, train_ids, request, place, options_for, threads,
-                                         *progress);
-        layers = choice.layers;
-        model = choice.brdf;
-        placement = choice.placement;
-        result = std::move(choice.result);
-    } else {
-        placement = place(layers);
-        if (ground)
-            progress->note("layers: " + placement.explanation +
-                           (a.ground_layer == 0 && placement.on_ground
-                                ? " (the default for an estimated range of a capture that does "
-                                  "not tile; --no-ground-layer spreads them over the range)"
-                                : ""));
-        const fit::FitOptions options = options_for(placement, model);
-        std::string heights_text;
-        for (float h : options.heights)
-            heights_text += (heights_text.empty() ? "" : " ") + format_text("%.2f", h);
-        progress->note("fitting " + std::to_string(layers) + " " +
-                       std::string(brdf_model_name(model)) + " layer(s) at heights " +
-                       heights_text + " to " + std::to_string(train_ids.size()) + " samples of " +
-                       std::to_string(set.width) + "x" + std::to_string(set.height));
-        result = fit::fit_material(source, train_ids, options, progress.get());
+        return fit::choose_model(source, train_ids, request, plan, base, progress);
     }
-    Material& m = result.material;
-    // A mesh carries the material at the lowest surface the estimate tracked, as it would
-    // without the ground layer; the ground then lies below the mesh, seen through the gaps.
-    if (placement.on_ground) m.surface_height = bottom;
-    // Layers the fit left transparent and black cost storage and lookups, not error
-    // (fit/empty_layers.hpp states the bound). By default only where the layer count was the
-    // tool's choice: a count asked for stays as asked.
-    const bool asked = a.empty_layers > 0 || a.empty_layer_epsilon_given;
-    if (asked || (a.empty_layers == 0 && auto_layers)) {
-        fit::EmptyLayerOptions eo;
-        eo.epsilon = a.empty_layer_epsilon;
-        const fit::EmptyLayerRemoval removal = fit::remove_empty_layers(m, eo);
-        if (!removal.removed.empty())
-            progress->note(removal.explanation +
-                           (asked ? ""
-                                  : " (the default for --layers auto; --keep-empty-layers keeps "
-                                    "them)"));
-    }
+    fit::ModelChoice chosen;
+    chosen.layers = plan.layers;
+    chosen.brdf = model;
+    chosen.placement = plan.place(plan.layers);
+    if (plan.ground)
+        progress.note("layers: " + chosen.placement.explanation +
+                      (plan.ground_by_default && chosen.placement.on_ground
+                           ? " (the default for an estimated range of a capture that does "
+                             "not tile; --no-ground-layer spreads them over the range)"
+                           : ""));
+    fit::FitOptions options = base;
+    options.brdf = model;
+    options.heights = chosen.placement.heights;
+    std::string heights_text;
+    for (float h : options.heights)
+        heights_text += (heights_text.empty() ? "" : " ") + format_text("%.2f", h);
+    progress.note("fitting " + std::to_string(plan.layers) + " " +
+                  std::string(brdf_model_name(model)) + " layer(s) at heights " + heights_text +
+                  " to " + std::to_string(train_ids.size()) + " samples of " +
+                  std::to_string(source.width) + "x" + std::to_string(source.height));
+    chosen.result = fit::fit_material(source, train_ids, options, &progress);
+    return chosen;
+}
 
-    // Training error on an even subset of the training samples (a full render of every sample
-    // would cost as much as the fit).
+// Layers the fit left transparent and black cost storage and lookups, not error
+// (fit/empty_layers.hpp states the bound). By default only where the layer count was the
+// tool's choice: a count asked for stays as asked.
+void remove_empty_layers_if_asked(const FitArgs& a, const FitChoices& c, lvst::Material& m,
+                                  lvst::Progress& progress) {
+    const bool asked = a.empty_layers > 0 || a.empty_layer_epsilon_given;
+    if (!asked && !(a.empty_layers == 0 && c.auto_layers)) return;
+    lvst::fit::EmptyLayerOptions eo;
+    eo.epsilon = a.empty_layer_epsilon;
+    const lvst::fit::EmptyLayerRemoval removal = lvst::fit::remove_empty_layers(m, eo);
+    if (!removal.removed.empty())
+        progress.note(
+            removal.explanation +
+            (asked ? "" : " (the default for --layers auto; --keep-empty-layers keeps them)"));
+}
+
+// The fit's record in the material: its source and its training error on an even subset of
+// the training samples (a full render of every sample would cost as much as the fit). Gives
+// the held-out error's part of the summary line, empty without a holdout.
+std::string record_errors(lvst::Material& m, const lvst::fit::FitResult& result,
+                          const lvst::btf::OpenedDataSet& data,
+                          const std::vector<std::size_t>& train_ids,
+                          const lvst::btf::SampleSplit& split, int threads,
+                          lvst::Progress& progress) {
+    using namespace lvst;
     std::vector<std::size_t> probe;
     const std::size_t probes = std::min<std::size_t>(train_ids.size(), 256);
     for (std::size_t i = 0; i < probes; ++i)
         probe.push_back(train_ids[i * train_ids.size() / probes]);
     const fit::EvaluationReport train_error =
-        fit::evaluate_material(m, source, probe, {}, threads, nullptr);
-    m.fit.source = fs::absolute(set.root).lexically_normal().string();
+        fit::evaluate_material(m, data.source, probe, {}, threads, nullptr);
+    m.fit.source = fs::absolute(data.set.root).lexically_normal().string();
     m.fit.rmse = train_error.overall.rmse();
     m.fit.psnr_srgb = train_error.overall.psnr_srgb();
     m.fit.seconds = result.seconds;
     m.fit.samples = result.samples_used;
+    if (split.holdout.empty()) return {};
+    const fit::EvaluationReport h =
+        fit::evaluate_material(m, data.source, split.holdout, {}, threads, &progress);
+    return ", held-out RMSE " + format_text("%.5f", h.overall.rmse()) + " PSNR " +
+           format_text("%.2f", h.overall.psnr_srgb()) + " dB (" +
+           std::to_string(split.holdout.size()) + " samples)";
+}
 
-    std::string held;
-    if (!split.holdout.empty()) {
-        const fit::EvaluationReport h =
-            fit::evaluate_material(m, source, split.holdout, {}, threads, progress.get());
-        held = ", held-out RMSE " + format_text("%.5f", h.overall.rmse()) + " PSNR " +
-               format_text("%.2f", h.overall.psnr_srgb()) + " dB (" +
-               std::to_string(split.holdout.size()) + " samples)";
+// Parse, load, screen, plan, fit, write.
+void run(const FitArgs& a) {
+    using namespace lvst;
+    const int threads = a.threads >= 0 ? a.threads : tool::global_options().threads;
+    const FitChoices choices = parse_choices(a);
+    const fs::path out(a.output);
+    if (out.empty()) throw InputError("fit: -o M.lvst is required");
+    // Before loading: a refused output must not cost a fit.
+    io::check_output(out, io::OutputKind::MaterialFolder, {tool::dataset_input(a.dataset)});
+
+    fit::LayerRequest request;
+    if (!a.heights.empty()) {
+        const glm::vec2 r = tool::parse_range(a.heights, "--heights");
+        request.heights = std::make_pair(r.x, r.y);
     }
+    request.layers = choices.layers;
+    request.quiet_count = choices.auto_layers;
+    request.ground_layer = a.ground_layer;
+    request.threads = threads;
+
+    auto progress = tool::make_progress();
+    const auto data = btf::open_data_set(a.dataset, threads, progress.get());
+    const btf::SampleSource& source = data->source;
+    const btf::SampleSplit split = btf::split_samples(source.size(), a.holdout, a.seed);
+    const std::vector<std::size_t> train_ids =
+        screened_training(a, source, split, threads, *progress);
+    const fit::LayerPlan plan = fit::plan_layers(btf::subset_source(source, train_ids), request);
+    for (const std::string& line : plan.notes) progress->note(line);
+
+    fit::ModelChoice chosen = fit_planned(a, choices, plan, base_options(a, choices, threads),
+                                          source, train_ids, *progress);
+    Material& m = chosen.result.material;
+    // A mesh carries the material at the lowest surface the estimate tracked, as it would
+    // without the ground layer; the ground then lies below the mesh, seen through the gaps.
+    if (chosen.placement.on_ground) m.surface_height = plan.bottom;
+    remove_empty_layers_if_asked(a, choices, m, *progress);
+    const std::string held =
+        record_errors(m, chosen.result, *data, train_ids, split, threads, *progress);
     quantize_to_half(m);
     write_material(m, out);
     std::printf(
         "fit: %s, %d %s layer(s), %.1f s, %zu samples used (%zu texel updates), train RMSE "
         "%.5f PSNR %.2f dB%s\n",
-        out.string().c_str(), m.layer_count(), std::string(brdf_model_name(model)).c_str(),
-        result.seconds, result.samples_used, result.updates, m.fit.rmse, m.fit.psnr_srgb,
-        held.c_str());
+        out.string().c_str(), m.layer_count(), std::string(brdf_model_name(chosen.brdf)).c_str(),
+        chosen.result.seconds, chosen.result.samples_used, chosen.result.updates, m.fit.rmse,
+        m.fit.psnr_srgb, held.c_str());
     std::fflush(stdout);
 }
 

@@ -10,6 +10,30 @@
 
 namespace lvst::btf {
 
+SampleSource subset_source(const SampleSource& all, const std::vector<std::size_t>& ids) {
+    SampleSource s;
+    s.width = all.width;
+    s.height = all.height;
+    s.tileable = all.tileable;
+    s.name = all.name;
+    for (std::size_t k : ids) {
+        s.directions.push_back(all.directions[k]);
+        s.view_theta_deg.push_back(all.view_theta_deg[k]);
+        if (!all.masks.empty()) s.masks.push_back(all.masks[k]);
+    }
+    auto decode = all.decode;
+    s.decode = [decode, ids](std::size_t k, std::span<float> rgb) { decode(ids[k], rgb); };
+    if (all.decode_batch) {
+        auto batch = all.decode_batch;
+        s.decode_batch = [batch, ids](std::span<const std::size_t> local, std::span<float> rgb) {
+            std::vector<std::size_t> global(local.size());
+            for (std::size_t i = 0; i < local.size(); ++i) global[i] = ids[local[i]];
+            batch(global, rgb);
+        };
+    }
+    return s;
+}
+
 void SampleSource::decode_many(std::span<const std::size_t> ids, std::span<float> rgb) const {
     const std::size_t image = static_cast<std::size_t>(width) * height * 3;
     if (rgb.size() != ids.size() * image)

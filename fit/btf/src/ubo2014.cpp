@@ -273,8 +273,8 @@ Sampling read_sampling(Reader& r) {
         r.read(dirs.data(), bytes, vname + " light directions");
         if (v == 0)
             for (std::uint32_t l = 0; l < n; ++l)
-                s.lights.push_back(to_degrees(r, dirs[2 * l], dirs[2 * l + 1],
-                                              "light " + std::to_string(l)));
+                s.lights.push_back(
+                    to_degrees(r, dirs[2 * l], dirs[2 * l + 1], "light " + std::to_string(l)));
     }
     return s;
 }
@@ -355,9 +355,8 @@ Ubo2014File Ubo2014File::open(const fs::path& file) {
     f.inv_cos_light_.assign(f.light_dirs_.size(), 1.f);
     if (f.cosine_flag_)
         for (std::size_t l = 0; l < f.light_dirs_.size(); ++l)
-            f.inv_cos_light_[l] =
-                static_cast<float>(1.0 / std::cos(double(f.light_dirs_[l].first) *
-                                                  std::numbers::pi / 180.0));
+            f.inv_cos_light_[l] = static_cast<float>(
+                1.0 / std::cos(double(f.light_dirs_[l].first) * std::numbers::pi / 180.0));
     return f;
 }
 

@@ -44,6 +44,11 @@ struct SampleSource {
 // A source backed by a loaded data set. `set` and `store` must outlive the source.
 SampleSource make_sample_source(const BtfDataset& set, const SampleStore& store);
 
+// The samples `ids` of `all` as a source of their own (sample k of the result is ids[k] of
+// `all`, whose images must outlive it), so that a step given the training samples only, the height
+// estimate or the outlier screen, never sees a held-out direction.
+SampleSource subset_source(const SampleSource& all, const std::vector<std::size_t>& ids);
+
 // A source that owns its images (all of the same size). `masks` may be empty.
 SampleSource make_sample_source(std::vector<RgbImage> images, std::vector<DirectionPair> dirs,
                                 bool tileable, std::vector<ValidityMask> masks = {},
