@@ -1,11 +1,17 @@
 # lvst::fit: the LVST fitter (the paper's Section 4), the height estimate, evaluation and the
 # baselines it is measured against. Reads data sets through lvst::btf only.
 add_library(lvst_fit
+  src/attenuation_solve.cpp
   src/baselines.cpp
+  src/brdf_solve.cpp
+  src/diffuse_radiance.cpp
   src/empty_layers.cpp
   src/evaluation.cpp
   src/fit_schedule.cpp
   src/fitter.cpp
+  src/layer_layout.cpp
+  src/rarely_seen_texels.cpp
+  src/view_constants.cpp
   src/joint_refine.cpp
   src/ray_gradient.cpp
   src/texel_fill.cpp

@@ -89,7 +89,7 @@ FitOptions quick_options(std::vector<float> heights, BrdfModel brdf = BrdfModel:
     o.threads = 2;
     o.min_samples = 64;
     o.max_samples = 128;
-    o.attenuation_samples = 128;
+    o.tuning.attenuation_samples = 128;
     return o;
 }
 

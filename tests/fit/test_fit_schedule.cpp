@@ -67,7 +67,7 @@ TEST_CASE(
           "|B2s B1js B0js P "
           "|D1 D2 F ");
     // Every BRDF solve draws the solve budget, Eq. 13, Eq. 14 and the phase weight theirs.
-    const double solve = double(o.max_samples), blend = double(o.attenuation_samples);
+    const double solve = double(o.max_samples), blend = double(o.tuning.attenuation_samples);
     CHECK(planned_samples(steps) == solve + 2 * (2 * solve + blend) + blend  // sweep 1
                                         + 2 * (3 * solve + blend)            // sweeps 2-3
                                         + 2 * blend);                        // Eq. 14
@@ -81,16 +81,16 @@ TEST_CASE(
     o.use_paper_reading();  // no material-wide step unless a section asks for one
     o.sweeps = 2;
     SECTION("alternating Eq. 13 without opaque refits blends the current radiance") {
-        o.joint_attenuation = false;
+        o.tuning.joint_attenuation = false;
         CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 |B1s A0 B0s |D1 F ");
     }
     SECTION("opaque_every_sweep refits opaque before every Eq. 13") {
-        o.joint_attenuation = false;
-        o.opaque_every_sweep = true;
+        o.tuning.joint_attenuation = false;
+        o.tuning.opaque_every_sweep = true;
         CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 |B1s B0os A0 B0s |D1 F ");
     }
     SECTION("the paper's unshadowed sweeps end with a shadowed refit") {
-        o.shadowed_from_sweep = 3;
+        o.tuning.shadowed_from_sweep = 3;
         CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 |B1 B0j |B1s B0s D1 F ");
     }
     SECTION("a Lafortune fit places its layers with the lobe off first") {
@@ -106,12 +106,12 @@ TEST_CASE(
     SECTION(
         "a fitted slope variance or correlation, with or without the phase weight, follows "
         "every sweep") {
-        o.fit_slope_variance = true;
+        o.reading.fit_slope_variance = true;
         CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 P |B1s B0js P |D1 F ");
-        o.fit_slope_variance = false;
-        o.fit_shadow_correlation = true;
+        o.reading.fit_slope_variance = false;
+        o.reading.fit_shadow_correlation = true;
         CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 P |B1s B0js P |D1 F ");
-        o.fit_phase_weight = true;
+        o.reading.fit_phase_weight = true;
         CHECK(describe(plan_fit(o, 2)) == "B1i B0io A0 B0 P |B1s B0js P |D1 F ");
     }
     SECTION("one layer: one solve a sweep, no Eq. 13 or 14") {

@@ -127,8 +127,8 @@ TEST_CASE("a fitted phase weight recovers the particle share of a known material
         const Recovery r =
             fit_reading([&](Material& truth) { truth.phase_weight = truth_weight; },
                         [](FitOptions& o) {
-                            o.fit_phase_weight = true;
-                            o.phase_weight = 0.3f;  // a start away from both answers
+                            o.reading.fit_phase_weight = true;
+                            o.reading.phase_weight = 0.3f;  // a start away from both answers
                         });
         INFO("truth " << truth_weight << " fitted " << r.phase_weight << ", held-out PSNR "
                       << r.holdout_psnr << " dB");
@@ -145,7 +145,7 @@ TEST_CASE("a fitted slope variance recovers the visible-normal lean of a known m
     for (const float truth_variance : {0.2f, 0.f}) {
         const Recovery r =
             fit_reading([&](Material& truth) { truth.slope_variance = truth_variance; },
-                        [](FitOptions& o) { o.fit_slope_variance = true; });
+                        [](FitOptions& o) { o.reading.fit_slope_variance = true; });
         INFO("truth " << truth_variance << " fitted " << r.slope_variance << ", held-out PSNR "
                       << r.holdout_psnr << " dB");
         // 0.05: the lean trades off against the fitted normals near normal views, and the
@@ -163,8 +163,8 @@ TEST_CASE("a fitted shadow correlation finds the length of a known material, and
         const Recovery r =
             fit_reading([&](Material& truth) { truth.shadow_correlation = truth_length; },
                         [](FitOptions& o) {
-                            o.fit_shadow_correlation = true;
-                            o.fit_slope_variance = true;  // together, as `lvst fit` fits them
+                            o.reading.fit_shadow_correlation = true;
+                            o.reading.fit_slope_variance = true;  // together, as `lvst fit` fits them
                         });
         INFO("truth " << truth_length << " fitted " << r.shadow_correlation << " (slope variance "
                       << r.slope_variance << "), held-out PSNR " << r.holdout_psnr << " dB");

@@ -408,13 +408,13 @@ void run(const FitArgs& a) {
         if (a.sweeps > 0) options.sweeps = a.sweeps;
         options.refine_steps = refine_steps;
         options.extend_beyond_window = !a.window_only;
-        options.transmittance = *transmittance;
-        options.shadow_correlation = shadow_correlation.value;
-        options.fit_shadow_correlation = shadow_correlation.fitted;
-        options.slope_variance = slope_variance.value;
-        options.fit_slope_variance = slope_variance.fitted;
-        options.phase_weight = phase_weight.value;
-        options.fit_phase_weight = phase_weight.fitted;
+        options.reading.transmittance = *transmittance;
+        options.reading.shadow_correlation = shadow_correlation.value;
+        options.reading.fit_shadow_correlation = shadow_correlation.fitted;
+        options.reading.slope_variance = slope_variance.value;
+        options.reading.fit_slope_variance = slope_variance.fitted;
+        options.reading.phase_weight = phase_weight.value;
+        options.reading.fit_phase_weight = phase_weight.fitted;
         if (a.max_samples > 0) {
             options.max_samples = a.max_samples;
             options.min_samples = std::min(options.min_samples, a.max_samples);

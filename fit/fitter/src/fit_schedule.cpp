@@ -20,17 +20,17 @@ std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
     std::vector<FitStep> steps;
     const bool warm = o.initial != nullptr;
     const std::size_t solve = o.max_samples;
-    const std::size_t blend = o.attenuation_samples;
+    const std::size_t blend = o.tuning.attenuation_samples;
     bool shadowed = false;
     for (int sweep = 0; sweep < o.sweeps; ++sweep) {
         // The paper fits without shadows; once a first sweep has placed the attenuation, later
-        // sweeps may fit under the shadows it casts (FitOptions::shadowed_from_sweep).
-        shadowed = sweep + 1 >= o.shadowed_from_sweep;
+        // sweeps may fit under the shadows it casts (SolverTuning::shadowed_from_sweep).
+        shadowed = sweep + 1 >= o.tuning.shadowed_from_sweep;
         const bool first = sweep == 0 && !warm;
         // A Lafortune fit places its layers with the lobe off first: an opaque layer's lobe
         // would otherwise absorb what the layers below send in a sweep that cannot take it back.
         const bool diffuse_only =
-            sweep == 0 && o.lafortune_diffuse_first && o.brdf == BrdfModel::Lafortune && !warm;
+            sweep == 0 && o.tuning.lafortune_diffuse_first && o.brdf == BrdfModel::Lafortune && !warm;
         const auto brdf = [&](int n) {
             FitStep s = make_step(FitStepKind::Brdf, sweep, n, shadowed, solve);
             s.diffuse_only = diffuse_only;
@@ -46,8 +46,8 @@ std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
             // Eq. 13: first make the layer opaque and fit its radiance (opaque in the residual
             // only: the shadows it casts keep its previous attenuation, or the layers below
             // would go dark and Eq. 13 would have nothing to blend)...
-            const bool reopaque = first || o.opaque_every_sweep;
-            const bool joint = !first && o.joint_attenuation;
+            const bool reopaque = first || o.tuning.opaque_every_sweep;
+            const bool joint = !first && o.tuning.joint_attenuation;
             if (reopaque) {
                 FitStep s = brdf(n);
                 s.initialise = first;
@@ -63,10 +63,11 @@ std::vector<FitStep> plan_fit(const FitOptions& o, int layers) {
             s.joint = joint;
             steps.push_back(s);
         }
-        if (o.fit_phase_weight || o.fit_slope_variance || o.fit_shadow_correlation)
+        if (o.reading.fit_phase_weight || o.reading.fit_slope_variance ||
+            o.reading.fit_shadow_correlation)
             steps.push_back(make_step(FitStepKind::ViewConstants, sweep, -1, true, blend));
     }
-    if (o.shadowed_refit && !shadowed) {
+    if (o.tuning.shadowed_refit && !shadowed) {
         for (int n = layers - 1; n >= 0; --n)
             steps.push_back(make_step(FitStepKind::Brdf, o.sweeps, n, true, solve));
     }

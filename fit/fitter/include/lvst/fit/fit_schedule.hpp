@@ -7,7 +7,7 @@
 // (opaque by definition) has one BRDF solve. Every upper layer in the first sweep of a fit from
 // scratch is solved three times: its BRDF with the layer opaque in the residual, its attenuation
 // against what the layers below send (Eq. 13), its BRDF again with that attenuation. Later sweeps
-// solve the attenuation inside the EKF with the BRDF (FitOptions::joint_attenuation), or repeat
+// solve the attenuation inside the EKF with the BRDF (SolverTuning::joint_attenuation), or repeat
 // Eq. 13 against the current radiance (or, with opaque_every_sweep, the opaque refit). A fitted
 // phase weight, slope variance or shadow correlation follows every sweep. After the sweeps: an
 // unshadowed fit is refitted under shadows (shadowed_refit), Ld is solved top down (Eq. 14), and a
