@@ -115,6 +115,122 @@ std::vector<PlaneRule> plane_rules(const Material& m, const ParameterLayout& lay
     return rules;
 }
 
+// What the refinement carries from batch to batch: the parameters and Adam's two moment
+// estimates of each, one gradient buffer, error and value count per chunk of a batch.
+struct RefineState {
+    std::vector<float> theta, first, second;
+    std::vector<std::vector<float>> gradient;  // kChunks buffers of every parameter
+    std::vector<double> chunk_error, chunk_values;
+};
+
+// A batch's squared error in the loss's units and the values it is summed over.
+struct BatchError {
+    double error = 0.0, values = 0.0;
+};
+
+// Renders every unmasked pixel of the block's images with the current material and adds the
+// gradient of its squared error to the chunks' buffers: the block's (image, row) pairs split
+// into kChunks fixed chunks, each summed in order into its own buffer whatever the threads.
+// `reading`: the reading's constants are refined (their derivatives are recorded). Gives the
+// error and the values, summed over the chunks in chunk order.
+BatchError accumulate_gradient(const Material& m, const btf::SampleSource& source,
+                               const detail::SampleStream::Block& block, const EvalOptions& eval,
+                               const ParameterLayout& layout, RefineLoss loss, bool reading,
+                               int threads, RefineState& s) {
+    const std::size_t width = static_cast<std::size_t>(m.width);
+    const std::size_t height = static_cast<std::size_t>(m.height);
+    const std::size_t texels = width * height;
+    const std::size_t units = block.ids.size() * height;  // (image, row) pairs
+    parallel_for(kChunks, threads, 1, [&](std::size_t c0, std::size_t c1) {
+        RayTape tape;
+        for (std::size_t c = c0; c < c1; ++c) {
+            std::vector<float>& g = s.gradient[c];
+            std::fill(g.begin(), g.end(), 0.f);
+            double error = 0.0, values = 0.0;
+            const std::size_t u0 = units * c / kChunks, u1 = units * (c + 1) / kChunks;
+            for (std::size_t u = u0; u < u1; ++u) {
+                const std::size_t image = u / height, y = u % height;
+                const RayGeometry& geometry = block.geometry[image];
+                const float* measured = block.pixels.data() + image * texels * 3;
+                const ValidityMask* mask =
+                    source.masks.empty() ? nullptr : &source.masks[block.ids[image]];
+                for (std::size_t x = 0; x < width; ++x) {
+                    const std::size_t i = y * width + x;
+                    if (mask && !(*mask)[i]) continue;
+                    const glm::vec3 lo = record_ray(
+                        m, geometry, eval, {static_cast<float>(x), static_cast<float>(y)}, tape, reading);
+                    glm::vec3 d{0.f};
+                    bool finite = true;
+                    for (int ch = 0; ch < 3; ++ch) {
+                        const Encoded e = encode(loss, lo[ch]);
+                        const float r = e.value - encode(loss, measured[i * 3 + ch]).value;
+                        error += double(r) * r;
+                        d[ch] = 2.f * r * e.slope;
+                        finite = finite && std::isfinite(d[ch]);
+                    }
+                    values += 3.0;
+                    if (finite) backpropagate_ray(m, tape, d, layout, g.data());
+                }
+            }
+            s.chunk_error[c] = error;
+            s.chunk_values[c] = values;
+        }
+    });
+    BatchError total;
+    for (std::size_t c = 0; c < kChunks; ++c) {
+        total.error += s.chunk_error[c];
+        total.values += s.chunk_values[c];
+    }
+    return total;
+}
+
+constexpr double kBeta1 = 0.9, kBeta2 = 0.99, kEpsilon = 1e-12;  // Adam's constants
+
+// Adam's step for batch b (0-based) of size `step` in parameter units, with bias correction,
+// on the gradient of the chunks scaled by `norm`, then the bounds of every plane. Per
+// parameter, so any split of the loop gives the same result.
+void adam_step(const std::vector<PlaneRule>& rules, std::size_t b, double step, double norm,
+               int threads, RefineState& s) {
+    const double correct1 = 1.0 - std::pow(kBeta1, double(b + 1));
+    const double correct2 = 1.0 - std::pow(kBeta2, double(b + 1));
+    for (const PlaneRule& rule : rules) {
+        if (rule.frozen) continue;
+        parallel_for(rule.count, threads, 4096, [&](std::size_t t0, std::size_t t1) {
+            for (std::size_t t = t0; t < t1; ++t) {
+                const std::size_t i = rule.offset + t;
+                double g = 0.0;
+                for (std::size_t c = 0; c < kChunks; ++c) g += s.gradient[c][i];
+                g *= norm;
+                if (g == 0.0 && s.first[i] == 0.f) continue;  // never read yet
+                const double m1 = kBeta1 * s.first[i] + (1.0 - kBeta1) * g;
+                const double m2 = kBeta2 * s.second[i] + (1.0 - kBeta2) * g * g;
+                s.first[i] = static_cast<float>(m1);
+                s.second[i] = static_cast<float>(m2);
+                double move =
+                    step * rule.scale * (m1 / correct1) / (std::sqrt(m2 / correct2) + kEpsilon);
+                if (rule.relative) move *= std::abs(s.theta[i]) + kRelativeFloor;
+                s.theta[i] = std::clamp(static_cast<float>(s.theta[i] - move), rule.low, rule.high);
+            }
+        });
+    }
+}
+
+// Normals back inside the disc |N.xy| <= max_normal_xy (the planes' bounds are a square).
+void project_normals(const Material& m, const ParameterLayout& layout, std::vector<float>& theta) {
+    const float max_xy = ParamBounds{}.max_normal_xy;
+    for (int n = 0; n < m.layer_count(); ++n) {
+        float* nx = theta.data() + layout.offset(n, Channel::Nx);
+        float* ny = theta.data() + layout.offset(n, Channel::Ny);
+        for (std::size_t t = 0; t < m.layers[n].texel_count(); ++t) {
+            const float r = std::sqrt(nx[t] * nx[t] + ny[t] * ny[t]);
+            if (r > max_xy) {
+                nx[t] *= max_xy / r;
+                ny[t] *= max_xy / r;
+            }
+        }
+    }
+}
+
 }  // namespace
 
 RefineResult refine_material(Material& m, const btf::SampleSource& source,
@@ -139,116 +255,43 @@ RefineResult refine_material(Material& m, const btf::SampleSource& source,
 
     const ParameterLayout layout(m);
     const std::size_t count = layout.size();
-    std::vector<float> theta(count), first(count, 0.f), second(count, 0.f);
-    gather_parameters(m, layout, theta);
+    RefineState state;
+    state.theta.resize(count);
+    state.first.assign(count, 0.f);
+    state.second.assign(count, 0.f);
+    gather_parameters(m, layout, state.theta);
     const std::vector<PlaneRule> rules = plane_rules(m, layout, options);
     const bool reading = std::any_of(rules.end() - kReadingConstantCount, rules.end(),
                                      [](const PlaneRule& r) { return !r.frozen; });
-    std::vector<std::vector<float>> gradient(kChunks, std::vector<float>(count));
+    state.gradient.assign(kChunks, std::vector<float>(count));
+    state.chunk_error.resize(kChunks);
+    state.chunk_values.resize(kChunks);
 
-    const std::size_t width = static_cast<std::size_t>(m.width);
-    const std::size_t height = static_cast<std::size_t>(m.height);
-    const std::size_t texels = width * height;
     const std::size_t batches = (options.images + options.batch - 1) / options.batch;
-    constexpr double kBeta1 = 0.9, kBeta2 = 0.99, kEpsilon = 1e-12;
     const double decay =
         batches > 1 ? std::log(double(options.final_step) / options.step) / double(batches - 1) : 0.0;
     if (progress) progress->begin("refine", double(batches * options.batch));
 
-    std::vector<double> chunk_error(kChunks), chunk_values(kChunks);
+    // The first and last `average` batches' errors, for the result.
     double early = 0.0, late = 0.0;
     std::size_t early_n = 0, late_n = 0, drawn = 0;
     const std::size_t average = std::max<std::size_t>(1, std::min<std::size_t>(8, batches / 4));
     for (std::size_t b = 0; b < batches; ++b) {
         const std::size_t size = std::min(options.batch, options.images - b * options.batch);
         const detail::SampleStream::Block& block = stream.next(size);
-        const std::size_t units = block.ids.size() * height;  // (image, row) pairs
-        parallel_for(kChunks, options.threads, 1, [&](std::size_t c0, std::size_t c1) {
-            RayTape tape;
-            for (std::size_t c = c0; c < c1; ++c) {
-                std::vector<float>& g = gradient[c];
-                std::fill(g.begin(), g.end(), 0.f);
-                double error = 0.0, values = 0.0;
-                const std::size_t u0 = units * c / kChunks, u1 = units * (c + 1) / kChunks;
-                for (std::size_t u = u0; u < u1; ++u) {
-                    const std::size_t image = u / height, y = u % height;
-                    const RayGeometry& geometry = block.geometry[image];
-                    const float* measured = block.pixels.data() + image * texels * 3;
-                    const ValidityMask* mask =
-                        source.masks.empty() ? nullptr : &source.masks[block.ids[image]];
-                    for (std::size_t x = 0; x < width; ++x) {
-                        const std::size_t i = y * width + x;
-                        if (mask && !(*mask)[i]) continue;
-                        const glm::vec3 lo = record_ray(
-                            m, geometry, eval, {static_cast<float>(x), static_cast<float>(y)}, tape, reading);
-                        glm::vec3 d{0.f};
-                        bool finite = true;
-                        for (int ch = 0; ch < 3; ++ch) {
-                            const Encoded e = encode(options.loss, lo[ch]);
-                            const float r = e.value - encode(options.loss, measured[i * 3 + ch]).value;
-                            error += double(r) * r;
-                            d[ch] = 2.f * r * e.slope;
-                            finite = finite && std::isfinite(d[ch]);
-                        }
-                        values += 3.0;
-                        if (finite) backpropagate_ray(m, tape, d, layout, g.data());
-                    }
-                }
-                chunk_error[c] = error;
-                chunk_values[c] = values;
-            }
-        });
-        double error = 0.0, values = 0.0;
-        for (std::size_t c = 0; c < kChunks; ++c) {
-            error += chunk_error[c];
-            values += chunk_values[c];
-        }
-        const double batch_error = values > 0.0 ? error / values : 0.0;
+        const BatchError sums = accumulate_gradient(m, source, block, eval, layout, options.loss,
+                                                    reading, options.threads, state);
+        const double batch_error = sums.values > 0.0 ? sums.error / sums.values : 0.0;
         drawn += block.ids.size();
         if (b < average) early += batch_error, ++early_n;
         if (b + average >= batches) late += batch_error, ++late_n;
         if (options.on_batch) options.on_batch(drawn, batch_error);
 
-        // The step: Adam with bias correction, then the bounds. Per parameter, so any split of
-        // the loop gives the same result.
         const double step = options.step * std::exp(decay * double(b));
-        const double correct1 = 1.0 - std::pow(kBeta1, double(b + 1));
-        const double correct2 = 1.0 - std::pow(kBeta2, double(b + 1));
-        const double norm = values > 0.0 ? 1.0 / values : 0.0;
-        for (const PlaneRule& rule : rules) {
-            if (rule.frozen) continue;
-            parallel_for(rule.count, options.threads, 4096, [&](std::size_t t0, std::size_t t1) {
-                for (std::size_t t = t0; t < t1; ++t) {
-                    const std::size_t i = rule.offset + t;
-                    double g = 0.0;
-                    for (std::size_t c = 0; c < kChunks; ++c) g += gradient[c][i];
-                    g *= norm;
-                    if (g == 0.0 && first[i] == 0.f) continue;  // never read yet
-                    const double m1 = kBeta1 * first[i] + (1.0 - kBeta1) * g;
-                    const double m2 = kBeta2 * second[i] + (1.0 - kBeta2) * g * g;
-                    first[i] = static_cast<float>(m1);
-                    second[i] = static_cast<float>(m2);
-                    double move =
-                        step * rule.scale * (m1 / correct1) / (std::sqrt(m2 / correct2) + kEpsilon);
-                    if (rule.relative) move *= std::abs(theta[i]) + kRelativeFloor;
-                    theta[i] = std::clamp(static_cast<float>(theta[i] - move), rule.low, rule.high);
-                }
-            });
-        }
-        // Normals: back inside the disc |N.xy| <= max_normal_xy.
-        const float max_xy = ParamBounds{}.max_normal_xy;
-        for (int n = 0; n < m.layer_count(); ++n) {
-            float* nx = theta.data() + layout.offset(n, Channel::Nx);
-            float* ny = theta.data() + layout.offset(n, Channel::Ny);
-            for (std::size_t t = 0; t < m.layers[n].texel_count(); ++t) {
-                const float r = std::sqrt(nx[t] * nx[t] + ny[t] * ny[t]);
-                if (r > max_xy) {
-                    nx[t] *= max_xy / r;
-                    ny[t] *= max_xy / r;
-                }
-            }
-        }
-        scatter_parameters(theta, layout, m);
+        const double norm = sums.values > 0.0 ? 1.0 / sums.values : 0.0;
+        adam_step(rules, b, step, norm, options.threads, state);
+        project_normals(m, layout, state.theta);
+        scatter_parameters(state.theta, layout, m);
         ++result.batches;
         if (progress) progress->update(double(drawn));
     }
