@@ -53,7 +53,8 @@ Fitter::Fitter(const btf::SampleSource& source, std::vector<std::size_t> train,
     }
     // The reading of the model the whole fit works in (the forward model is
     // evaluate_ray's, so this is all the solvers need to know of it, apart from the
-    // derivatives, which fit_gradient.hpp and the slab's Eq. 13 below provide).
+    // derivatives, which fit_gradient.hpp and the slab's Eq. 13 in attenuation_solve.cpp
+    // provide).
     m_.transmittance = options.reading.transmittance;
     m_.shadow_correlation = options.reading.shadow_correlation;
     m_.phase_weight = options.reading.phase_weight;
@@ -166,23 +167,28 @@ std::string Fitter::format(double v, int digits) {
     std::snprintf(buf, sizeof buf, "%.*f", digits, v);
     return buf;
 }
+
 std::string Fitter::describe(const SolveStats& s) const {
     return std::to_string(s.drawn) + " samples, " +
            format(100.0 * double(s.converged) / double(std::max<std::size_t>(s.texels, 1)), 1) +
            "% converged";
 }
+
 std::string Fitter::sweep_heading(const FitStep& step, int layers) const {
     return "sweep " + std::to_string(step.sweep + 1) + (step.shadowed ? " (shadows)" : "") +
            ", layer " + std::to_string(step.layer + 1) + "/" + std::to_string(layers) +
            " (h " + format(m_.layers[step.layer].height, 2) + "):";
 }
+
 void Fitter::note(const std::string& line) {
     if (progress_) progress_->note(line);
 }
+
 void Fitter::advance(double samples) {
     done_ += samples;
     if (progress_) progress_->update(std::min(done_, planned_));
 }
+
 }  // namespace detail
 
 namespace {
