@@ -17,7 +17,8 @@ namespace lvst::fit::detail {
 // the samples behind it: none below SolverTuning::min_texel_samples, fully from
 // confident_sample_share of the solve's budget on. The average is the least-error guess
 // for what the data does not determine; copying the nearest seen texel, the earlier rule,
-// showed as streaks (docs/fitting.md, Texels the data does not determine).
+// showed as streaks (docs/fitting.md, Evaluation and baselines: Texels the data does not
+// determine).
 void Fitter::fill_rarely_seen_texels() {
     for (int n = 0; n < m_.layer_count(); ++n) {
         Layer& layer = m_.layers[n];

@@ -55,7 +55,8 @@ struct SolverTuning {
     // bounding box, what only the most oblique views meet) take the push-pull average of the
     // well-seen texels around them; texels seen by fewer than confident_sample_share x
     // FitOptions::max_samples are blended with that average in proportion to their samples
-    // (a third: why, docs/fitting.md, Texels the data does not determine).
+    // (a third: docs/fitting.md, Evaluation and baselines, Texels the data does not
+    // determine).
     std::uint32_t min_texel_samples = 8;
     double confident_sample_share = 1.0 / 3.0;  // in [0, 1]; 0: only the rare texels change
 };
