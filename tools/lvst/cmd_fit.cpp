@@ -182,13 +182,13 @@ lvst::fit::FitOptions base_options(const FitArgs& a, const FitChoices& c, int th
     if (a.sweeps > 0) options.sweeps = a.sweeps;
     options.refine_steps = c.refine_steps;
     options.extend_beyond_window = !a.window_only;
-    options.transmittance = c.transmittance;
-    options.shadow_correlation = c.shadow_correlation.value;
-    options.fit_shadow_correlation = c.shadow_correlation.fitted;
-    options.slope_variance = c.slope_variance.value;
-    options.fit_slope_variance = c.slope_variance.fitted;
-    options.phase_weight = c.phase_weight.value;
-    options.fit_phase_weight = c.phase_weight.fitted;
+    options.reading.transmittance = c.transmittance;
+    options.reading.shadow_correlation = c.shadow_correlation.value;
+    options.reading.fit_shadow_correlation = c.shadow_correlation.fitted;
+    options.reading.slope_variance = c.slope_variance.value;
+    options.reading.fit_slope_variance = c.slope_variance.fitted;
+    options.reading.phase_weight = c.phase_weight.value;
+    options.reading.fit_phase_weight = c.phase_weight.fitted;
     if (a.max_samples > 0) {
         options.max_samples = a.max_samples;
         options.min_samples = std::min(options.min_samples, a.max_samples);
