@@ -62,7 +62,8 @@ Gains gains_over_knn(const std::string& preset, bool against_paper = false) {
     for (const char* set : {"held", "grazing"}) {
         const fs::path json = dir / (std::string(set) + ".json");
         REQUIRE(lvst_quiet("--threads 2 eval " + quoted(dir / "m.lvst") + " " + quoted(dir / set) +
-                           " --baselines --train " + quoted(dir / "btf") + " --json " +
+                           " --baselines --methods knn --train " + quoted(dir / "btf") +
+                           " --json " +
                            quoted(json)) == 0);
         const auto methods = read_json(json).at("baselines").at("methods");
         const double gain = methods.at("lvst").at("psnr_srgb").get<double>() -

@@ -131,5 +131,28 @@ TEST_CASE("lvst eval --baselines prints one table and writes the baselines to th
             dir / "bad2.log");
         CHECK(r.status != 0);
         CHECK(r.output.find("--train") != std::string::npos);
+        r = lvst_run("-q eval " + q(dir / "m.lvst") + " " + q(dir / "btf") + split +
+                         " --baselines --methods knn,spline",
+                     dir / "bad3.log");
+        CHECK(r.status != 0);
+        CHECK(r.output.find("unknown baseline 'spline'") != std::string::npos);
+        r = lvst_run("-q eval " + q(dir / "m.lvst") + " " + q(dir / "btf") + split +
+                         " --methods knn",
+                     dir / "bad4.log");
+        CHECK(r.status != 0);
+        CHECK(r.output.find("--methods") != std::string::npos);
+    }
+
+    SECTION("--methods evaluates the baselines it names and no other") {
+        r = lvst_run("-q --threads 2 eval " + q(dir / "m.lvst") + " " + q(dir / "btf") + split +
+                         " --baselines --methods knn --json " + q(dir / "knn.json"),
+                     dir / "knn.log");
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        const nlohmann::json methods = read_json(dir / "knn.json")["baselines"]["methods"];
+        CHECK(methods.contains("lvst"));
+        CHECK(methods.contains("knn"));
+        CHECK(!methods.contains("pca"));
+        CHECK(!methods.contains("one_layer"));
     }
 }

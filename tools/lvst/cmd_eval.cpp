@@ -47,6 +47,7 @@ struct EvalArgs {
     bool no_shadows = false;
     bool baselines = false;
     std::string train;  // the data set the material was fitted on (--baselines)
+    std::string methods;  // --baselines: a comma list of knn, pca, one-layer (empty: all)
 };
 
 nlohmann::json stats_json(const lvst::fit::ErrorStats& s) {
@@ -122,6 +123,29 @@ void print_baselines(const std::vector<lvst::fit::BaselineReport>& rows) {
     }
 }
 
+// The baselines --methods selects (all when it is empty); throws for an unknown name.
+lvst::fit::BaselineOptions selected_baselines(const std::string& methods) {
+    lvst::fit::BaselineOptions o;
+    if (methods.empty()) return o;
+    o.knn = o.pca = o.one_layer = false;
+    std::size_t start = 0;
+    while (start <= methods.size()) {
+        const std::size_t end = std::min(methods.find(',', start), methods.size());
+        const std::string name = methods.substr(start, end - start);
+        if (name == "knn")
+            o.knn = true;
+        else if (name == "pca")
+            o.pca = true;
+        else if (name == "one-layer")
+            o.one_layer = true;
+        else
+            throw lvst::InputError("--methods '" + methods + "': unknown baseline '" + name +
+                                   "' (expected a comma list of knn, pca, one-layer)");
+        start = end + 1;
+    }
+    return o;
+}
+
 // Refuses argument combinations that cannot work, and an output that would damage an input,
 // before anything is read.
 void check_arguments(const EvalArgs& a) {
@@ -132,6 +156,9 @@ void check_arguments(const EvalArgs& a) {
         throw InputError(
             "--baselines: needs --train TRAIN_DIR (the data set the material was fitted on) or "
             "the --holdout F --seed S of the fit");
+    if (!a.methods.empty() && !a.baselines)
+        throw InputError("--methods " + a.methods + ": only used with --baselines");
+    selected_baselines(a.methods);  // an unknown name is refused before anything is read
     if (!a.json.empty())
         io::check_output(a.json, io::OutputKind::Report,
                          {{a.material, "material"},
@@ -300,7 +327,7 @@ void run(const EvalArgs& a) {
     fit::EvaluationReport r;
     if (a.baselines) {
         train = training_set(a, m, source, split, progress.get());
-        fit::BaselineOptions bo;
+        fit::BaselineOptions bo = selected_baselines(a.methods);
         bo.eval = eval;
         bo.seed = a.seed;
         rows = fit::evaluate_with_baselines(m, *train->source, train->samples, source,
@@ -334,6 +361,9 @@ LVST_COMMAND(30, [](CLI::App& app) {
     sub->add_flag("--no-shadows", args->no_shadows, "render without cast shadows");
     sub->add_flag("--baselines", args->baselines,
                   "also evaluate kNN interpolation, PCA at equal storage and a one-layer fit");
+    sub->add_option("--methods", args->methods,
+                    "with --baselines: which of them, a comma list of knn, pca, one-layer "
+                    "(default: all three)");
     sub->add_option("--train", args->train,
                     "the data set the material was fitted on (for --baselines; default: the "
                     "training part of the --holdout split of DIR)");
