@@ -26,9 +26,11 @@ function(lvst_add_test_suite part)
   catch_discover_tests(${exe} TEST_PREFIX "${part}: " TEST_SPEC "~[slow]"
                        PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED"
                                   LABELS "fast;${part}")
+  # COST starts the slow cases first where ctest has no timings yet (a fresh build), so that
+  # the quick ones fill the gaps instead of a long case running alone at the end.
   catch_discover_tests(${exe} TEST_PREFIX "${part}: " TEST_SPEC "[slow]"
                        PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED"
-                                  LABELS "slow;${part}")
+                                  LABELS "slow;${part}" COST 1000)
 endfunction()
 
 lvst_add_test_suite(runtime

@@ -18,6 +18,7 @@
 
 #include <lvst/fit/fit_schedule.hpp>
 #include <lvst/fit/joint_refine.hpp>
+#include <lvst/io/text_format.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/sampling.hpp>
 
@@ -116,7 +117,7 @@ FitResult Fitter::run() {
                            (opaque_stats ? " opaque " + describe(*opaque_stats)
                                          : std::string(step.joint ? " joint a"
                                                                   : " current Ll")) +
-                           ", mean a " + format(mean_a, 3) + ", brdf " + describe(s);
+                           ", mean a " + io::fixed(mean_a, 3) + ", brdf " + describe(s);
                 }
                 break;
             }
@@ -129,9 +130,9 @@ FitResult Fitter::run() {
                 m_.slope_variance = v.slope_variance;
                 m_.shadow_correlation = v.shadow_correlation;
                 note("sweep " + std::to_string(step.sweep + 1) + ": phase weight " +
-                     format(m_.phase_weight, 3) + ", slope variance " +
-                     format(m_.slope_variance, 3) + ", shadow correlation " +
-                     format(m_.shadow_correlation, 3));
+                     io::fixed(m_.phase_weight, 3) + ", slope variance " +
+                     io::fixed(m_.slope_variance, 3) + ", shadow correlation " +
+                     io::fixed(m_.shadow_correlation, 3));
                 break;
             }
             case FitStepKind::DiffuseRadiance:
@@ -162,22 +163,16 @@ FitResult Fitter::run() {
     return result;
 }
 
-std::string Fitter::format(double v, int digits) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-    return buf;
-}
-
 std::string Fitter::describe(const SolveStats& s) const {
     return std::to_string(s.drawn) + " samples, " +
-           format(100.0 * double(s.converged) / double(std::max<std::size_t>(s.texels, 1)), 1) +
+           io::fixed(100.0 * double(s.converged) / double(std::max<std::size_t>(s.texels, 1)), 1) +
            "% converged";
 }
 
 std::string Fitter::sweep_heading(const FitStep& step, int layers) const {
     return "sweep " + std::to_string(step.sweep + 1) + (step.shadowed ? " (shadows)" : "") +
            ", layer " + std::to_string(step.layer + 1) + "/" + std::to_string(layers) +
-           " (h " + format(m_.layers[step.layer].height, 2) + "):";
+           " (h " + io::fixed(m_.layers[step.layer].height, 2) + "):";
 }
 
 void Fitter::note(const std::string& line) {
@@ -198,12 +193,9 @@ using detail::Fitter;
 // The refinement's batch error for its note: sRGB errors as the PSNR they amount to (before the
 // 8-bit rounding and the clamp of an evaluation), linear ones as an RMSE.
 std::string refine_error_text(RefineLoss loss, double mse) {
-    char buf[64];
     if (loss == RefineLoss::Srgb)
-        std::snprintf(buf, sizeof buf, "%.2f dB", mse > 0.0 ? -10.0 * std::log10(mse) : 99.0);
-    else
-        std::snprintf(buf, sizeof buf, "RMSE %.5f", std::sqrt(mse));
-    return buf;
+        return io::format_text("%.2f dB", mse > 0.0 ? -10.0 * std::log10(mse) : 99.0);
+    return io::format_text("RMSE %.5f", std::sqrt(mse));
 }
 
 void check_options(const btf::SampleSource& source, const FitOptions& o) {

@@ -54,7 +54,6 @@ private:
     static EvalOptions eval_options(const FitOptions& o, bool shadows);
 
     // ---- Notes and progress (fitter.cpp) ----
-    static std::string format(double v, int digits);
     std::string describe(const SolveStats& s) const;
     std::string sweep_heading(const FitStep& step, int layers) const;
     void note(const std::string& line);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <lvst/fit/fitter.hpp>
+#include <lvst/io/text_format.hpp>
 
 #include "height_estimate_stages.hpp"
 
@@ -14,7 +15,7 @@ namespace lvst::fit {
 
 namespace {
 
-using height_search::format_line;
+using io::format_text;
 using height_search::HeightSearch;
 using height_search::HeightSearchTuning;
 using height_search::Pair;
@@ -52,24 +53,24 @@ std::string describe_search(const HeightSearch& search, const HeightEstimate& es
         largest_shift = std::max(largest_shift, pair_reach[i] * pairs[i].length);
     const auto by_theta = [](const Pair& a, const Pair& b) { return a.view_theta < b.view_theta; };
     const int win = search.win, fine_win = height_search::refine_window_side(search);
-    return format_line(
+    return format_text(
                "%.0f view pairs (views at %.0f-%.0f deg) under shared lights, candidate "
                "heights %.2f:",
                double(pairs.size()),
                double(std::min_element(pairs.begin(), pairs.end(), by_theta)->view_theta),
                double(std::max_element(pairs.begin(), pairs.end(), by_theta)->view_theta),
                est.searched_bottom) +
-           format_line("%.2f", est.searched_top) +
-           format_line(
+           format_text("%.2f", est.searched_top) +
+           format_text(
                " (each pair while its overlap keeps %.0f%% of the window: shifts up to %.1f px)",
                100.0 * search.tuning->min_overlap, largest_shift) +
-           format_line(
+           format_text(
                ", %.0f reference view(s) (%.0f oblique), %.0fx%.0f windows", double(groups.size()),
                double(std::count_if(groups.begin(), groups.end(),
                                     [](const ReferenceView& g) { return g.max_angle_cos > -1.f; })),
-               win, win) +
+               double(win), double(win)) +
            (height_search::refines(search)
-                ? format_line(" refined with %.0fx%.0f", fine_win, fine_win)
+                ? format_text(" refined with %.0fx%.0f", double(fine_win), double(fine_win))
                 : std::string());
 }
 
@@ -89,13 +90,13 @@ void range_from_votes(const std::vector<Vote>& votes, const HeightSearchTuning& 
     est.visible_top = high;
     est.visible_median = at(0.5f).first;
     est.explanation +=
-        format_line(": %.0f or more views agreeing on %.0f%% of the pixels", double(o.min_pairs),
+        format_text(": %.0f or more views agreeing on %.0f%% of the pixels", double(o.min_pairs),
                     100.0 * est.textured_fraction) +
-        format_line(" put the visible surface between %.2f and %.2f texels (median %.2f)", low,
+        format_text(" put the visible surface between %.2f and %.2f texels (median %.2f)", low,
                     high, est.visible_median) +
-        format_line(" (%.0f%%-%.0f%% percentiles); the layers reach %.2f texels above it",
+        format_text(" (%.0f%%-%.0f%% percentiles); the layers reach %.2f texels above it",
                     100.0 * o.percentile, 100.0 * (1.0 - o.percentile), o.margin) +
-        format_line(" and %.2f below it", std::max(o.margin, o.depth_share * (high - low)));
+        format_text(" and %.2f below it", std::max(o.margin, o.depth_share * (high - low)));
     est.bottom = low - std::max(o.margin, o.depth_share * (high - low));
     est.top = high + o.margin;
     // Captures are rectified to the plane the sample lies on: a surface seen above it has
@@ -123,7 +124,7 @@ void range_from_votes(const std::vector<Vote>& votes, const HeightSearchTuning& 
 FallbackRange fallback_height_range(int width, int height, float fraction) {
     FallbackRange f;
     f.top = fraction * float(std::min(width, height));
-    f.explanation = format_line(
+    f.explanation = format_text(
         "the fallback range 0:%.2f, %.3g of the %.0f texel window side, from the "
         "reference plane up",
         f.top, fraction, double(std::min(width, height)));
@@ -146,7 +147,7 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source,
     search.groups = height_search::choose_reference_views(source, tuning);
     const auto chosen = height_search::choose_view_pairs(source, search.groups, tuning);
     if (chosen.empty()) {
-        est.explanation = format_line(
+        est.explanation = format_text(
             "no pair of views under the same light with parallax (a view within %.0f deg of "
             "the normal and another %.0f deg or more from it)",
             tuning.max_reference_theta, tuning.min_view_theta);
@@ -159,10 +160,10 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source,
     est.searched_bottom = search.heights.front();
     est.searched_top = search.heights.back();
     if (search.heights.size() < 3) {
-        est.explanation = format_line(
+        est.explanation = format_text(
             "the %.0fx%.0f window is too small for the parallax of its %.0f view pairs (no "
             "candidate height beyond 0 keeps enough overlap)",
-            search.region.w, search.region.h, double(est.pairs));
+            double(search.region.w), double(search.region.h), double(est.pairs));
         return est;
     }
 
@@ -176,7 +177,7 @@ HeightEstimate estimate_height_range(const btf::SampleSource& source,
     est.textured_fraction = considered ? double(votes.size()) / double(considered) : 0.0;
     est.explanation = "parallax between " + describe_search(search, est, pair_reach);
     if (votes.size() < std::max<std::size_t>(16, considered / 50)) {
-        est.explanation += format_line(
+        est.explanation += format_text(
             ": too little texture with a confident match (%.0f views agreeing, each at NCC >= "
             "%.2f, on %.1f%% of the pixels)",
             double(tuning.min_pairs), tuning.min_score, 100.0 * est.textured_fraction);
@@ -192,7 +193,7 @@ LayerChoice choose_layer_count(float bottom, float top, int max_layers) {
     const float thickness = top - bottom;
     if (!(thickness >= 0.5f)) {
         c.layers = 1;
-        c.explanation = format_line(
+        c.explanation = format_text(
             "1 layer: the range is %.2f texels thick, less than the half texel a "
             "second layer needs to show parallax of its own",
             double(std::max(thickness, 0.f)));
@@ -200,9 +201,9 @@ LayerChoice choose_layer_count(float bottom, float top, int max_layers) {
     }
     c.layers = std::clamp(1 + static_cast<int>(std::ceil(4.f * thickness - 1e-3f)), 2, max_layers);
     c.explanation =
-        format_line("%.0f layers: %.2f texels of thickness, a layer per quarter texel plus one",
+        format_text("%.0f layers: %.2f texels of thickness, a layer per quarter texel plus one",
                     double(c.layers), double(thickness)) +
-        format_line(" (spacing %.2f texels), at most %.0f", double(thickness / float(c.layers - 1)),
+        format_text(" (spacing %.2f texels), at most %.0f", double(thickness / float(c.layers - 1)),
                     double(max_layers));
     return c;
 }
@@ -214,7 +215,7 @@ LayerPlacement place_layers_over_ground(float bottom, float top, int layers) {
         p.heights = layer_heights(bottom, top, layers - 1);
         p.heights.push_back(0.f);
         p.on_ground = true;
-        p.explanation = format_line(
+        p.explanation = format_text(
             "the bottom layer on the reference plane (h = 0), the ground seen "
             "through gaps %.2f texels below the estimated range; the other %.0f "
             "over the range",

@@ -14,6 +14,7 @@
 
 #include <lvst/fit/fitter.hpp>
 #include <lvst/io/parallel.hpp>
+#include <lvst/io/text_format.hpp>
 #include <lvst/runtime/direction.hpp>
 
 namespace lvst::fit::height_search {
@@ -117,12 +118,6 @@ void number_view_directions(std::vector<Pair>& pairs) {
 
 }  // namespace
 
-std::string format_line(const char* f, double a, double b, double c, double d) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, f, a, b, c, d);
-    return buf;
-}
-
 bool find_valid_region(const btf::SampleSource& source, int win, ValidRegion& region,
                        std::string& why) {
     const int full_w = source.width, full_h = source.height;
@@ -140,10 +135,10 @@ bool find_valid_region(const btf::SampleSource& source, int win, ValidRegion& re
     valid_full.convertTo(valid_u8, CV_8U);
     const cv::Rect bounds = cv::boundingRect(valid_u8);
     if (bounds.width < 2 * win || bounds.height < 2 * win) {
-        why = format_line(
+        why = io::format_text(
             "the valid window (%.0fx%.0f pixels) is too small to compare %.0fx%.0f "
             "pixel windows",
-            bounds.width, bounds.height, win, win);
+            double(bounds.width), double(bounds.height), double(win), double(win));
         return false;
     }
     // What lies outside the box never enters a computation: the result is the same as for a

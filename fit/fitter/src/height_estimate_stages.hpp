@@ -60,9 +60,6 @@ struct HeightSearchTuning {
     float depth_share = 0.6f;
 };
 
-// printf of up to four numbers into a string, for the explanation line.
-std::string format_line(const char* f, double a, double b = 0.0, double c = 0.0, double d = 0.0);
-
 // Windowed mean. A tileable set wraps; otherwise the border mode is irrelevant: results are
 // only used where the window lies inside the valid pixels.
 cv::Mat box_mean(const cv::Mat& src, int window, bool tileable);
