@@ -25,17 +25,17 @@ function(lvst_add_test_suite part)
   # loop after a change (docs/testing.md, Labels).
   catch_discover_tests(${exe} TEST_PREFIX "${part}: " TEST_SPEC "~[slow]"
                        PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED"
-                                  LABELS "fast;${part}")
+                                  LABELS fast)
   # COST starts the slow cases first where ctest has no timings yet (a fresh build), so that
   # the quick ones fill the gaps instead of a long case running alone at the end.
   catch_discover_tests(${exe} TEST_PREFIX "${part}: " TEST_SPEC "[slow]"
                        PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "LVST_TEST_SKIPPED"
-                                  LABELS "slow;${part}" COST 1000)
+                                  LABELS slow COST 1000)
 endfunction()
 
 lvst_add_test_suite(runtime
   SOURCES test_layer_extents.cpp test_material_io.cpp test_material_pack.cpp test_model.cpp
-          test_pack_cli.cpp test_material_encodings.cpp
+          test_pack_cli.cpp test_material_encodings.cpp test_text_file.cpp
   LIBS lvst::runtime lvst::io nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 lvst_add_test_suite(fit
   SOURCES test_bad_input_cli.cpp test_dataset_layout.cpp test_dataset_store.cpp

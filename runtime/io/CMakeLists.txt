@@ -8,6 +8,7 @@ add_library(lvst_io
   src/parallel.cpp
   src/progress.cpp
   src/temporary_names.cpp
+  src/text_file.cpp
   src/text_format.cpp)
 add_library(lvst::io ALIAS lvst_io)
 set_target_properties(lvst_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)

@@ -31,14 +31,14 @@ function(lvst_add_fuzz_target name)
     add_test(NAME "fuzz: ${name}: every seed is accepted and keeps the reader's contract"
              COMMAND ${replay} --check-seeds)
     set_tests_properties("fuzz: ${name}: every seed is accepted and keeps the reader's contract"
-                         PROPERTIES TIMEOUT 120 LABELS "fast;fuzz"
+                         PROPERTIES TIMEOUT 120 LABELS fast
                                     ENVIRONMENT "LVST_FUZZ_SCRATCH=${LVST_FUZZ_SCRATCH_DIR}")
     set(saved ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
     if(EXISTS ${saved})
       add_test(NAME "fuzz: ${name}: the saved crash inputs replay without a finding"
                COMMAND ${replay} ${saved})
       set_tests_properties("fuzz: ${name}: the saved crash inputs replay without a finding"
-                           PROPERTIES TIMEOUT 120 LABELS "fast;fuzz"
+                           PROPERTIES TIMEOUT 120 LABELS fast
                                       ENVIRONMENT "LVST_FUZZ_SCRATCH=${LVST_FUZZ_SCRATCH_DIR}")
     endif()
   endif()

@@ -13,7 +13,7 @@ if(TARGET lvst::gl_renderer)
                    "-DFORBIDDEN=^_?(gl[A-Z]|glad|GLAD|OSMesa|glfw|glX|egl[A-Z])"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
   set_tests_properties("package: runtime_gl and gl_renderer neither define nor call GL symbols"
-                       PROPERTIES LABELS "fast;package")
+                       PROPERTIES LABELS fast)
 endif()
 # lvst::runtime references nothing from the I/O and threading libraries.
 add_test(NAME "package: lvst::runtime references no OpenImageIO, oneTBB, JSON or GL symbol"
@@ -23,7 +23,7 @@ add_test(NAME "package: lvst::runtime references no OpenImageIO, oneTBB, JSON or
                  "-DFORBIDDEN=(OpenImageIO|OIIO|tbb|nlohmann|Imath|Imf|^_?gl[A-Z]|glad)"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
 set_tests_properties("package: lvst::runtime references no OpenImageIO, oneTBB, JSON or GL symbol"
-                     PROPERTIES LABELS "fast;package")
+                     PROPERTIES LABELS fast)
 
 # Building only the runtime needs GLM alone: a fresh configure of this source tree with every
 # other part off, then a build of it.
@@ -34,7 +34,7 @@ add_test(NAME "package: the runtime alone configures and builds with GLM only"
                  -DGENERATOR=${CMAKE_GENERATOR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_runtime_alone.cmake)
 set_tests_properties("package: the runtime alone configures and builds with GLM only"
-                     PROPERTIES LABELS "slow;package")
+                     PROPERTIES LABELS slow COST 1000)
 
 # Install into a temporary prefix, build samples/engine_consumer against it with
 # find_package(lvst COMPONENTS ...), and run both of its programs headless.
@@ -50,7 +50,7 @@ if(TARGET lvst::gl_renderer AND TARGET lvst_sample_headless_render)
                    -DSAMPLE_EXE=$<TARGET_FILE:lvst_sample_headless_render>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_installed_consumer.cmake)
   set_tests_properties("package: an installed lvst serves a standalone consumer (runtime and GL)"
-                       PROPERTIES TIMEOUT 600 LABELS "slow;package")
+                       PROPERTIES TIMEOUT 600 LABELS slow COST 1000)
 endif()
 
 # The walkthrough in docs/integration.md shows the code the consumer test builds.
@@ -59,4 +59,4 @@ add_test(NAME "package: the integration guide's code is the consumer sample's co
                  -DSAMPLE_DIR=${PROJECT_SOURCE_DIR}/samples/engine_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_snippets.cmake)
 set_tests_properties("package: the integration guide's code is the consumer sample's code"
-                     PROPERTIES LABELS "fast;package")
+                     PROPERTIES LABELS fast)

@@ -16,7 +16,7 @@ if(LVST_NINJA_EXECUTABLE)
                    -DNINJA=${LVST_NINJA_EXECUTABLE}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_asset_pipeline.cmake)
   # Fast although it takes about 6 s: it is the one test of samples/ (docs/testing.md, Labels).
-  set_tests_properties("${name}" PROPERTIES TIMEOUT 300 LABELS "fast;samples")
+  set_tests_properties("${name}" PROPERTIES TIMEOUT 300 LABELS fast)
 else()
   message(STATUS "ninja not found: the asset pipeline sample's test is not added")
 endif()

@@ -22,6 +22,7 @@
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/text_file.hpp>
 #include <lvst/io/text_format.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
@@ -259,13 +260,7 @@ void write_report(const fs::path& dir, const std::string& preset, const fs::path
     md += "## Steps\n\n| command | s |\n|---|---|\n";
     for (const auto& [line, s] : step_log()) md += "| `" + line + "` | " + fixed(s, 1) + " |\n";
     md += "\nTotal " + fixed(seconds, 1) + " s.\n";
-    const fs::path tmp = dir / "report.md.tmp";
-    {
-        std::ofstream out(tmp);
-        out << md;
-        if (!out) throw lvst::InputError(tmp, "cannot write");
-    }
-    fs::rename(tmp, dir / "report.md");
+    lvst::io::write_text_file(dir / "report.md", md);
 }
 
 bool has_command(CLI::App& app, const std::string& name) {

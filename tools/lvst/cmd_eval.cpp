@@ -6,11 +6,8 @@
 // With the --holdout/--seed of a `lvst fit` run it reproduces the same split and, by default,
 // evaluates the held-out pairs only. --baselines adds kNN interpolation of the training BTF,
 // PCA at equal storage and a one-layer fit on the same images (lvst/fit/baselines.hpp).
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -26,7 +23,7 @@
 #include <lvst/fit/baselines.hpp>
 #include <lvst/fit/evaluation.hpp>
 #include <lvst/io/material_folder.hpp>
-#include <lvst/io/temporary_names.hpp>
+#include <lvst/io/text_file.hpp>
 #include <lvst/runtime/error.hpp>
 
 #include "commands.hpp"
@@ -73,24 +70,6 @@ nlohmann::json by_theta_json(const lvst::fit::EvaluationReport& r) {
 
 // Into a hidden sibling, flushed and closed, then renamed: a failed write (a full disk) leaves
 // an existing report as it was and names the reason.
-void write_json_atomically(const fs::path& file, const nlohmann::json& j) {
-    lvst::io::remove_stale_temporaries(file);
-    const fs::path tmp = lvst::io::sibling_temp(file, "tmp");
-    const std::string text = j.dump(2) + "\n";
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw lvst::InputError(file, std::string("cannot write: ") + std::strerror(errno));
-    const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size() &&
-                         std::fflush(f) == 0;
-    const int write_errno = errno;
-    const bool closed = std::fclose(f) == 0;
-    if (!written || !closed) {
-        const std::string why = std::strerror(written ? errno : write_errno);
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw lvst::InputError(file, "cannot write: " + why);
-    }
-    lvst::io::replace_with(tmp, file);
-}
 
 bool same_folder(const fs::path& a, const fs::path& b) {
     std::error_code ec;
@@ -338,7 +317,7 @@ void run(const EvalArgs& a) {
     }
     const TrainingSet* shown = train ? &*train : nullptr;
     print_report(a, subset.on, r, rows, shown);
-    if (!a.json.empty()) write_json_atomically(a.json, report_json(a, subset.on, r, rows, shown));
+    if (!a.json.empty()) lvst::io::write_text_file(a.json, report_json(a, subset.on, r, rows, shown).dump(2) + "\n");
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <lvst/io/material_folder.hpp>
 #include <lvst/io/parallel.hpp>
 #include <lvst/io/temporary_names.hpp>
+#include <lvst/io/text_file.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
 
@@ -104,10 +105,7 @@ void render_into(const RenderBtfOptions& o, const lvst::Material& m,
     }
     j["rendered_from"] = {{"material", lvst::tool::resolved(o.material).string()},
                           {"like", lvst::tool::resolved(o.like).string()}};
-    std::ofstream json_out(manifest, std::ios::binary | std::ios::trunc);
-    json_out << j.dump(2) << "\n";
-    json_out.close();
-    if (!json_out) throw lvst::InputError(manifest, "cannot write");
+    lvst::io::write_text_file(manifest, j.dump(2) + "\n");
 }
 
 void run(const RenderBtfOptions& o) {

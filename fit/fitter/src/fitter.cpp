@@ -191,11 +191,12 @@ namespace {
 using detail::Fitter;
 
 // The refinement's batch error for its note: sRGB errors as the PSNR they amount to (before the
-// 8-bit rounding and the clamp of an evaluation), linear ones as an RMSE.
+// 8-bit rounding and the clamp of an evaluation), linear ones as an RMSE (%g: data far out of
+// range gives a short figure, not forty digits).
 std::string refine_error_text(RefineLoss loss, double mse) {
     if (loss == RefineLoss::Srgb)
         return io::format_text("%.2f dB", mse > 0.0 ? -10.0 * std::log10(mse) : 99.0);
-    return io::format_text("RMSE %.5f", std::sqrt(mse));
+    return io::format_text("RMSE %.5g", std::sqrt(mse));
 }
 
 void check_options(const btf::SampleSource& source, const FitOptions& o) {
