@@ -126,7 +126,11 @@ int main(int argc, char** argv) try {
     const Material material =
         material_path.empty() ? tufts_material(64) : read_material(material_path);
     if (!write_to.empty()) write_material(material, write_to);
-    fs::create_directories(out_dir);
+    // The folder of the renders: made when missing, inside a parent that must exist.
+    if (std::error_code ec; !fs::is_directory(out_dir, ec)) {
+        fs::create_directory(out_dir, ec);
+        if (ec) throw lvst::InputError(out_dir, "cannot be made: " + ec.message());
+    }
 
     // 1. A GL context (here OSMesa; in a window: glfwMakeContextCurrent + load_gl_functions).
     OffscreenContext context;
@@ -155,6 +159,10 @@ int main(int argc, char** argv) try {
         {"plane_grazing_parallax.png", "plane", DrawMode::Parallax, false, 70.f, -90.f, 0.f},
         {"torus_parallax_fins.png", "torus", DrawMode::Parallax, true, 55.f, -70.f, 2.6f},
     };
+    // Each render is an output under the toolkit's rule, checked before the first is drawn.
+    for (const Shot& s : shots)
+        lvst::io::check_output(out_dir / s.file, lvst::io::OutputKind::Image,
+                               {{material_path, "material"}, {write_to, "written material"}});
     std::string current_mesh;
     MeshData mesh;
     for (const Shot& s : shots) {

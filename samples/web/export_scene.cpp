@@ -15,9 +15,11 @@
 //
 // The page fills only the LvstView block (camera and light change with the controls), at the
 // offsets scene.json gives. Exit status: 0 written, 1 error.
+#include <cerrno>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -28,6 +30,8 @@
 #include <nlohmann/json.hpp>
 
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/output_policy.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/direction.hpp>
 #include <lvst/runtime/gl/layer_mips.hpp>
 #include <lvst/runtime/gl/mesh.hpp>
@@ -86,21 +90,22 @@ Args parse(int argc, char** argv) {
 void write_file(const fs::path& file, const void* data, std::size_t bytes) {
     std::ofstream out(file, std::ios::binary);
     out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
-    if (!out) throw std::runtime_error("cannot write " + file.string());
+    // The file's own name: the folder it is in is the export's hidden temporary.
+    if (!out) throw std::runtime_error("cannot write " + file.filename().string() + ": " +
+                                       std::strerror(errno));
 }
 
 void write_text(const fs::path& file, const std::string& text) {
     write_file(file, text.data(), text.size());
 }
 
-int run(const Args& a) {
-    const Material material = read_material(a.material);
-    if (material.layer_count() > kMaxShaderLayers)
-        throw std::invalid_argument("the GLSL library draws at most 16 layers");
-    const auto mesh_or = make_primitive_mesh(a.mesh, a.tiles);
-    if (!mesh_or) throw std::invalid_argument("--mesh: expected plane, sphere, cylinder or torus");
-    const MeshData& mesh = *mesh_or;
-    fs::create_directories(a.output);
+// The scene's files, into the new folder `dir`.
+void write_scene(const Args& a, const Material& material, const MeshData& mesh,
+                 const fs::path& dir) {
+    std::error_code ec;
+    fs::create_directory(dir, ec);
+    if (ec) throw std::runtime_error("cannot write into " + dir.parent_path().string() + ": " +
+                                     ec.message());
 
     // The Object and Material blocks, filled as lvst::gl::Renderer fills them (renderer.cpp).
     const float texels = std::sqrt(float(material.width) * float(material.height));
@@ -112,8 +117,8 @@ int run(const Args& a) {
     const LvstMaterialBlock mat = material_block(material, extent, 85.f,
                                                  mesh_surface_height(material), 1.f, 0.f);
     const std::size_t material_bytes = LvstMaterialBlock::upload_size(material.layer_count());
-    write_file(a.output / "object.bin", &object, sizeof object);
-    write_file(a.output / "material.bin", &mat, material_bytes);
+    write_file(dir / "object.bin", &object, sizeof object);
+    write_file(dir / "material.bin", &mat, material_bytes);
 
     // The layer texels and mip levels (material_textures.cpp).
     std::vector<LayerSliceLevel> levels;
@@ -124,7 +129,7 @@ int run(const Args& a) {
     }
     nlohmann::json jl = nlohmann::json::array();
     {
-        std::ofstream out(a.output / "layers.bin", std::ios::binary);
+        std::ofstream out(dir / "layers.bin", std::ios::binary);
         std::size_t offset = 0;
         for (const LayerSliceLevel& l : levels) {
             const std::size_t bytes = l.rgba.size() * sizeof(float);
@@ -140,18 +145,18 @@ int run(const Args& a) {
         if (!out) throw std::runtime_error("cannot write layers.bin");
     }
 
-    write_file(a.output / "vertices.bin", mesh.vertices.data(),
+    write_file(dir / "vertices.bin", mesh.vertices.data(),
                mesh.vertices.size() * sizeof(Vertex));
-    write_file(a.output / "indices.bin", mesh.indices.data(),
+    write_file(dir / "indices.bin", mesh.indices.data(),
                mesh.indices.size() * sizeof(std::uint32_t));
 
     ShaderFeatures features = ShaderFeatures::of(material);
     features.shadows = a.shadows;
     features.level_of_detail = a.lod;
     const ShaderStageFiles files = shader_entry_files(ShaderEntry::Parallax);
-    write_text(a.output / "parallax.vert",
+    write_text(dir / "parallax.vert",
                assemble_shader(files.vertex, GlslDialect::Essl300, features));
-    write_text(a.output / "parallax.frag",
+    write_text(dir / "parallax.frag",
                assemble_shader(files.fragment, GlslDialect::Essl300, features));
 
     const glm::vec4 bounds = bounding_sphere(mesh);
@@ -183,10 +188,34 @@ int run(const Args& a) {
         {"samplers", {{"lvst_layers", bind.layers_unit}}},
         {"shaders", {{"vertex", "parallax.vert"}, {"fragment", "parallax.frag"}}},
     };
-    write_text(a.output / "scene.json", scene.dump(2) + "\n");
-    std::printf("web export: %s on the %s mesh, %zu mip levels -> %s\n",
-                a.material.string().c_str(), a.mesh.c_str(), levels.size(),
-                a.output.string().c_str());
+    // The mark by which a later export knows the folder as its own (output_policy.hpp).
+    scene["written_by"] = "lvst_sample_web_export";
+    write_text(dir / "scene.json", scene.dump(2) + "\n");
+}
+
+int run(const Args& a) {
+    // The toolkit's output rule (lvst/io/output_policy.hpp), before any work; the scene is
+    // written into a temporary sibling and renamed into place, so a failure leaves an earlier
+    // scene as it was.
+    io::check_output(a.output, io::OutputKind::WebScene, {{a.material, "material"}});
+    const Material material = read_material(a.material);
+    if (material.layer_count() > kMaxShaderLayers)
+        throw std::invalid_argument("the GLSL library draws at most 16 layers");
+    const auto mesh_or = make_primitive_mesh(a.mesh, a.tiles);
+    if (!mesh_or) throw std::invalid_argument("--mesh: expected plane, sphere, cylinder or torus");
+    const MeshData& mesh = *mesh_or;
+    io::remove_stale_temporaries(a.output);
+    const fs::path temp = io::sibling_temp(fs::absolute(a.output), "scene");
+    try {
+        write_scene(a, material, mesh, temp);
+    } catch (...) {
+        std::error_code ec;
+        fs::remove_all(temp, ec);
+        throw;
+    }
+    io::replace_folder_with(temp, fs::absolute(a.output), a.output);
+    std::printf("web export: %s on the %s mesh -> %s\n", a.material.string().c_str(),
+                a.mesh.c_str(), a.output.string().c_str());
     return 0;
 }
 

@@ -154,6 +154,7 @@ TEST_CASE("a command replaces an existing output only when it made one of that k
         out << "{\"mine\": true}\n";
     }
     check_refused(f, {
+        {"-q demo -o " + q(measured), "exists and is not the output of lvst demo"},
         {"-q gen plane --size 8 --views 2 --lights 2 -o " + q(measured),
          "exists and is not a data set written by lvst"},
         {"-q eval " + m + " " + d + " --json " + q(notes), "exists and is not a report"},
@@ -189,10 +190,33 @@ TEST_CASE("an output whose folder does not exist or takes no file is refused bef
         {"-q pack " + m + " -o /proc/m.lvstpack", "no new file can be made in /proc"},
         {"-q synth " + m + " -o /proc/big.lvst --size 12", "no new file can be made in /proc"},
         {"-q gen plane --size 8 -o " + q(missing / "set"), "does not exist"},
+        {"-q demo -o " + q(missing / "demo"), "does not exist"},
         {"-q render-btf " + m + " --like " + d + " -o /proc/rendered",
          "no new file can be made in /proc"},
     });
     CHECK_FALSE(fs::exists(f.dir / "no"));
+}
+
+TEST_CASE("a failed demo leaves an earlier demo's output as it was", "[fit][cli][bad-input]") {
+    const fs::path dir = lvst::test_cli::scratch_dir("output_policy_cli", "demo_restore");
+    const fs::path old = dir / "demo";
+    fs::create_directories(old / "btf");
+    {
+        std::ofstream(old / "report.md") << "# lvst demo: pile\n\nthe earlier run\n";
+        std::ofstream(old / "btf" / "btf.json") << "{}\n";
+    }
+    const auto before = contents(dir);
+    // The first step (gen) refuses the preset: the new run fails after the old output was
+    // moved aside, which must come back whole, with no temporary name left beside it.
+    const auto r = lvst::test_cli::lvst_run("-q demo --preset no-such-preset -o " + q(old),
+                                            dir / "lvst.log");
+    INFO(r.output);
+    CHECK(r.status != 0);
+    auto now = contents(dir);
+    now.erase((dir / "lvst.log").string());
+    CHECK(now == before);
+    for (const auto& e : fs::directory_iterator(dir))
+        CHECK(e.path().filename().string().rfind(".demo", 0) != 0);
 }
 
 TEST_CASE("fit and eval refuse option values out of range naming the option",

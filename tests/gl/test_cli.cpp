@@ -257,10 +257,26 @@ TEST_CASE("lvst render on a full disk fails naming it and keeps the existing ima
     INFO(r.err);
     CHECK(r.status != 0);
     CHECK(count_lines(r.err) == 1);
-    CHECK(r.err.find("no space left") != std::string::npos);
+    CHECK(r.err.find("No space left on device") != std::string::npos);  // errno's text
     CHECK(r.err.find("/.") == std::string::npos);  // the user's path, not the temporary
     CHECK(gl::test::read_text_file(out) == before);
     CHECK(!before.empty());
+    // The other writers on the same full disk: one line with the reason, named as the user
+    // gave the output, nothing left behind.
+    for (const std::string& args :
+         {"-q gen plane --size 32 --views 2 --lights 2 -o \"" + (mnt / "set").string() + "\"",
+          "-q export \"" + material_file().string() + "\" --format png16 -o \"" +
+              (mnt / "m.lvst").string() + "\""}) {
+        const Run w = run(args);
+        INFO(args << " -> " << w.err);
+        CHECK(w.status != 0);
+        CHECK(count_lines(w.err) == 1);
+        CHECK(w.err.find("No space left on device") != std::string::npos);
+        CHECK(w.err.find("/.") == std::string::npos);
+    }
+    std::size_t entries = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(mnt)) ++entries;
+    CHECK(entries == 2);  // render.png and the filler
     std::system(("umount \"" + mnt.string() + "\"").c_str());
 }
 

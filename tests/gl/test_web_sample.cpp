@@ -159,3 +159,40 @@ TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[
 }
 
 #endif
+
+#if defined(LVST_WEB_EXPORT_EXE)
+
+TEST_CASE("the web exporter replaces only a scene it wrote and refuses any other output untouched",
+          "[gl][web][output-policy]") {
+    const fs::path dir = fs::path(LVST_TEST_TMP) / "web_outputs";
+    fs::remove_all(dir);
+    fs::create_directories(dir / "notes");
+    std::ofstream(dir / "notes" / "mine.txt") << "not a scene\n";
+    const fs::path material = dir / "m.lvst";
+    Material m = gl::test::random_material(8, 8, BrdfModel::Diffuse, {1.f, 0.f}, true, 5u);
+    quantize_to_half(m);
+    write_material(m, material);
+    const auto exporter = [&](const fs::path& out) {
+        const std::string cmd = "\"" + std::string(LVST_WEB_EXPORT_EXE) + "\" \"" +
+                                material.string() + "\" -o \"" + out.string() + "\" > /dev/null 2> \"" +
+                                (dir / "err.txt").string() + "\"";
+        const int rc = std::system(cmd.c_str());
+        return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    };
+    // Its own scene, twice: the second run replaces the first.
+    CHECK(exporter(dir / "scene") == 0);
+    CHECK(exporter(dir / "scene") == 0);
+    CHECK(fs::is_regular_file(dir / "scene" / "scene.json"));
+    // A folder it did not write, the material itself, a missing parent: refused, untouched.
+    for (const fs::path& out : {dir / "notes", material, dir / "no" / "such"}) {
+        INFO(out);
+        CHECK(exporter(out) == 1);
+        const std::string err = gl::test::read_text_file(dir / "err.txt");
+        CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+    }
+    CHECK(gl::test::read_text_file(dir / "notes" / "mine.txt") == "not a scene\n");
+    CHECK(fs::is_regular_file(material / "material.json"));
+    CHECK_FALSE(fs::exists(dir / "no"));
+}
+
+#endif

@@ -17,6 +17,7 @@
 #include <sys/stat.h>
 
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/image_file.hpp>
 #include <lvst/runtime/half_float.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/evaluate.hpp>
@@ -380,4 +381,18 @@ TEST_CASE("round_to_half rounds exactly as the OpenEXR files store (Imath::half)
         INFO("value " << v);
         REQUIRE(a == b);
     }
+}
+
+TEST_CASE("the writers make no folder for an output whose folder does not exist",
+          "[io][output-policy]") {
+    const fs::path dir = scratch("missing_parent");
+    const fs::path missing = dir / "no" / "such";
+    RgbImage image(2, 2);
+    CHECK_THROWS_WITH(write_image(missing / "a.png", image),
+                      Catch::Contains("does not exist"));
+    CHECK_THROWS_AS(write_material(sample_material(BrdfModel::Diffuse), missing / "m.lvst"),
+                    InputError);
+    // Neither the chain nor a temporary was made.
+    CHECK_FALSE(fs::exists(dir / "no"));
+    CHECK(fs::is_empty(dir));
 }

@@ -22,6 +22,8 @@
 #include <lvst/btf/btf_dataset.hpp>
 #include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
+#include <lvst/io/output_policy.hpp>
+#include <lvst/io/temporary_names.hpp>
 #include <lvst/io/text_file.hpp>
 #include <lvst/io/text_format.hpp>
 #include <lvst/runtime/color.hpp>
@@ -399,11 +401,49 @@ Captions write_sheets(const DemoPaths& p) {
     return sheets;
 }
 
-void run(CLI::App& app, const DemoOptions& o) {
+// An earlier demo's output, moved aside while a new one is made in its place (the steps
+// write into the output folder by its final name, so that the paths recorded in the fitted
+// materials and reports stay true) and put back if the new run fails or is interrupted.
+class PreviousOutput {
+public:
+    explicit PreviousOutput(const fs::path& dir) : dir_(dir) {
+        std::error_code ec;
+        io::remove_stale_temporaries(dir_);
+        existed_ = fs::is_directory(dir_, ec);
+        if (existed_ && !fs::is_empty(dir_, ec)) {
+            aside_ = io::sibling_temp(dir_, "old");
+            fs::rename(dir_, aside_, ec);
+            if (ec) throw InputError(dir_, "cannot be moved aside for the new run: " + ec.message());
+        }
+        fs::create_directory(dir_, ec);
+        if (ec) {
+            restore();
+            throw InputError(dir_, "cannot be made: " + ec.message());
+        }
+    }
+    PreviousOutput(const PreviousOutput&) = delete;
+    PreviousOutput& operator=(const PreviousOutput&) = delete;
+    // The new run failed: its partial output goes and the old one comes back as it was.
+    void restore() {
+        std::error_code ec;
+        fs::remove_all(dir_, ec);
+        if (!aside_.empty()) fs::rename(aside_, dir_, ec);
+        else if (existed_) fs::create_directory(dir_, ec);
+    }
+    // The new run is complete: the old output is no longer needed.
+    void discard() {
+        std::error_code ec;
+        if (!aside_.empty()) fs::remove_all(aside_, ec);
+    }
+
+private:
+    fs::path dir_, aside_;
+    bool existed_ = false;
+};
+
+void run_pipeline(CLI::App& app, const DemoOptions& o, const DemoPaths& p) {
     const auto start = std::chrono::steady_clock::now();
     const fs::path exe = self_executable();
-    const DemoPaths p(o);
-    fs::create_directories(p.dir);
     generate_captures(exe, o, p);
     fit_both(exe, o, p);
     evaluate_and_render(exe, o, p);
@@ -421,6 +461,21 @@ void run(CLI::App& app, const DemoOptions& o) {
         "(errors against kNN, PCA and one layer), meshes rendered from a synthesized tile; "
         "report.md shows the figures and pictures.\n",
         seconds, p.dir.string().c_str(), fs::path(p.material).filename().string().c_str());
+}
+
+void run(CLI::App& app, const DemoOptions& o) {
+    // The output rule (output_policy.hpp) before any work: an existing folder is replaced only
+    // when it is empty or an earlier demo's output, and its parent must exist.
+    io::check_output(o.output, io::OutputKind::DemoFolder, {});
+    const DemoPaths p(o);
+    PreviousOutput previous(p.dir);
+    try {
+        run_pipeline(app, o, p);
+    } catch (...) {
+        previous.restore();
+        throw;
+    }
+    previous.discard();
 }
 
 }  // namespace

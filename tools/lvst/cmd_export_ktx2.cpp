@@ -5,7 +5,9 @@
 // PSNR of what the files decode to, as for the other formats.
 #include "export_ktx2.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -33,11 +35,17 @@ constexpr const char* kCompressions = "auto, none, unorm8, bc, astc4x4, astc6x6 
 
 double kib(std::size_t bytes) { return double(bytes) / 1024.0; }
 
-void write_file(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+// Writes `bytes` to `path` inside the export's temporary folder; a failure names the output
+// folder as the user gave it (`shown`), not the hidden temporary, with the system's reason.
+void write_file(const fs::path& path, const std::vector<std::uint8_t>& bytes,
+                const fs::path& shown) {
+    errno = 0;
     std::ofstream f(path, std::ios::binary);
     f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     f.close();
-    if (!f) throw InputError(path, "cannot be written");
+    if (!f)
+        throw InputError(shown, "cannot write " + path.filename().string() + ": " +
+                                    (errno ? std::strerror(errno) : "write error"));
 }
 
 }  // namespace
@@ -47,29 +55,22 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
     using namespace lvst::asset;
     const auto compression = compression_from_name(compress);
     if (!compression) throw InputError("--compress '" + compress + "': expected " + kCompressions);
+    // The caller checked `out` against the output rule (io::check_output, AssetFolder).
     std::error_code ec;
-    if (fs::exists(out, ec)) {
-        if (fs::weakly_canonical(in, ec) == fs::weakly_canonical(out, ec))
-            throw InputError(out, "would overwrite the input");
-        if (!fs::is_directory(out, ec)) throw InputError(out, "exists and is not a folder");
-        if (!fs::is_empty(out, ec) && !fs::exists(out / "colour.ktx2", ec))
-            throw InputError(out, "exists and is not a KTX2 export folder; not overwriting it");
-    }
     validate(m, in.string());
     const MaterialKtx2 result = export_material_ktx2(m, *compression);
 
-    const fs::path parent = fs::absolute(out).parent_path();
-    fs::create_directories(parent, ec);
-    if (ec) throw InputError(parent, "cannot be created: " + ec.message());
     const fs::path temp = io::sibling_temp(fs::absolute(out), "ktx2");
     try {
-        fs::create_directories(temp);
+        fs::create_directory(temp, ec);
+        if (ec) throw InputError(out, "cannot be written: " + ec.message());
         for (std::size_t i = 0; i < result.files.size(); ++i)
-            write_file(temp / result.names[i], result.files[i]);
+            write_file(temp / result.names[i], result.files[i], out);
         if (gltf) {
             write_image(temp / "baseline.png", gl::baseline_color(m));
             const std::string json = material_gltf(m, result, "baseline.png");
-            write_file(temp / "material.gltf", std::vector<std::uint8_t>(json.begin(), json.end()));
+            write_file(temp / "material.gltf", std::vector<std::uint8_t>(json.begin(), json.end()),
+                       out);
         }
     } catch (...) {
         fs::remove_all(temp, ec);

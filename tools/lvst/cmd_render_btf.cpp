@@ -53,7 +53,7 @@ bool replaceable(const fs::path& folder) {
 void render_into(const RenderBtfOptions& o, const lvst::Material& m,
                  const lvst::btf::BtfDataset& set, const fs::path& out, lvst::Progress& progress,
                  const std::string& shown) {
-    fs::create_directories(out);
+    fs::create_directory(out);  // a sibling of the output, whose parent check_output saw
     lvst::EvalOptions eval;
     eval.shadows = !o.no_shadows;
     eval.theta_cap_deg = o.theta_cap;
@@ -159,6 +159,11 @@ void run(const RenderBtfOptions& o) {
     const fs::path temp = lvst::io::sibling_temp(out, "render-tmp");
     try {
         render_into(o, m, set, temp, *progress, o.output);
+    } catch (const lvst::InputError& e) {
+        // Named as the user will find the set, not as its hidden temporary.
+        const std::string why = lvst::io::shown_as(e.what(), temp, o.output);
+        fs::remove_all(temp, ec);
+        throw lvst::InputError(why);
     } catch (...) {
         fs::remove_all(temp, ec);
         throw;

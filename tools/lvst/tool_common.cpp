@@ -73,7 +73,7 @@ glm::ivec2 parse_size(const std::string& text, const std::string& option) {
                         : parse_int(std::string_view(text).substr(0, x), w) &&
                               parse_int(std::string_view(text).substr(x + 1), h);
     if (!ok || w <= 0 || h <= 0 || w > 65536 || h > 65536)
-        throw InputError(option + " '" + text + "': expected WxH with positive sizes, e.g. 512x512");
+        throw InputError(option + " '" + text + "': expected WxH, each 1..65536, e.g. 512x512");
     return {w, h};
 }
 

@@ -3,7 +3,9 @@
 // sample 9,000 fails in the first second instead, with one line naming the file.
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -16,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <lvst/io/text_format.hpp>
 #include <lvst/io/parallel.hpp>
 #include <lvst/runtime/error.hpp>
 
@@ -179,11 +182,11 @@ BtfDataset read_manifest(const fs::path& root, const fs::path& manifest) {
     nlohmann::json j;
     {
         std::ifstream in(manifest, std::ios::binary);
-        if (!in) throw InputError(manifest, "cannot open manifest");
+        if (!in) throw InputError(manifest, std::string("cannot open manifest: ") + std::strerror(errno));
         try {
             j = nlohmann::json::parse(in);
         } catch (const nlohmann::json::exception& e) {
-            throw InputError(manifest, std::string("malformed JSON (") + e.what() + ")");
+            throw InputError(manifest, "malformed JSON (" + io::without_library_tag(e.what()) + ")");
         }
     }
     if (!j.is_object()) throw InputError(manifest, "malformed manifest: not a JSON object");

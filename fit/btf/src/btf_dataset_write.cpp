@@ -3,6 +3,7 @@
 // half-written file under a real name.
 #include <atomic>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -20,6 +22,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <lvst/io/temporary_names.hpp>
+#include <lvst/io/text_file.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/error.hpp>
 
@@ -62,11 +66,15 @@ void commit(const fs::path& tmp, const fs::path& file) {
     }
 }
 
+// Makes the one folder a file of the set's layout lies in (a view's folder, "tv000_pv000"),
+// inside a set root that must exist: no chain of folders is made for a mistyped path
+// (lvst/io/output_policy.hpp).
 void ensure_parent(const fs::path& file) {
     const fs::path parent = file.parent_path();
     if (parent.empty()) return;
     std::error_code ec;
-    fs::create_directories(parent, ec);
+    if (fs::is_directory(parent, ec)) return;
+    fs::create_directory(parent, ec);
     if (ec) throw InputError(parent, "cannot create folder (" + ec.message() + ")");
 }
 
@@ -116,11 +124,15 @@ void write_sample_image(const fs::path& file, const RgbImage& linear, ColorSpace
         auto out = OIIO::ImageOutput::create(tmp.string());
         OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::HALF);
         spec.attribute("compression", "zip");
+        errno = 0;
         bool ok = out && out->open(tmp.string(), spec) &&
                   out->write_image(OIIO::TypeDesc::HALF, halfs.data());
-        std::string why = out ? out->geterror() : OIIO::geterror();
         if (out) ok = out->close() && ok;
+        const int saved_errno = errno;
         if (!ok) {
+            const std::string why = io::shown_as(
+                io::write_failure_reason(out ? out->geterror() : OIIO::geterror(), saved_errno),
+                tmp, file);
             std::error_code ec;
             fs::remove(tmp, ec);
             throw InputError(file, "cannot write image (" + why + ")");
@@ -148,19 +160,19 @@ void write_sample_image(const fs::path& file, const RgbImage& linear, ColorSpace
     }
     std::vector<int> params;
     if (ext == ".jpg" || ext == ".jpeg") params = {cv::IMWRITE_JPEG_QUALITY, 95};
+    // Encoded in memory and written whole: the encoders print a failed write to stderr and
+    // lose its errno, a write of our own names the reason (a full disk) in the one error line.
+    std::vector<std::uint8_t> encoded;
     bool ok = false;
     std::string why = "encoder failed";
     try {
-        ok = cv::imwrite(tmp.string(), bgr, params);
+        ok = cv::imencode(ext, bgr, encoded, params);
     } catch (const cv::Exception& e) {
         why = e.err;
     }
-    if (!ok) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw InputError(file, "cannot write image (" + why + ")");
-    }
-    commit(tmp, file);
+    if (!ok) throw InputError(file, "cannot encode image (" + why + ")");
+    io::write_whole_file(
+        file, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
 }
 
 namespace {
@@ -202,19 +214,7 @@ void write_manifest(const BtfDataset& set) {
 
     const fs::path file = set.root / "btf.json";
     ensure_parent(file);
-    const fs::path tmp = detail::temporary_sibling(file);
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        out.flush();
-        if (!out) {
-            out.close();
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw InputError(file, "cannot write manifest");
-        }
-    }
-    commit(tmp, file);
+    io::write_whole_file(file, text);
 }
 
 }  // namespace lvst::btf

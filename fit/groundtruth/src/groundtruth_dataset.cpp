@@ -2,21 +2,25 @@
 // LVST) in the UBO2003 layout with a btf.json manifest.
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 #include <set>
+#include <sstream>
 #include <string>
 #include <system_error>
 
 #include <nlohmann/json.hpp>
 
+#include <lvst/io/text_format.hpp>
 #include <lvst/groundtruth/groundtruth.hpp>
 #include <lvst/io/parallel.hpp>
 #include <lvst/io/temporary_names.hpp>
+#include <lvst/io/text_file.hpp>
 #include <lvst/runtime/error.hpp>
 
 namespace lvst::groundtruth {
@@ -206,7 +210,7 @@ fs::path begin_output(const fs::path& out) {
     const fs::path base = out.filename().empty() ? out.parent_path() : out;  // "dir/"
     io::remove_stale_temporaries(base);
     const fs::path tmp = io::sibling_temp(base, "tmp");
-    fs::create_directories(tmp, ec);
+    fs::create_directory(tmp, ec);  // beside the output: its parent must exist
     if (ec) throw InputError(tmp, "cannot create folder (" + ec.message() + ")");
     return tmp;
 }
@@ -235,10 +239,7 @@ void add_manifest_field(const fs::path& root, const std::string& key,
     if (at == std::string::npos)
         throw InputError(file, "manifest has no \"samples\" line to add \"" + key + "\" before");
     text.insert(at + 1, "  " + nlohmann::ordered_json(key).dump() + ": " + value.dump() + ",\n");
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw InputError(file, "cannot write manifest");
+    io::write_whole_file(file, text);
 }
 
 // `after_manifest(set)` may add to the manifest before the set is moved into place.
@@ -254,6 +255,12 @@ btf::BtfDataset write_dataset(btf::BtfDataset set, const fs::path& out, Body&& b
         // replace this folder, and nothing it did not make.
         add_manifest_field(set.root, "written_by", "lvst gen");
         after_manifest(set);
+    } catch (const InputError& e) {
+        // Named as the user will find the set, not as its hidden temporary.
+        const std::string why = io::shown_as(e.what(), tmp, out);
+        std::error_code ec;
+        fs::remove_all(tmp, ec);
+        throw InputError(why);
     } catch (...) {
         std::error_code ec;
         fs::remove_all(tmp, ec);
@@ -400,11 +407,11 @@ VisibleHeights read_truth_visible_heights(const fs::path& dataset) {
     nlohmann::json j;
     {
         std::ifstream in(file, std::ios::binary);
-        if (!in) throw InputError(file, "cannot open manifest");
+        if (!in) throw InputError(file, std::string("cannot open manifest: ") + std::strerror(errno));
         try {
             j = nlohmann::json::parse(in);
         } catch (const nlohmann::json::exception& e) {
-            throw InputError(file, std::string("malformed JSON (") + e.what() + ")");
+            throw InputError(file, "malformed JSON (" + io::without_library_tag(e.what()) + ")");
         }
     }
     auto bad = [&](const std::string& problem) -> VisibleHeights {

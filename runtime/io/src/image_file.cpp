@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <lvst/runtime/color.hpp>
@@ -13,6 +16,7 @@
 
 #include <lvst/io/output_policy.hpp>
 #include <lvst/io/temporary_names.hpp>
+#include <lvst/io/text_file.hpp>
 
 namespace lvst {
 
@@ -27,26 +31,27 @@ std::string lower_extension(const fs::path& file) {
     return ext;
 }
 
-// OpenImageIO's messages name the file it wrote: the hidden temporary, not the user's path.
-std::string shown_as(std::string why, const fs::path& temp, const fs::path& file) {
-    const std::string hidden = temp.string();
-    for (std::size_t at = why.find(hidden); at != std::string::npos; at = why.find(hidden, at))
-        why.replace(at, hidden.size(), file.string());
-    while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+// A library's message on one line, or a stand-in when it gave none.
+std::string trimmed(std::string why) {
+    for (char& c : why)
+        if (c == '\n') c = ' ';
+    while (!why.empty() && why.back() == ' ') why.pop_back();
     return why.empty() ? "no reason given" : why;
 }
 
-// Reads the written temporary back whole: a full disk or a short write that the encoder did
-// not report shows here, before the old file is replaced.
-std::string read_back_problem(const fs::path& temp, const RgbImage& expected) {
-    auto in = OIIO::ImageInput::open(temp.string());
-    if (!in) return OIIO::geterror();
+// Decodes the encoded bytes back: an encoder that produced a damaged or short stream without
+// reporting it shows here, before anything on disk is touched.
+std::string decode_problem(std::vector<unsigned char>& encoded, const fs::path& file,
+                           const RgbImage& expected) {
+    OIIO::Filesystem::IOMemReader source(encoded.data(), encoded.size());
+    auto in = OIIO::ImageInput::open(file.string(), nullptr, &source);
+    if (!in) return "it does not decode: " + trimmed(OIIO::geterror());
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width != expected.width || spec.height != expected.height || spec.nchannels < 3)
-        return "the written file reads back with another size";
+        return "it decodes with another size";
     std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
-        return "the written file does not read back: " + in->geterror();
+        return "it does not decode: " + trimmed(in->geterror());
     return {};
 }
 
@@ -74,9 +79,9 @@ void write_image(const fs::path& file, const RgbImage& linear) {
                                             : "not finite (NaN or infinite)") +
                                    "; not writing it");
     std::error_code ec;
-    if (!file.parent_path().empty()) fs::create_directories(file.parent_path(), ec);
-    // The temporary keeps the extension: OpenImageIO picks the format by it.
-    const fs::path tmp = io::sibling_temp(file, "tmp", /*keep_extension=*/true);
+    // No folder is made for it (output_policy.hpp): a mistyped path is an error, not a tree.
+    if (const fs::path parent = file.parent_path(); !parent.empty() && !fs::is_directory(parent, ec))
+        throw InputError(file, "its folder " + parent.string() + " does not exist");
     const bool exr = lower_extension(file) == ".exr";
     OIIO::ImageSpec spec(linear.width, linear.height, 3,
                          exr ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
@@ -88,26 +93,23 @@ void write_image(const fs::path& file, const RgbImage& linear) {
         srgb.reserve(linear.rgb.size());
         for (float v : linear.rgb) srgb.push_back(linear_to_srgb8(v));
     }
-    auto out = OIIO::ImageOutput::create(tmp.string());
-    bool ok = out && out->open(tmp.string(), spec) &&
-              (exr ? out->write_image(OIIO::TypeDesc::FLOAT, linear.rgb.data())
-                   : out->write_image(OIIO::TypeDesc::UINT8, srgb.data()));
-    const std::string why = out ? out->geterror() : OIIO::geterror();
-    if (out) ok = out->close() && ok;
-    if (!ok) {
-        fs::remove(tmp, ec);
-        throw InputError(file, "cannot write image: " + shown_as(why, tmp, file));
-    }
-    if (std::string problem = read_back_problem(tmp, linear); !problem.empty()) {
-        fs::remove(tmp, ec);
-        // The encoders do not pass on a failed write's errno; a full disk is the usual cause.
-        const fs::space_info space = fs::space(tmp.parent_path().empty() ? "." : tmp.parent_path(), ec);
-        if (!ec && space.available < linear.rgb.size())
-            problem = "no space left on the device (" + std::to_string(space.available) +
-                      " bytes free; the file read back as: " + shown_as(problem, tmp, file) + ")";
-        throw InputError(file, "cannot write image: " + shown_as(problem, tmp, file));
-    }
-    io::replace_with(tmp, file);
+    // Encoded in memory, checked, then written whole by write_whole_file(): the encoders lose a
+    // failed write's errno (and libpng prints its own lines), our own write names the reason.
+    std::vector<unsigned char> encoded;
+    OIIO::Filesystem::IOVecOutput sink(encoded);
+    auto out = OIIO::ImageOutput::create(file.string());  // the format by the extension
+    if (!out || !out->supports("ioproxy"))
+        throw InputError(file, "cannot write image: no encoder for " + lower_extension(file));
+    out->set_ioproxy(&sink);
+    const bool ok = out->open(file.string(), spec) &&
+                    (exr ? out->write_image(OIIO::TypeDesc::FLOAT, linear.rgb.data())
+                         : out->write_image(OIIO::TypeDesc::UINT8, srgb.data())) &&
+                    out->close();
+    if (!ok) throw InputError(file, "cannot encode image: " + trimmed(out->geterror()));
+    if (std::string problem = decode_problem(encoded, file, linear); !problem.empty())
+        throw InputError(file, "cannot encode image: " + problem);
+    io::write_whole_file(file, std::string_view(reinterpret_cast<const char*>(encoded.data()),
+                                                encoded.size()));
 }
 
 }  // namespace lvst

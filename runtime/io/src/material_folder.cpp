@@ -18,6 +18,8 @@
 #include <lvst/runtime/error.hpp>
 
 #include <lvst/io/temporary_names.hpp>
+#include <lvst/io/text_file.hpp>
+#include <lvst/io/text_format.hpp>
 
 namespace lvst {
 
@@ -106,10 +108,14 @@ void write_layer_png(const Material& m, const Layer& layer, std::size_t index,
                                      : static_cast<const void*>(pixels.data());
         OIIO::ImageSpec spec(e.width, e.height, 3, type);
         auto out = OIIO::ImageOutput::create(file.string());
+        errno = 0;
         if (!out || !out->open(file.string(), spec) || !out->write_image(type, data) ||
-            !out->close())
+            !out->close()) {
+            const int saved_errno = errno;
             throw InputError(file, "cannot write layer image: " +
-                                       (out ? out->geterror() : OIIO::geterror()));
+                                       io::write_failure_reason(out ? out->geterror() : OIIO::geterror(),
+                                                            saved_errno));
+        }
         files.push_back(name);
     }
     entry["files"] = files;
@@ -268,10 +274,14 @@ void write_layer_exr(const Material& m, const Layer& layer, const fs::path& file
     for (std::size_t t = 0; t < texels; ++t)
         for (int c = 0; c < channels; ++c) pixels[t * channels + c] = layer.planes[c][t];
     auto out = OIIO::ImageOutput::create(file.string());
+    errno = 0;
     if (!out || !out->open(file.string(), spec) ||
-        !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close())
-        throw InputError(file,
-                         "cannot write layer image: " + (out ? out->geterror() : OIIO::geterror()));
+        !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close()) {
+        const int saved_errno = errno;
+        throw InputError(file, "cannot write layer image: " +
+                                   io::write_failure_reason(out ? out->geterror() : OIIO::geterror(),
+                                                        saved_errno));
+    }
 }
 
 void read_layer_exr(const Material& m, Layer& layer, const fs::path& file) {
@@ -464,7 +474,8 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
     const fs::path temp = sibling_temp(folder, "tmp");
     std::error_code ec;
     try {
-        fs::create_directories(temp, ec);
+        // One folder, beside the output: a missing parent is an error (output_policy.hpp).
+        fs::create_directory(temp, ec);
         if (ec) throw InputError(folder, "cannot write: " + ec.message());
         for (std::size_t l = 0; l < m.layers.size(); ++l) {
             if (png)
@@ -481,10 +492,7 @@ void write_material(const Material& m, const fs::path& folder, PlaneEncoding enc
                              std::string("cannot write: ") + std::strerror(errno));
     } catch (const InputError& e) {
         // The messages name the files as the user will find them, not the hidden temporary.
-        std::string why = e.what();
-        const std::string hidden = temp.string();
-        for (std::size_t at = why.find(hidden); at != std::string::npos; at = why.find(hidden, at))
-            why.replace(at, hidden.size(), folder.string());
+        const std::string why = io::shown_as(e.what(), temp, folder);
         fs::remove_all(temp, ec);
         throw InputError(why);
     } catch (...) {
@@ -505,7 +513,7 @@ Material read_material(const fs::path& folder, PlaneEncoding* encoding_out) {
     try {
         doc = json::parse(in);
     } catch (const json::exception& e) {
-        throw InputError(json_file, std::string("invalid JSON: ") + e.what());
+        throw InputError(json_file, "invalid JSON: " + io::without_library_tag(e.what()));
     }
     // Every lookup below assumes an object: value() and find() on a number or an array would
     // throw nlohmann's own exception instead of naming the file.

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <string_view>
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
@@ -53,6 +54,16 @@ std::string written_by(const fs::path& file, bool also_render_btf) {
     return {};
 }
 
+// The title lvst demo gives its report.md (cmd_demo.cpp), the mark of its output folder.
+constexpr std::string_view kDemoTitle = "# lvst demo";
+
+bool starts_with_demo_title(const fs::path& report) {
+    std::ifstream in(report, std::ios::binary);
+    std::string first;
+    if (!in || !std::getline(in, first)) return false;
+    return first.rfind(kDemoTitle, 0) == 0;
+}
+
 const char* kind_name(OutputKind kind) {
     switch (kind) {
         case OutputKind::Image: return "an image written by lvst";
@@ -62,13 +73,16 @@ const char* kind_name(OutputKind kind) {
         case OutputKind::Report: return "a report written by lvst (JSON with \"written_by\")";
         case OutputKind::CoordinateMap: return "a coordinate map written by lvst synth";
         case OutputKind::AssetFolder: return "a KTX2 export folder (colour.ktx2)";
+        case OutputKind::DemoFolder: return "the output of lvst demo (report.md)";
+        case OutputKind::WebScene: return "a web scene written by lvst (scene.json)";
     }
     return "";
 }
 
 bool is_folder_kind(OutputKind kind) {
     return kind == OutputKind::MaterialFolder || kind == OutputKind::DataSet ||
-           kind == OutputKind::AssetFolder;
+           kind == OutputKind::AssetFolder || kind == OutputKind::DemoFolder ||
+           kind == OutputKind::WebScene;
 }
 
 }  // namespace
@@ -103,6 +117,13 @@ bool is_replaceable_output(const fs::path& output, OutputKind kind) {
                    (fs::is_empty(output, ec) || fs::is_regular_file(output / "colour.ktx2", ec));
         case OutputKind::Report:
             return fs::is_regular_file(output, ec) && starts_with_lvst(written_by(output, false));
+        case OutputKind::DemoFolder:
+            return fs::is_directory(output, ec) &&
+                   (fs::is_empty(output, ec) || starts_with_demo_title(output / "report.md"));
+        case OutputKind::WebScene:
+            return fs::is_directory(output, ec) &&
+                   (fs::is_empty(output, ec) ||
+                    starts_with_lvst(written_by(output / "scene.json", false)));
     }
     return false;
 }

@@ -101,4 +101,13 @@ int remove_stale_temporaries(const fs::path& target) {
     return removed;
 }
 
+std::string shown_as(std::string message, const fs::path& temp, const fs::path& shown) {
+    const std::string hidden = temp.string(), name = shown.string();
+    if (hidden.empty()) return message;
+    for (std::size_t at = message.find(hidden); at != std::string::npos;
+         at = message.find(hidden, at + name.size()))
+        message.replace(at, hidden.size(), name);
+    return message;
+}
+
 }  // namespace lvst::io

@@ -13,6 +13,19 @@ namespace lvst::io {
 
 void write_text_file(const std::filesystem::path& file, std::string_view text) {
     remove_stale_temporaries(file);
+    write_whole_file(file, text);
+}
+
+std::string write_failure_reason(const std::string& library_text, int saved_errno) {
+    if (saved_errno == 0) return library_text;
+    const std::string system = std::strerror(saved_errno);
+    if (library_text.empty()) return system;
+    // OpenImageIO's and OpenEXR's texts already name the file; keep them short.
+    return library_text.find(system) == std::string::npos ? library_text + " (" + system + ")"
+                                                          : library_text;
+}
+
+void write_whole_file(const std::filesystem::path& file, std::string_view text) {
     const std::filesystem::path tmp = sibling_temp(file, "tmp");
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw InputError(file, std::string("cannot write: ") + std::strerror(errno));

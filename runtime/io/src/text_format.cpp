@@ -23,4 +23,10 @@ std::string format_text(const char* format, ...) {
 
 std::string fixed(double value, int digits) { return format_text("%.*f", digits, value); }
 
+std::string without_library_tag(const std::string& what) {
+    if (what.empty() || what[0] != '[') return what;
+    const std::size_t end = what.find("] ");
+    return end == std::string::npos ? what : what.substr(end + 2);
+}
+
 }  // namespace lvst::io

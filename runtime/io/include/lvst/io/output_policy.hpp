@@ -22,6 +22,8 @@ enum class OutputKind {
     Report,          // a JSON file (eval --json) whose "written_by" starts with kWrittenBy
     CoordinateMap,   // synth's exemplar-coordinate map, an OpenEXR whose "Software" is lvst's
     AssetFolder,     // export --format ktx2|gltf: a folder holding its colour.ktx2 (or empty)
+    DemoFolder,      // lvst demo: a folder whose report.md begins "# lvst demo" (or empty)
+    WebScene,        // the web sample's export: a folder whose scene.json has "written_by"
 };
 
 // What lvst writes into an output to say it made it: images' and maps' "Software" attribute,

@@ -3,6 +3,7 @@
 // place, so that a failed or interrupted run never damages an existing file or folder, and the
 // clean-up of what a killed run (SIGKILL, a power cut) left behind.
 #include <filesystem>
+#include <string>
 
 namespace lvst::io {
 
@@ -24,6 +25,11 @@ void replace_with(const std::filesystem::path& temp, const std::filesystem::path
 // naming `shown` (empty: `target`) and what failed.
 void replace_folder_with(const std::filesystem::path& temp, const std::filesystem::path& target,
                          const std::filesystem::path& shown = {});
+
+// `message` with every mention of the temporary `temp` replaced by `shown`, the name the user
+// gave: an error met while writing into a temporary names the output as it will be found.
+std::string shown_as(std::string message, const std::filesystem::path& temp,
+                     const std::filesystem::path& shown);
 
 // Removes the sibling_temp() names of `target` (any tag) whose writing process no longer
 // runs: what a run killed before its clean-up could run left beside the output. Names of

@@ -11,4 +11,8 @@ std::string format_text(const char* format, ...) __attribute__((format(printf, 1
 // `value` with `digits` digits after the point ("%.*f").
 std::string fixed(double value, int digits);
 
+// A library's exception text for a person: without the leading "[json.exception.parse_error.101] "
+// tag by which nlohmann-json names its exception types.
+std::string without_library_tag(const std::string& what);
+
 }  // namespace lvst::io
