@@ -7,7 +7,9 @@
 #   lvst::runtime_gl   the GLSL library and everything around it that needs no GL calls.
 #   lvst::gl_renderer  an optional renderer that calls GL through the application's functions.
 #   lvst::asset        KTX2 texture arrays with GPU-compressed planes (libsquish, astcenc), on
-#                      lvst::runtime_gl's packing and mip levels; no I/O (never installed yet).
+#                      lvst::runtime_gl's packing and mip levels, and the glTF asset of them
+#                      (tinygltf), written to memory and loaded back from files (the reader's
+#                      only file I/O, plain stdio) (never installed yet).
 #   lvst::gl_tools     contexts, the interactive viewer, OBJ loading and the GL loader of the
 #                      project's own tools (never installed for engines).
 # None of them depends on fit/ or synth/.

@@ -4,7 +4,7 @@
 # and runs each for a bounded time, starting from seeds made by the project's writers plus the
 # saved crash inputs of tests/fuzz/regressions/<target>/.
 # Usage: scripts/fuzz.sh [SECONDS [TARGET...]]    SECONDS per target (default 20); targets:
-#        material_pack material_folder btf_manifest ubo2014 obj (default all)
+#        material_pack material_folder btf_manifest ubo2014 obj ktx2 (default all)
 # A crash, sanitizer report, leak, broken contract or input slower than 10 s fails the run and
 # leaves the input in $BUILD_DIR/fuzz-artifacts/<target>/; once fixed, it belongs in
 # tests/fuzz/regressions/<target>/, which the normal ctest suite replays. The corpus grows in
@@ -17,16 +17,17 @@ BUILD_DIR="${LVST_FUZZ_BUILD_DIR:-build-fuzz}"
 SECONDS_EACH="${1:-20}"
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(material_pack material_folder btf_manifest ubo2014 obj)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(material_pack material_folder btf_manifest ubo2014 obj ktx2)
 
 if ! command -v clang++ >/dev/null; then
   echo "fuzz: clang++ not found (scripts/setup.sh installs clang and libclang-rt-14-dev)" >&2
   exit 1
 fi
 
-# Only the libraries the targets reach (runtime, io, btf, and for obj the GL part's OBJ reader,
-# which calls no GL) are built, instrumented for libFuzzer's coverage; no tests, no benchmarks.
-# The GL part is configured because the OBJ reader lives in it; none of its GL code is built.
+# Only the libraries the targets reach (runtime, io, btf, for obj the GL part's OBJ reader,
+# which calls no GL, and for ktx2 lvst::asset with its codecs) are built, instrumented for
+# libFuzzer's coverage; no tests, no benchmarks. The GL part is configured because the OBJ
+# reader and lvst::asset live in it; none of its GL code is built.
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1" \

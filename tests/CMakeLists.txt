@@ -66,6 +66,11 @@ if(TARGET lvst::gl_tools)
             test_view_cli.cpp test_vulkan_sample.cpp test_web_sample.cpp
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
          lvst::groundtruth lvst::btf ${OpenCV_LIBS})
+  # The glTF asset loaded back and drawn (lvst::asset is built with the GL part).
+  if(TARGET lvst::asset)
+    target_sources(lvst_tests_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gl/test_gltf_render.cpp)
+    target_link_libraries(lvst_tests_gl PRIVATE lvst::asset)
+  endif()
   # test_vulkan_sample.cpp runs samples/vulkan_render where it is built.
   if(TARGET lvst_sample_vulkan_render)
     target_compile_definitions(lvst_tests_gl PRIVATE
@@ -84,7 +89,8 @@ if(TARGET lvst::gl_tools)
 endif()
 if(TARGET lvst::asset)
   lvst_add_test_suite(asset
-    SOURCES test_gltf_export.cpp test_ktx2_cli.cpp test_ktx2_codec.cpp test_ktx2_material.cpp
+    SOURCES test_gltf_export.cpp test_gltf_load.cpp test_ktx2_cli.cpp test_ktx2_codec.cpp
+            test_ktx2_material.cpp test_ktx2_reader.cpp
     LIBS lvst::asset lvst::runtime_gl lvst::runtime lvst::io nlohmann_json::nlohmann_json)
   # The npm package with the independent readers (ktx-parse, gltf-validator; scripts/setup.sh
   # runs npm ci).

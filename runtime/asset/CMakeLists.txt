@@ -1,8 +1,9 @@
 # lvst::asset: the material in the containers and GPU formats engines load: KTX 2.0 texture
 # arrays (written to the Khronos specification; Debian has no libktx) and a glTF 2.0 asset with a
 # vendor extension (tinygltf), BC1/BC3/BC4/BC5 through
-# libsquish and ASTC LDR through astcenc, with formats chosen by measured error. Uses the
-# runtime's packing and mip levels (lvst::runtime_gl, no GL calls); no I/O.
+# libsquish and ASTC LDR through astcenc, with formats chosen by measured error; and the reader
+# of both that loads the glTF asset back into a material (material_gltf_reader.hpp, its only
+# file I/O). Uses the runtime's packing and mip levels (lvst::runtime_gl, no GL calls).
 find_package(astcenc CONFIG REQUIRED)   # astcenc::astcenc (defines ASTCENC_DYNAMIC_LIBRARY)
 # libsquish has no CMake config, and Debian's libsquish.pc names "/include" (a prefix left
 # empty), which CMake rejects in an imported target: find the header and library directly.
@@ -15,6 +16,7 @@ add_library(lvst_asset
   src/gpu_format.cpp
   src/ktx2_file.cpp
   src/material_gltf.cpp
+  src/material_gltf_reader.cpp
   src/material_ktx2.cpp
   src/plane_kind.cpp)
 add_library(lvst::asset ALIAS lvst_asset)

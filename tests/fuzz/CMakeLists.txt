@@ -65,3 +65,7 @@ lvst_add_fuzz_target(ubo2014 LIBS lvst::btf lvst::runtime OpenImageIO::OpenImage
 if(TARGET lvst::obj)
   lvst_add_fuzz_target(obj LIBS lvst::obj lvst::runtime_gl lvst::runtime)
 endif()
+# The KTX2 reader of the glTF asset's texture arrays (runtime/asset), built with the GL part.
+if(TARGET lvst::asset)
+  lvst_add_fuzz_target(ktx2 LIBS lvst::asset lvst::runtime)
+endif()

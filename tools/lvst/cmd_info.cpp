@@ -8,17 +8,21 @@
 #include <lvst/io/packed_file.hpp>
 
 #include "commands.hpp"
+#include "tool_common.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
 void print_material(const fs::path& path) {
-    const bool packed = lvst::is_packed_material_file(path);
-    lvst::PlaneEncoding encoding = lvst::PlaneEncoding::ExrHalf;
-    const lvst::Material m =
-        packed ? lvst::read_packed_material(path) : lvst::read_material(path, &encoding);
-    std::printf("material   %s%s\n", path.string().c_str(), packed ? " (packed)" : "");
+    const lvst::tool::OpenedMaterial opened = lvst::tool::open_material(path);
+    const lvst::Material& m = opened.material;
+    const lvst::PlaneEncoding encoding = opened.encoding;
+    const bool gltf = opened.file == lvst::tool::MaterialFile::Gltf;
+    std::printf("material   %s%s\n", path.string().c_str(),
+                opened.file == lvst::tool::MaterialFile::Packed ? " (packed)"
+                : gltf ? " (glTF 2.0 asset, decoded from its KTX2 arrays)"
+                       : "");
     std::printf("size       %d x %d texels%s\n", m.width, m.height, m.tileable ? ", tileable" : "");
     std::printf("brdf       %s (%d channels per layer)\n",
                 std::string(lvst::brdf_model_name(m.brdf)).c_str(), m.channels());
@@ -37,6 +41,18 @@ void print_material(const fs::path& path) {
         const lvst::TexelRect& e = m.layers[n].extent;
         std::printf("  layer %d  height %+.3f  mean transmittance %.3f  holds %d x %d from (%d, %d)\n",
                     n + 1, m.layers[n].height, mean_a, e.width, e.height, e.x, e.y);
+    }
+    if (gltf) {
+        // The arrays as a GPU holds them (every mip level), one per parameter kind.
+        std::size_t gpu = 0;
+        for (const lvst::tool::StoredArray& a : opened.arrays) gpu += a.level_bytes;
+        std::printf("arrays     %zu KTX2 texture arrays, %.1f KiB on GPU (every level)\n",
+                    opened.arrays.size(), static_cast<double>(gpu) / 1024.0);
+        for (const lvst::tool::StoredArray& a : opened.arrays)
+            std::printf("  %-12s %-8s %5.2f bits/texel %9.1f KiB, %d levels  (%s)\n",
+                        (a.kind + ":").c_str(), a.format.c_str(), a.bits_per_texel,
+                        static_cast<double>(a.level_bytes) / 1024.0, a.levels, a.uri.c_str());
+        return;
     }
     const char* stored_as = encoding == lvst::PlaneEncoding::Png8    ? "8-bit PNG"
                             : encoding == lvst::PlaneEncoding::Png16 ? "16-bit PNG"
@@ -101,16 +117,19 @@ void print_dataset(const fs::path& path) {
 }  // namespace
 
 LVST_COMMAND(50, [](CLI::App& app) {
-    auto* sub =
-        app.add_subcommand("info", "describe a material (.lvst, .lvstpack) or a BTF data set");
+    auto* sub = app.add_subcommand(
+        "info", "describe a material (.lvst, .lvstpack, an exported .gltf) or a BTF data set");
     auto path = std::make_shared<std::string>();
-    sub->add_option("path", *path, "an .lvst folder, a packed material or a data set")->required();
+    sub->add_option("path", *path,
+                    "an .lvst folder, a packed material, an exported .gltf or a data set")
+        ->required();
     sub->callback([path] {
         const fs::path p(*path);
         // A folder named like a material is read as one, so that a missing material.json is
         // reported as such rather than as an empty data set.
-        const bool named_material = p.extension() == ".lvst" ||
-                                    (p.filename().empty() && p.parent_path().extension() == ".lvst");
+        const bool named_material =
+            p.extension() == ".lvst" || p.extension() == ".gltf" ||
+            (p.filename().empty() && p.parent_path().extension() == ".lvst");
         if (fs::exists(p / "material.json") || lvst::is_packed_material_file(p) || named_material)
             print_material(p);
         else

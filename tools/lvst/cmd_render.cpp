@@ -174,7 +174,7 @@ void run_render(const RenderArgs& a) {
     const RenderView view = parse_view(a);
     const gl::RendererOptions ro = renderer_options(a);
     const fs::path out = checked_output(a);
-    const Material material = read_material(a.material);
+    const Material material = tool::open_material(a.material).material;
     if (material.layer_count() > gl::kMaxShaderLayers)
         throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
                                          " layers; the GLSL library draws at most " +
@@ -198,7 +198,9 @@ void run_render(const RenderArgs& a) {
 LVST_COMMAND(70, [](CLI::App& app) {
     auto args = std::make_shared<RenderArgs>();
     auto* sub = app.add_subcommand("render", "render a material on a mesh, headless (OSMesa)");
-    sub->add_option("material", args->material, "the .lvst material")->required();
+    sub->add_option("material", args->material,
+                    "the material: an .lvst folder, a packed file or an exported .gltf")
+        ->required();
     sub->add_option("-o,--output", args->output, "output image (.png sRGB 8-bit, .exr linear)")
         ->required();
     sub->add_option("--mesh", args->mesh, "plane | sphere | cylinder | torus | FILE.obj")

@@ -152,7 +152,7 @@ void run_view(const ViewArgs& a) {
     if (const std::string problem = window_system_problem(); !problem.empty()) {
         throw InputError(problem);
     }
-    const Material material = read_material(material_path);
+    const Material material = tool::open_material(material_path).material;
     if (material.layer_count() > kMaxShaderLayers) {
         throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
                                          " layers; the GLSL library draws at most " +
@@ -191,7 +191,9 @@ LVST_COMMAND(80, [](CLI::App& app) {
         "show a material in an interactive window (GLFW; keys are printed at start: 1/2/3 "
         "parallax/shells/diffuse, F fins, +/- tiling, M mesh, arrows and left drag: camera, "
         "IJKL and right drag: light, wheel: zoom, Esc quit)");
-    sub->add_option("material", args->material, "the .lvst material")->required();
+    sub->add_option("material", args->material,
+                    "the material: an .lvst folder, a packed file or an exported .gltf")
+        ->required();
     sub->add_option("--mesh", args->mesh,
                     "first mesh: plane | sphere | cylinder | torus | FILE.obj (M cycles)")
         ->capture_default_str();

@@ -1,10 +1,17 @@
 #include "tool_common.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <sstream>
 
+#include <lvst/io/packed_file.hpp>
 #include <lvst/runtime/error.hpp>
+
+#if LVST_HAVE_ASSET
+#include <lvst/asset/gpu_format.hpp>
+#include <lvst/asset/material_gltf_reader.hpp>
+#endif
 
 #include "commands.hpp"
 #include "interrupt.hpp"
@@ -159,6 +166,38 @@ io::OutputInput dataset_input(const std::string& path, const std::string& what) 
     if (p.filename() == "btf.json" && std::filesystem::is_regular_file(p, ec))
         return {p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path(), what};
     return {p, what};
+}
+
+OpenedMaterial open_material(const std::filesystem::path& path) {
+    OpenedMaterial out;
+    // By extension: a .gltf is JSON and has no magic of its own to test; an .lvst folder may
+    // end in anything.
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".gltf") {
+#if LVST_HAVE_ASSET
+        asset::GltfMaterialInfo info;
+        out.material = asset::load_material_gltf(path, &info);
+        out.file = MaterialFile::Gltf;
+        for (const asset::GltfKindInfo& k : info.kinds)
+            out.arrays.push_back({std::string(asset::plane_kind_info(k.stored.kind).name),
+                                  std::string(asset::format_info(k.stored.format).name), k.uri,
+                                  asset::bits_per_texel(k.stored.format), k.level_bytes,
+                                  k.file_bytes, k.levels});
+        return out;
+#else
+        throw InputError(path,
+                         "a glTF asset needs lvst::asset, which this lvst was built "
+                         "without (LVST_BUILD_GL=OFF)");
+#endif
+    }
+    if (is_packed_material_file(path)) {
+        out.material = read_packed_material(path);
+        out.file = MaterialFile::Packed;
+        return out;
+    }
+    out.material = read_material(path, &out.encoding);
+    return out;
 }
 
 }  // namespace lvst::tool

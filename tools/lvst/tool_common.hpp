@@ -1,15 +1,19 @@
 #pragma once
 // Small helpers the subcommands share: progress, parsing and checking of option values, paths.
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <lvst/io/material_folder.hpp>
 #include <lvst/io/output_policy.hpp>
 #include <lvst/io/progress.hpp>
+#include <lvst/runtime/material.hpp>
 
 namespace lvst::tool {
 
@@ -42,5 +46,32 @@ bool is_within(const std::filesystem::path& inner, const std::filesystem::path& 
 // A data set argument as an input of the output rule (lvst/io/output_policy.hpp): its folder
 // when it names the folder's btf.json, else the path itself (a folder, a UBO2014 .btf file).
 io::OutputInput dataset_input(const std::string& path, const std::string& what = "data set");
+
+// The forms a material argument takes.
+enum class MaterialFile {
+    Folder,  // an .lvst folder
+    Packed,  // a packed file (.lvstpack; recognised by its magic)
+    Gltf,    // the glTF 2.0 asset of `lvst export --format gltf` (by the .gltf extension)
+};
+
+// One texture array of a glTF asset, as `lvst info` describes it.
+struct StoredArray {
+    std::string kind, format, uri;
+    double bits_per_texel = 0;
+    std::size_t level_bytes = 0, file_bytes = 0;  // texel data of every level; the file
+    int levels = 0;
+};
+
+struct OpenedMaterial {
+    Material material;
+    MaterialFile file = MaterialFile::Folder;
+    PlaneEncoding encoding = PlaneEncoding::ExrHalf;  // a folder's planes
+    std::vector<StoredArray> arrays;                  // a glTF asset's, one per kind
+};
+
+// The one place the commands open a material argument (render, view, info): an .lvst folder, a
+// packed file or a .gltf asset (decoded as a GPU samples its KTX2 arrays; lvst::asset,
+// material_gltf_reader.hpp). Throws InputError "<file>: <problem>".
+OpenedMaterial open_material(const std::filesystem::path& path);
 
 }  // namespace lvst::tool

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 #include <lvst/asset/block_codec.hpp>
 #include <lvst/asset/ktx2_file.hpp>
@@ -200,35 +201,33 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c) {
     return out;
 }
 
-Material decoded_material(const Material& m, const MaterialKtx2& ktx) {
-    Material out = m;
-    const TexelRect extent = gl::texture_extent(m);
-    for (std::size_t i = 0; i < ktx.kinds.size(); ++i) {
-        const KindExport& k = ktx.kinds[i];
-        const PlaneKindInfo& info = plane_kind_info(k.kind);
-        const std::vector<std::uint8_t>& file = ktx.files[i];
-        std::size_t base = 0;  // level 0's byteOffset, the first entry of the level index
-        for (int b = 0; b < 8; ++b) base |= std::size_t(file.at(80 + std::size_t(b))) << (8 * b);
-        const std::size_t bytes = image_bytes(k.format, ktx.width, ktx.height);
-        for (int l = 0; l < m.layer_count(); ++l) {
-            const std::span<const std::uint8_t> image(file.data() + base + std::size_t(l) * bytes,
-                                                      bytes);
-            const std::vector<float> v =
-                to_values(decode_image(k.format, ktx.width, ktx.height, info.components, image),
-                          k.format, k.offset, k.scale);
-            Layer& layer = out.layers[std::size_t(l)];
-            const TexelRect& e = layer.extent;
-            for (int y = 0; y < e.height; ++y)
-                for (int x = 0; x < e.width; ++x) {
-                    const std::size_t src =
-                        std::size_t(y + e.y - extent.y) * std::size_t(ktx.width) +
-                        std::size_t(x + e.x - extent.x);
-                    const std::size_t dst = std::size_t(y) * std::size_t(e.width) + std::size_t(x);
-                    for (int c = 0; c < info.components; ++c)
-                        layer.plane(info.channels[std::size_t(c)])[dst] =
-                            v[src * std::size_t(info.components) + std::size_t(c)];
-                }
+void decode_kind_planes(Material& m, const StoredKind& k, const TexelRect& array,
+                        std::span<const std::uint8_t> base) {
+    const PlaneKindInfo& info = plane_kind_info(k.kind);
+    const std::size_t bytes = image_bytes(k.format, array.width, array.height);
+    if (base.size() != bytes * std::size_t(m.layer_count()))
+        throw std::invalid_argument("decode_kind_planes: the base level has the wrong length");
+    for (int l = 0; l < m.layer_count(); ++l) {
+        Layer& layer = m.layers[std::size_t(l)];
+        const TexelRect& e = layer.extent;
+        if (!array.contains(e))
+            throw std::invalid_argument("decode_kind_planes: a layer lies outside the arrays");
+        const std::vector<float> v =
+            to_values(decode_image(k.format, array.width, array.height, info.components,
+                                   base.subspan(std::size_t(l) * bytes, bytes)),
+                      k.format, k.offset, k.scale);
+        for (int y = 0; y < e.height; ++y)
+            for (int x = 0; x < e.width; ++x) {
+                const std::size_t src = std::size_t(y + e.y - array.y) * std::size_t(array.width) +
+                                        std::size_t(x + e.x - array.x);
+                const std::size_t dst = std::size_t(y) * std::size_t(e.width) + std::size_t(x);
+                for (int c = 0; c < info.components; ++c)
+                    layer.plane(info.channels[std::size_t(c)])[dst] =
+                        v[src * std::size_t(info.components) + std::size_t(c)];
+            }
+        if (k.kind == PlaneKind::Attenuation)
             for (float& a : layer.plane(Channel::A)) a = std::clamp(a, 0.f, 1.f);
+        if (k.kind == PlaneKind::Normal) {
             auto nx = layer.plane(Channel::Nx);
             auto ny = layer.plane(Channel::Ny);
             for (std::size_t t = 0; t < nx.size(); ++t) {
@@ -236,6 +235,16 @@ Material decoded_material(const Material& m, const MaterialKtx2& ktx) {
                 if (r > 1.f) nx[t] /= r, ny[t] /= r;
             }
         }
+    }
+}
+
+Material decoded_material(const Material& m, const MaterialKtx2& ktx) {
+    Material out = m;
+    const TexelRect array = gl::texture_extent(m);
+    for (std::size_t i = 0; i < ktx.kinds.size(); ++i) {
+        const KindExport& k = ktx.kinds[i];
+        const Ktx2Texture t = decode_ktx2(ktx.files[i]);
+        decode_kind_planes(out, {k.kind, k.format, k.offset, k.scale}, array, t.levels.front());
     }
     return out;
 }

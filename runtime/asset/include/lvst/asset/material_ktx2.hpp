@@ -5,6 +5,7 @@
 // (docs/format.md, KTX2 containers). Bytes in memory; no I/O.
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,26 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c);
 // A decoded normal outside the unit disc is scaled onto it (the model needs |N.xy| <= 1), and
 // the attenuation is clamped to [0, 1]; everything else is as decoded.
 Material decoded_material(const Material& m, const MaterialKtx2& ktx);
+
+// How one kind's array stores its values: value = offset + scale * stored for the UNORM and
+// compressed formats, the stored value itself for half floats.
+struct StoredKind {
+    PlaneKind kind = PlaneKind::Colour;
+    GpuFormat format = GpuFormat::RGBA16F;
+    float offset = 0.f, scale = 1.f;
+};
+
+// The one decoding of an exported kind, shared by decoded_material() and the glTF reader
+// (material_gltf_reader.hpp): decodes `base` (a base level of arrays of `array.width` x
+// `array.height` texels whose texel (0, 0) lies at (`array.x`, `array.y`) in window
+// coordinates: image_bytes(k.format, array.width, array.height) bytes per layer,
+// m.layer_count() layers, layer 0 first) into the kind's planes of every layer of `m`, each
+// at its own extent, which must lie inside `array`. A decoded normal outside the unit disc is
+// scaled onto it (the model needs |N.xy| <= 1), and the attenuation is clamped to [0, 1]
+// (compression may overshoot both by a few codes). Throws std::invalid_argument on sizes that
+// disagree (a precondition: readers check the files first).
+void decode_kind_planes(Material& m, const StoredKind& k, const TexelRect& array,
+                        std::span<const std::uint8_t> base);
 
 // The texels of kind `k` of layer `layer` in the runtime's packed layer slices `slices`
 // (pack_layer_slices() or a level of build_layer_mips(): `spl` slices per layer, `texels` RGBA

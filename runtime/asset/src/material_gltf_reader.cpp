@@ -1,0 +1,268 @@
+#include <lvst/asset/material_gltf_reader.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string_view>
+#include <system_error>
+
+#include <tiny_gltf.h>
+
+#include <lvst/asset/ktx2_file.hpp>
+#include <lvst/asset/material_gltf.hpp>
+#include <lvst/runtime/error.hpp>
+
+namespace fs = std::filesystem;
+
+namespace lvst::asset {
+
+namespace {
+
+using tinygltf::Value;
+
+// The largest .gltf read: export's JSON is a few KiB (its only buffer is the plane's 200
+// bytes); the bound keeps a wrong file from being read whole.
+constexpr std::uintmax_t kMaxGltfBytes = 16u << 20;
+
+// The file's bytes, or an InputError naming it. C stdio: GCC 12 reports false null
+// dereferences in istreambuf_iterator under -Wnull-dereference.
+std::vector<std::uint8_t> read_bytes(const fs::path& file, std::uintmax_t limit) {
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file");
+    const std::uintmax_t size = fs::file_size(file, ec);
+    if (ec) throw InputError(file, "cannot be read: " + ec.message());
+    if (size > limit)
+        throw InputError(file, "is " + std::to_string(size) + " bytes, more than the " +
+                                   std::to_string(limit) + " this reader accepts");
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+    std::FILE* f = std::fopen(file.string().c_str(), "rb");
+    if (!f) throw InputError(file, "cannot be opened");
+    const std::size_t got = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), f);
+    std::fclose(f);
+    if (got != bytes.size()) throw InputError(file, "could not be read whole");
+    return bytes;
+}
+
+// tinygltf decodes the images it finds (here the fallback baseline.png) unless given a loader;
+// the layered material does not use them, so they are left undecoded.
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                const unsigned char*, int, void*) {
+    return true;
+}
+
+// Typed access to the extension's JSON; every failure names the field.
+struct Fields {
+    const fs::path& file;
+    [[noreturn]] void fail(const std::string& problem) const {
+        throw InputError(file, std::string(kGltfExtension) + ": " + problem);
+    }
+    const Value& member(const Value& o, const std::string& key, const std::string& where) const {
+        if (!o.IsObject() || !o.Has(key)) fail(where + " has no \"" + key + "\"");
+        return o.Get(key);
+    }
+    double number(const Value& o, const std::string& key, const std::string& where) const {
+        const Value& v = member(o, key, where);
+        if (!v.IsNumber() || !std::isfinite(v.GetNumberAsDouble()))
+            fail(where + "." + key + " is not a finite number");
+        return v.GetNumberAsDouble();
+    }
+    int integer(const Value& v, const std::string& what, int lo, int hi) const {
+        const double d = v.IsNumber() ? v.GetNumberAsDouble() : std::nan("");
+        if (!(d >= lo && d <= hi) || d != std::floor(d))
+            fail(what + " is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                 "]");
+        return int(d);
+    }
+    std::string string(const Value& o, const std::string& key, const std::string& where) const {
+        const Value& v = member(o, key, where);
+        if (!v.IsString()) fail(where + "." + key + " is not a string");
+        return v.Get<std::string>();
+    }
+    const Value& array(const Value& o, const std::string& key, const std::string& where,
+                       std::size_t length) const {
+        const Value& v = member(o, key, where);
+        if (!v.IsArray() || (length && v.ArrayLen() != length))
+            fail(where + "." + key + " is not an array" +
+                 (length ? " of " + std::to_string(length) : std::string()));
+        return v;
+    }
+};
+
+// The KTX2 file a plane's URI names, inside `folder`; refuses what could read elsewhere.
+fs::path plane_path(const Fields& f, const fs::path& folder, const std::string& uri,
+                    const std::string& kind) {
+    const std::string where = "planes." + kind + ".uri '" + uri + "'";
+    if (uri.empty()) f.fail(where + " is empty");
+    if (uri.find(':') != std::string::npos)
+        f.fail(where + " has a scheme (a URI relative to the .gltf expected)");
+    if (uri.find('%') != std::string::npos)
+        f.fail(where + " has percent escapes (lvst writes plain file names)");
+    if (uri.find('\\') != std::string::npos) f.fail(where + " has a backslash");
+    const fs::path rel(uri);
+    if (rel.is_absolute() || uri.front() == '/') f.fail(where + " is absolute");
+    for (const fs::path& part : rel)
+        if (part == "..") f.fail(where + " leads outside the .gltf's folder");
+    const fs::path p = folder / rel;
+    std::error_code ec;
+    const fs::path real = fs::weakly_canonical(p, ec), root = fs::weakly_canonical(folder, ec);
+    const auto [r, _] = std::mismatch(root.begin(), root.end(), real.begin(), real.end());
+    if (ec || r != root.end())
+        f.fail(where + " leads outside the .gltf's folder (a symbolic link)");
+    return p;
+}
+
+// The first material with the extension, and its extension object.
+const Value& find_extension(const tinygltf::Model& model, const Fields& f) {
+    for (const tinygltf::Material& m : model.materials) {
+        const auto it = m.extensions.find(std::string(kGltfExtension));
+        if (it != m.extensions.end()) {
+            if (!it->second.IsObject()) f.fail("the extension is not an object");
+            return it->second;
+        }
+    }
+    throw InputError(f.file, "no material carries the " + std::string(kGltfExtension) +
+                                 " extension (not an asset lvst export wrote)");
+}
+
+// The stack the extension describes, every plane at its defaults, every layer over `extent`.
+Material material_shape(const Fields& f, const Value& e, TexelRect& extent) {
+    const int version = f.integer(f.member(e, "version", "the extension"), "version", 0, 1 << 30);
+    if (version != 1) f.fail("version " + std::to_string(version) + " (this lvst reads version 1)");
+    const std::string brdf_name = f.string(e, "brdf", "the extension");
+    const auto brdf = brdf_model_from_name(brdf_name);
+    if (!brdf) f.fail("brdf '" + brdf_name + "' is not diffuse or lafortune");
+    const std::string reading = f.string(e, "transmittance", "the extension");
+    const auto transmittance = transmittance_from_name(reading);
+    if (!transmittance) f.fail("transmittance '" + reading + "' is not discrete or slab");
+    const Value& window = f.array(e, "window", "the extension", 2);
+    const int width = f.integer(window.Get(0), "window[0]", 1, 65536);
+    const int height = f.integer(window.Get(1), "window[1]", 1, 65536);
+    const Value& ext = f.array(e, "extent", "the extension", 4);
+    extent = {f.integer(ext.Get(0), "extent[0]", -(1 << 20), 0),
+              f.integer(ext.Get(1), "extent[1]", -(1 << 20), 0),
+              f.integer(ext.Get(2), "extent[2]", 1, 16 * width + 4096),
+              f.integer(ext.Get(3), "extent[3]", 1, 16 * height + 4096)};
+    const Value& tileable = f.member(e, "tileable", "the extension");
+    if (!tileable.IsBool()) f.fail("tileable is not true or false");
+    Material shape;
+    shape.width = width;
+    shape.height = height;
+    shape.tileable = tileable.Get<bool>();
+    if (!extent.contains(shape.window()) || (shape.tileable && extent != shape.window()))
+        f.fail("extent does not contain the window (or differs from it in a tileable material)");
+    const Value& layers = f.array(e, "layers", "the extension", 0);
+    if (layers.ArrayLen() < 1 || layers.ArrayLen() > 4096)
+        f.fail("layers holds " + std::to_string(layers.ArrayLen()) + " entries (1 to 4096)");
+    std::vector<float> heights;
+    for (std::size_t l = 0; l < layers.ArrayLen(); ++l)
+        heights.push_back(
+            float(f.number(layers.Get(int(l)), "height", "layers[" + std::to_string(l) + "]")));
+    const std::vector<TexelRect> extents(heights.size(), extent);
+    Material m = Material::create(width, height, *brdf, heights, shape.tileable, extents);
+    m.transmittance = *transmittance;
+    m.surface_height = float(f.number(e, "surface_height", "the extension"));
+    m.shadow_correlation = float(f.number(e, "shadow_correlation", "the extension"));
+    m.phase_weight = float(f.number(e, "phase_weight", "the extension"));
+    m.slope_variance = float(f.number(e, "slope_variance", "the extension"));
+    return m;
+}
+
+// Reads kind `k`'s plane entry and array, checks them against the stack and decodes the array
+// into `m`.
+GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const Value& planes, PlaneKind k,
+                       Material& m, const TexelRect& extent) {
+    const PlaneKindInfo& info = plane_kind_info(k);
+    const std::string kind(info.name), where = "planes." + kind;
+    const Value& p = f.member(planes, kind, "planes");
+    GltfKindInfo out{};
+    out.stored.kind = k;
+    out.uri = f.string(p, "uri", where);
+    const std::string format_name = f.string(p, "format", where);
+    const auto format = format_from_name(format_name);
+    if (!format) f.fail(where + ".format '" + format_name + "' is not a format lvst writes");
+    if (format_info(*format).components < info.components)
+        f.fail(where + ".format " + format_name + " holds fewer than the kind's " +
+               std::to_string(info.components) + " components");
+    out.stored.format = *format;
+    const double offset = f.number(p, "offset", where), scale = f.number(p, "scale", where);
+    if (std::abs(offset) > 1e30 || !(scale > 0 && scale < 1e30))
+        f.fail(where + " offset " + std::to_string(offset) + ", scale " + std::to_string(scale) +
+               ": the scale must be positive, both of float range");
+    out.stored.offset = float(offset);
+    out.stored.scale = float(scale);
+    const Value& channels = f.array(p, "channels", where, std::size_t(info.components));
+    for (int c = 0; c < info.components; ++c) {
+        const Value& ch = channels.Get(c);
+        const std::string_view expected = channel_name(info.channels[std::size_t(c)]);
+        if (!ch.IsString() || ch.Get<std::string>() != expected)
+            f.fail(where + ".channels[" + std::to_string(c) + "] is not " + std::string(expected));
+    }
+
+    const fs::path ktx_path = plane_path(f, folder, out.uri, kind);
+    // The arrays' size bounds the file: the largest a valid one can be is its half floats with
+    // a full mip chain (4/3) and its metadata; far beyond is not an export.
+    const std::uintmax_t limit =
+        std::uintmax_t(extent.count()) * std::uintmax_t(m.layer_count()) * 8u * 2u + (1u << 20);
+    const std::vector<std::uint8_t> bytes = read_bytes(ktx_path, limit);
+    Ktx2Texture t;
+    try {
+        t = decode_ktx2(bytes);
+    } catch (const Ktx2Error& e) {
+        throw InputError(ktx_path, e.what());
+    }
+    const std::string named_by = " (the .gltf says ";
+    if (t.format != *format)
+        throw InputError(ktx_path, "holds " + std::string(format_info(t.format).name) + named_by +
+                                       format_name + ")");
+    if (t.width != extent.width || t.height != extent.height || t.layers != m.layer_count())
+        throw InputError(ktx_path, "holds " + std::to_string(t.layers) + " layers of " +
+                                       std::to_string(t.width) + "x" + std::to_string(t.height) +
+                                       named_by + std::to_string(m.layer_count()) + " of " +
+                                       std::to_string(extent.width) + "x" +
+                                       std::to_string(extent.height) + ")");
+    out.file_bytes = bytes.size();
+    out.levels = int(t.levels.size());
+    for (const auto& level : t.levels) out.level_bytes += level.size();
+    decode_kind_planes(m, out.stored, extent, t.levels.front());
+    return out;
+}
+
+}  // namespace
+
+Material load_material_gltf(const fs::path& file, GltfMaterialInfo* info) {
+    const std::vector<std::uint8_t> json = read_bytes(file, kMaxGltfBytes);
+    const fs::path folder = fs::absolute(file).parent_path();
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(&skip_image, nullptr);
+    std::string err, warn;
+    if (!loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(json.data()),
+                                    unsigned(json.size()), folder.string())) {
+        std::string problem = err.empty() ? std::string("not a glTF 2.0 file") : err;
+        std::replace(problem.begin(), problem.end(), '\n', ' ');
+        while (!problem.empty() && problem.back() == ' ') problem.pop_back();
+        throw InputError(file, "not a glTF 2.0 asset tinygltf reads: " + problem);
+    }
+    const Fields f{file};
+    const Value& e = find_extension(model, f);
+    TexelRect extent;
+    Material m = material_shape(f, e, extent);
+    const Value& planes = f.member(e, "planes", "the extension");
+    if (!planes.IsObject()) f.fail("planes is not an object");
+    const std::span<const PlaneKind> kinds = plane_kinds(m.brdf);
+    for (const std::string& key : planes.Keys())
+        if (std::none_of(kinds.begin(), kinds.end(),
+                         [&](PlaneKind k) { return plane_kind_info(k).name == key; }))
+            f.fail("planes." + key + " is not a kind of a " + std::string(brdf_model_name(m.brdf)) +
+                   " material");
+    GltfMaterialInfo loaded;
+    loaded.extent = extent;
+    for (const PlaneKind k : kinds)
+        loaded.kinds.push_back(load_kind(f, folder, planes, k, m, extent));
+    validate(m, file.string());
+    if (info) *info = std::move(loaded);
+    return m;
+}
+
+}  // namespace lvst::asset

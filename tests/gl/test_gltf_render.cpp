@@ -1,0 +1,153 @@
+// The glTF asset of `lvst export --format gltf` loaded back (load_material_gltf) and drawn by
+// the GL renderer under OSMesa, against the draw of the material it was exported from: for each
+// compression export chooses or can be forced to, the renders' PSNR (8-bit sRGB) stays above a
+// bound that follows from what the format stores, and the half floats draw identically.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <lvst/asset/material_gltf.hpp>
+#include <lvst/asset/material_gltf_reader.hpp>
+#include <lvst/asset/material_ktx2.hpp>
+#include <lvst/runtime/color.hpp>
+#include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/gl/camera.hpp>
+#include <lvst/runtime/gl/mesh.hpp>
+
+#include "fit/cli_support.hpp"
+#include "gl/gl_test_support.hpp"
+
+using namespace lvst;
+using namespace lvst::gl;
+using lvst::asset::Compression;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Overhead, and two oblique pairs that move every layer's lookup by a few texels and cast
+// shadows across texels (parallax and shadows both read the compressed planes).
+const DirectionPair kViews[] = {
+    DirectionPair::from_degrees(0.f, 0.f, 0.f, 0.f),
+    DirectionPair::from_degrees(40.f, 30.f, 35.f, 200.f),
+    DirectionPair::from_degrees(55.f, 250.f, 50.f, 90.f),
+};
+
+// The material drawn by the renderer with RGBA16F layers (what the renderer uploads a decoded
+// asset into) on a flat quad, one pixel per texel, for each of kViews: sRGB 8-bit codes.
+std::vector<int> draw(const Material& m) {
+    test::context();
+    RendererOptions ro;
+    ro.format = TextureFormat::Half;
+    ro.surface_height = 0.f;
+    Renderer r(test::gl(), m, ro);
+    r.set_mesh(make_plane());
+    std::vector<int> codes;
+    for (const DirectionPair& d : kViews) {
+        Light light;
+        light.direction = d.wi;
+        const std::vector<float> rgba =
+            test::render(r, rectified_camera(d.wo), light, m.width, m.height);
+        for (std::size_t i = 0; i < rgba.size(); ++i)
+            if (i % 4 != 3) codes.push_back(linear_to_srgb8(rgba[i]));
+    }
+    return codes;
+}
+
+struct Difference {
+    double psnr = std::numeric_limits<double>::infinity();
+    int max_code = 0;
+};
+Difference difference(const std::vector<int>& a, const std::vector<int>& b) {
+    REQUIRE(a.size() == b.size());
+    double sum = 0;
+    Difference d;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const int e = std::abs(a[i] - b[i]);
+        sum += double(e) * double(e);
+        d.max_code = std::max(d.max_code, e);
+    }
+    if (sum > 0) d.psnr = 10.0 * std::log10(255.0 * 255.0 / (sum / double(a.size())));
+    return d;
+}
+
+// Writes the asset as `lvst export --format gltf` does (its fallback PNG aside: the reader
+// does not read it) into `dir` and loads it back.
+Material export_and_load(const Material& m, Compression c, const fs::path& dir) {
+    const asset::MaterialKtx2 ktx = asset::export_material_ktx2(m, c);
+    fs::create_directories(dir);
+    const auto write = [](const fs::path& f, const char* data, std::size_t n) {
+        std::ofstream out(f, std::ios::binary);
+        out.write(data, std::streamsize(n));
+    };
+    for (std::size_t i = 0; i < ktx.files.size(); ++i)
+        write(dir / ktx.names[i], reinterpret_cast<const char*>(ktx.files[i].data()),
+              ktx.files[i].size());
+    const std::string json = asset::material_gltf(m, ktx, "baseline.png");
+    write(dir / "material.gltf", json.data(), json.size());
+    return asset::load_material_gltf(dir / "material.gltf");
+}
+
+}  // namespace
+
+TEST_CASE("gltf load: the loaded asset draws like its material in every compression",
+          "[gl][render]") {
+    // Smooth planes (sums of sinusoids, 3 layers), as fitted and synthesized planes mostly
+    // are over a few texels; 24 x 24 keeps the seven exports cheap (libsquish's iterative BC1
+    // fit dominates: about 0.35 s here). Rounded to half floats first, as `.lvst` files
+    // store them, so that the half-float export holds exactly the material's values.
+    Material m = test::smooth_tileable_material(24, 24);
+    quantize_to_half(m);
+    const std::vector<int> reference = draw(m);
+    const fs::path dir = test_cli::scratch_dir("gltf_render", "formats");
+
+    // The bounds, in dB of 8-bit sRGB PSNR over every pixel of the three views: what this
+    // test measured with the codecs of Debian 12 (libsquish 1.15, astcenc 4.2), less 3 dB so
+    // that another GL driver's rounding does not trip them; docs/integration.md has the figures.
+    // - none: half floats are what the RGBA16F layers hold anyway: the draws are identical.
+    // - unorm8: 1/255 of each kind's range a step, below an sRGB code mostly (55.6 dB).
+    // - astc4x4: 8 bits a texel, endpoints per 16 texels (42.9 dB).
+    // - bc: BC1 colour is the coarsest colour of all, two RGB565 endpoints and 4 levels a 4 x 4
+    //   block (34.2 dB).
+    // - astc6x6, astc8x8: 3.56 and 2 bits a texel, endpoints per 36 and 64 texels (36.8 and
+    //   33.7 dB).
+    // - auto: each kind's first format within its RMSE tolerance (48.4 dB).
+    struct Case {
+        Compression c;
+        double min_psnr;
+    };
+    const Case cases[] = {{Compression::None, std::numeric_limits<double>::infinity()},
+                          {Compression::Unorm8, 52.0},
+                          {Compression::Bc, 31.0},
+                          {Compression::Astc4x4, 40.0},
+                          {Compression::Astc6x6, 34.0},
+                          {Compression::Astc8x8, 30.0},
+                          {Compression::Auto, 45.0}};
+    for (const Case& k : cases) {
+        const std::string name(asset::compression_name(k.c));
+        const Material loaded = export_and_load(m, k.c, dir / name);
+        const Difference d = difference(reference, draw(loaded));
+        std::printf("gltf render %-8s psnr %6.2f dB, max %3d codes\n", name.c_str(), d.psnr,
+                    d.max_code);
+        INFO(name << ": " << d.psnr << " dB, max " << d.max_code << " codes");
+        if (std::isinf(k.min_psnr)) {
+            CHECK(d.max_code == 0);
+        } else {
+            CHECK(d.psnr >= k.min_psnr);
+            CHECK(d.max_code > 0);  // the compression is seen: the comparison is not void
+        }
+    }
+    // The control: the same material with the top layer's green raised by 0.2 falls below the
+    // weakest bound, so the bounds do tell materials apart.
+    Material off = m;
+    for (float& v : off.layers[0].plane(Channel::KdG)) v = std::min(1.f, v + 0.2f);
+    const Difference control = difference(reference, draw(off));
+    INFO("control: " << control.psnr << " dB");
+    CHECK(control.psnr < 30.0);
+}
