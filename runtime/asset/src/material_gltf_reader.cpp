@@ -104,10 +104,12 @@ fs::path plane_path(const Fields& f, const fs::path& folder, const std::string& 
     for (const fs::path& part : rel)
         if (part == "..") f.fail(where + " leads outside the .gltf's folder");
     const fs::path p = folder / rel;
-    std::error_code ec;
-    const fs::path real = fs::weakly_canonical(p, ec), root = fs::weakly_canonical(folder, ec);
+    // Symbolic links resolved: the file must still lie inside the folder (resolved too).
+    std::error_code ec_real, ec_root;
+    const fs::path real = fs::weakly_canonical(p, ec_real);
+    const fs::path root = fs::weakly_canonical(folder, ec_root);
     const auto [r, _] = std::mismatch(root.begin(), root.end(), real.begin(), real.end());
-    if (ec || r != root.end())
+    if (ec_real || ec_root || r != root.end())
         f.fail(where + " leads outside the .gltf's folder (a symbolic link)");
     return p;
 }

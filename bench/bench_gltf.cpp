@@ -1,0 +1,252 @@
+// The glTF asset per compression: for one procedural material (generated here, so the figures
+// reproduce on any machine), each `--compress` mode is exported (export_material_ktx2 and
+// material_gltf, as `lvst export --format gltf` does), written to a temporary folder and loaded
+// back (load_material_gltf: the files read, checked and decoded); printed per mode: the bytes
+// the GPU holds of the KTX2 arrays (every level) against the runtime's RGBA16F layer array, the
+// export and load times, and the error of the loaded material's GL draws (OSMesa, RGBA16F
+// layers) against the draws of the material itself.
+//
+//   lvst_bench_gltf [--size 256] [--layers 8] [--modes none,unorm8,bc,astc4x4,astc6x6,astc8x8]
+//                   [--repeat 3] [--dir DIR] [--keep]
+// (--modes may include auto, which encodes up to five candidates per kind: the slowest.)
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <lvst/asset/material_gltf.hpp>
+#include <lvst/asset/material_gltf_reader.hpp>
+#include <lvst/asset/material_ktx2.hpp>
+#include <lvst/gl_tools/gl_loader.hpp>
+#include <lvst/gl_tools/offscreen_context.hpp>
+#include <lvst/runtime/color.hpp>
+#include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/gl/camera.hpp>
+#include <lvst/runtime/gl/framebuffer.hpp>
+#include <lvst/runtime/gl/mesh.hpp>
+#include <lvst/runtime/gl/renderer.hpp>
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using namespace lvst;
+
+namespace {
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Args {
+    int size = 256, layers = 8, repeat = 3;
+    std::vector<std::string> modes = {"none", "unorm8", "bc", "astc4x4", "astc6x6", "astc8x8"};
+    fs::path dir;
+    bool keep = false;
+};
+
+[[noreturn]] void usage(const std::string& problem) {
+    std::fprintf(stderr,
+                 "lvst_bench_gltf: %s\nusage: lvst_bench_gltf [--size N] [--layers L] "
+                 "[--modes a,b,...] [--repeat R] [--dir DIR] [--keep]\n",
+                 problem.c_str());
+    std::exit(2);
+}
+
+Args parse(int argc, char** argv) {
+    Args a;
+    for (int i = 1; i < argc; ++i) {
+        const std::string s = argv[i];
+        const auto next = [&]() -> std::string {
+            if (i + 1 >= argc) usage(s + " needs a value");
+            return argv[++i];
+        };
+        if (s == "--size")
+            a.size = std::atoi(next().c_str());
+        else if (s == "--layers")
+            a.layers = std::atoi(next().c_str());
+        else if (s == "--repeat")
+            a.repeat = std::atoi(next().c_str());
+        else if (s == "--dir")
+            a.dir = next();
+        else if (s == "--keep")
+            a.keep = true;
+        else if (s == "--modes") {
+            a.modes.clear();
+            std::stringstream list(next());
+            for (std::string m; std::getline(list, m, ',');) a.modes.push_back(m);
+        } else
+            usage("unknown option " + s);
+    }
+    if (a.size < 8 || a.size > 4096) usage("--size must lie in [8, 4096]");
+    if (a.layers < 2 || a.layers > 16) usage("--layers must lie in [2, 16]");
+    if (a.repeat < 1) usage("--repeat must be at least 1");
+    for (const std::string& m : a.modes)
+        if (!asset::compression_from_name(m)) usage("unknown mode " + m);
+    return a;
+}
+
+// A tileable stack of `layers` layers whose planes are sums of sinusoids with whole periods
+// over the tile (smooth over a few texels, as fitted and synthesized planes mostly are) plus a
+// per-texel grain of 0.03 (the texel-to-texel variation of a fibre material), rounded to half
+// floats as `.lvst` files store them.
+Material make_material(int size, int layers) {
+    std::vector<float> heights;
+    for (int l = 0; l < layers; ++l) heights.push_back(float(layers - 1 - l));
+    Material m = Material::create(size, size, BrdfModel::Diffuse, heights, true);
+    constexpr float k2pi = 2.f * std::numbers::pi_v<float>;
+    for (int l = 0; l < layers; ++l) {
+        Layer& layer = m.layers[std::size_t(l)];
+        const float p = float(l);
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) {
+                const std::size_t t = std::size_t(y) * std::size_t(size) + std::size_t(x);
+                const float u = float(x) / float(size), v = float(y) / float(size);
+                const float s1 = std::sin(k2pi * (3.f * u + 2.f * v) + p);
+                const float s2 = std::sin(k2pi * (5.f * u - 4.f * v) + 2.f * p);
+                const float s3 = std::sin(k2pi * (17.f * u + 11.f * v) + 0.5f * p);
+                const std::uint32_t h = (std::uint32_t(x) * 73856093u) ^
+                                        (std::uint32_t(y) * 19349663u) ^
+                                        (std::uint32_t(l) * 83492791u);
+                const float grain = 0.03f * (float(h % 1024u) / 1023.f - 0.5f);
+                layer.plane(Channel::KdR)[t] = 0.4f + 0.2f * s1 + 0.05f * s3 + grain;
+                layer.plane(Channel::KdG)[t] = 0.35f + 0.15f * s2 + grain;
+                layer.plane(Channel::KdB)[t] = 0.25f + 0.1f * s1 * s2 + grain;
+                if (l + 1 < layers)
+                    layer.plane(Channel::A)[t] =
+                        std::clamp(0.6f + 0.3f * s2 + 0.08f * s3 + grain, 0.f, 1.f);
+                layer.plane(Channel::Ld)[t] = 0.05f + 0.04f * s1 + 0.01f * s3;
+                layer.plane(Channel::Nx)[t] = 0.25f * s1 + 0.1f * s3 + grain;
+                layer.plane(Channel::Ny)[t] = 0.25f * s2 - 0.05f * s3;
+            }
+    }
+    quantize_to_half(m);
+    return m;
+}
+
+void write_file(const fs::path& f, const void* data, std::size_t n) {
+    std::ofstream out(f, std::ios::binary);
+    out.write(static_cast<const char*>(data), std::streamsize(n));
+    if (!out) {
+        std::fprintf(stderr, "lvst_bench_gltf: cannot write %s\n", f.c_str());
+        std::exit(1);
+    }
+}
+
+// Overhead, and two oblique light and view pairs (parallax and shadows read the planes).
+const DirectionPair kViews[] = {
+    DirectionPair::from_degrees(0.f, 0.f, 0.f, 0.f),
+    DirectionPair::from_degrees(40.f, 30.f, 35.f, 200.f),
+    DirectionPair::from_degrees(55.f, 250.f, 50.f, 90.f),
+};
+
+// The draws of `m` with RGBA16F layers on a flat quad, `px` pixels a side, as 8-bit sRGB.
+std::vector<int> draw(const gl::GlApi& api, const Material& m, int px) {
+    gl::RendererOptions ro;
+    ro.format = gl::TextureFormat::Half;
+    ro.surface_height = 0.f;
+    gl::Renderer r(api, m, ro);
+    r.set_mesh(gl::make_plane());
+    gl::Framebuffer fb(api, px, px);
+    std::vector<int> codes;
+    for (const DirectionPair& d : kViews) {
+        fb.bind();
+        glClearColor(0.f, 0.f, 0.f, 1.f);
+        glClearDepth(1.0);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        gl::Light light;
+        light.direction = d.wi;
+        r.draw(gl::rectified_camera(d.wo), light);
+        const std::vector<float> rgba = fb.read_rgba(false);
+        for (std::size_t i = 0; i < rgba.size(); ++i)
+            if (i % 4 != 3) codes.push_back(linear_to_srgb8(rgba[i]));
+    }
+    return codes;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const Args a = parse(argc, argv);
+    const fs::path dir = a.dir.empty() ? fs::temp_directory_path() /
+                                             ("lvst-bench-gltf-" + std::to_string(::getpid()))
+                                       : a.dir;
+    fs::create_directories(dir);
+
+    auto t0 = Clock::now();
+    const Material m = make_material(a.size, a.layers);
+    std::printf("material: %dx%d, %d layers, diffuse, tileable (procedural, %.1f s)\n", a.size,
+                a.size, a.layers, seconds_since(t0));
+    gl::OffscreenContext context;
+    context.make_current();
+    const gl::GlApi api = context.gl_api();
+    // One pixel per texel up to 512: the draws read every texel without minification.
+    const int px = std::min(a.size, 512);
+    const std::vector<int> reference = draw(api, m, px);
+
+    std::printf(
+        "\n| mode | formats (colour, attenuation, normal, radiance) | on GPU, every level "
+        "| of RGBA16F | export | load | PSNR | max |\n|---|---|---|---|---|---|---|---|\n");
+    std::size_t runtime_bytes = 0;
+    for (const std::string& name : a.modes) {
+        const asset::Compression c = *asset::compression_from_name(name);
+        t0 = Clock::now();
+        const asset::MaterialKtx2 ktx = asset::export_material_ktx2(m, c);
+        const std::string json = asset::material_gltf(m, ktx, "baseline.png");
+        const double export_s = seconds_since(t0);
+        runtime_bytes = ktx.runtime_half_bytes;
+        const fs::path folder = dir / name;
+        fs::create_directories(folder);
+        for (std::size_t i = 0; i < ktx.files.size(); ++i)
+            write_file(folder / ktx.names[i], ktx.files[i].data(), ktx.files[i].size());
+        write_file(folder / "material.gltf", json.data(), json.size());
+
+        // Best of --repeat: the files are in the page cache after the first.
+        double load_s = std::numeric_limits<double>::infinity();
+        Material loaded;
+        for (int r = 0; r < a.repeat; ++r) {
+            t0 = Clock::now();
+            loaded = asset::load_material_gltf(folder / "material.gltf");
+            load_s = std::min(load_s, seconds_since(t0));
+        }
+        const std::vector<int> codes = draw(api, loaded, px);
+        double sum = 0;
+        int worst = 0;
+        for (std::size_t i = 0; i < codes.size(); ++i) {
+            const int e = std::abs(codes[i] - reference[i]);
+            sum += double(e) * double(e);
+            worst = std::max(worst, e);
+        }
+        const double psnr = sum > 0
+                                ? 10.0 * std::log10(255.0 * 255.0 / (sum / double(codes.size())))
+                                : std::numeric_limits<double>::infinity();
+        std::size_t gpu = 0;
+        std::string formats;
+        for (const asset::KindExport& k : ktx.kinds) {
+            gpu += k.level_bytes;
+            formats +=
+                (formats.empty() ? "" : ", ") + std::string(asset::format_info(k.format).name);
+        }
+        char psnr_text[32] = "identical";
+        if (!std::isinf(psnr)) std::snprintf(psnr_text, sizeof psnr_text, "%.1f dB", psnr);
+        std::printf("| %s | %s | %.2f MiB | %.3fx | %.1f s | %.2f s | %s | %d |\n", name.c_str(),
+                    formats.c_str(), double(gpu) / (1024.0 * 1024.0),
+                    double(gpu) / double(ktx.runtime_half_bytes), export_s, load_s, psnr_text,
+                    worst);
+        std::fflush(stdout);
+    }
+    std::printf(
+        "\nRGBA16F layer array of the runtime, every level: %.2f MiB; draws: %dx%d, %zu "
+        "light and view pairs, 8-bit sRGB against the material's own\n",
+        double(runtime_bytes) / (1024.0 * 1024.0), px, px, std::size(kViews));
+    if (!a.keep) fs::remove_all(dir);
+    return 0;
+}
