@@ -13,7 +13,9 @@
 # None of them depends on fit/ or synth/.
 add_library(lvst_runtime
   src/color.cpp
+  src/environment.cpp
   src/evaluate.cpp
+  src/lighting.cpp
   src/material.cpp
   src/material_pack.cpp
   src/sampling.cpp)

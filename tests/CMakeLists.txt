@@ -35,7 +35,7 @@ endfunction()
 
 lvst_add_test_suite(runtime
   SOURCES test_layer_extents.cpp test_material_io.cpp test_material_pack.cpp test_model.cpp
-          test_pack_cli.cpp test_material_encodings.cpp test_text_file.cpp
+          test_pack_cli.cpp test_material_encodings.cpp test_text_file.cpp test_lighting.cpp
   LIBS lvst::runtime lvst::io nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 lvst_add_test_suite(fit
   SOURCES test_bad_input_cli.cpp test_dataset_layout.cpp test_dataset_store.cpp
@@ -62,7 +62,8 @@ if(TARGET lvst::gl_tools)
   lvst_add_test_suite(gl
     SOURCES test_cli.cpp test_geometry.cpp test_layer_extents.cpp test_level_of_detail.cpp
             test_render_geometry.cpp
-            test_render_matches_cpu.cpp test_renderer_resources.cpp test_shader_library.cpp
+            test_render_matches_cpu.cpp test_render_lights.cpp test_renderer_resources.cpp
+            test_shader_library.cpp
             test_view_cli.cpp test_vulkan_sample.cpp test_web_sample.cpp
     LIBS lvst::runtime_gl lvst::gl_renderer lvst::gl_tools lvst::runtime lvst::io lvst::fit
          lvst::groundtruth lvst::btf ${OpenCV_LIBS})

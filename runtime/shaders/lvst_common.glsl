@@ -17,7 +17,12 @@
 //   LVST_AMBIENT         1 (default): the ambient term (lvst_ambient) through the layers above;
 //                        0: compiled out, for a renderer that knows lvst_ambient is 0 (exact:
 //                        the term is 0 then; it saves the ambient shadow lookups, which a
-//                        uniform test does not skip on every driver, llvmpipe among them)
+//                        uniform test does not skip on every driver, llvmpipe among them);
+//                        2: the environment: lvst_ambient plus the irradiance of the order-2
+//                        SH coefficients lvst_sh at each layer's normal (docs/model.md)
+//   LVST_MAX_LIGHTS      K (1..4, default 1): the lights evaluated, the key light and up to
+//                        K - 1 of lvst_lights (lvst_light_count.x of them); 1: the key light
+//                        only, the code of the other lights compiled out
 //   Shortcuts, off by default (docs/integration.md, Frame time, states their measured error):
 //   LVST_SHADOW_LAYERS   K > 0: a layer's shadow from the K layers right above it only (the
 //                        lookups of the layers higher up skipped: they pass all the light);
@@ -33,10 +38,20 @@
 //   LvstView      lvst_view_proj       world -> clip
 //                 lvst_camera          w = 1: camera position (perspective); w = 0: unit
 //                                      direction toward the camera (orthographic)
-//                 lvst_light_dir       xyz: unit world direction toward the directional light
-//                 lvst_light_radiance  rgb: incident radiance Li of the light
+//                 lvst_light_dir       the key light (the one whose shading carries Ld):
+//                                      w = 0: xyz the unit world direction toward a directional
+//                                      light; w = 1: xyz the world position of a point light
+//                 lvst_light_radiance  rgb: incident radiance Li of the light (point: intensity
+//                                      I, Li = I / d^2 at world distance d)
 //                 lvst_ambient         rgb: uniform ambient light from above (0: none); each
 //                                      layer adds Kd * ambient through the layers above it
+//                 lvst_light_count     x: how many of lvst_lights light the draw (0..3; read
+//                                      with LVST_MAX_LIGHTS > 1, at most K - 1 of them)
+//                 lvst_lights[3]       more lights: .position as lvst_light_dir, .radiance as
+//                                      lvst_light_radiance; no Ld of their own
+//                 lvst_sh[9]           rgb: order-2 SH coefficients of the environment's
+//                                      radiance in the world frame, L00, L1-1, L10, L11, L2-2,
+//                                      L2-1, L20, L21, L22 (LVST_AMBIENT 2)
 //   LvstObject    lvst_model           object -> world
 //                 lvst_normal_matrix   inverse transpose of lvst_model (its upper 3x3 is used)
 //                 lvst_object_params   x: object units per texel (turns texel heights into
@@ -125,6 +140,15 @@
 #endif
 #ifndef LVST_AMBIENT
 #define LVST_AMBIENT 1
+#endif
+#if LVST_AMBIENT < 0 || LVST_AMBIENT > 2
+#error "LVST_AMBIENT must be 0, 1 or 2"
+#endif
+#ifndef LVST_MAX_LIGHTS
+#define LVST_MAX_LIGHTS 1
+#endif
+#if LVST_MAX_LIGHTS < 1 || LVST_MAX_LIGHTS > 4
+#error "LVST_MAX_LIGHTS must be 1..4"
 #endif
 #ifndef LVST_SHADOW_LAYERS
 #define LVST_SHADOW_LAYERS 0
@@ -253,12 +277,22 @@
 #error "LVST_OBJECT_PUSH_CONSTANT needs Vulkan"
 #endif
 
+// One light of lvst_lights: as lvst_light_dir (position) and lvst_light_radiance (radiance).
+struct LvstLight {
+    vec4 position;
+    vec4 radiance;
+};
+// The block's first 128 bytes are those of the one-light library; the rest follows them, so
+// a renderer of one light may keep filling those (the rest reads as no more light when 0).
 LVST_BLOCK_LAYOUT(LVST_VIEW_SET, LVST_VIEW_BINDING) uniform LvstView {
     mat4 lvst_view_proj;
     vec4 lvst_camera;
     vec4 lvst_light_dir;
     vec4 lvst_light_radiance;
     vec4 lvst_ambient;
+    ivec4 lvst_light_count;
+    LvstLight lvst_lights[3];
+    vec4 lvst_sh[9];
 };
 #if LVST_OBJECT_PUSH_CONSTANT
 layout(push_constant, std140) uniform LvstObject {
@@ -288,6 +322,55 @@ uniform highp sampler2D lvst_base_color;
 // Unit direction toward the camera from a world position.
 vec3 lvst_view_direction(vec3 world_pos) {
     return lvst_camera.w > 0.5 ? normalize(lvst_camera.xyz - world_pos) : lvst_camera.xyz;
+}
+
+// The unit world direction toward a light (lvst_light_dir or lvst_lights[k].position) from a
+// world position, and the radiance it receives there (Li = I / d^2 for a point light).
+vec3 lvst_light_incidence(vec4 position, vec3 radiance, vec3 world_pos, out vec3 li) {
+    if (position.w < 0.5) {
+        li = radiance;
+        return position.xyz;
+    }
+    vec3 d = position.xyz - world_pos;
+    float d2 = max(dot(d, d), 1e-20);
+    li = radiance / d2;
+    return d * inversesqrt(d2);
+}
+
+// The environment (LVST_AMBIENT 2): E(n) / pi of the order-2 SH radiance lvst_sh at the unit
+// world normal n, by Ramamoorthi & Hanrahan 2001 (the clamped cosine scales band l by A_l / pi
+// = 1, 2/3, 1/4); a constant radiance L gives L. The runtime's sh_irradiance() is the same.
+vec3 lvst_sh_irradiance(vec3 n) {
+    vec3 band0 = 0.282094792 * lvst_sh[0].rgb;
+    vec3 band1 = 0.488602512 * (lvst_sh[1].rgb * n.y + lvst_sh[2].rgb * n.z + lvst_sh[3].rgb * n.x);
+    vec3 band2 = 1.092548431 * (lvst_sh[4].rgb * (n.x * n.y) + lvst_sh[5].rgb * (n.y * n.z) +
+                                lvst_sh[7].rgb * (n.x * n.z)) +
+                 0.315391565 * lvst_sh[6].rgb * (3.0 * n.z * n.z - 1.0) +
+                 0.546274215 * lvst_sh[8].rgb * (n.x * n.x - n.y * n.y);
+    return band0 + (2.0 / 3.0) * band1 + 0.25 * band2;
+}
+
+// The light a plain Lambert surface of world normal n at world_pos receives, per unit albedo:
+// the key light's Li max(0, N.L) plus the ambient, the other lights (LVST_MAX_LIGHTS > 1) and
+// the environment at n (LVST_AMBIENT 2). For the fins and the diffuse baseline.
+vec3 lvst_lambert_lights(vec3 n, vec3 world_pos) {
+    vec3 li;
+    vec3 l = lvst_light_incidence(lvst_light_dir, lvst_light_radiance.rgb, world_pos, li);
+    float cos_i = max(dot(n, l), 0.0);
+    vec3 e = li * cos_i + lvst_ambient.rgb;
+#if LVST_MAX_LIGHTS > 1
+    for (int k = 0; k < LVST_MAX_LIGHTS - 1; ++k) {
+        if (k >= lvst_light_count.x) break;
+        vec3 lk;
+        vec3 w = lvst_light_incidence(lvst_lights[k].position, lvst_lights[k].radiance.rgb,
+                                      world_pos, lk);
+        e += lk * max(dot(n, w), 0.0);
+    }
+#endif
+#if LVST_AMBIENT == 2
+    e += lvst_sh_irradiance(n);
+#endif
+    return e;
 }
 
 // World direction -> the tangent frame of docs/model.md, Conventions (X = +column = T, Y = +row = B, Z = N).

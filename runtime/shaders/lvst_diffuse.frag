@@ -13,6 +13,5 @@ layout(location = 0) out vec4 lvst_out_color;
 void main() {
     vec3 n = normalize(lvst_v_normal);
     vec3 albedo = texture(lvst_base_color, lvst_v_uv).rgb;
-    float cos_i = max(dot(n, lvst_light_dir.xyz), 0.0);
-    lvst_out_color = vec4(albedo * (lvst_light_radiance.rgb * cos_i + lvst_ambient.rgb), 0.0);  // alpha: transmittance
+    lvst_out_color = vec4(albedo * lvst_lambert_lights(n, lvst_v_world), 0.0);  // alpha: transmittance
 }

@@ -18,8 +18,7 @@ void main() {
     // Implicit derivatives: with LVST_LOD the slices have mip levels (plain averages are right
     // for premultiplied colour and opacity), without they have one level.
     vec4 slice = texture(lvst_fin_slices, vec3(lvst_v_fin.x, lvst_v_fin.y, lvst_v_fin.z));
-    float cos_i = max(dot(n, lvst_light_dir.xyz), 0.0);
-    vec4 c = vec4(slice.rgb * (lvst_light_radiance.rgb * cos_i + lvst_ambient.rgb), slice.a) * fade;
+    vec4 c = vec4(slice.rgb * lvst_lambert_lights(n, lvst_v_world), slice.a) * fade;
     if (c.a < 1.0 / 512.0) discard;
     lvst_out_color = c;
 }

@@ -170,6 +170,85 @@ vec3 lvst_layer_reflected(LvstTexel t, vec3 wi, vec3 wo, vec3 light, float phase
     return (1.0 - w) * surface + (w * phase) * (light + vec3(t.ld)) * t.kd;
 }
 
+// The fragment's tangent frame as columns (T, B, N), tangent -> world: the environment is
+// given in the world and read at each layer's normal (set by lvst_begin_lights(); identity
+// before, so a caller of lvst_shade_layers() alone shades in the tangent frame).
+mat3 lvst_tangent_to_world = mat3(1.0);
+
+// What the light of each layer adds from the ambient and the environment, per unit Kd, for a
+// layer whose unit tangent-frame normal is n.
+vec3 lvst_environment(vec3 n) {
+#if LVST_AMBIENT == 2
+    return lvst_ambient.rgb + lvst_sh_irradiance(lvst_tangent_to_world * n);
+#else
+    return lvst_ambient.rgb;
+#endif
+}
+
+#if LVST_MAX_LIGHTS > 1
+// The lights after the key light in the fragment's tangent frame, and their per-direction
+// terms (the key light's are in LvstRays), set by lvst_begin_lights().
+#define LVST_EXTRA_LIGHTS (LVST_MAX_LIGHTS - 1)
+int lvst_extra_count = 0;
+vec3 lvst_extra_wi[LVST_EXTRA_LIGHTS];
+vec3 lvst_extra_li[LVST_EXTRA_LIGHTS];
+vec2 lvst_extra_shift[LVST_EXTRA_LIGHTS];
+float lvst_extra_s_i[LVST_EXTRA_LIGHTS];
+float lvst_extra_gap[LVST_EXTRA_LIGHTS];
+float lvst_extra_phase[LVST_EXTRA_LIGHTS];
+float lvst_extra_horizon[LVST_EXTRA_LIGHTS];
+#endif
+
+// Prepares the lights of LvstView for a fragment at world_pos with tangent frame (t, b, n)
+// seen from the tangent-frame direction wo: the frame for the environment and, with
+// LVST_MAX_LIGHTS > 1, the lvst_lights in the tangent frame. Returns the key light's
+// tangent-frame direction and its radiance in li.
+vec3 lvst_begin_lights(vec3 world_pos, vec3 t, vec3 b, vec3 n, vec3 wo, out vec3 li) {
+    lvst_tangent_to_world = mat3(t, b, n);
+    vec3 wi = lvst_to_tangent(lvst_light_incidence(lvst_light_dir, lvst_light_radiance.rgb,
+                                                   world_pos, li), t, b, n);
+#if LVST_MAX_LIGHTS > 1
+    lvst_extra_count = clamp(lvst_light_count.x, 0, LVST_EXTRA_LIGHTS);
+    vec2 view_shift = lvst_parallax_per_height(wo);
+    for (int k = 0; k < LVST_EXTRA_LIGHTS; ++k) {
+        vec3 lk;
+        vec3 w = lvst_to_tangent(lvst_light_incidence(lvst_lights[k].position,
+                                                      lvst_lights[k].radiance.rgb, world_pos, lk),
+                                 t, b, n);
+        lvst_extra_wi[k] = w;
+        lvst_extra_li[k] = k < lvst_extra_count ? lk : vec3(0.0);
+        lvst_extra_shift[k] = lvst_parallax_per_height(w);
+        lvst_extra_s_i[k] = lvst_slab_exponent(lvst_extra_shift[k]);
+        lvst_extra_gap[k] = length(view_shift - lvst_extra_shift[k]);
+        lvst_extra_phase[k] = lvst_sphere_phase(w, wo);
+        lvst_extra_horizon[k] = k < lvst_extra_count ? lvst_horizon(w) : 0.0;
+    }
+#endif
+    return wi;
+}
+
+// What the lights after the key light add to layer n's reflection at its view lookup q, t the
+// texel as the view sees it: each as the key light (shadowed through the layers above, faded
+// by lvst_horizon()), without Ld, which goes with the key light. 0 with LVST_MAX_LIGHTS 1.
+vec3 lvst_extra_lights_reflected(int n, vec2 q, LvstTexel t, vec3 wo) {
+    vec3 lo = vec3(0.0);
+#if LVST_MAX_LIGHTS > 1
+    t.ld = 0.0;
+    vec3 nn = lvst_normal(t.nxy);
+    bool phased = lvst_material_params.w > 0.0;
+    for (int k = 0; k < LVST_EXTRA_LIGHTS; ++k) {
+        if (k >= lvst_extra_count) break;
+        if ((dot(nn, lvst_extra_wi[k]) > 0.0 || phased) && lvst_extra_horizon[k] > 0.0) {
+            vec3 light = lvst_extra_li[k] * lvst_shadow(n, q, lvst_extra_shift[k],
+                                                        lvst_extra_s_i[k], lvst_extra_gap[k]);
+            lo += lvst_extra_horizon[k] *
+                  lvst_layer_reflected(t, lvst_extra_wi[k], wo, light, lvst_extra_phase[k]);
+        }
+    }
+#endif
+    return lo;
+}
+
 // Level of detail (LVST_LOD): takes the footprint of the fragment's texel position p for the
 // lookups (their mip level; lvst_lod_params.z biases it) and returns the weight of the
 // collapsed layer, from rho, the texels per pixel along the longer screen axis: 1 where the
@@ -208,11 +287,29 @@ vec3 lvst_shade_collapsed(vec2 p, vec3 wi, vec3 wo, vec3 li, vec2 light_shift, f
     lit = mix(t.lit, t.a, clamp(length(light_shift), 0.0, 1.0));
 #endif
     vec3 lo = vec3(0.0);
-#if LVST_AMBIENT
+#if LVST_AMBIENT == 1
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0)))) lo += t.kd * lvst_ambient.rgb * lit_above;
+#elif LVST_AMBIENT == 2
+    lo += t.kd * lvst_environment(lvst_normal(t.nxy)) * lit_above;
 #endif
     float horizon = lvst_horizon(wi);
     if (horizon > 0.0) lo += horizon * lvst_layer_reflected(t, wi, wo, li * lit, phase);
+#if LVST_MAX_LIGHTS > 1
+    // The other lights as the key light: the stack's own shadow by their |t(wi)|, no Ld.
+    LvstTexel tx = t;
+    tx.ld = 0.0;
+    for (int k = 0; k < LVST_EXTRA_LIGHTS; ++k) {
+        if (k >= lvst_extra_count) break;
+        if (lvst_extra_horizon[k] <= 0.0) continue;
+        float lit_k = 1.0;
+#if LVST_SHADOWS
+        lit_k = mix(t.lit, t.a, clamp(length(lvst_extra_shift[k]), 0.0, 1.0));
+#endif
+        lo += lvst_extra_horizon[k] * lvst_layer_reflected(tx, lvst_extra_wi[k], wo,
+                                                           lvst_extra_li[k] * lit_k,
+                                                           lvst_extra_phase[k]);
+    }
+#endif
     return lo;
 }
 #endif
@@ -250,9 +347,16 @@ void lvst_composite_layer(int n, vec2 p, LvstRays r, inout vec3 lo, inout float 
     // sink below the base surface (wi.z <= 0), a case the model (fitted to directions above
     // the surface) does not cover: the light fades from the theta cap to 0 there
     // (lvst_horizon()).
-#if LVST_AMBIENT
+#if LVST_AMBIENT == 1
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))) && transmittance > 0.0)
         lo += transmittance * t.kd * lvst_ambient.rgb * lvst_light_transmittance(n, q, vec2(0.0));
+#elif LVST_AMBIENT == 2
+    if (transmittance > 0.0)
+        lo += transmittance * t.kd * lvst_environment(lvst_normal(t.nxy)) *
+              lvst_light_transmittance(n, q, vec2(0.0));
+#endif
+#if LVST_MAX_LIGHTS > 1
+    if (transmittance > 0.0) lo += transmittance * lvst_extra_lights_reflected(n, q, t, r.wo);
 #endif
     vec3 nn = lvst_normal(t.nxy);
     float cos_i = dot(nn, wi);
@@ -344,6 +448,16 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
 #endif
     coverage = 1.0 - transmittance;
     return lo;
+}
+
+// Entry point 1 with every light of LvstView: the key light (directional or point), the
+// lvst_lights (LVST_MAX_LIGHTS > 1) and the environment (LVST_AMBIENT 2, in the world frame),
+// for a fragment at world_pos with tangent frame (t, b, n) and tangent-frame view direction wo.
+vec3 lvst_shade_layers_lit(vec2 p, vec3 world_pos, vec3 t, vec3 b, vec3 n, vec3 wo,
+                           out float coverage) {
+    vec3 li;
+    vec3 wi = lvst_begin_lights(world_pos, t, b, n, wo, li);
+    return lvst_shade_layers(p, wi, wo, li, coverage);
 }
 
 #endif  // LVST_LAYERS_GLSL

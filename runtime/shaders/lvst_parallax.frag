@@ -15,10 +15,9 @@ void main() {
     vec3 t, b, n;
     lvst_tangent_frame(lvst_v_normal, lvst_v_tangent, t, b, n);
     vec3 wo = lvst_to_tangent(lvst_view_direction(lvst_v_world), t, b, n);
-    vec3 wi = lvst_to_tangent(lvst_light_dir.xyz, t, b, n);
     float coverage;
-    vec3 lo = lvst_shade_layers(lvst_texel_position(lvst_v_uv), wi, wo, lvst_light_radiance.rgb,
-                                coverage);
+    vec3 lo = lvst_shade_layers_lit(lvst_texel_position(lvst_v_uv), lvst_v_world, t, b, n, wo,
+                                    coverage);
     // Alpha is the transmittance of what was drawn: the bottom layer is opaque, so 0.
     lvst_out_color = vec4(lo, 0.0);
 }

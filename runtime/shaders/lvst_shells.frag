@@ -28,6 +28,7 @@ LVST_VARYING_LAYOUT(1) in vec3 lvst_v_normal;
 LVST_VARYING_LAYOUT(2) in vec4 lvst_v_tangent;
 LVST_VARYING_LAYOUT(3) in vec2 lvst_v_uv;
 LVST_VARYING_LAYOUT(4) flat in int lvst_v_layer;
+LVST_VARYING_LAYOUT(5) in vec3 lvst_v_surface;
 
 layout(location = 0) out vec4 lvst_out_color;
 
@@ -35,7 +36,8 @@ void main() {
     vec3 t, b, n;
     lvst_tangent_frame(lvst_v_normal, lvst_v_tangent, t, b, n);
     vec3 wo = lvst_to_tangent(lvst_view_direction(lvst_v_world), t, b, n);
-    vec3 wi = lvst_to_tangent(lvst_light_dir.xyz, t, b, n);
+    vec3 li;
+    vec3 wi = lvst_begin_lights(lvst_v_surface, t, b, n, wo, li);
     vec2 p = lvst_texel_position(lvst_v_uv);
     vec2 view_shift = lvst_parallax_per_height(wo);
     vec2 light_shift = lvst_parallax_per_height(wi);
@@ -52,21 +54,26 @@ void main() {
     // lvst_shade_layers().
     float horizon = lvst_horizon(wi);
     vec3 ll = horizon > 0.0
-                  ? horizon * lvst_layer_reflected(texel, wi, wo,
-                                                   lvst_light_radiance.rgb * shadow,
+                  ? horizon * lvst_layer_reflected(texel, wi, wo, li * shadow,
                                                    lvst_sphere_phase(wi, wo))
                   : vec3(0.0);
+#if LVST_MAX_LIGHTS > 1
+    ll += lvst_extra_lights_reflected(lvst_v_layer, p, texel, wo);
+#endif
     // The slab reading: the layer's transmittance along the view ray.
     texel.a = lvst_ray_attenuation(texel.a, lvst_slab_exponent(view_shift));
-#if LVST_AMBIENT
+#if LVST_AMBIENT == 1
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))))
         ll += texel.kd * lvst_ambient.rgb * lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
+#elif LVST_AMBIENT == 2
+    ll += texel.kd * lvst_environment(lvst_normal(texel.nxy)) *
+          lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
 #endif
 #if LVST_LOD
     if (collapsed > 0.0) {
         // The bottom shell becomes the collapsed layer (opaque, as the bottom layer is), the
         // shells above it transparent.
-        vec3 c = bottom ? lvst_shade_collapsed(p, wi, wo, lvst_light_radiance.rgb, light_shift,
+        vec3 c = bottom ? lvst_shade_collapsed(p, wi, wo, li, light_shift,
                                                lvst_sphere_phase(wi, wo))
                         : vec3(0.0);
         ll = mix(ll, c, collapsed);

@@ -14,6 +14,9 @@ LVST_VARYING_LAYOUT(1) out vec3 lvst_v_normal;
 LVST_VARYING_LAYOUT(2) out vec4 lvst_v_tangent;
 LVST_VARYING_LAYOUT(3) out vec2 lvst_v_uv;
 LVST_VARYING_LAYOUT(4) flat out int lvst_v_layer;
+// The world position of the mesh surface under the shell's point: point lights are aimed at
+// from there, as lvst_parallax.frag does for every layer (docs/model.md, Lights).
+LVST_VARYING_LAYOUT(5) out vec3 lvst_v_surface;
 
 void main() {
     int layer = LVST_LAYER_COUNT - 1 - LVST_INSTANCE_ID;
@@ -21,6 +24,7 @@ void main() {
     vec3 offset = normalize(lvst_in_normal) * (lvst_layer_height[layer].x * lvst_object_params.x);
     vec4 world = lvst_model * vec4(lvst_in_position + offset, 1.0);
     lvst_v_world = world.xyz;
+    lvst_v_surface = (lvst_model * vec4(lvst_in_position, 1.0)).xyz;
     lvst_v_normal = mat3(lvst_normal_matrix) * lvst_in_normal;
     lvst_v_tangent = vec4(mat3(lvst_model) * lvst_in_tangent.xyz, lvst_in_tangent.w);
     lvst_v_uv = lvst_in_uv;

@@ -50,7 +50,8 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
         const glm::vec2 q = p + layer.height * g.view_shift;
         const BilinearFootprint f = bilinear_footprint(layer.extent, wrap, q);
         bool valid = f.valid;
-        const TexelParams params = sample_layer(layer, m.brdf, f);
+        TexelParams params = sample_layer(layer, m.brdf, f);
+        if (!options.diffuse_term) params.ld = 0.f;
 
         // Shadowing: the light reaching q on layer n crosses every layer above at
         // q + (h_m - h_n) t(wi).
@@ -83,15 +84,25 @@ RayResult evaluate_ray(const Material& m, const RayGeometry& g, const EvalOption
             }
         }
         glm::vec3 reflected = layer_reflected(m, params, g, light);
-        if (options.ambient != glm::vec3(0.f)) {
-            // Ambient light reaches q through the layers straight above it.
+        if (options.ambient != glm::vec3(0.f) || options.environment) {
+            // Ambient light reaches q through the layers straight above it; an environment's
+            // irradiance is taken at the normal the cosine law uses (docs/model.md).
             float open = 1.f;
             for (int above = 0; above < n; ++above) {
                 const BilinearFootprint fa = bilinear_footprint(m.layers[above].extent, wrap, q);
                 float a = sample_plane(m.layers[above].planes[static_cast<int>(Channel::A)].data(), fa);
                 open *= a;
             }
-            reflected += params.kd * options.ambient * open;
+            glm::vec3 ambient = options.ambient;
+            if (options.environment) {
+                const glm::vec3 normal =
+                    m.slope_variance > 0.f
+                        ? visible_normal(params, visible_slope_lean(m.slope_variance, g.view_shift))
+                              .normal()
+                        : params.normal();
+                ambient += sh_irradiance(*options.environment, normal);
+            }
+            reflected += params.kd * ambient * open;
         }
         const float through = slab ? slab_transmittance(params.a, g.view_exponent) : params.a;
         if (!terms.empty()) {

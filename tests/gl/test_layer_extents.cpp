@@ -194,6 +194,12 @@ TEST_CASE("the C++ uniform blocks have the offsets the GL linker gives the shade
         {"lvst_light_dir", offsetof(LvstViewBlock, light_dir)},
         {"lvst_light_radiance", offsetof(LvstViewBlock, light_radiance)},
         {"lvst_ambient", offsetof(LvstViewBlock, ambient)},
+        {"lvst_light_count", offsetof(LvstViewBlock, light_count)},
+        {"lvst_lights[0].position", offsetof(LvstViewBlock, lights) + offsetof(LvstLightBlock, position)},
+        {"lvst_lights[0].radiance", offsetof(LvstViewBlock, lights) + offsetof(LvstLightBlock, radiance)},
+        {"lvst_lights[2].radiance",
+         offsetof(LvstViewBlock, lights) + 2 * sizeof(LvstLightBlock) + offsetof(LvstLightBlock, radiance)},
+        {"lvst_sh[0]", offsetof(LvstViewBlock, sh)},
         {"lvst_model", offsetof(LvstObjectBlock, model)},
         {"lvst_normal_matrix", offsetof(LvstObjectBlock, normal_matrix)},
         {"lvst_object_params", offsetof(LvstObjectBlock, params)},
@@ -217,6 +223,10 @@ TEST_CASE("the C++ uniform blocks have the offsets the GL linker gives the shade
     GLuint index = GL_INVALID_INDEX;
     glGetUniformIndices(p, 1, &heights, &index);
     GLint stride = 0;
+    glGetActiveUniformsiv(p, 1, &index, GL_UNIFORM_ARRAY_STRIDE, &stride);
+    CHECK(stride == 16);
+    const char* sh = "lvst_sh[0]";
+    glGetUniformIndices(p, 1, &sh, &index);
     glGetActiveUniformsiv(p, 1, &index, GL_UNIFORM_ARRAY_STRIDE, &stride);
     CHECK(stride == 16);
     const std::pair<const char*, std::size_t> sizes[] = {

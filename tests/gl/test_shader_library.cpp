@@ -96,6 +96,14 @@ std::vector<Variant> gl_variants() {
     f.brdf = BrdfModel::Lafortune;
     f.shadows = false;
     variants.push_back({"lafortune4_noshadow_lod", f});
+    // Every light and the SH environment (the loop over lvst_lights, ints in the block).
+    f = ShaderFeatures{};
+    f.layer_count = 3;
+    f.brdf = BrdfModel::Lafortune;
+    f.level_of_detail = true;
+    f.max_lights = kMaxLights;
+    f.environment = true;
+    variants.push_back({"lafortune3_lod_lights_sh", f});
     return variants;
 }
 
@@ -119,6 +127,9 @@ std::vector<Variant> all_switch_combinations(ShaderEntry entry) {
         f.ambient = (bits & 1) == 0;
         f.shadow_layers = (bits & 8) != 0 ? 2 : 0;
         f.transmittance_cutoff = (bits & 2) != 0 ? 1.f / 256.f : 0.f;
+        // XORs of two bits each: every value of these meets both values of those bits.
+        f.environment = f.ambient && (((bits >> 1) ^ (bits >> 3)) & 1) != 0;
+        f.max_lights = (((bits >> 2) ^ (bits >> 4)) & 1) != 0 ? kMaxLights : 1;
         std::ostringstream name;
         name << 'n' << f.layer_count << '_' << bits;
         variants.push_back({name.str(), f});
@@ -310,7 +321,7 @@ TEST_CASE("every entry point compiles as GLSL 3.30 core, GLSL ES 3.00 and GLSL 4
             }
         }
     }
-    CHECK(files.size() == 4 * 8 * 3 * 2);
+    CHECK(files.size() == 4 * 9 * 3 * 2);
     std::string all;
     for (const auto& [tag, stage] : files) all += " \"" + source_path(tag, stage).string() + "\"";
     std::string log;

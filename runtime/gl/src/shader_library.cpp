@@ -102,6 +102,10 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
     if (f.shadow_layers < 0 || !(f.transmittance_cutoff >= 0.f && f.transmittance_cutoff < 1.f)) {
         throw std::invalid_argument("shadow_layers below 0 or transmittance cutoff outside [0, 1)");
     }
+    if (f.max_lights < 1 || f.max_lights > kMaxLights) {
+        throw std::invalid_argument("max_lights " + std::to_string(f.max_lights) + " outside 1.." +
+                                    std::to_string(kMaxLights));
+    }
     if (f.object_push_constant && dialect != GlslDialect::Glsl450) {
         throw std::invalid_argument("push constants need GLSL 4.50 for Vulkan");
     }
@@ -123,7 +127,8 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_FINS " << (f.fins ? 1 : 0) << '\n'
         << "#define LVST_LOD " << (f.level_of_detail ? 1 : 0) << '\n'
         << "#define LVST_SHELL_COVERAGE " << (f.shell_coverage ? 1 : 0) << '\n'
-        << "#define LVST_AMBIENT " << (f.ambient ? 1 : 0) << '\n'
+        << "#define LVST_AMBIENT " << (f.environment ? 2 : f.ambient ? 1 : 0) << '\n'
+        << "#define LVST_MAX_LIGHTS " << f.max_lights << '\n'
         << "#define LVST_SHADOW_LAYERS " << f.shadow_layers << '\n'
         << "#define LVST_TRANSMITTANCE_CUTOFF " << std::scientific << f.transmittance_cutoff
         << std::defaultfloat << '\n'

@@ -1,10 +1,46 @@
 #include <lvst/runtime/gl/uniform_blocks.hpp>
 
+#include <cassert>
 #include <cmath>
+
+#include <glm/geometric.hpp>
 
 #include <lvst/runtime/direction.hpp>
 
 namespace lvst::gl {
+
+namespace {
+
+glm::vec4 light_position(const LightSource& s) {
+    return s.kind == LightKind::Directional ? glm::vec4(glm::normalize(s.vector), 0.f)
+                                            : glm::vec4(s.vector, 1.f);
+}
+
+}  // namespace
+
+void set_view_lighting(LvstViewBlock& view, const Lighting& lighting) {
+    assert(lighting_problem(lighting).empty());
+    const std::size_t count = lighting.lights.size();
+    if (count > 0) {
+        view.light_dir = light_position(lighting.lights[0]);
+        view.light_radiance = glm::vec4(lighting.lights[0].radiance, 1.f);
+    } else {
+        view.light_dir = {0.f, 0.f, 1.f, 0.f};
+        view.light_radiance = {0.f, 0.f, 0.f, 1.f};
+    }
+    view.ambient = glm::vec4(lighting.ambient, 0.f);
+    view.light_count = {count > 1 ? static_cast<int>(count) - 1 : 0, 0, 0, 0};
+    for (int k = 0; k < kMaxLights - 1; ++k) {
+        const std::size_t i = static_cast<std::size_t>(k) + 1;
+        view.lights[k] = i < count ? LvstLightBlock{light_position(lighting.lights[i]),
+                                                    glm::vec4(lighting.lights[i].radiance, 0.f)}
+                                   : LvstLightBlock{};
+    }
+    for (int c = 0; c < 9; ++c)
+        view.sh[c] = lighting.environment
+                         ? glm::vec4(lighting.environment->coefficients[c], 0.f)
+                         : glm::vec4(0.f);
+}
 
 LvstMaterialBlock material_block(const Material& m, const TexelRect& slices, float theta_cap_deg,
                                  float surface, float collapse_pixels, float lod_bias) {

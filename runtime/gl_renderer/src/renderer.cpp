@@ -233,7 +233,7 @@ unsigned Renderer::program(ShaderEntry entry) {
     const auto key = std::make_tuple(static_cast<int>(entry), options_.shadows, coverage,
                                      entry == ShaderEntry::Fins, options_.level_of_detail,
                                      ambient_, options_.shadow_layers,
-                                     options_.transmittance_cutoff);
+                                     options_.transmittance_cutoff, max_lights_);
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     ShaderFeatures f = ShaderFeatures::of(*material_);
@@ -241,7 +241,9 @@ unsigned Renderer::program(ShaderEntry entry) {
     f.shell_coverage = coverage;
     f.fins = entry == ShaderEntry::Fins;
     f.level_of_detail = options_.level_of_detail;
-    f.ambient = ambient_;
+    f.ambient = ambient_ > 0;
+    f.environment = ambient_ == 2;
+    f.max_lights = max_lights_;
     f.shadow_layers = options_.shadow_layers;
     f.transmittance_cutoff = options_.transmittance_cutoff;
     f.bindings = options_.bindings;
@@ -268,14 +270,35 @@ void Renderer::update_material_block() {
 
 void Renderer::draw(const Camera& camera, const Light& light, const glm::mat4& model) {
     if (!mesh_) throw std::logic_error("Renderer::draw before set_mesh");
-    if (material_block_stale_) update_material_block();
     view_.view_proj = camera.view_proj;
     view_.camera = camera.eye;
     view_.light_dir = glm::vec4(glm::normalize(light.direction), 0.f);
     view_.light_radiance = glm::vec4(light.radiance, 1.f);
     view_.ambient = glm::vec4(light.ambient, 0.f);
+    view_.light_count = glm::ivec4(0);
     // Without ambient light the programs leave the ambient term out (0 then: exact).
-    ambient_ = light.ambient.x > 0.f || light.ambient.y > 0.f || light.ambient.z > 0.f;
+    ambient_ = light.ambient.x > 0.f || light.ambient.y > 0.f || light.ambient.z > 0.f ? 1 : 0;
+    max_lights_ = 1;
+    draw_with_view(model);
+}
+
+void Renderer::draw(const Camera& camera, const Lighting& lighting, const glm::mat4& model) {
+    if (!mesh_) throw std::logic_error("Renderer::draw before set_mesh");
+    if (const std::string problem = lighting_problem(lighting); !problem.empty())
+        throw std::invalid_argument("Renderer::draw: " + problem);
+    view_.view_proj = camera.view_proj;
+    view_.camera = camera.eye;
+    set_view_lighting(view_, lighting);
+    const glm::vec3 a = lighting.ambient;
+    ambient_ = lighting.environment ? 2 : (a.x > 0.f || a.y > 0.f || a.z > 0.f ? 1 : 0);
+    // One light draws with the programs of the one-light library; more with every light's
+    // loop (lvst_light_count.x says how many it runs).
+    max_lights_ = lighting.lights.size() > 1 ? kMaxLights : 1;
+    draw_with_view(model);
+}
+
+void Renderer::draw_with_view(const glm::mat4& model) {
+    if (material_block_stale_) update_material_block();
     object_.model = model;
     object_.normal_matrix = glm::inverseTranspose(model);
     object_.params = {units_per_texel_ * options_.height_scale, 0.f, options_.fin_fade_full,

@@ -6,7 +6,8 @@
 // For a rectified pixel p and directions (wi, wo):
 //   layer n is seen at q_n = p + h_n t(wo)                      (docs/model.md, Parallax)
 //   light reaching it  Li_n = Li * prod_{m<n} a_m(q_n + (h_m - h_n) t(wi))  (shadows)
-//   Ll_n = f_n(wi, wo) (Li_n + Ld_n) max(0, N_n . wi)  [+ Kd_n ambient prod_{m<n} a_m(q_n)]
+//   Ll_n = f_n(wi, wo) (Li_n + Ld_n) max(0, N_n . wi)  [+ Kd_n E(N_n) prod_{m<n} a_m(q_n)]
+//   (E = ambient + the SH environment's irradiance / pi at the shading normal)
 //   Lo   = sum_n Ll_n(q_n) prod_{m<n} a_m(q_m)
 // Material::transmittance = Slab reads every a along a ray of polar angle theta as
 // a^(1/cos theta) (view ray: theta_o, light ray: theta_i; the capped angle of the parallax);
@@ -17,6 +18,7 @@
 // visible_normal(), leaned towards it by visible_slope_lean(s, t(wo)).
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <span>
 
 #include <glm/vec2.hpp>
@@ -24,6 +26,7 @@
 
 #include <lvst/runtime/brdf.hpp>
 #include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/environment.hpp>
 #include <lvst/runtime/image.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/parallel_hook.hpp>
@@ -38,6 +41,14 @@ struct EvalOptions {
     // adds Kd * ambient times the transmittance of the layers straight above it, so relief
     // keeps its depth and no surface turned from the key light is black.
     glm::vec3 ambient{0.f};
+    // An environment (docs/model.md, Lights and environment): each layer adds Kd times its SH
+    // irradiance at the layer's shading normal, sh_irradiance(), through the same layers
+    // straight above; with it the ambient is added to that irradiance. A constant
+    // environment sh_constant(A) is the ambient A. Unset: none.
+    std::optional<ShEnvironment> environment;
+    // Whether Ld_n is added to the light (docs/model.md, Rendering): off for every light after
+    // the first when several light the sample (render_rectified_lit()), so Ld counts once.
+    bool diffuse_term = true;
 };
 
 // What each layer contributes along one ray; the fitter's per-layer quantities (docs/model.md,

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <lvst/runtime/gl/bindings.hpp>
+#include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::gl {
@@ -53,6 +54,8 @@ struct ShaderFeatures {
     bool level_of_detail = false;         // LVST_LOD (mip levels and the collapsed layer)
     bool object_push_constant = false;    // LVST_OBJECT_PUSH_CONSTANT (Vulkan only)
     bool ambient = true;                  // LVST_AMBIENT (0: the ambient term compiled out)
+    bool environment = false;             // LVST_AMBIENT 2: the SH environment too
+    int max_lights = 1;                   // LVST_MAX_LIGHTS, 1..kMaxLights
     int shadow_layers = 0;                // LVST_SHADOW_LAYERS (0: every layer above)
     float transmittance_cutoff = 0.f;     // LVST_TRANSMITTANCE_CUTOFF
     Bindings bindings;                    // LVST_*_BINDING, LVST_*_UNIT, LVST_*_SET

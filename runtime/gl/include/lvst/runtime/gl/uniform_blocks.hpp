@@ -1,7 +1,7 @@
 #pragma once
 // The uniform blocks of lvst_common.glsl as C++ structs, std140 layout asserted at compile time
 // (and checked against the GL linker's offsets by the GL tests), split by how often they change:
-//   LvstView      once per view (camera and light)
+//   LvstView      once per view (camera, lights, environment)
 //   LvstObject    once per drawn object (its transform, the mesh's scale, fin fading)
 //   LvstMaterial  once per material (sizes, parallax cap, level of detail, layer heights)
 // An engine fills these and uploads them into its own uniform buffers (memcpy of
@@ -10,26 +10,50 @@
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
+#include <glm/ext/vector_int4.hpp>
 
 #include <lvst/runtime/gl/shader_library.hpp>
+#include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/texel_rect.hpp>
 
 namespace lvst::gl {
 
+// One of LvstViewBlock::lights (GLSL struct LvstLight; 32 bytes in std140).
+struct LvstLightBlock {
+    glm::vec4 position{0.f, 0.f, 1.f, 0.f};  // w = 0: xyz unit direction toward; 1: world position
+    glm::vec4 radiance{0.f};                 // rgb: Li (directional) or intensity I (point)
+};
+static_assert(sizeof(LvstLightBlock) == 32);
+
 struct LvstViewBlock {
     glm::mat4 view_proj{1.f};                 // world -> clip
     glm::vec4 camera{0.f, 0.f, 1.f, 0.f};     // w = 1: position; w = 0: unit direction to camera
-    glm::vec4 light_dir{0.f, 0.f, 1.f, 0.f};  // xyz: unit world direction toward the light
-    glm::vec4 light_radiance{1.f};            // rgb: incident radiance Li
-    glm::vec4 ambient{0.f};                   // rgb: uniform ambient light from above (0: none)
+    // The key light (it carries Ld): w = 0: xyz unit world direction toward it; w = 1: xyz its
+    // world position (a point light).
+    glm::vec4 light_dir{0.f, 0.f, 1.f, 0.f};
+    glm::vec4 light_radiance{1.f};  // rgb: incident radiance Li (point: intensity, Li = I / d^2)
+    glm::vec4 ambient{0.f};         // rgb: uniform ambient light from above (0: none)
+    // The first 128 bytes above are the block of the one-light library; zeros below are no
+    // more light and no environment.
+    glm::ivec4 light_count{0};  // x: how many of `lights` are lit (0..kMaxLights - 1)
+    LvstLightBlock lights[kMaxLights - 1]{};
+    glm::vec4 sh[9]{};  // rgb: order-2 SH radiance coefficients, world frame (LVST_AMBIENT 2)
 };
 static_assert(offsetof(LvstViewBlock, view_proj) == 0);
 static_assert(offsetof(LvstViewBlock, camera) == 64);
 static_assert(offsetof(LvstViewBlock, light_dir) == 80);
 static_assert(offsetof(LvstViewBlock, light_radiance) == 96);
 static_assert(offsetof(LvstViewBlock, ambient) == 112);
-static_assert(sizeof(LvstViewBlock) == 128);
+static_assert(offsetof(LvstViewBlock, light_count) == 128);
+static_assert(offsetof(LvstViewBlock, lights) == 144);
+static_assert(offsetof(LvstViewBlock, sh) == 240);
+static_assert(sizeof(LvstViewBlock) == 384);
+
+// Fills the light part of `view` (key light, lights, ambient, SH) from `lighting`, in the world
+// frame: lights[0] becomes the key light (radiance 0 without lights), the rest `lights`, the
+// environment `sh` (zeros without). `lighting` must pass lighting_problem().
+void set_view_lighting(LvstViewBlock& view, const Lighting& lighting);
 
 struct LvstObjectBlock {
     glm::mat4 model{1.f};          // object -> world

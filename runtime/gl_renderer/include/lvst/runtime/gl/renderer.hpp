@@ -25,6 +25,7 @@
 #include <lvst/runtime/gl/mesh.hpp>
 #include <lvst/runtime/gl/shader_library.hpp>
 #include <lvst/runtime/gl/uniform_blocks.hpp>
+#include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::gl {
@@ -89,6 +90,12 @@ public:
 
     // Draws into the bound framebuffer (depth test on; does not clear).
     void draw(const Camera& camera, const Light& light, const glm::mat4& model = glm::mat4(1.f));
+    // The same under several lights and an environment, in the world frame (docs/integration.md,
+    // Lights): lighting.lights[0] is the key light. One light and no environment compile the
+    // programs of the draw above; more lights LVST_MAX_LIGHTS kMaxLights, an environment
+    // LVST_AMBIENT 2. Throws std::invalid_argument for lighting that fails lighting_problem().
+    void draw(const Camera& camera, const Lighting& lighting,
+              const glm::mat4& model = glm::mat4(1.f));
 
     // Object units per texel height of the current mesh (before height_scale).
     float object_units_per_texel() const { return units_per_texel_; }
@@ -101,6 +108,7 @@ private:
     struct GpuGeometry;
     unsigned program(ShaderEntry entry);
     void update_material_block();
+    void draw_with_view(const glm::mat4& model);
 
     GlApi api_;
     const GlFunctionTable* gl_ = nullptr;
@@ -117,8 +125,10 @@ private:
     LvstObjectBlock object_;
     LvstMaterialBlock material_block_;
     bool material_block_stale_ = true;
-    bool ambient_ = false;  // the light of the current draw has an ambient term (LVST_AMBIENT)
-    std::map<std::tuple<int, bool, bool, bool, bool, bool, int, float>, unsigned> programs_;
+    // LVST_AMBIENT of the current draw: 0 no ambient, 1 an ambient term, 2 an environment.
+    int ambient_ = 0;
+    int max_lights_ = 1;  // LVST_MAX_LIGHTS of the current draw
+    std::map<std::tuple<int, bool, bool, bool, bool, int, int, float, int>, unsigned> programs_;
 };
 
 // Compiles and links a program from assembled vertex and fragment sources and points its
