@@ -231,6 +231,32 @@ TEST_CASE("lvst render refuses NaN, infinite and absurd light and background val
     CHECK(gl::test::read_text_file(out) == before);
 }
 
+TEST_CASE("lvst render takes more lights and a sky, and refuses bad ones naming --add-light",
+          "[gl][cli]") {
+    const fs::path m = material_file();
+    const fs::path one = test_dir() / "one_light.png", more = test_dir() / "more_lights.png";
+    const std::string render = "-q render \"" + m.string() + "\" --size 8x8 -o ";
+    REQUIRE(run(render + "\"" + one.string() + "\"").status == 0);
+    REQUIRE(run(render + "\"" + more.string() +
+                "\" --add-light point:0.5,0,2:3,3,3 --add-light dir:-1,0,1:0.2,0.2,0.6 --sky")
+                .status == 0);
+    // The lights and the sky change the picture.
+    CHECK(gl::test::read_text_file(one) != gl::test::read_text_file(more));
+    const std::string before = gl::test::read_text_file(more);
+    for (const std::string option :
+         {"--add-light dir:0,0,1:nan,1,1", "--add-light point:0,0,1:1,-1,1",
+          "--add-light spot:0,0,1:1,1,1",
+          "--add-light dir:0,0,1:1,1,1 --add-light dir:0,0,1:1,1,1 --add-light dir:0,0,1:1,1,1 "
+          "--add-light dir:0,0,1:1,1,1"}) {
+        const Run r = run(render.substr(3) + "\"" + more.string() + "\" " + option);
+        INFO(option << " -> " << r.err);
+        CHECK(r.status != 0);
+        CHECK(count_lines(r.err) == 1);
+        CHECK(r.err.find("--add-light") != std::string::npos);
+    }
+    CHECK(gl::test::read_text_file(more) == before);
+}
+
 TEST_CASE("lvst render on a full disk fails naming it and keeps the existing image",
           "[gl][cli]") {
     // A 64 KiB tmpfs, filled: needs root and a kernel that lets this process mount.

@@ -1,6 +1,6 @@
 // `lvst render M.lvst -o IMG.png [--mesh plane|sphere|cylinder|torus|FILE.obj] [--light T,P]
 // [--camera T,P[,D]] [--size WxH] [--mode parallax|shells|fins|diffuse] [--fins] [--no-lod]
-// [--collapse-pixels P]`
+// [--collapse-pixels P] [--add-light dir|point:X,Y,Z:R,G,B]... [--sky]`
 // (docs/integration.md, "Command line"): headless rendering through OSMesa with the GLSL
 // library, PNG (or EXR) written atomically.
 #include "commands.hpp"
@@ -23,7 +23,9 @@
 #include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/environment.hpp>
 #include <lvst/runtime/error.hpp>
+#include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
 
@@ -53,7 +55,52 @@ struct RenderArgs {
     float intensity = 1.f;
     float ambient = 0.3f;  // no side turned from the key light is black
     int samples = 0;
+    std::vector<std::string> add_lights;  // --add-light dir|point:X,Y,Z:R,G,B
+    bool sky = false;                     // --sky: the built-in SH sky instead of the ambient
 };
+
+// Three finite numbers "X,Y,Z" of `option`.
+glm::vec3 parse_triple(const std::string& text, const std::string& option) {
+    glm::vec3 v(0.f);
+    std::size_t start = 0;
+    for (int i = 0; i < 3; ++i) {
+        const std::size_t end = text.find(',', start);
+        if ((i < 2) != (end != std::string::npos))
+            throw lvst::InputError(option + " '" + text + "': expected three numbers X,Y,Z");
+        const std::string part = text.substr(start, i < 2 ? end - start : std::string::npos);
+        char* stop = nullptr;
+        v[i] = std::strtof(part.c_str(), &stop);
+        if (part.empty() || *stop != '\0' || !std::isfinite(v[i]))
+            throw lvst::InputError(option + " '" + text + "': '" + part + "' is not a finite number");
+        start = end + 1;
+    }
+    return v;
+}
+
+// One --add-light: dir:X,Y,Z (world direction toward it) or point:X,Y,Z (world position),
+// then :R,G,B, its radiance (point: intensity), each >= 0.
+lvst::LightSource parse_light(const std::string& text) {
+    const std::string option = "--add-light";
+    const std::size_t a = text.find(':'), b = a == std::string::npos ? a : text.find(':', a + 1);
+    if (b == std::string::npos)
+        throw lvst::InputError(option + " '" + text + "': expected dir|point:X,Y,Z:R,G,B");
+    const std::string kind = text.substr(0, a);
+    lvst::LightSource l;
+    if (kind == "dir") {
+        l.kind = lvst::LightKind::Directional;
+    } else if (kind == "point") {
+        l.kind = lvst::LightKind::Point;
+    } else {
+        throw lvst::InputError(option + " '" + text + "': kind must be dir or point");
+    }
+    l.vector = parse_triple(text.substr(a + 1, b - a - 1), option);
+    l.radiance = parse_triple(text.substr(b + 1), option);
+    if (l.radiance.x < 0.f || l.radiance.y < 0.f || l.radiance.z < 0.f)
+        throw lvst::InputError(option + " '" + text + "': the radiance must be >= 0");
+    if (l.kind == lvst::LightKind::Directional && l.vector == glm::vec3(0.f))
+        throw lvst::InputError(option + " '" + text + "': the direction must not be 0");
+    return l;
+}
 
 // The picture's geometry from the options: image size, light and camera directions, tiling.
 struct RenderView {
@@ -161,7 +208,22 @@ lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
     light.ambient = glm::vec3(a.ambient * a.intensity);
     const Camera cam = orbit_camera(bounding_sphere(mesh), v.camera.x, v.camera.y, v.camera.z,
                                     float(v.size.x) / float(v.size.y));
-    renderer.draw(cam, light);
+    if (a.add_lights.empty() && !a.sky) {
+        renderer.draw(cam, light);  // the one-light draw, as before the other lights existed
+    } else {
+        Lighting lighting;
+        lighting.lights = {LightSource{LightKind::Directional, light.direction, light.radiance}};
+        for (const std::string& text : a.add_lights) lighting.lights.push_back(parse_light(text));
+        if (a.sky) {
+            // A blue sky over a dark ground, scaled like the ambient (its zenith is --ambient).
+            const float s = a.ambient * a.intensity;
+            lighting.environment = sh_sky(s * glm::vec3(0.6f, 0.8f, 1.2f), s * glm::vec3(1.f),
+                                          s * glm::vec3(0.25f, 0.22f, 0.2f));
+        } else {
+            lighting.ambient = light.ambient;
+        }
+        renderer.draw(cam, lighting);
+    }
     const std::vector<float> rgba = fb.read_rgba(true);
     RgbImage img(v.size.x, v.size.y);
     for (std::size_t i = 0; i < img.pixel_count(); ++i)
@@ -172,6 +234,11 @@ lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
 void run_render(const RenderArgs& a) {
     using namespace lvst;
     const RenderView view = parse_view(a);
+    // Checked before the work, like every other option.
+    if (a.add_lights.size() + 1 > static_cast<std::size_t>(kMaxLights))
+        throw InputError("--add-light: at most " + std::to_string(kMaxLights - 1) +
+                         " besides the key light");
+    for (const std::string& text : a.add_lights) parse_light(text);
     const gl::RendererOptions ro = renderer_options(a);
     const fs::path out = checked_output(a);
     const Material material = read_material(a.material);
@@ -238,6 +305,12 @@ LVST_COMMAND(70, [](CLI::App& app) {
                     "ambient light from above, as a fraction of the key light (0: key light only)")
         ->capture_default_str()
         ->check(lvst::tool::real_in(0.0, 10.0, ""));
+    sub->add_option("--add-light", args->add_lights,
+                    "another light, repeatable (3 at most): dir:X,Y,Z:R,G,B (world direction "
+                    "toward it, radiance) or point:X,Y,Z:R,G,B (world position, intensity)");
+    sub->add_flag("--sky", args->sky,
+                  "light the environment by a built-in SH sky (zenith --ambient) instead of the "
+                  "constant ambient");
     sub->add_option("--background", args->background, "background grey (linear)")
         ->capture_default_str()
         ->check(lvst::tool::real_in(0.0, 1000.0, ""));
