@@ -171,6 +171,7 @@ int main(int argc, char** argv) {
     // The same samples as PNGs (8-bit sRGB, what `lvst gen` writes), behind a manifest.
     lvst::btf::BtfDataset set;
     set.root = dir / "png";
+    fs::create_directories(set.root);  // write_sample_image makes only the views' folders
     set.width = set.height = a.size;
     set.color_space = lvst::btf::ColorSpace::Srgb;
     for (std::size_t i = 0; i < n; ++i) {

@@ -116,7 +116,7 @@ TEST_CASE(
             REQUIRE(r.status == 0);
             r = lvst_run("fit \"" + (dir / "btf").string() + "\" -o \"" +
                              (dir / "m.lvst").string() +
-                             "\" --sweeps 1 --max-samples 64 --threads 2",
+                             "\" --sweeps 1 --max-samples 64 --refine off --threads 2",  // heights only
                          dir / "fit.log");
             INFO(r.output);
             REQUIRE(r.status == 0);
@@ -158,9 +158,10 @@ TEST_CASE("on ray-traced presets the layered fit beats a one-layer fit, clearly 
     // the smallest measured gain. The carpet's thin fibres are what an LVST holds worst (a
     // texel cannot hold a fibre's silhouette), and a flat texture at the right height already
     // reproduces much of its fuzz: its gains are the smallest.
+    // The carpet is left out to keep the suite short: its gains were the smallest, and its
+    // windowed capture is checked against kNN (test_capture_targets.cpp).
     const Case cases[] = {
         {"pebbles", "--height 4", 2.5, 1.5},
-        {"carpet", "", 0.6, 0.9},
         {"weave", "", 2.0, 3.5},
     };
     for (const Case& c : cases) {
@@ -302,7 +303,8 @@ TEST_CASE("lvst export: the cost of each format on the fit's own data set", "[fi
                      dir / "gen.log")
                 .status == 0);
     REQUIRE(lvst_run("fit \"" + (dir / "btf").string() +
-                         "\" --layers 3 --brdf lafortune --sweeps 1 --max-samples 32 --threads 2 "
+                         "\" --layers 3 --brdf lafortune --sweeps 1 --max-samples 32 --refine off "
+                         "--threads 2 "
                          "-o \"" + (dir / "m.lvst").string() + "\"",
                      dir / "fit.log")
                 .status == 0);

@@ -81,7 +81,9 @@ TEST_CASE("render-btf of a capture window's fit has no clamped streaks at the im
     REQUIRE(lvst_run("-q gen stalks --size 32 --views 40 --lights 9 --spp 1 --seed 3 -o " +
                          q(dir / "btf"),
                      dir / "gen.log") == 0);
-    const std::string fit_args = " --holdout 0.2 --seed 2 --threads 2 --sweeps 2";
+    // A short refinement: both fits get the same, and what is compared is where the layers
+    // reach, not how far the refinement climbs.
+    const std::string fit_args = " --holdout 0.2 --seed 2 --threads 2 --sweeps 2 --refine 100";
     std::string out;
     REQUIRE(lvst_run("fit " + q(dir / "btf") + " -o " + q(dir / "m.lvst") + fit_args,
                      dir / "fit.log", &out) == 0);

@@ -148,6 +148,7 @@ TEST_CASE("fit --layers 3 on a capture with nothing to measure fits over the fal
     const fs::path dir = scratch("flat");
     btf::BtfDataset set;
     set.root = dir / "btf";
+    fs::create_directories(set.root);  // the writers make no folder above a view's own
     set.width = set.height = 48;
     set.tileable = false;
     const auto dirs = btf::ubo2003_directions();
@@ -256,7 +257,7 @@ TEST_CASE("the ground layer is the default for an estimated range of a capture w
                      dir / "gen.log")
                 .status == 0);
     const std::string fit = "fit \"" + (dir / "btf").string() +
-                            "\" --layers 4 --sweeps 1 --threads 2 -o ";
+                            "\" --layers 4 --sweeps 1 --refine off --threads 2 -o ";  // heights only
     const Run r = lvst_run(fit + "\"" + (dir / "m.lvst").string() + "\"", dir / "fit.log");
     INFO(r.output);
     REQUIRE(r.status == 0);
