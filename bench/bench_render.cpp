@@ -19,7 +19,9 @@
 // wall time where other jobs share the cores. "max/p99 err": the largest and the 99th
 // percentile |difference| in 8-bit sRGB codes against the full evaluation, for the cases that
 // take a shortcut (RendererOptions::shadow_layers, transmittance_cutoff); "ambient" lights with
-// ambient light as well, which the programs otherwise compile out.
+// ambient light as well, which the programs otherwise compile out; "2/4 lights" adds lights
+// (directional and point, each shadowed through the layers) and "SH sky" the order-2
+// environment, drawn through Renderer::draw(camera, Lighting).
 // The benchmark needs lvst::runtime_gl (LVST_BUILD_GL=ON); without it, it only says so.
 #if __has_include(<lvst/runtime/gl/renderer.hpp>)
 
@@ -45,6 +47,8 @@
 #include <lvst/gl_tools/offscreen_context.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/environment.hpp>
+#include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
 
@@ -153,7 +157,9 @@ std::pair<int, int> code_error(const std::vector<float>& image, const std::vecto
     return {d.back(), d[(d.size() - 1) * 99 / 100]};
 }
 
-double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Framebuffer& fb,
+// `Lit`: a Light (the one-light draw) or a Lighting (several lights, an environment).
+template <class Lit>
+double ms_per_frame(Renderer& r, const Camera& cam, const Lit& light, const Framebuffer& fb,
                     int frames) {
     float pixel[4];
     const auto frame = [&] {
@@ -171,7 +177,8 @@ double ms_per_frame(Renderer& r, const Camera& cam, const Light& light, const Fr
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / frames;
 }
 
-std::vector<float> render_once(Renderer& r, const Camera& cam, const Light& light,
+template <class Lit>
+std::vector<float> render_once(Renderer& r, const Camera& cam, const Lit& light,
                                const Framebuffer& fb) {
     fb.bind();
     glClearColor(0.f, 0.f, 0.f, 1.f);
@@ -385,6 +392,8 @@ int main(int argc, char** argv) {
             int shadow_layers = 0;             // shortcuts (RendererOptions)
             float transmittance_cutoff = 0.f;
             bool ambient = false;  // lit with ambient light too (the ambient term's cost)
+            int lights = 1;        // > 1: the key light and lights - 1 more (point and directional)
+            bool sky = false;      // the SH environment instead of the constant ambient
         };
         const Case cases[] = {
             {"plain diffuse", DrawMode::Diffuse, false, true},
@@ -400,7 +409,11 @@ int main(int argc, char** argv) {
             {"parallax, 2 shadow", DrawMode::Parallax, false, true, true, false, 2},
             {"parallax, T<1/256", DrawMode::Parallax, false, true, true, false, 0, 1.f / 256},
             {"shells, 1 shadow", DrawMode::Shells, false, true, true, false, 1},
-            {"no LOD, 1 shadow", DrawMode::Parallax, false, true, false, false, 1}};
+            {"no LOD, 1 shadow", DrawMode::Parallax, false, true, false, false, 1},
+            {"parallax, 2 lights", DrawMode::Parallax, false, true, true, false, 0, 0.f, false, 2},
+            {"parallax, 4 lights", DrawMode::Parallax, false, true, true, false, 0, 0.f, false, 4},
+            {"parallax, SH sky", DrawMode::Parallax, false, true, true, false, 0, 0.f, false, 1, true},
+            {"shells, 4 lights", DrawMode::Shells, false, true, true, false, 0, 0.f, false, 4}};
         constexpr int kCases = sizeof(cases) / sizeof(cases[0]);
         // On a shared machine the load drifts: every measurement of a draw is paired with a
         // measurement of the baseline right before it, and the figures are the medians over
@@ -421,6 +434,25 @@ int main(int argc, char** argv) {
         const auto light_of = [&](const Case& c) -> const Light& {
             return c.ambient ? ambient_light : light;
         };
+        // The lights engines add: a second directional light from the other side and point
+        // lights above the mesh, each with its shadow through the layers; or a sky.
+        const auto lighting_of = [&](const Case& c) {
+            Lighting l;
+            l.lights[0] = {LightKind::Directional, light.direction, light.radiance};
+            const LightSource more[] = {
+                {LightKind::Directional, direction_from_degrees(60.f, 200.f), glm::vec3(0.5f)},
+                {LightKind::Point, glm::vec3(1.5f, 0.5f, 2.f), glm::vec3(2.f)},
+                {LightKind::Point, glm::vec3(-1.f, -1.5f, 1.5f), glm::vec3(1.5f)}};
+            for (int i = 1; i < c.lights; ++i) l.lights.push_back(more[i - 1]);
+            if (c.sky)
+                l.environment = sh_sky(glm::vec3(0.25f), glm::vec3(0.15f), glm::vec3(0.03f));
+            return l;
+        };
+        const auto time_case = [&](const Case& c) {
+            Renderer& drawn = set(c);
+            return c.lights > 1 || c.sky ? ms_per_frame(drawn, cam, lighting_of(c), fb, frames)
+                                         : ms_per_frame(drawn, cam, light_of(c), fb, frames);
+        };
         // Image error of each case against the full evaluation (the same case, shortcuts off).
         std::vector<std::pair<int, int>> error(kCases, {0, 0});
         for (int c = 1; c < kCases; ++c) {
@@ -437,7 +469,7 @@ int main(int argc, char** argv) {
             for (int c = 1; c < kCases; ++c) {
                 const double base = ms_per_frame(set(cases[0]), cam, light, fb, frames);
                 const double base_cpu = g_last_cpu_ms;
-                const double t = ms_per_frame(set(cases[c]), cam, light_of(cases[c]), fb, frames);
+                const double t = time_case(cases[c]);
                 ms[0].push_back(base);
                 ms[c].push_back(t);
                 ratio[c].push_back(t / base);

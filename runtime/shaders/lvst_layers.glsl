@@ -227,6 +227,23 @@ vec3 lvst_begin_lights(vec3 world_pos, vec3 t, vec3 b, vec3 n, vec3 wo, out vec3
     return wi;
 }
 
+#if LVST_MAX_LIGHTS > 1
+// Light k's share of layer n's reflection (see below). Called with constant k only: the
+// compiler then indexes the arrays with constants, where a loop with a break over them is not
+// unrolled and pays every iteration with dynamic indexing (the cost measured for the layers'
+// own loop, docs/integration.md, "Where the shadows' cost was").
+vec3 lvst_extra_light_reflected(int k, int n, vec2 q, LvstTexel t, vec3 wo, vec3 nn,
+                                bool phased) {
+    if (k >= lvst_extra_count || lvst_extra_horizon[k] <= 0.0 ||
+        (dot(nn, lvst_extra_wi[k]) <= 0.0 && !phased))
+        return vec3(0.0);
+    vec3 light = lvst_extra_li[k] * lvst_shadow(n, q, lvst_extra_shift[k], lvst_extra_s_i[k],
+                                                lvst_extra_gap[k]);
+    return lvst_extra_horizon[k] *
+           lvst_layer_reflected(t, lvst_extra_wi[k], wo, light, lvst_extra_phase[k]);
+}
+#endif
+
 // What the lights after the key light add to layer n's reflection at its view lookup q, t the
 // texel as the view sees it: each as the key light (shadowed through the layers above, faded
 // by lvst_horizon()), without Ld, which goes with the key light. 0 with LVST_MAX_LIGHTS 1.
@@ -236,15 +253,13 @@ vec3 lvst_extra_lights_reflected(int n, vec2 q, LvstTexel t, vec3 wo) {
     t.ld = 0.0;
     vec3 nn = lvst_normal(t.nxy);
     bool phased = lvst_material_params.w > 0.0;
-    for (int k = 0; k < LVST_EXTRA_LIGHTS; ++k) {
-        if (k >= lvst_extra_count) break;
-        if ((dot(nn, lvst_extra_wi[k]) > 0.0 || phased) && lvst_extra_horizon[k] > 0.0) {
-            vec3 light = lvst_extra_li[k] * lvst_shadow(n, q, lvst_extra_shift[k],
-                                                        lvst_extra_s_i[k], lvst_extra_gap[k]);
-            lo += lvst_extra_horizon[k] *
-                  lvst_layer_reflected(t, lvst_extra_wi[k], wo, light, lvst_extra_phase[k]);
-        }
-    }
+    lo += lvst_extra_light_reflected(0, n, q, t, wo, nn, phased);
+#if LVST_EXTRA_LIGHTS > 1
+    if (lvst_extra_count > 1) lo += lvst_extra_light_reflected(1, n, q, t, wo, nn, phased);
+#endif
+#if LVST_EXTRA_LIGHTS > 2
+    if (lvst_extra_count > 2) lo += lvst_extra_light_reflected(2, n, q, t, wo, nn, phased);
+#endif
 #endif
     return lo;
 }
@@ -273,6 +288,20 @@ float lvst_begin_lod(vec2 p, vec2 view_shift, vec2 light_shift) {
 }
 
 #if LVST_LOD
+#if LVST_MAX_LIGHTS > 1
+// Light k on the collapsed layer t (tx: t without Ld), with constant k (as above).
+vec3 lvst_extra_light_collapsed(int k, LvstTexel t, LvstTexel tx, vec3 wo) {
+    if (k >= lvst_extra_count || lvst_extra_horizon[k] <= 0.0) return vec3(0.0);
+    float lit_k = 1.0;
+#if LVST_SHADOWS
+    lit_k = mix(t.lit, t.a, clamp(length(lvst_extra_shift[k]), 0.0, 1.0));
+#endif
+    return lvst_extra_horizon[k] *
+           lvst_layer_reflected(tx, lvst_extra_wi[k], wo, lvst_extra_li[k] * lit_k,
+                                lvst_extra_phase[k]);
+}
+#endif
+
 // The collapsed layer (layer LVST_LAYER_COUNT of lvst_layers) at p: the stack seen from
 // above as one opaque layer. With LVST_SHADOWS it is lit through the stack's shadow on itself:
 // for light from above the part of slice 1 .a, for light from 45 degrees and lower the part of
@@ -298,17 +327,13 @@ vec3 lvst_shade_collapsed(vec2 p, vec3 wi, vec3 wo, vec3 li, vec2 light_shift, f
     // The other lights as the key light: the stack's own shadow by their |t(wi)|, no Ld.
     LvstTexel tx = t;
     tx.ld = 0.0;
-    for (int k = 0; k < LVST_EXTRA_LIGHTS; ++k) {
-        if (k >= lvst_extra_count) break;
-        if (lvst_extra_horizon[k] <= 0.0) continue;
-        float lit_k = 1.0;
-#if LVST_SHADOWS
-        lit_k = mix(t.lit, t.a, clamp(length(lvst_extra_shift[k]), 0.0, 1.0));
+    lo += lvst_extra_light_collapsed(0, t, tx, wo);
+#if LVST_EXTRA_LIGHTS > 1
+    if (lvst_extra_count > 1) lo += lvst_extra_light_collapsed(1, t, tx, wo);
 #endif
-        lo += lvst_extra_horizon[k] * lvst_layer_reflected(tx, lvst_extra_wi[k], wo,
-                                                           lvst_extra_li[k] * lit_k,
-                                                           lvst_extra_phase[k]);
-    }
+#if LVST_EXTRA_LIGHTS > 2
+    if (lvst_extra_count > 2) lo += lvst_extra_light_collapsed(2, t, tx, wo);
+#endif
 #endif
     return lo;
 }

@@ -1,5 +1,6 @@
 #include <lvst/runtime/gl/renderer.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <stdexcept>
@@ -291,9 +292,10 @@ void Renderer::draw(const Camera& camera, const Lighting& lighting, const glm::m
     set_view_lighting(view_, lighting);
     const glm::vec3 a = lighting.ambient;
     ambient_ = lighting.environment ? 2 : (a.x > 0.f || a.y > 0.f || a.z > 0.f ? 1 : 0);
-    // One light draws with the programs of the one-light library; more with every light's
-    // loop (lvst_light_count.x says how many it runs).
-    max_lights_ = lighting.lights.size() > 1 ? kMaxLights : 1;
+    // The programs are compiled for the lights drawn (LVST_MAX_LIGHTS = their count, each
+    // count's programs cached): a program for more lights than it draws pays for them where
+    // branches are run masked (llvmpipe: 2 lights in a 4-light program cost what 4 do).
+    max_lights_ = std::max(1, static_cast<int>(lighting.lights.size()));
     draw_with_view(model);
 }
 

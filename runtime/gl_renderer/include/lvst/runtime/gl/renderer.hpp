@@ -92,7 +92,7 @@ public:
     void draw(const Camera& camera, const Light& light, const glm::mat4& model = glm::mat4(1.f));
     // The same under several lights and an environment, in the world frame (docs/integration.md,
     // Lights): lighting.lights[0] is the key light. One light and no environment compile the
-    // programs of the draw above; more lights LVST_MAX_LIGHTS kMaxLights, an environment
+    // programs of the draw above; more lights LVST_MAX_LIGHTS = their count, an environment
     // LVST_AMBIENT 2. Throws std::invalid_argument for lighting that fails lighting_problem().
     void draw(const Camera& camera, const Lighting& lighting,
               const glm::mat4& model = glm::mat4(1.f));
