@@ -245,7 +245,8 @@ TEST_CASE("lvst render takes more lights and a sky, and refuses bad ones naming 
     const std::string before = gl::test::read_text_file(more);
     for (const std::string option :
          {"--add-light dir:0,0,1:nan,1,1", "--add-light point:0,0,1:1,-1,1",
-          "--add-light spot:0,0,1:1,1,1",
+          "--add-light spot:0,0,1:1,1,1", "--add-light dir:0,0,1:1e30,1,1",
+          "--add-light point:1e30,0,1:1,1,1",
           "--add-light dir:0,0,1:1,1,1 --add-light dir:0,0,1:1,1,1 --add-light dir:0,0,1:1,1,1 "
           "--add-light dir:0,0,1:1,1,1"}) {
         const Run r = run(render.substr(3) + "\"" + more.string() + "\" " + option);

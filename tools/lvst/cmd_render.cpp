@@ -95,8 +95,14 @@ lvst::LightSource parse_light(const std::string& text) {
     }
     l.vector = parse_triple(text.substr(a + 1, b - a - 1), option);
     l.radiance = parse_triple(text.substr(b + 1), option);
-    if (l.radiance.x < 0.f || l.radiance.y < 0.f || l.radiance.z < 0.f)
-        throw lvst::InputError(option + " '" + text + "': the radiance must be >= 0");
+    // The range of --intensity: beyond it every lit pixel saturates, a mistyped exponent.
+    for (int c = 0; c < 3; ++c)
+        if (l.radiance[c] < 0.f || l.radiance[c] > 1000.f)
+            throw lvst::InputError(option + " '" + text + "': the radiance must be in [0, 1000]");
+    for (int c = 0; c < 3; ++c)
+        if (std::fabs(l.vector[c]) > 1e6f)
+            throw lvst::InputError(option + " '" + text +
+                                   "': the position or direction must be within 1e6");
     if (l.kind == lvst::LightKind::Directional && l.vector == glm::vec3(0.f))
         throw lvst::InputError(option + " '" + text + "': the direction must not be 0");
     return l;
