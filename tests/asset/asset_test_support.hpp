@@ -1,9 +1,11 @@
 #pragma once
-// Materials and a minimal KTX2 level reader for the lvst::asset tests.
+// Materials, a minimal KTX2 level reader and a GLB chunk splitter for the lvst::asset tests.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -97,6 +99,67 @@ inline Ktx2View view_ktx2(std::span<const std::uint8_t> b) {
         at += 4 + (length + 3) / 4 * 4;
     }
     return k;
+}
+
+// A binary glTF split into its JSON chunk and its binary chunk (glTF 2.0, 4.4: a 12-byte
+// header, then chunks of length, type and data), and joined again with the lengths recomputed:
+// the tests edit the JSON of an asset and read its buffer views.
+struct GlbParts {
+    nlohmann::json json;
+    std::vector<std::uint8_t> bin;  // the BIN chunk's data, padding included
+};
+
+inline GlbParts split_glb(std::span<const std::uint8_t> b) {
+    if (read_le(b, 0, 4) != 0x46546C67u) throw std::runtime_error("no GLB magic");
+    const std::size_t json_length = std::size_t(read_le(b, 12, 4));
+    if (20 + json_length > b.size()) throw std::runtime_error("GLB JSON chunk past the end");
+    GlbParts p;
+    p.json = nlohmann::json::parse(std::string(b.begin() + 20, b.begin() + 20 + json_length));
+    const std::size_t at = 20 + json_length;
+    if (at < b.size()) {
+        const std::size_t bin_length = std::size_t(read_le(b, at, 4));
+        if (at + 8 + bin_length > b.size()) throw std::runtime_error("GLB BIN chunk past the end");
+        p.bin.assign(b.begin() + std::ptrdiff_t(at + 8),
+                     b.begin() + std::ptrdiff_t(at + 8 + bin_length));
+    }
+    return p;
+}
+
+inline std::vector<std::uint8_t> join_glb(const GlbParts& p) {
+    std::string json = p.json.dump();
+    while (json.size() % 4) json.push_back(' ');
+    std::vector<std::uint8_t> out;
+    const auto u32 = [&](std::size_t v) {
+        for (int i = 0; i < 4; ++i) out.push_back(std::uint8_t(v >> (8 * i)));
+    };
+    out.insert(out.end(), {'g', 'l', 'T', 'F'});
+    u32(2);
+    u32(12 + 8 + json.size() + (p.bin.empty() ? 0 : 8 + p.bin.size()));
+    u32(json.size());
+    out.insert(out.end(), {'J', 'S', 'O', 'N'});
+    out.insert(out.end(), json.begin(), json.end());
+    if (!p.bin.empty()) {
+        u32(p.bin.size());
+        out.insert(out.end(), {'B', 'I', 'N', 0});
+        out.insert(out.end(), p.bin.begin(), p.bin.end());
+    }
+    return out;
+}
+
+// The floats of accessor `index` of a GLB's JSON (FLOAT components, tightly packed).
+inline std::vector<float> accessor_floats(const GlbParts& p, int index) {
+    const nlohmann::json& a = p.json["accessors"][std::size_t(index)];
+    const nlohmann::json& v = p.json["bufferViews"][std::size_t(int(a["bufferView"]))];
+    if (a["componentType"] != 5126) throw std::runtime_error("not a float accessor");
+    const std::map<std::string, std::size_t> sizes{
+        {"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}};
+    const std::size_t n = std::size_t(a["count"]) * sizes.at(std::string(a["type"]));
+    const std::size_t at =
+        v.value("byteOffset", std::size_t(0)) + a.value("byteOffset", std::size_t(0));
+    if (at + 4 * n > p.bin.size()) throw std::runtime_error("accessor past the BIN chunk");
+    std::vector<float> out(n);
+    std::memcpy(out.data(), p.bin.data() + at, 4 * n);
+    return out;
 }
 
 }  // namespace lvst::test_asset

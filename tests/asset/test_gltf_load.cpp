@@ -1,7 +1,8 @@
 // The glTF reader (load_material_gltf, material_gltf_reader.hpp): an asset export wrote loads
 // back into the material decoded_material() gives (the export's own decoding), every layer
 // held over the arrays' extent, the stack and the reading as they were; every damaged or
-// foreign asset is one InputError line naming the file; `lvst info` reads the asset and names
+// foreign asset is one InputError line naming the file; a .glb of the same export loads to the
+// same material and a damaged one is refused likewise; `lvst info` reads both forms and names
 // each kind's format (the commands' error line for an InputError is tested for every command
 // in tests/fit/test_bad_input_cli.cpp: main.cpp prints it for all of them).
 #include <catch2/catch.hpp>
@@ -9,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -85,6 +87,21 @@ Material extended_material() {
     m.phase_weight = 0.25f;
     m.slope_variance = 0.125f;
     return m;
+}
+
+// What `lvst export --format glb` writes into `dir` (its fallback PNG stood in for by a few
+// bytes: the reader does not decode it); returns the .glb.
+fs::path write_glb(const Material& m, const MaterialKtx2& ktx, const fs::path& dir) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::vector<std::uint8_t> glb = material_glb(m, ktx, {0x89, 'P', 'N', 'G'});
+    write_bytes(dir / "material.glb", std::string(glb.begin(), glb.end()));
+    return dir / "material.glb";
+}
+
+std::vector<std::uint8_t> byte_vector(const fs::path& file) {
+    const std::string b = read_bytes(file);
+    return std::vector<std::uint8_t>(b.begin(), b.end());
 }
 
 // The problem load_material_gltf reports for `file`, or "" when it loads.
@@ -286,4 +303,128 @@ TEST_CASE("gltf load cli: info reads an exported asset and names each kind's for
     for (const char* line :
          {"colour:      bc1", "attenuation: bc4", "normal:      bc5", "radiance:    bc4"})
         CHECK_THAT(r.output, Catch::Contains(line));
+}
+
+TEST_CASE("gltf load: a .glb loads to exactly the material of the .gltf of the same export") {
+    const Material m = extended_material();
+    const MaterialKtx2 ktx = export_material_ktx2(m, Compression::Bc);
+    const fs::path dir = scratch_dir("gltf_load", "glb");
+    GltfMaterialInfo text_info, binary_info;
+    const Material text = load_material_gltf(write_asset(m, ktx, dir / "gltf"), &text_info);
+    const fs::path glb = write_glb(m, ktx, dir / "glb");
+    const Material binary = load_material_gltf(glb, &binary_info);
+    // Same input, same bytes.
+    CHECK(material_glb(m, ktx, {0x89, 'P', 'N', 'G'}) == byte_vector(glb));
+    CHECK(binary.width == text.width);
+    CHECK(binary.height == text.height);
+    CHECK(binary.brdf == text.brdf);
+    CHECK(binary.tileable == text.tileable);
+    CHECK(binary.transmittance == text.transmittance);
+    CHECK(binary.surface_height == text.surface_height);
+    CHECK(binary.shadow_correlation == text.shadow_correlation);
+    CHECK(binary.phase_weight == text.phase_weight);
+    CHECK(binary.slope_variance == text.slope_variance);
+    REQUIRE(binary.layer_count() == text.layer_count());
+    for (std::size_t l = 0; l < text.layers.size(); ++l) {
+        CHECK(binary.layers[l].height == text.layers[l].height);
+        CHECK(binary.layers[l].extent == text.layers[l].extent);
+        for (int c = 0; c < m.channels(); ++c) {
+            const auto a = binary.layers[l].plane(Channel(c));
+            const auto b = text.layers[l].plane(Channel(c));
+            REQUIRE(std::vector<float>(a.begin(), a.end()) ==
+                    std::vector<float>(b.begin(), b.end()));
+        }
+    }
+    CHECK(binary_info.extent == text_info.extent);
+    REQUIRE(binary_info.kinds.size() == text_info.kinds.size());
+    for (std::size_t i = 0; i < text_info.kinds.size(); ++i) {
+        CHECK(text_info.kinds[i].buffer_view == -1);
+        CHECK(binary_info.kinds[i].buffer_view >= 0);
+        CHECK(binary_info.kinds[i].uri.empty());
+        CHECK(binary_info.kinds[i].file_bytes == text_info.kinds[i].file_bytes);
+        CHECK(binary_info.kinds[i].stored.format == text_info.kinds[i].stored.format);
+    }
+    // The .glb is self-contained: nothing beside it is read.
+    CHECK(std::distance(fs::directory_iterator(dir / "glb"), fs::directory_iterator()) == 1);
+}
+
+TEST_CASE("gltf load: a damaged .glb is one line naming the file") {
+    const Material m = test_asset::smooth_material(12, 9, BrdfModel::Diffuse, 3);
+    const MaterialKtx2 ktx = export_material_ktx2(m, Compression::Bc);
+    const fs::path dir = scratch_dir("gltf_load", "glb_refusals");
+    const fs::path good = write_glb(m, ktx, dir / "good");
+    REQUIRE(refusal(good).empty());
+    const std::vector<std::uint8_t> bytes = byte_vector(good);
+    int n = 0;
+    const auto write = [&](const std::vector<std::uint8_t>& b) {
+        const fs::path f = dir / ("bad" + std::to_string(++n) + ".glb");
+        write_bytes(f, std::string(b.begin(), b.end()));
+        return f;
+    };
+    const auto check = [](const fs::path& f, const std::string& text) {
+        const std::string problem = refusal(f);
+        INFO(problem);
+        CHECK(problem.rfind(f.string() + ": ", 0) == 0);
+        CHECK(problem.find('\n') == std::string::npos);
+        CHECK_THAT(problem, Catch::Contains(text));
+    };
+    // Truncated: in the header, in the JSON chunk, in the binary chunk, by its last word.
+    for (const std::size_t keep :
+         {std::size_t(8), std::size_t(30), bytes.size() / 2, bytes.size() - 4})
+        check(write(std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + std::ptrdiff_t(keep))),
+              "not a glTF 2.0 binary (.glb)");
+    const test_asset::GlbParts parts = test_asset::split_glb(bytes);
+    const nlohmann::json& planes =
+        parts.json["materials"][0]["extensions"][std::string(kGltfExtension)]["planes"];
+    const int colour = planes["colour"]["bufferView"];
+    {
+        // A buffer view that runs past its buffer.
+        test_asset::GlbParts p = parts;
+        p.json["bufferViews"][std::size_t(colour)]["byteLength"] =
+            int(p.json["bufferViews"][std::size_t(colour)]["byteLength"]) + 1000000;
+        check(write(test_asset::join_glb(p)),
+              "bufferViews[" + std::to_string(colour) + "] (offset");
+    }
+    {
+        // A plane naming a buffer view that does not exist.
+        test_asset::GlbParts p = parts;
+        p.json["materials"][0]["extensions"][std::string(kGltfExtension)]["planes"]["colour"]
+              ["bufferView"] = 99;
+        check(write(test_asset::join_glb(p)), "planes.colour.bufferView is not an integer in");
+    }
+    {
+        // A plane naming the fallback image's view: no KTX2 file there.
+        test_asset::GlbParts p = parts;
+        p.json["materials"][0]["extensions"][std::string(kGltfExtension)]["planes"]["normal"]
+              ["bufferView"] = int(parts.json["images"][0]["bufferView"]);
+        check(write(test_asset::join_glb(p)), "planes.normal (bufferView");
+    }
+    {
+        // The other kind's file in its place.
+        test_asset::GlbParts p = parts;
+        p.json["materials"][0]["extensions"][std::string(kGltfExtension)]["planes"]["normal"]
+              ["bufferView"] = colour;
+        check(write(test_asset::join_glb(p)), "(the extension says bc5)");
+    }
+    {
+        // Both a URI and a buffer view.
+        test_asset::GlbParts p = parts;
+        p.json["materials"][0]["extensions"][std::string(kGltfExtension)]["planes"]["colour"]
+              ["uri"] = "colour.ktx2";
+        check(write(test_asset::join_glb(p)), "has both of \"uri\" and \"bufferView\"");
+    }
+}
+
+TEST_CASE("gltf load cli: info reads a .glb and names each kind's buffer view") {
+    const fs::path dir = scratch_dir("gltf_load", "info_glb");
+    const Material m = test_asset::smooth_material(12, 8, BrdfModel::Diffuse, 3);
+    const fs::path glb = write_glb(m, export_material_ktx2(m, Compression::Bc), dir / "asset");
+    const Run r = lvst_run("info " + quoted(glb), dir / "info.txt");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.output, Catch::Contains("(glTF 2.0"));
+    CHECK_THAT(r.output, Catch::Contains("size       12 x 8 texels"));
+    CHECK_THAT(r.output, Catch::Contains("layers     3"));
+    CHECK_THAT(r.output, Catch::Contains("colour:      bc1"));
+    CHECK_THAT(r.output, Catch::Contains("(bufferView "));
 }

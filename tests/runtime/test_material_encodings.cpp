@@ -226,7 +226,8 @@ TEST_CASE("lvst export writes each format, prints what it costs and refuses bad 
                                  quoted(dir / "x.lvst") + " --format jpg",
                              dir / "bad.log");
     CHECK(bad.status != 0);
-    CHECK(bad.output.find("--format 'jpg': expected png8, png16, exr-half, ktx2 or gltf") != std::string::npos);
+    CHECK(bad.output.find("--format 'jpg': expected png8, png16, exr-half, ktx2, gltf or glb") !=
+          std::string::npos);
     const Run self = lvst_run("export " + quoted(dir / "m.lvst") + " -o " +
                                   quoted(dir / "m.lvst") + " --format png8",
                               dir / "self.log");

@@ -2,8 +2,8 @@
 // material with its planes in a format engines load as ordinary textures (docs/format.md, Plane
 // encodings), and what that format costs: the largest parameter error per channel, the renders
 // of the export against those of the material, and, on the material's own data set (the fit's
-// source, or --data), the PSNR of both against the measured images. KTX2 and glTF:
-// cmd_export_ktx2.cpp.
+// source, or --data), the PSNR of both against the measured images. KTX2, glTF and GLB
+// (--format ktx2|gltf|glb, --mesh, --tiles): cmd_export_ktx2.cpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -44,6 +44,8 @@ struct ExportArgs {
     std::string format;
     std::string data;
     std::string compress = "auto";
+    std::string mesh = "plane";
+    std::string tiles;
     int samples = 256;
 };
 
@@ -95,23 +97,34 @@ std::string psnr_text(double p) {
 
 void run_export(const ExportArgs& a) {
     using namespace lvst;
-    const bool gltf = a.format == "gltf", ktx2 = gltf || a.format == "ktx2";
+    const bool gltf = a.format == "gltf", glb = a.format == "glb",
+               ktx2 = gltf || glb || a.format == "ktx2";
     const auto encoding = plane_encoding_from_name(ktx2 ? "exr-half" : a.format);
     if (!encoding)
         throw InputError("--format '" + a.format +
-                         "': expected png8, png16, exr-half, ktx2 or gltf");
+                         "': expected png8, png16, exr-half, ktx2, gltf or glb");
     if (!ktx2 && a.compress != "auto")
-        throw InputError("--compress: only --format ktx2 and gltf compress planes");
+        throw InputError("--compress: only --format ktx2, gltf and glb compress planes");
+    if (!gltf && !glb && (a.mesh != "plane" || !a.tiles.empty()))
+        throw InputError("--mesh, --tiles: only --format gltf and glb have a mesh");
     const fs::path in(a.input), out(a.output);
+    std::vector<io::OutputInput> inputs{{in, "material"}};
+    if (fs::path(a.mesh).extension() != "") inputs.push_back({a.mesh, "mesh"});
     io::check_output(out, ktx2 ? io::OutputKind::AssetFolder : io::OutputKind::MaterialFolder,
-                     {{in, "material"}});
+                     inputs);
     const int threads = tool::global_options().threads;
     const bool packed = is_packed_material_file(in);
     const Material m = packed ? read_packed_material(in) : read_material(in);
 
     if (!ktx2) write_material(m, out, *encoding);
-    const Material exported = ktx2 ? tool::export_ktx2(m, in, out, a.compress, gltf)
-                                    : read_material(out);
+    tool::AssetOptions asset;
+    asset.container = gltf  ? tool::AssetContainer::Gltf
+                      : glb ? tool::AssetContainer::Glb
+                            : tool::AssetContainer::None;
+    asset.mesh = a.mesh;
+    asset.tiles = a.tiles;
+    const Material exported =
+        ktx2 ? tool::export_ktx2(m, in, out, a.compress, asset) : read_material(out);
 
     // What the format costs in the parameters themselves.
     const std::vector<double> worst = max_channel_error(m, exported);
@@ -185,16 +198,27 @@ void run_export(const ExportArgs& a) {
 
 LVST_COMMAND(56, [](CLI::App& app) {
     auto* sub = app.add_subcommand(
-        "export", "write a material with its planes as 8- or 16-bit PNGs (or half EXRs) for "
-                  "engines, and print what the format costs");
+        "export", "write a material with its planes as 8- or 16-bit PNGs, half EXRs, KTX2 arrays "
+                  "or a glTF asset for engines, and print what the format costs");
     auto a = std::make_shared<ExportArgs>();
     sub->add_option("material", a->input, "the .lvst material folder (or a packed file)")
         ->required();
-    sub->add_option("-o,--output", a->output, "the material folder to write")->required();
-    sub->add_option("--format", a->format, "png8 | png16 | exr-half | ktx2 | gltf")->required();
+    sub->add_option("-o,--output", a->output, "the folder to write (a material folder, or the KTX2/glTF asset's)")
+        ->required();
+    sub->add_option("--format", a->format,
+                    "png8 | png16 | exr-half | ktx2 | gltf (material.gltf beside the arrays) | "
+                    "glb (material.glb, all in one file)")
+        ->required();
     sub->add_option("--compress", a->compress,
-                    "ktx2, gltf: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8")
+                    "ktx2, gltf, glb: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8")
         ->capture_default_str();
+    sub->add_option("--mesh", a->mesh,
+                    "gltf, glb: the asset's mesh, plane | sphere | cylinder | torus | FILE.obj "
+                    "(the plane keeps the window's aspect)")
+        ->capture_default_str();
+    sub->add_option("--tiles", a->tiles,
+                    "gltf, glb: texture repeats U,V over the mesh (default: per mesh; the "
+                    "plane 1,1)");
     sub->add_option("--data", a->data,
                     "data set to measure the error on (default: the fit's source, if present)");
     sub->add_option("--samples", a->samples, "samples (or directions) compared")

@@ -1,8 +1,9 @@
-// `lvst export M.lvst --format ktx2|gltf [--compress auto|none|unorm8|bc|astc4x4|astc6x6|astc8x8]
-// -o DIR`: the material as KTX2 texture arrays in GPU formats (docs/format.md, KTX2 containers),
-// and what each format costs: bytes, and the RMSE and largest error of every format measured
-// against the material's planes. cmd_export.cpp then compares the renders and the data set's
-// PSNR of what the files decode to, as for the other formats.
+// `lvst export M.lvst --format ktx2|gltf|glb [--compress auto|none|unorm8|bc|astc4x4|astc6x6|
+// astc8x8] [--mesh plane|sphere|cylinder|torus|FILE.obj] [--tiles U,V] -o DIR`: the material as
+// KTX2 texture arrays in GPU formats (docs/format.md, KTX2 containers), alone or in a glTF 2.0
+// asset on a mesh (glTF 2.0 asset), and what each format costs: bytes, and the RMSE and largest
+// error of every format measured against the material's planes. cmd_export.cpp then compares the
+// renders and the data set's PSNR of what the files decode to, as for the other formats.
 #include "export_ktx2.hpp"
 
 #include <cerrno>
@@ -22,6 +23,14 @@
 #include <lvst/io/image_file.hpp>
 #include <lvst/runtime/gl/texture_layout.hpp>
 #endif
+#if LVST_HAVE_ASSET && LVST_HAVE_GL
+#include <glm/geometric.hpp>
+
+#include <lvst/gl_tools/obj_mesh.hpp>
+#include <lvst/runtime/gl/mesh.hpp>
+#endif
+
+#include "tool_common.hpp"
 
 namespace fs = std::filesystem;
 
@@ -48,13 +57,71 @@ void write_file(const fs::path& path, const std::vector<std::uint8_t>& bytes,
                                     (errno ? std::strerror(errno) : "write error"));
 }
 
+std::vector<std::uint8_t> read_file(const fs::path& path, const fs::path& shown) {
+    std::vector<std::uint8_t> bytes;
+    std::FILE* f = std::fopen(path.string().c_str(), "rb");
+    if (!f) throw InputError(shown, "cannot read back " + path.filename().string());
+    std::uint8_t buf[65536];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.insert(bytes.end(), buf, buf + n);
+    std::fclose(f);
+    return bytes;
+}
+
+#if LVST_HAVE_GL
+// The renderer's mesh in glTF's conventions (material_gltf.hpp, GltfMesh): the same uv (both
+// put v = 0 at the material's row 0, the image's top), the tangent's handedness negated (the
+// renderer's w * cross(N, T) is dP/dv, down the texture; glTF's bitangent points up it), normal
+// and tangent renormalised in double (the validator checks unit length).
+asset::GltfMesh to_gltf(const gl::MeshData& mesh, const std::string& name) {
+    asset::GltfMesh g;
+    g.name = name;
+    for (const gl::Vertex& v : mesh.vertices) {
+        const glm::dvec3 n = glm::normalize(glm::dvec3(v.normal));
+        const glm::dvec3 t = glm::normalize(glm::dvec3(v.tangent));
+        g.positions.insert(g.positions.end(), {v.position.x, v.position.y, v.position.z});
+        g.normals.insert(g.normals.end(), {float(n.x), float(n.y), float(n.z)});
+        g.tangents.insert(g.tangents.end(),
+                          {float(t.x), float(t.y), float(t.z), v.tangent.w < 0.f ? 1.f : -1.f});
+        g.uvs.insert(g.uvs.end(), {v.uv.x, v.uv.y});
+    }
+    g.indices = mesh.indices;
+    return g;
+}
+#endif
+
+// The asset's mesh as `options` names it; checked before the export's long work.
+asset::GltfMesh asset_mesh(const Material& m, const AssetOptions& options) {
+    glm::vec2 tiles{0.f, 0.f};
+    if (!options.tiles.empty()) {
+        tiles = parse_pair(options.tiles, "--tiles");
+        if (!(tiles.x > 0.f && tiles.y > 0.f))
+            throw InputError("--tiles '" + options.tiles + "': both counts must be positive");
+    }
+    // The plane keeps the window's aspect (square texels), unlike the renderer's square plane.
+    if (options.mesh == "plane")
+        return tiles.x > 0.f ? asset::gltf_plane(m, tiles.x, tiles.y) : asset::gltf_plane(m);
+#if LVST_HAVE_GL
+    const std::string name = "lvst " + fs::path(options.mesh).filename().string();
+    return to_gltf(gl::make_named_mesh(options.mesh, tiles), name);
+#else
+    throw InputError("--mesh " + options.mesh +
+                     ": this lvst was built without the GL libraries (only the plane)");
+#endif
+}
+
 }  // namespace
 
 Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
-                     const std::string& compress, bool gltf) {
+                     const std::string& compress, const AssetOptions& options) {
     using namespace lvst::asset;
     const auto compression = compression_from_name(compress);
     if (!compression) throw InputError("--compress '" + compress + "': expected " + kCompressions);
+    const bool gltf = options.container == AssetContainer::Gltf,
+               glb = options.container == AssetContainer::Glb;
+    if (!gltf && !glb && (options.mesh != "plane" || !options.tiles.empty()))
+        throw InputError("--mesh, --tiles: only --format gltf and glb have a mesh");
+    const GltfMesh mesh = gltf || glb ? asset_mesh(m, options) : GltfMesh{};
     // The caller checked `out` against the output rule (io::check_output, AssetFolder).
     std::error_code ec;
     validate(m, in.string());
@@ -64,13 +131,20 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
     try {
         fs::create_directory(temp, ec);
         if (ec) throw InputError(out, "cannot be written: " + ec.message());
-        for (std::size_t i = 0; i < result.files.size(); ++i)
-            write_file(temp / result.names[i], result.files[i], out);
+        if (!glb)
+            for (std::size_t i = 0; i < result.files.size(); ++i)
+                write_file(temp / result.names[i], result.files[i], out);
+        if (gltf || glb) write_image(temp / "baseline.png", gl::baseline_color(m));
         if (gltf) {
-            write_image(temp / "baseline.png", gl::baseline_color(m));
-            const std::string json = material_gltf(m, result, "baseline.png");
+            const std::string json = material_gltf(m, result, "baseline.png", mesh);
             write_file(temp / "material.gltf", std::vector<std::uint8_t>(json.begin(), json.end()),
                        out);
+        }
+        if (glb) {
+            // The PNG goes into the .glb: encoded by write_image(), read back, not kept.
+            const std::vector<std::uint8_t> png = read_file(temp / "baseline.png", out);
+            fs::remove(temp / "baseline.png", ec);
+            write_file(temp / "material.glb", material_glb(m, result, png, mesh), out);
         }
     } catch (...) {
         fs::remove_all(temp, ec);
@@ -80,11 +154,21 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
 
     std::size_t gpu = 0, disk = 0;
     for (const KindExport& k : result.kinds) gpu += k.level_bytes, disk += k.file_bytes;
+    const std::size_t triangles = mesh.indices.size() / 3, vertices = mesh.positions.size() / 3;
     if (gltf)
         std::printf(
-            "export: %s -> %s, glTF 2.0: material.gltf (a plane, the %s extension, "
+            "export: %s -> %s, glTF 2.0: material.gltf (%s, %zu triangles, the %s extension, "
             "baseline.png as the fallback base colour) and the KTX2 arrays:\n",
-            in.string().c_str(), out.string().c_str(), std::string(kGltfExtension).c_str());
+            in.string().c_str(), out.string().c_str(), mesh.name.c_str(), triangles,
+            std::string(kGltfExtension).c_str());
+    if (glb)
+        std::printf(
+            "export: %s -> %s, binary glTF 2.0: material.glb (%s, %zu triangles, %zu vertices, "
+            "the %s extension, the fallback PNG and the KTX2 arrays in its binary chunk), "
+            "%.1f KiB:\n",
+            in.string().c_str(), out.string().c_str(), mesh.name.c_str(), triangles, vertices,
+            std::string(kGltfExtension).c_str(),
+            kib(std::size_t(fs::file_size(out / "material.glb", ec))));
     std::printf(
         "export: %s -> %s, ktx2 (--compress %s), %zu arrays of %d layers, %dx%d, %d "
         "levels: %.1f KiB on GPU (%.3fx the runtime's RGBA16F layers, %.1f KiB), %.1f KiB "
@@ -121,7 +205,8 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
 
 #else
 
-Material export_ktx2(const Material&, const fs::path&, const fs::path&, const std::string&, bool) {
+Material export_ktx2(const Material&, const fs::path&, const fs::path&, const std::string&,
+                     const AssetOptions&) {
     throw InputError("--format ktx2: this lvst was built without lvst::asset (LVST_BUILD_GL=OFF)");
 }
 

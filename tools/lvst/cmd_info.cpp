@@ -118,17 +118,18 @@ void print_dataset(const fs::path& path) {
 
 LVST_COMMAND(50, [](CLI::App& app) {
     auto* sub = app.add_subcommand(
-        "info", "describe a material (.lvst, .lvstpack, an exported .gltf) or a BTF data set");
+        "info",
+        "describe a material (.lvst, .lvstpack, an exported .gltf or .glb) or a BTF data set");
     auto path = std::make_shared<std::string>();
     sub->add_option("path", *path,
-                    "an .lvst folder, a packed material, an exported .gltf or a data set")
+                    "an .lvst folder, a packed material, an exported .gltf or .glb, or a data set")
         ->required();
     sub->callback([path] {
         const fs::path p(*path);
         // A folder named like a material is read as one, so that a missing material.json is
         // reported as such rather than as an empty data set.
         const bool named_material =
-            p.extension() == ".lvst" || p.extension() == ".gltf" ||
+            p.extension() == ".lvst" || p.extension() == ".gltf" || p.extension() == ".glb" ||
             (p.filename().empty() && p.parent_path().extension() == ".lvst");
         if (fs::exists(p / "material.json") || lvst::is_packed_material_file(p) || named_material)
             print_material(p);

@@ -266,7 +266,7 @@ LVST_COMMAND(70, [](CLI::App& app) {
     auto args = std::make_shared<RenderArgs>();
     auto* sub = app.add_subcommand("render", "render a material on a mesh, headless (OSMesa)");
     sub->add_option("material", args->material,
-                    "the material: an .lvst folder, a packed file or an exported .gltf")
+                    "the material: an .lvst folder, a packed file or an exported .gltf or .glb")
         ->required();
     sub->add_option("-o,--output", args->output, "output image (.png sRGB 8-bit, .exr linear)")
         ->required();

@@ -192,7 +192,7 @@ LVST_COMMAND(80, [](CLI::App& app) {
         "parallax/shells/diffuse, F fins, +/- tiling, M mesh, arrows and left drag: camera, "
         "IJKL and right drag: light, wheel: zoom, Esc quit)");
     sub->add_option("material", args->material,
-                    "the material: an .lvst folder, a packed file or an exported .gltf")
+                    "the material: an .lvst folder, a packed file or an exported .gltf or .glb")
         ->required();
     sub->add_option("--mesh", args->mesh,
                     "first mesh: plane | sphere | cylinder | torus | FILE.obj (M cycles)")

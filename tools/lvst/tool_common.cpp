@@ -170,18 +170,21 @@ io::OutputInput dataset_input(const std::string& path, const std::string& what) 
 
 OpenedMaterial open_material(const std::filesystem::path& path) {
     OpenedMaterial out;
-    // By extension: a .gltf is JSON and has no magic of its own to test; an .lvst folder may
-    // end in anything.
+    // By extension: a .gltf is JSON and has no magic of its own to test (a .glb has, and the
+    // reader tells the two apart by it); an .lvst folder may end in anything.
     std::string ext = path.extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    if (ext == ".gltf") {
+    if (ext == ".gltf" || ext == ".glb") {
 #if LVST_HAVE_ASSET
         asset::GltfMaterialInfo info;
         out.material = asset::load_material_gltf(path, &info);
         out.file = MaterialFile::Gltf;
         for (const asset::GltfKindInfo& k : info.kinds)
             out.arrays.push_back({std::string(asset::plane_kind_info(k.stored.kind).name),
-                                  std::string(asset::format_info(k.stored.format).name), k.uri,
+                                  std::string(asset::format_info(k.stored.format).name),
+                                  k.buffer_view >= 0
+                                      ? "bufferView " + std::to_string(k.buffer_view)
+                                      : k.uri,
                                   asset::bits_per_texel(k.stored.format), k.level_bytes,
                                   k.file_bytes, k.levels});
         return out;

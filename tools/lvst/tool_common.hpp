@@ -51,7 +51,8 @@ io::OutputInput dataset_input(const std::string& path, const std::string& what =
 enum class MaterialFile {
     Folder,  // an .lvst folder
     Packed,  // a packed file (.lvstpack; recognised by its magic)
-    Gltf,    // the glTF 2.0 asset of `lvst export --format gltf` (by the .gltf extension)
+    Gltf,    // the glTF 2.0 asset of `lvst export --format gltf|glb` (by the .gltf or .glb
+             // extension)
 };
 
 // One texture array of a glTF asset, as `lvst info` describes it.
@@ -70,7 +71,7 @@ struct OpenedMaterial {
 };
 
 // The one place the commands open a material argument (render, view, info): an .lvst folder, a
-// packed file or a .gltf asset (decoded as a GPU samples its KTX2 arrays; lvst::asset,
+// packed file or a .gltf or .glb asset (decoded as a GPU samples its KTX2 arrays; lvst::asset,
 // material_gltf_reader.hpp). Throws InputError "<file>: <problem>".
 OpenedMaterial open_material(const std::filesystem::path& path);
 

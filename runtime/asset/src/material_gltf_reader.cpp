@@ -21,9 +21,24 @@ namespace {
 
 using tinygltf::Value;
 
-// The largest .gltf read: export's JSON is a few KiB (its only buffer is the plane's 200
-// bytes); the bound keeps a wrong file from being read whole.
-constexpr std::uintmax_t kMaxGltfBytes = 16u << 20;
+// The largest .gltf read: export's JSON is a few KiB plus its mesh as a data URI (a few hundred
+// KiB for the sample meshes, 64 bytes a vertex for a user's OBJ: 1 GiB is some 16 million
+// vertices); the bound keeps a wrong file from being read whole.
+constexpr std::uintmax_t kMaxGltfBytes = std::uintmax_t(1) << 30;
+// A .glb holds the KTX2 arrays too; its lengths are 32-bit (glTF 2.0, 4.4.3), so nothing
+// longer is one.
+constexpr std::uintmax_t kMaxGlbBytes = std::numeric_limits<std::uint32_t>::max();
+
+// Whether `file` begins with the GLB magic "glTF" (a .gltf is JSON and begins with '{' or
+// white space).
+bool is_glb_file(const fs::path& file) {
+    char magic[4] = {};
+    std::FILE* f = std::fopen(file.string().c_str(), "rb");
+    if (!f) return false;
+    const std::size_t got = std::fread(magic, 1, 4, f);
+    std::fclose(f);
+    return got == 4 && std::string_view(magic, 4) == "glTF";
+}
 
 // The file's bytes, or an InputError naming it. C stdio: GCC 12 reports false null
 // dereferences in istreambuf_iterator under -Wnull-dereference.
@@ -172,14 +187,13 @@ Material material_shape(const Fields& f, const Value& e, TexelRect& extent) {
 
 // Reads kind `k`'s plane entry and array, checks them against the stack and decodes the array
 // into `m`.
-GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const Value& planes, PlaneKind k,
-                       Material& m, const TexelRect& extent) {
+GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const tinygltf::Model& model,
+                       const Value& planes, PlaneKind k, Material& m, const TexelRect& extent) {
     const PlaneKindInfo& info = plane_kind_info(k);
     const std::string kind(info.name), where = "planes." + kind;
     const Value& p = f.member(planes, kind, "planes");
     GltfKindInfo out{};
     out.stored.kind = k;
-    out.uri = f.string(p, "uri", where);
     const std::string format_name = f.string(p, "format", where);
     const auto format = format_from_name(format_name);
     if (!format) f.fail(where + ".format '" + format_name + "' is not a format lvst writes");
@@ -201,24 +215,49 @@ GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const Value& pla
             f.fail(where + ".channels[" + std::to_string(c) + "] is not " + std::string(expected));
     }
 
-    const fs::path ktx_path = plane_path(f, folder, out.uri, kind);
     // The arrays' size bounds the file: the largest a valid one can be is its half floats with
     // a full mip chain (4/3) and its metadata; far beyond is not an export.
     const std::uintmax_t limit =
         std::uintmax_t(extent.count()) * std::uintmax_t(m.layer_count()) * 8u * 2u + (1u << 20);
-    const std::vector<std::uint8_t> bytes = read_bytes(ktx_path, limit);
+    const bool has_uri = p.IsObject() && p.Has("uri"),
+               has_view = p.IsObject() && p.Has("bufferView");
+    if (has_uri == has_view)
+        f.fail(where + " has " + (has_uri ? "both" : "neither") +
+               " of \"uri\" and \"bufferView\" (one expected)");
+    std::vector<std::uint8_t> bytes;
+    fs::path ktx_path = f.file;  // what a problem of the KTX2 file names
+    std::string in_view;         // and where in it the file lies
+    if (has_uri) {
+        out.uri = f.string(p, "uri", where);
+        out.buffer_view = -1;
+        ktx_path = plane_path(f, folder, out.uri, kind);
+        bytes = read_bytes(ktx_path, limit);
+    } else {
+        out.buffer_view = f.integer(p.Get("bufferView"), where + ".bufferView", 0,
+                                    int(model.bufferViews.size()) - 1);
+        // Inside its buffer: check_buffer_views() has checked every view.
+        const tinygltf::BufferView& v = model.bufferViews[std::size_t(out.buffer_view)];
+        if (v.byteLength > limit)
+            f.fail(where + ".bufferView " + std::to_string(out.buffer_view) + " is " +
+                   std::to_string(v.byteLength) + " bytes, more than a valid array of " +
+                   std::to_string(limit));
+        const auto& data = model.buffers[std::size_t(v.buffer)].data;
+        bytes.assign(data.begin() + std::ptrdiff_t(v.byteOffset),
+                     data.begin() + std::ptrdiff_t(v.byteOffset + v.byteLength));
+        in_view = where + " (bufferView " + std::to_string(out.buffer_view) + "): ";
+    }
     Ktx2Texture t;
     try {
         t = decode_ktx2(bytes);
     } catch (const Ktx2Error& e) {
-        throw InputError(ktx_path, e.what());
+        throw InputError(ktx_path, in_view + e.what());
     }
-    const std::string named_by = " (the .gltf says ";
+    const std::string named_by = " (the " + std::string(has_uri ? ".gltf" : "extension") + " says ";
     if (t.format != *format)
-        throw InputError(ktx_path, "holds " + std::string(format_info(t.format).name) + named_by +
-                                       format_name + ")");
+        throw InputError(ktx_path, in_view + "holds " + std::string(format_info(t.format).name) +
+                                       named_by + format_name + ")");
     if (t.width != extent.width || t.height != extent.height || t.layers != m.layer_count())
-        throw InputError(ktx_path, "holds " + std::to_string(t.layers) + " layers of " +
+        throw InputError(ktx_path, in_view + "holds " + std::to_string(t.layers) + " layers of " +
                                        std::to_string(t.width) + "x" + std::to_string(t.height) +
                                        named_by + std::to_string(m.layer_count()) + " of " +
                                        std::to_string(extent.width) + "x" +
@@ -230,22 +269,51 @@ GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const Value& pla
     return out;
 }
 
+// Every buffer view inside its buffer: tinygltf does not check, and the planes' bytes are
+// copied out of them. (tinygltf forms a pointer into an image's view before this runs, but
+// reads nothing through it: skip_image() takes the image undecoded.)
+void check_buffer_views(const tinygltf::Model& model, const fs::path& file) {
+    for (std::size_t i = 0; i < model.bufferViews.size(); ++i) {
+        const tinygltf::BufferView& v = model.bufferViews[i];
+        const std::string name = "bufferViews[" + std::to_string(i) + "]";
+        if (v.buffer < 0 || std::size_t(v.buffer) >= model.buffers.size())
+            throw InputError(file, name + " names buffer " + std::to_string(v.buffer) + " of " +
+                                       std::to_string(model.buffers.size()));
+        const std::size_t size = model.buffers[std::size_t(v.buffer)].data.size();
+        // Compared without adding offset and length, which could wrap.
+        if (v.byteOffset > size || v.byteLength > size - v.byteOffset)
+            throw InputError(file, name + " (offset " + std::to_string(v.byteOffset) + ", length " +
+                                       std::to_string(v.byteLength) +
+                                       ") runs past the end of its buffer's " +
+                                       std::to_string(size) + " bytes");
+    }
+}
+
 }  // namespace
 
 Material load_material_gltf(const fs::path& file, GltfMaterialInfo* info) {
-    const std::vector<std::uint8_t> json = read_bytes(file, kMaxGltfBytes);
+    const bool binary = is_glb_file(file);
+    const std::vector<std::uint8_t> bytes = read_bytes(file, binary ? kMaxGlbBytes : kMaxGltfBytes);
     const fs::path folder = fs::absolute(file).parent_path();
     tinygltf::Model model;
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&skip_image, nullptr);
     std::string err, warn;
-    if (!loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(json.data()),
-                                    unsigned(json.size()), folder.string())) {
+    const bool parsed =
+        binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                             unsigned(bytes.size()), folder.string())
+               : loader.LoadASCIIFromString(&model, &err, &warn,
+                                            reinterpret_cast<const char*>(bytes.data()),
+                                            unsigned(bytes.size()), folder.string());
+    if (!parsed) {
         std::string problem = err.empty() ? std::string("not a glTF 2.0 file") : err;
         std::replace(problem.begin(), problem.end(), '\n', ' ');
         while (!problem.empty() && problem.back() == ' ') problem.pop_back();
-        throw InputError(file, "not a glTF 2.0 asset tinygltf reads: " + problem);
+        throw InputError(file, std::string("not a glTF 2.0 ") +
+                                   (binary ? "binary (.glb)" : "asset") +
+                                   " tinygltf reads: " + problem);
     }
+    check_buffer_views(model, file);
     const Fields f{file};
     const Value& e = find_extension(model, f);
     TexelRect extent;
@@ -261,7 +329,7 @@ Material load_material_gltf(const fs::path& file, GltfMaterialInfo* info) {
     GltfMaterialInfo loaded;
     loaded.extent = extent;
     for (const PlaneKind k : kinds)
-        loaded.kinds.push_back(load_kind(f, folder, planes, k, m, extent));
+        loaded.kinds.push_back(load_kind(f, folder, model, planes, k, m, extent));
     validate(m, file.string());
     if (info) *info = std::move(loaded);
     return m;

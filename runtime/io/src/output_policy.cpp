@@ -72,7 +72,7 @@ const char* kind_name(OutputKind kind) {
         case OutputKind::DataSet: return "a data set written by lvst (btf.json with \"written_by\")";
         case OutputKind::Report: return "a report written by lvst (JSON with \"written_by\")";
         case OutputKind::CoordinateMap: return "a coordinate map written by lvst synth";
-        case OutputKind::AssetFolder: return "a KTX2 export folder (colour.ktx2)";
+        case OutputKind::AssetFolder: return "a KTX2 export folder (colour.ktx2 or material.glb)";
         case OutputKind::DemoFolder: return "the output of lvst demo (report.md)";
         case OutputKind::WebScene: return "a web scene written by lvst (scene.json)";
     }
@@ -114,7 +114,8 @@ bool is_replaceable_output(const fs::path& output, OutputKind kind) {
                     starts_with_lvst(written_by(output / "btf.json", /*also_render_btf=*/true)));
         case OutputKind::AssetFolder:
             return fs::is_directory(output, ec) &&
-                   (fs::is_empty(output, ec) || fs::is_regular_file(output / "colour.ktx2", ec));
+                   (fs::is_empty(output, ec) || fs::is_regular_file(output / "colour.ktx2", ec) ||
+                    fs::is_regular_file(output / "material.glb", ec));
         case OutputKind::Report:
             return fs::is_regular_file(output, ec) && starts_with_lvst(written_by(output, false));
         case OutputKind::DemoFolder:

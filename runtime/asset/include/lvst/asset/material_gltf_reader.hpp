@@ -1,5 +1,5 @@
 #pragma once
-// Loading the glTF 2.0 asset that `lvst export --format gltf` writes (material_gltf.hpp): the
+// Loading the glTF 2.0 asset that `lvst export --format gltf|glb` writes (material_gltf.hpp): the
 // LVST_layered_material extension gives the layer stack and, per parameter kind, a KTX2
 // texture array (ktx2_file.hpp) with its format, offset and scale; the arrays' base levels are
 // decoded (decode_kind_planes(), the decoding the export measures its error with) back into a
@@ -21,7 +21,8 @@ namespace lvst::asset {
 // (plane_kinds()).
 struct GltfKindInfo {
     StoredKind stored;        // kind, format, offset and scale
-    std::string uri;          // as the extension names it, relative to the .gltf
+    std::string uri;          // as the extension names it, relative to the .gltf; or empty,
+    int buffer_view = -1;     // and this buffer view holds the file (a .glb); else -1
     std::size_t file_bytes;   // the KTX2 file
     std::size_t level_bytes;  // its texel data, every level (what a GPU holds of it)
     int levels;
@@ -31,14 +32,15 @@ struct GltfMaterialInfo {
     std::vector<GltfKindInfo> kinds;
 };
 
-// The material of the .gltf `file`, every layer held over the arrays' extent (the union of the
-// exported layers' extents: the arrays replicate each layer's edge beyond its own, so a GL
-// render is the exported material's, the CPU model's invalid region aside), FitInfo empty,
-// surface_height set from the asset. KTX2 URIs are read relative to the .gltf's folder; one
-// that is absolute, has a scheme or percent escapes, or leads outside that folder (a `..`
-// component or a symbolic link) is refused. Throws InputError "<file>: <problem>" on anything
-// it refuses, naming the KTX2 file when the problem lies in one; the result passes validate().
-// With `info`, also what the asset stores per kind.
+// The material of the .gltf or .glb `file` (told apart by the GLB magic), every layer held over the
+// arrays' extent (the union of the exported layers' extents: the arrays replicate each layer's edge
+// beyond its own, so a GL render is the exported material's, the CPU model's invalid region aside),
+// FitInfo empty, surface_height set from the asset. KTX2 URIs are read relative to the .gltf's
+// folder; one that is absolute, has a scheme or percent escapes, or leads outside that folder (a
+// `..` component or a symbolic link) is refused. A plane may name a buffer view instead (what a
+// .glb holds); every buffer view must lie inside its buffer. Throws InputError "<file>: <problem>"
+// on anything it refuses, naming the KTX2 file when the problem lies in one; the result passes
+// validate(). With `info`, also what the asset stores per kind.
 Material load_material_gltf(const std::filesystem::path& file, GltfMaterialInfo* info = nullptr);
 
 }  // namespace lvst::asset
