@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -76,15 +78,15 @@ std::size_t check_mesh(const test_asset::GlbParts& p) {
     REQUIRE(nor.size() == 3 * n);
     REQUIRE(tan.size() == 4 * n);
     REQUIRE(uv.size() == 2 * n);
-    const nlohmann::json& a = p.json["accessors"][int(attributes["POSITION"])];
+    const nlohmann::json& pa = p.json["accessors"][int(attributes["POSITION"])];
     for (std::size_t c = 0; c < 3; ++c) {
         float lo = pos[c], hi = pos[c];
         for (std::size_t v = 0; v < n; ++v) {
             lo = std::min(lo, pos[3 * v + c]);
             hi = std::max(hi, pos[3 * v + c]);
         }
-        CHECK(float(a["min"][c]) == lo);
-        CHECK(float(a["max"][c]) == hi);
+        CHECK(float(pa["min"][c]) == lo);
+        CHECK(float(pa["max"][c]) == hi);
     }
     // The validator's unit-length tolerance is 4e-4 (glTF-Validator, ACCESSOR_NON_UNIT).
     for (std::size_t v = 0; v < n; ++v) {
@@ -95,6 +97,38 @@ std::size_t check_mesh(const test_asset::GlbParts& p) {
         REQUIRE(std::abs(tan[4 * v + 3]) == 1.f);
         REQUIRE((std::isfinite(uv[2 * v]) && std::isfinite(uv[2 * v + 1])));
     }
+    // The handedness: glTF's bitangent w * cross(N, T) points up the texture, so against dP/dv
+    // of every triangle with a uv area (the renderer's frame has it along dP/dv; a sign left
+    // unflipped fails here). 16-bit indices: the sample meshes have fewer than 65535 vertices.
+    const nlohmann::json& ia =
+        p.json["accessors"][int(p.json["meshes"][0]["primitives"][0]["indices"])];
+    REQUIRE(ia["componentType"] == 5123);
+    const nlohmann::json& iv = p.json["bufferViews"][int(ia["bufferView"])];
+    const std::size_t at = iv.value("byteOffset", std::size_t(0));
+    std::vector<std::uint16_t> idx(ia["count"].get<std::size_t>());
+    REQUIRE(at + 2 * idx.size() <= p.bin.size());
+    std::memcpy(idx.data(), p.bin.data() + at, 2 * idx.size());
+    int checked = 0;
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const std::size_t a = idx[t], b = idx[t + 1], c = idx[t + 2];
+        const auto d = [&](std::size_t i, std::size_t j, std::size_t k) {
+            return double(pos[3 * j + k]) - double(pos[3 * i + k]);
+        };
+        const double du1 = uv[2 * b] - uv[2 * a], dv1 = uv[2 * b + 1] - uv[2 * a + 1];
+        const double du2 = uv[2 * c] - uv[2 * a], dv2 = uv[2 * c + 1] - uv[2 * a + 1];
+        const double det = du1 * dv2 - du2 * dv1;
+        double dpdv[3], bit[3];
+        for (std::size_t k = 0; k < 3; ++k) dpdv[k] = (d(a, c, k) * du1 - d(a, b, k) * du2) / det;
+        if (std::abs(det) < 1e-12 || std::hypot(dpdv[0], dpdv[1], dpdv[2]) < 1e-9) continue;
+        const float* nn = &nor[3 * a];
+        const float* tt = &tan[4 * a];
+        bit[0] = tt[3] * (nn[1] * tt[2] - nn[2] * tt[1]);
+        bit[1] = tt[3] * (nn[2] * tt[0] - nn[0] * tt[2]);
+        bit[2] = tt[3] * (nn[0] * tt[1] - nn[1] * tt[0]);
+        REQUIRE(bit[0] * dpdv[0] + bit[1] * dpdv[1] + bit[2] * dpdv[2] < 0.0);
+        ++checked;
+    }
+    CHECK(checked > 0);
     return n;
 }
 
@@ -135,6 +169,13 @@ TEST_CASE("gltf export: the extension carries the stack and the KTX2 files' deco
         g["accessors"][int(g["meshes"][0]["primitives"][0]["attributes"]["POSITION"])];
     CHECK(pos["max"][0] == Approx(0.5));
     CHECK(pos["max"][1] == Approx(0.5 * 16 / 24));
+    // --tiles U,V: U wide, V * 16 / 24 tall (square texels), uv up to (U, V) at the bottom-right.
+    const GltfMesh tiled = gltf_plane(m, 2.f, 3.f);
+    CHECK(tiled.positions[3] == 1.f);          // the top-right corner: x = U / 2
+    CHECK(tiled.positions[1] == Approx(1.0));  // y = V / 2 * 16 / 24
+    CHECK(tiled.uvs[4] == 2.f);                // the bottom-right corner's uv
+    CHECK(tiled.uvs[5] == 3.f);
+    CHECK(tiled.positions[7] == -tiled.positions[1]);
 }
 
 TEST_CASE("gltf export cli: the asset passes the glTF-Validator with the extension listed") {
@@ -182,6 +223,13 @@ TEST_CASE("gltf export cli: a .glb on a sphere and a .gltf on an OBJ pass the va
     CHECK(parts.json["images"][0].contains("bufferView"));
     CHECK(check_mesh(parts) == 65u * 33u);  // make_sphere's 64 x 32 grid with its seam
     run_validator(glb / "material.glb", dir / "validator_glb.txt");
+    // Exported again over its own output (the output rule knows a .glb folder): the same bytes.
+    const std::vector<std::uint8_t> first = file_bytes(glb / "material.glb");
+    r = lvst_run(
+        "export " + quoted(m) + " --format glb --mesh sphere --samples 1 -o " + quoted(glb),
+        dir / "glb2.txt");
+    REQUIRE(r.status == 0);
+    CHECK(file_bytes(glb / "material.glb") == first);
 
     const fs::path gltf = dir / "obj";
     r = lvst_run("export " + quoted(m) + " --format gltf --mesh " + quoted(obj) +
