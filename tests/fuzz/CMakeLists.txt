@@ -68,4 +68,6 @@ endif()
 # The KTX2 reader of the glTF asset's texture arrays (runtime/asset), built with the GL part.
 if(TARGET lvst::asset)
   lvst_add_fuzz_target(ktx2 LIBS lvst::asset lvst::runtime)
+  # The .glb reader as a whole: container, buffer views, extension, the arrays inside.
+  lvst_add_fuzz_target(glb LIBS lvst::asset lvst::runtime)
 endif()
