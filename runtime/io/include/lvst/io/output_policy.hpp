@@ -21,7 +21,7 @@ enum class OutputKind {
     DataSet,         // a BTF data set folder whose btf.json records the lvst command (below)
     Report,          // a JSON file (eval --json) whose "written_by" starts with kWrittenBy
     CoordinateMap,   // synth's exemplar-coordinate map, an OpenEXR whose "Software" is lvst's
-    AssetFolder,     // export --format ktx2|gltf: a folder holding its colour.ktx2 (or empty)
+    AssetFolder,     // export --format ktx2/gltf/glb: holding colour.ktx2 or material.glb, or empty
     DemoFolder,      // lvst demo: a folder whose report.md begins "# lvst demo" (or empty)
     WebScene,        // the web sample's export: a folder whose scene.json has "written_by"
 };
