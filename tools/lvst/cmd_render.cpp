@@ -59,24 +59,6 @@ struct RenderArgs {
     bool sky = false;                     // --sky: the built-in SH sky instead of the ambient
 };
 
-// Three finite numbers "X,Y,Z" of `option`.
-glm::vec3 parse_triple(const std::string& text, const std::string& option) {
-    glm::vec3 v(0.f);
-    std::size_t start = 0;
-    for (int i = 0; i < 3; ++i) {
-        const std::size_t end = text.find(',', start);
-        if ((i < 2) != (end != std::string::npos))
-            throw lvst::InputError(option + " '" + text + "': expected three numbers X,Y,Z");
-        const std::string part = text.substr(start, i < 2 ? end - start : std::string::npos);
-        char* stop = nullptr;
-        v[i] = std::strtof(part.c_str(), &stop);
-        if (part.empty() || *stop != '\0' || !std::isfinite(v[i]))
-            throw lvst::InputError(option + " '" + text + "': '" + part + "' is not a finite number");
-        start = end + 1;
-    }
-    return v;
-}
-
 // One --add-light: dir:X,Y,Z (world direction toward it) or point:X,Y,Z (world position),
 // then :R,G,B, its radiance (point: intensity), each >= 0.
 lvst::LightSource parse_light(const std::string& text) {
@@ -93,8 +75,8 @@ lvst::LightSource parse_light(const std::string& text) {
     } else {
         throw lvst::InputError(option + " '" + text + "': kind must be dir or point");
     }
-    l.vector = parse_triple(text.substr(a + 1, b - a - 1), option);
-    l.radiance = parse_triple(text.substr(b + 1), option);
+    l.vector = lvst::tool::parse_triple(text.substr(a + 1, b - a - 1), option);
+    l.radiance = lvst::tool::parse_triple(text.substr(b + 1), option);
     // The range of --intensity: beyond it every lit pixel saturates, a mistyped exponent.
     for (int c = 0; c < 3; ++c)
         if (l.radiance[c] < 0.f || l.radiance[c] > 1000.f)

@@ -84,6 +84,16 @@ glm::ivec2 parse_size(const std::string& text, const std::string& option) {
     return {w, h};
 }
 
+glm::vec3 parse_triple(const std::string& text, const std::string& option) {
+    const std::size_t a = text.find(','), b = a == std::string::npos ? a : text.find(',', a + 1);
+    glm::vec3 v(0.f);
+    if (b == std::string::npos || !parse_float(std::string_view(text).substr(0, a), v.x) ||
+        !parse_float(std::string_view(text).substr(a + 1, b - a - 1), v.y) ||
+        !parse_float(std::string_view(text).substr(b + 1), v.z))
+        throw InputError(option + " '" + text + "': expected three finite numbers X,Y,Z");
+    return v;
+}
+
 glm::vec2 parse_pair(const std::string& text, const std::string& option) {
     const auto c = text.find(',');
     float a = 0, b = 0;

@@ -25,6 +25,8 @@ std::unique_ptr<Progress> make_progress();
 glm::ivec2 parse_size(const std::string& text, const std::string& option);
 // "A,B" as two floats (e.g. "45,90"). Throws InputError naming `option`.
 glm::vec2 parse_pair(const std::string& text, const std::string& option);
+// "X,Y,Z" as three finite floats. Throws InputError naming `option`.
+glm::vec3 parse_triple(const std::string& text, const std::string& option);
 // "T,P" or "T,P,D" for a camera: theta in [0, 180] and phi in degrees, D the distance in
 // bounding radii (> 1; 0 in the result when omitted). Throws InputError naming `option`.
 glm::vec3 parse_camera(const std::string& text, const std::string& option);
