@@ -6,7 +6,8 @@
 //
 //   lvst_bench_refine [--preset pile] [--size 64] [--seed 37] [--known] [--images N]
 //                     [--batch B] [--step S] [--final-step F] [--loss srgb|linear]
-//                     [--fixed-reading] [--fixed-correlation] [--points 8] [--threads 2] [--work DIR]
+//                     [--fixed-reading] [--fixed-correlation] [--fixed-heights] [--points 8]
+//                     [--threads 2] [--work DIR]
 //   lvst_bench_refine --data DIR --material M.lvst [--holdout 0.1 --seed S] [--grazing DIR] [...]
 //
 // With --preset, the data is made with `lvst gen` (a capture window, and held-out and grazing
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
         else if (a == "--fixed-reading")
             ro.refine_phase_weight = ro.refine_slope_variance = ro.refine_shadow_correlation = false;
         else if (a == "--fixed-correlation") ro.refine_shadow_correlation = false;
+        else if (a == "--fixed-heights") ro.refine_heights = false;
         else if (a == "--holdout") holdout = std::atof(next().c_str());
         else if (a == "--seed") seed = std::strtoull(next().c_str(), nullptr, 10);
         else if (a == "--threads") ro.threads = std::atoi(next().c_str());
@@ -123,11 +125,12 @@ int main(int argc, char** argv) {
         data = capture;
         std::string heights;
         if (known) {
-            // The known stack: the default fit of the capture, rendered by the model.
+            // The known stack: the default fit of the capture, rendered by the model; its layers
+            // kept where the fit spaced them evenly (--fixed-heights), so that --heights names them.
             const std::string truth = work + "/truth.lvst";
             if (!fs::exists(truth + "/material.json") &&
                 !run_lvst("--threads " + std::to_string(ro.threads) + " fit " + capture + " -o " + truth +
-                      " --seed " + std::to_string(seed)))
+                      " --seed " + std::to_string(seed) + " --fixed-heights"))
                 return 1;
             data = work + "/known";
             if (!fs::exists(data + "/btf.json") && !run_lvst("gen --from " + truth + " -o " + data)) return 1;

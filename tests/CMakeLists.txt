@@ -43,7 +43,7 @@ lvst_add_test_suite(fit
           test_dataset_validation.cpp test_eval_baselines.cpp test_eval_cli.cpp
           test_empty_layers.cpp test_fit_beyond_window.cpp test_fit_cli.cpp test_fit_gradient.cpp
           test_fit_hard_cases.cpp test_ray_gradient.cpp test_fit_ceiling.cpp
-          test_fit_solver.cpp
+          test_fit_solver.cpp test_joint_refine.cpp
           test_fit_window_borders.cpp test_groundtruth_capture.cpp test_groundtruth_dataset.cpp
           test_groundtruth_model_agreement.cpp test_groundtruth_properties.cpp
           test_height_estimate_window.cpp test_interrupt_cli.cpp test_ubo2014.cpp

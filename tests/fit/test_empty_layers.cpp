@@ -300,7 +300,10 @@ TEST_CASE("empty-layer removal refuses a bad epsilon with one line", "[fit][empt
 // against the data), so the default tolerance 1/1024 would remove nothing here, and a given
 // --layers N keeps them anyway; a tolerance of 1/32 removes both (margins of 1.5% in a and 4x
 // in reflectance), says so in one line, and writes a one-layer material that `lvst info` reads
-// (45.5 dB against the data). About 3 s on 2 shared cores.
+// (45.5 dB against the data). About 3 s on 2 shared cores. The heights stay where they are
+// given (--fixed-heights): an empty layer's height has no derivative to follow, and the
+// refinement's steps, normalised per parameter, would carry it off by a tenth of a texel
+// while its texels drift (one of the two layers then stays beyond 1/32).
 TEST_CASE(
     "fit removes the layers it left empty when asked, says so, and keeps them by default "
     "for a given layer count",
@@ -325,7 +328,7 @@ TEST_CASE(
                 .status == 0);
     const std::string fit =
         "fit " + quoted(dir / "btf") +
-        " --layers 3 --heights 0:2 --sweeps 4 --max-samples 256 --threads 2 -o ";
+        " --layers 3 --heights 0:2 --sweeps 4 --max-samples 256 --threads 2 --fixed-heights -o ";
 
     const test_cli::Run kept = lvst_run(fit + quoted(dir / "kept.lvst"), dir / "kept.log");
     INFO(kept.output);

@@ -38,7 +38,7 @@ static const fs::path& prepared() {
         REQUIRE(r.status == 0);
         r = lvst_run("-q --threads 2 fit " + q(d / "btf") + " -o " + q(d / "m.lvst") +
                          " --layers 2 --heights 0:2 --sweeps 1 --max-samples 64 --holdout 0.2 "
-                         "--seed 4",
+                         "--seed 4 --refine off",  // layers where placed: the baseline's middle at 1
                      d / "fit.log");
         INFO(r.output);
         REQUIRE(r.status == 0);

@@ -25,28 +25,34 @@ namespace {
 
 struct Psnr {
     double train = 0.0, held_out = 0.0;
+    double sweeps_train = 0.0;  // the sweeps' training PSNR, on the same probe as `train`
 };
 
-// The training and held-out PSNR of `lvst fit`'s summary line.
+// The training and held-out PSNR of `lvst fit`'s summary line, and the sweeps' training PSNR
+// it gives before them for a refined fit.
 Psnr summary_psnr(const std::string& output) {
     Psnr p;
     const std::size_t train = output.find("train RMSE");
+    const std::size_t sweeps = output.find("(the sweeps alone");
     const std::size_t held = output.find("held-out RMSE");
     REQUIRE(train != std::string::npos);
+    REQUIRE(sweeps != std::string::npos);
     REQUIRE(held != std::string::npos);
     double rmse = 0.0;
     REQUIRE(std::sscanf(output.c_str() + train, "train RMSE %lf PSNR %lf", &rmse, &p.train) == 2);
+    REQUIRE(std::sscanf(output.c_str() + sweeps, "(the sweeps alone %lf", &p.sweeps_train) == 1);
     REQUIRE(std::sscanf(output.c_str() + held, "held-out RMSE %lf PSNR %lf", &rmse, &p.held_out) == 2);
     return p;
 }
 
 struct Ceiling {
-    Psnr sweeps, refined, estimated;
+    Psnr refined, estimated;
 };
 
 // Fits a ray-traced capture of `preset` (the known stack, with `truth_args`), renders it with
-// the model and fits that: with the known heights without and with the joint refinement, and
-// with the estimated heights (the defaults) when `with_estimate`.
+// the model and fits that: with the known heights (the summary line gives the sweeps' error
+// before the joint refinement as well, the figure `--refine off` reports), and with the
+// estimated heights (the defaults) when `with_estimate`.
 Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args,
                         bool with_estimate = true) {
     const fs::path dir = lvst::test_cli::scratch_dir("fit_ceiling", preset);
@@ -56,7 +62,7 @@ Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args
     INFO(r.output);
     REQUIRE(r.status == 0);
     r = lvst_run("-q --threads 2 fit " + quoted(dir / "capture") + " -o " + quoted(dir / "truth.lvst") +
-                     " --seed 41 " + truth_args,
+                     " --seed 41 --fixed-heights " + truth_args,
                  dir / "truth.log");
     INFO(r.output);
     REQUIRE(r.status == 0);
@@ -68,8 +74,8 @@ Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args
     INFO(r.output);
     REQUIRE(r.status == 0);
 
-    // The known heights as `lvst fit` laid them out: the ground on h = 0 under seven layers
-    // spread over a range, or all eight over it.
+    // The known heights as `lvst fit` laid them out (the truth keeps them: --fixed-heights):
+    // the ground on h = 0 under seven layers spread evenly over a range, or all eight over it.
     const bool ground = truth.layers.back().height == 0.f &&
                         truth.layers[6].height - 0.f > truth.layers[5].height - truth.layers[6].height;
     char heights[96];
@@ -78,10 +84,6 @@ Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args
                   ground ? "--ground-layer" : "--no-ground-layer");
     const std::string fit = "-q --threads 2 fit " + quoted(dir / "known") + " --holdout 0.1 --seed 41 ";
     Ceiling c;
-    r = lvst_run(fit + "-o " + quoted(dir / "sweeps.lvst") + heights + " --refine off", dir / "sweeps.log");
-    INFO(r.output);
-    REQUIRE(r.status == 0);
-    c.sweeps = summary_psnr(r.output);
     r = lvst_run(fit + "-o " + quoted(dir / "refined.lvst") + heights, dir / "refined.log");
     INFO(r.output);
     REQUIRE(r.status == 0);
@@ -92,8 +94,8 @@ Ceiling fit_known_stack(const std::string& preset, const std::string& truth_args
         REQUIRE(r.status == 0);
         c.estimated = summary_psnr(r.output);
     }
-    WARN(preset << ": known heights, sweeps only " << c.sweeps.train << " / " << c.sweeps.held_out
-                << " dB, refined " << c.refined.train << " / " << c.refined.held_out
+    WARN(preset << ": known heights, sweeps only " << c.refined.sweeps_train << " dB, refined "
+                << c.refined.train << " / " << c.refined.held_out
                 << " dB; estimated heights, refined " << c.estimated.train << " / "
                 << c.estimated.held_out << " dB (train / held out)");
     return c;
@@ -105,20 +107,21 @@ TEST_CASE("a known fibre stack in the fitted reading is fitted back to 38 dB, th
           "stay far below",
           "[fit][ceiling][slow]") {
     // Measured 41.6 / 40.7 dB (train / held out) with the known heights, 24.7 from the sweeps
-    // alone; 33.3 / 32.8 with the estimated heights. Margins of about 2.5 dB: the figures move
-    // by tenths of a decibel with the sample order.
+    // alone; 35.5 / 35.0 with the estimated heights, which the refinement moves (33.3 / 32.8
+    // with them kept). Margins of about 2.5 dB: the figures move by tenths of a decibel with
+    // the sample order.
     const Ceiling c = fit_known_stack("pile", "");
     CHECK(c.refined.train >= 38.0);
     CHECK(c.refined.held_out >= 37.0);
-    CHECK(c.refined.train >= c.sweeps.train + 10.0);
-    CHECK(c.estimated.train >= 30.0);
-    CHECK(c.estimated.held_out >= 30.0);
+    CHECK(c.refined.train >= c.refined.sweeps_train + 10.0);
+    CHECK(c.estimated.train >= 33.0);
+    CHECK(c.estimated.held_out >= 32.5);
 }
 
 TEST_CASE("a known woven stack in the paper's reading gains 10 dB over the sweeps alone",
           "[fit][ceiling][slow]") {
-    // Measured 31.8 / 31.3 dB with the known heights, 19.7 from the sweeps alone, 30.3 / 29.9
-    // with the estimated ones. This stack needs more than the default budget: the sweeps'
+    // Measured 31.2 / 30.8 dB with the known heights (the refinement moves them a little:
+    // 31.8 / 31.3 kept), 19.7 from the sweeps alone. This stack needs more than the default budget: the sweeps'
     // search picks a correlation length the truth does not have (docs/fitting.md, The fitted
     // reading against the paper's layers), which the refinement only brings down to 2.4
     // texels, and 5 more passes of refinement in the paper's reading climb on to 45.8 dB
@@ -128,5 +131,5 @@ TEST_CASE("a known woven stack in the paper's reading gains 10 dB over the sweep
                                       /*with_estimate=*/false);
     CHECK(c.refined.train >= 29.0);
     CHECK(c.refined.held_out >= 28.5);
-    CHECK(c.refined.train >= c.sweeps.train + 10.0);
+    CHECK(c.refined.train >= c.refined.sweeps_train + 10.0);
 }

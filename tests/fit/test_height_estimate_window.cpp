@@ -174,7 +174,7 @@ TEST_CASE("fit --layers 3 on a capture with nothing to measure fits over the fal
     btf::write_manifest(set);
 
     Run r = lvst_run("fit \"" + set.root.string() + "\" -o \"" + (dir / "m3.lvst").string() +
-                         "\" --layers 3 --sweeps 1 --max-samples 32 --threads 2",
+                         "\" --layers 3 --sweeps 1 --max-samples 32 --threads 2 --refine off",
                      dir / "fit3.log");
     INFO(r.output);
     REQUIRE(r.status == 0);
@@ -228,7 +228,7 @@ TEST_CASE("fit --ground-layer puts the opaque layer on the reference plane, the 
                      dir / "gen.log")
                 .status == 0);
     const std::string fit = "fit \"" + (dir / "btf").string() + "\" --heights 6:10 --layers 4 "
-                            "--sweeps 1 --threads 2 -o ";
+                            "--sweeps 1 --refine off --threads 2 -o ";
     const Run r = lvst_run(fit + "\"" + (dir / "m.lvst").string() + "\" --ground-layer",
                            dir / "fit.log");
     INFO(r.output);

@@ -1,8 +1,8 @@
 // The reverse-mode derivatives of lvst/fit/ray_gradient.hpp against the runtime's one evaluation:
 // record_ray() gives evaluate_ray()'s radiance, and backpropagate_ray() every derivative that
-// central finite differences of evaluate_ray() give, in every reading of the model (discrete and
-// slab transmittance, correlated shadows, particle phase, visible normals), both BRDFs, tiles
-// and capture windows whose layers extend beyond the window.
+// central finite differences of evaluate_ray() give (the layers' heights included), in every
+// reading of the model (discrete and slab transmittance, correlated shadows, particle phase,
+// visible normals), both BRDFs, tiles and capture windows whose layers extend beyond the window.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -81,7 +81,8 @@ int check_reading(const Reading& r, unsigned seed) {
         const glm::vec3 w{0.3f + u(rng), 0.3f + u(rng), 0.3f + u(rng)};
 
         RayTape tape;
-        const glm::vec3 recorded = record_ray(m, g, eval, p, tape, /*reading=*/true);
+        const glm::vec3 recorded =
+            record_ray(m, g, eval, p, tape, /*reading=*/true, /*heights=*/true);
         const glm::vec3 reference = evaluate_ray(m, g, eval, p).radiance;
         for (int c = 0; c < 3; ++c) {
             // The same terms in another association: float rounding only.
@@ -103,16 +104,18 @@ int check_reading(const Reading& r, unsigned seed) {
         };
         for (std::size_t i = 0; i < layout.size(); ++i) {
             const bool read = gradient[i] != 0.f;
+            // The reading's constants and the layers' heights: one value each, every one compared.
             const bool constant = i >= layout.planes_size();
             if (constant && i == layout.offset(ReadingConstant::ShadowCorrelation) &&
                 m.shadow_correlation == 0.f)
                 continue;  // 0 is the independent lookups, not a limit of correlated ones
-            if (constant && flat[i] == 0.f) {
+            const bool height = i >= layout.height_offset(0);
+            if (constant && !height && flat[i] == 0.f) {
                 // At the bound (no phase, no slope variance): a forward difference, whose
                 // truncation error over h = 1e-3 stays within 3% plus 2e-3.
                 const float h = 1e-3f;
                 const double fd = (loss(i, h) - loss(i, 0.f)) / h;
-                INFO("trial " << trial << " reading constant " << i - layout.planes_size());
+                INFO("trial " << trial << " constant or height " << i - layout.planes_size());
                 REQUIRE(double(gradient[i]) == Approx(fd).epsilon(0.03).margin(2e-3));
                 compared += read;
                 continue;

@@ -50,6 +50,7 @@ struct FitArgs {
     int sweeps = 0;               // 0: the fitter's default
     std::size_t max_samples = 0;  // 0: the fitter's default
     std::string refine;           // joint refinement steps, or "off"; empty: the fitter's default
+    bool refine_heights = true;   // the refinement moves the layers' heights
     bool window_only = false;     // layers hold the window only, even for a capture window
     bool keep_outliers = false;   // fit every sample, also those the outlier screen rejects
     int empty_layers = 0;  // +1 --remove-empty-layers, -1 --keep-empty-layers, 0: remove them
@@ -181,6 +182,7 @@ lvst::fit::FitOptions base_options(const FitArgs& a, const FitChoices& c, int th
     options.seed = a.seed;
     if (a.sweeps > 0) options.sweeps = a.sweeps;
     options.refine_steps = c.refine_steps;
+    options.refine_heights = a.refine_heights;
     options.extend_beyond_window = !a.window_only;
     options.reading.transmittance = c.transmittance;
     options.reading.shadow_correlation = c.shadow_correlation.value;
@@ -259,7 +261,8 @@ void remove_empty_layers_if_asked(const FitArgs& a, const FitChoices& c, lvst::M
 
 // The fit's record in the material: its source and its training error on an even subset of
 // the training samples (a full render of every sample would cost as much as the fit). Gives
-// the held-out error's part of the summary line, empty without a holdout.
+// the rest of the summary line: the sweeps' training error where the fit refined them, and
+// the held-out error where there is a holdout.
 std::string record_errors(lvst::Material& m, const lvst::fit::FitResult& result,
                           const lvst::btf::OpenedDataSet& data,
                           const std::vector<std::size_t>& train_ids,
@@ -277,10 +280,17 @@ std::string record_errors(lvst::Material& m, const lvst::fit::FitResult& result,
     m.fit.psnr_srgb = train_error.overall.psnr_srgb();
     m.fit.seconds = result.seconds;
     m.fit.samples = result.samples_used;
-    if (split.holdout.empty()) return {};
+    // What the refinement bought, on the same probe: the figure `--refine off` would report.
+    std::string text;
+    if (result.sweeps) {
+        const fit::EvaluationReport sweeps =
+            fit::evaluate_material(*result.sweeps, data.source, probe, {}, threads, nullptr);
+        text = " (the sweeps alone " + format_text("%.2f", sweeps.overall.psnr_srgb()) + " dB)";
+    }
+    if (split.holdout.empty()) return text;
     const fit::EvaluationReport h =
         fit::evaluate_material(m, data.source, split.holdout, {}, threads, &progress);
-    return ", held-out RMSE " + format_text("%.5f", h.overall.rmse()) + " PSNR " +
+    return text + ", held-out RMSE " + format_text("%.5f", h.overall.rmse()) + " PSNR " +
            format_text("%.2f", h.overall.psnr_srgb()) + " dB (" +
            std::to_string(split.holdout.size()) + " samples)";
 }
@@ -319,7 +329,9 @@ void run(const FitArgs& a) {
     Material& m = chosen.result.material;
     // A mesh carries the material at the lowest surface the estimate tracked, as it would
     // without the ground layer; the ground then lies below the mesh, seen through the gaps.
-    if (chosen.placement.on_ground) m.surface_height = plan.bottom;
+    // The refinement may have moved that layer: the mesh follows it.
+    if (chosen.placement.on_ground && m.layer_count() >= 2)
+        m.surface_height = m.layers[std::size_t(m.layer_count() - 2)].height;
     remove_empty_layers_if_asked(a, choices, m, *progress);
     const std::string held =
         record_errors(m, chosen.result, *data, train_ids, split, threads, *progress);
@@ -382,6 +394,10 @@ LVST_COMMAND(20, [](CLI::App& app) {
                     "the fitted constants of the reading, against whole training images; the "
                     "number of steps (each about 49152 training pixels, at most 1.5 passes over "
                     "the images; default 500), or off for the paper's per-layer fit alone");
+    sub->add_flag("--refine-heights,!--fixed-heights", args->refine_heights,
+                  "let the joint refinement move each layer's height (within 2 texels, the "
+                  "order kept), so that a range estimated a fraction of a texel off is corrected; "
+                  "--fixed-heights keeps the heights the fit started from (default: on)");
     sub->add_option("--transmittance", args->transmittance,
                     "how a layer's attenuation a is read along a ray: discrete (a thin sheet, a "
                     "along every ray) | slab (a slab as thick as the layer spacing, "

@@ -288,6 +288,7 @@ RefineOptions refine_options(const FitOptions& o, int width, int height, std::si
     ro.refine_phase_weight = o.reading.fit_phase_weight;
     ro.refine_slope_variance = o.reading.fit_slope_variance;
     ro.refine_shadow_correlation = o.reading.fit_shadow_correlation;
+    ro.refine_heights = o.refine_heights;
     return ro;
 }
 
@@ -302,6 +303,7 @@ FitResult fit_material(const btf::SampleSource& source, std::span<const std::siz
     FitResult result = fitter.run();
     if (o.refine_steps > 0) {
         const RefineOptions ro = refine_options(o, source.width, source.height, ids.size());
+        result.sweeps = result.material;
         const RefineResult r = refine_material(result.material, source, ids, ro, progress);
         if (progress)
             progress->note("refine: " + std::to_string(r.batches) + " steps of " +

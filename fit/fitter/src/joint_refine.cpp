@@ -27,6 +27,16 @@ using Clock = std::chrono::steady_clock;
 // own gradient buffer, so that the sums (and the result) do not depend on the threads.
 constexpr std::size_t kChunks = 4;
 constexpr float kRelativeFloor = 0.02f;  // see PlaneRule::relative
+// How far a height may move from the fit's (texels): a layer spacing or two of a default stack;
+// beyond it the layer's extent, sized for its first height, would no longer hold what the
+// training views see of it.
+constexpr float kHeightReach = 2.f;
+// The heights' step in texels per unit of Adam's step (0.015 texels at first, 0.00075 at the
+// end): of 0.1 / 0.25 / 0.5 / 1, 0.25 did best over the known stacks of docs/fitting.md
+// (larger steps let heights given exactly wander while the texels are still off).
+constexpr float kHeightStepScale = 0.25f;
+// The least gap kept between neighbouring layers (texels), so that their order stays.
+constexpr float kLeastHeightGap = 0.05f;
 
 // The loss's encoding of a linear value and its derivative: sRGB (IEC 61966-2-1) up to 1 and
 // its tangent above (renders may exceed 1, and must still be pulled down), or the identity.
@@ -112,6 +122,20 @@ std::vector<PlaneRule> plane_rules(const Material& m, const ParameterLayout& lay
     constant(ReadingConstant::SlopeVariance, o.refine_slope_variance, kMaxFittedSlopeVariance, 0.3f);
     constant(ReadingConstant::ShadowCorrelation,
              o.refine_shadow_correlation && m.shadow_correlation > 0.f, kLongestCorrelation, 10.f);
+    // The heights, each within kHeightReach of where the fit put it (their order is kept by
+    // keep_height_order()); steps in texels. A layer on the reference plane (h = 0: the ground
+    // layer, a flat material's one layer) stays there: that is the plane the images are
+    // rectified to, a fact of the data rather than an estimate.
+    for (int n = 0; n < m.layer_count(); ++n) {
+        PlaneRule r;
+        r.offset = layout.height_offset(n);
+        r.count = 1;
+        r.low = m.layers[n].height - kHeightReach;
+        r.high = m.layers[n].height + kHeightReach;
+        r.scale = kHeightStepScale;
+        r.frozen = !o.refine_heights || m.layers[n].height == 0.f;
+        rules.push_back(r);
+    }
     return rules;
 }
 
@@ -136,7 +160,7 @@ struct BatchError {
 BatchError accumulate_gradient(const Material& m, const btf::SampleSource& source,
                                const detail::SampleStream::Block& block, const EvalOptions& eval,
                                const ParameterLayout& layout, RefineLoss loss, bool reading,
-                               int threads, RefineState& s) {
+                               bool heights, int threads, RefineState& s) {
     const std::size_t width = static_cast<std::size_t>(m.width);
     const std::size_t height = static_cast<std::size_t>(m.height);
     const std::size_t texels = width * height;
@@ -158,7 +182,8 @@ BatchError accumulate_gradient(const Material& m, const btf::SampleSource& sourc
                     const std::size_t i = y * width + x;
                     if (mask && !(*mask)[i]) continue;
                     const glm::vec3 lo = record_ray(
-                        m, geometry, eval, {static_cast<float>(x), static_cast<float>(y)}, tape, reading);
+                        m, geometry, eval, {static_cast<float>(x), static_cast<float>(y)}, tape, reading,
+                        heights);
                     glm::vec3 d{0.f};
                     bool finite = true;
                     for (int ch = 0; ch < 3; ++ch) {
@@ -215,6 +240,15 @@ void adam_step(const std::vector<PlaneRule>& rules, std::size_t b, double step, 
     }
 }
 
+// Layer 0 stays the top: each layer at least kLeastHeightGap above the one below, from the
+// bottom up.
+void keep_height_order(const Material& m, const ParameterLayout& layout, std::vector<float>& theta) {
+    for (int n = m.layer_count() - 2; n >= 0; --n) {
+        float& h = theta[layout.height_offset(n)];
+        h = std::max(h, theta[layout.height_offset(n + 1)] + kLeastHeightGap);
+    }
+}
+
 // Normals back inside the disc |N.xy| <= max_normal_xy (the planes' bounds are a square).
 void project_normals(const Material& m, const ParameterLayout& layout, std::vector<float>& theta) {
     const float max_xy = ParamBounds{}.max_normal_xy;
@@ -261,8 +295,10 @@ RefineResult refine_material(Material& m, const btf::SampleSource& source,
     state.second.assign(count, 0.f);
     gather_parameters(m, layout, state.theta);
     const std::vector<PlaneRule> rules = plane_rules(m, layout, options);
-    const bool reading = std::any_of(rules.end() - kReadingConstantCount, rules.end(),
+    const auto constants = rules.end() - kReadingConstantCount - m.layer_count();
+    const bool reading = std::any_of(constants, constants + kReadingConstantCount,
                                      [](const PlaneRule& r) { return !r.frozen; });
+    const bool heights = options.refine_heights;
     state.gradient.assign(kChunks, std::vector<float>(count));
     state.chunk_error.resize(kChunks);
     state.chunk_values.resize(kChunks);
@@ -280,7 +316,7 @@ RefineResult refine_material(Material& m, const btf::SampleSource& source,
         const std::size_t size = std::min(options.batch, options.images - b * options.batch);
         const detail::SampleStream::Block& block = stream.next(size);
         const BatchError sums = accumulate_gradient(m, source, block, eval, layout, options.loss,
-                                                    reading, options.threads, state);
+                                                    reading, heights, options.threads, state);
         const double batch_error = sums.values > 0.0 ? sums.error / sums.values : 0.0;
         drawn += block.ids.size();
         if (b < average) early += batch_error, ++early_n;
@@ -291,6 +327,7 @@ RefineResult refine_material(Material& m, const btf::SampleSource& source,
         const double norm = sums.values > 0.0 ? 1.0 / sums.values : 0.0;
         adam_step(rules, b, step, norm, options.threads, state);
         project_normals(m, layout, state.theta);
+        if (heights) keep_height_order(m, layout, state.theta);
         scatter_parameters(state.theta, layout, m);
         ++result.batches;
         if (progress) progress->update(double(drawn));

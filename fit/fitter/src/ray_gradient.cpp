@@ -19,6 +19,16 @@ inline void add_bilinear(float* plane, const BilinearFootprint& f, float g) {
     plane[f.i11] += gy1 * f.fx;
 }
 
+// d sample_plane(plane, f) / d position, inside the footprint's texels (sample_plane's nested
+// lerps differentiated). A clamped footprint's repeated texels give 0 across the edge, as the
+// clamp does.
+inline glm::vec2 bilinear_slope(const float* plane, const BilinearFootprint& f) {
+    const float a = plane[f.i00], b = plane[f.i10], c = plane[f.i01], d = plane[f.i11];
+    const float top_dx = b - a, bottom_dx = d - c;
+    const float top = a + f.fx * top_dx, bottom = c + f.fx * bottom_dx;
+    return {top_dx + f.fy * (bottom_dx - top_dx), bottom - top};
+}
+
 }  // namespace
 
 ParameterLayout::ParameterLayout(const Material& m)
@@ -28,7 +38,7 @@ ParameterLayout::ParameterLayout(const Material& m)
             offsets_[static_cast<std::size_t>(n) * kChannelCount + c] = planes_size_;
             planes_size_ += m.layers[n].texel_count();
         }
-    size_ = planes_size_ + kReadingConstantCount;
+    size_ = planes_size_ + kReadingConstantCount + static_cast<std::size_t>(m.layer_count());
 }
 
 void gather_parameters(const Material& m, const ParameterLayout& layout, std::span<float> out) {
@@ -42,6 +52,7 @@ void gather_parameters(const Material& m, const ParameterLayout& layout, std::sp
     out[layout.offset(ReadingConstant::PhaseWeight)] = m.phase_weight;
     out[layout.offset(ReadingConstant::SlopeVariance)] = m.slope_variance;
     out[layout.offset(ReadingConstant::ShadowCorrelation)] = m.shadow_correlation;
+    for (int n = 0; n < m.layer_count(); ++n) out[layout.height_offset(n)] = m.layers[n].height;
 }
 
 void scatter_parameters(std::span<const float> in, const ParameterLayout& layout, Material& m) {
@@ -55,10 +66,11 @@ void scatter_parameters(std::span<const float> in, const ParameterLayout& layout
     m.phase_weight = in[layout.offset(ReadingConstant::PhaseWeight)];
     m.slope_variance = in[layout.offset(ReadingConstant::SlopeVariance)];
     m.shadow_correlation = in[layout.offset(ReadingConstant::ShadowCorrelation)];
+    for (int n = 0; n < m.layer_count(); ++n) m.layers[n].height = in[layout.height_offset(n)];
 }
 
 glm::vec3 record_ray(const Material& m, const RayGeometry& g, const EvalOptions& options,
-                     glm::vec2 p, RayTape& tape, bool reading) {
+                     glm::vec2 p, RayTape& tape, bool reading, bool heights) {
     assert(options.ambient == glm::vec3(0.f));
     const bool wrap = m.tileable;
     const bool slab = m.transmittance == Transmittance::Slab;
@@ -68,6 +80,9 @@ glm::vec3 record_ray(const Material& m, const RayGeometry& g, const EvalOptions&
     tape.layers.resize(static_cast<std::size_t>(layer_count));
     tape.shadows.clear();
     tape.reading = reading;
+    tape.heights = heights;
+    tape.view_shift = g.view_shift;
+    tape.light_shift = g.light_shift;
     glm::vec3 radiance{0.f};
     float transmittance = 1.f;
     int opaque_seen = 0;  // layers passed with b_n = 0
@@ -101,6 +116,8 @@ glm::vec3 record_ray(const Material& m, const RayGeometry& g, const EvalOptions&
                     if (rho > 0.f) {
                         // d rho / d r = dh gap / r^2 = (1 - rho) / r.
                         s.correlation_slope = (1.f - factor) * (1.f - rho) * inv_correlation;
+                        // d rho / d dh = -gap / r.
+                        s.separation_slope = -(1.f - factor) * g.shift_gap * inv_correlation;
                         factor = 1.f - (1.f - rho) * (1.f - factor);
                         s.slope *= 1.f - rho;
                     }
@@ -134,6 +151,10 @@ void backpropagate_ray(const Material& m, const RayTape& tape, glm::vec3 d_radia
                        const ParameterLayout& layout, float* gradient) {
     const int np = param_count(m.brdf);
     double d_phase = 0.0, d_slope = 0.0, d_correlation = 0.0;
+    // d loss / d h_n of the layers the ray read.
+    std::vector<double>& d_height = tape.height_scratch;
+    if (tape.heights) d_height.assign(tape.layers.size(), 0.0);
+    auto plane_of = [&m](int n, Channel c) { return m.layers[n].plane(c).data(); };
     glm::vec3 below{0.f};  // B_n+1: what the layers under n send up to it
     for (int n = static_cast<int>(tape.layers.size()) - 1; n >= 0; --n) {
         const RayTape::LayerRecord& r = tape.layers[static_cast<std::size_t>(n)];
@@ -157,6 +178,14 @@ void backpropagate_ray(const Material& m, const RayTape& tape, glm::vec3 d_radia
             // Through b_n: dLo/db_n = T_n B_n+1.
             const float d_through = glm::dot(d_reflected, below) * r.through_slope;
             add_bilinear(gradient + layout.offset(n, Channel::A), r.footprint, d_through);
+            if (tape.heights) {
+                // The view lookup q_n = p + h_n t(wo) carries every parameter read there.
+                glm::vec2 d_q = d_irradiance * bilinear_slope(plane_of(n, Channel::Ld), r.footprint) +
+                                d_through * bilinear_slope(plane_of(n, Channel::A), r.footprint);
+                for (int j = 0; j < np; ++j)
+                    d_q += d_theta[j] * bilinear_slope(plane_of(n, kParamChannels[j]), r.footprint);
+                d_height[static_cast<std::size_t>(n)] += double(glm::dot(d_q, tape.view_shift));
+            }
             // Through the shadows of the layers above: dLi_n/ds_nm = prod_{j != m} s_nj, the
             // recorded prefix times a suffix built from the last occluder back (no division, so
             // an opaque occluder still learns what the light would do through it).
@@ -168,12 +197,26 @@ void backpropagate_ray(const Material& m, const RayTape& tape, glm::vec3 d_radia
                     add_bilinear(gradient + layout.offset(static_cast<int>(k), Channel::A),
                                  s[k].footprint, d_factor * s[k].slope);
                     d_correlation += double(d_factor) * s[k].correlation_slope;
+                    if (tape.heights) {
+                        // The lookup at q_n + (h_k - h_n) t(wi) = p + h_n (t(wo) - t(wi)) +
+                        // h_k t(wi), and the correlation through h_k - h_n.
+                        const glm::vec2 d_s =
+                            (d_factor * s[k].slope) *
+                            bilinear_slope(plane_of(static_cast<int>(k), Channel::A), s[k].footprint);
+                        const double d_separation = double(d_factor) * s[k].separation_slope;
+                        d_height[static_cast<std::size_t>(n)] +=
+                            double(glm::dot(d_s, tape.view_shift - tape.light_shift)) - d_separation;
+                        d_height[k] += double(glm::dot(d_s, tape.light_shift)) + d_separation;
+                    }
                     suffix *= s[k].factor;
                 }
             }
         }
         below = reflected + r.through * below;
     }
+    if (tape.heights)
+        for (std::size_t n = 0; n < tape.layers.size(); ++n)
+            gradient[layout.height_offset(static_cast<int>(n))] += static_cast<float>(d_height[n]);
     if (tape.reading) {
         gradient[layout.offset(ReadingConstant::PhaseWeight)] += static_cast<float>(d_phase);
         gradient[layout.offset(ReadingConstant::SlopeVariance)] += static_cast<float>(d_slope);

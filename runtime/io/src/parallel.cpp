@@ -1,6 +1,8 @@
 #include <lvst/io/parallel.hpp>
 
 #include <algorithm>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include <tbb/blocked_range.h>
@@ -13,6 +15,25 @@ int default_thread_count() {
     return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
+namespace {
+
+// One arena per thread count, made on first use and kept. An arena made per call costs its
+// set-up and its workers' hand-over on every loop, and a fit runs hundreds of thousands of
+// short loops (a 64x64 fit on two threads: 52.3 s with an arena per call, 49.8 s with these,
+// the same material).
+// The arenas are never destroyed: their workers may still be leaving at exit, after static
+// destructors would have run.
+tbb::task_arena& arena_for(int threads) {
+    static std::mutex mutex;
+    static auto* arenas = new std::map<int, tbb::task_arena*>;
+    const std::lock_guard lock(mutex);
+    tbb::task_arena*& arena = (*arenas)[threads];
+    if (!arena) arena = new tbb::task_arena(threads);
+    return *arena;
+}
+
+}  // namespace
+
 void parallel_for(std::size_t count, int threads, std::size_t grain,
                   const std::function<void(std::size_t, std::size_t)>& body) {
     if (count == 0) return;
@@ -24,8 +45,7 @@ void parallel_for(std::size_t count, int threads, std::size_t grain,
     }
     // simple_partitioner with a fixed grain: chunk boundaries depend only on (count, grain),
     // never on timing, so per-chunk work is the same in every run.
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
+    arena_for(threads).execute([&] {
         tbb::parallel_for(
             tbb::blocked_range<std::size_t>(0, count, grain),
             [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); },

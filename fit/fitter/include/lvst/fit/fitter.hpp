@@ -19,6 +19,7 @@
 // O(texels + samples) and time O(texels x samples used).
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -100,6 +101,8 @@ struct FitOptions {
     // kRefinePasses passes over the training images (one image at least); 0 leaves the layers
     // as the sweeps left them. Why 500: docs/fitting.md, Joint refinement.
     int refine_steps = 500;
+    // The refinement moves the layers' heights too (RefineOptions::refine_heights).
+    bool refine_heights = true;
     float theta_cap_deg = 85.f;  // parallax cap t(w) (docs/model.md, Parallax; the runtime's
                                  // default); samples beyond it are left out
     int threads = 0;             // <= 0: all hardware threads
@@ -118,6 +121,9 @@ struct FitResult {
     double refine_seconds = 0.0;   // of which the joint refinement
     std::size_t samples_used = 0;  // distinct training samples that entered the solver
     std::size_t updates = 0;       // texel-sample updates performed (work done)
+    // With the joint refinement: the material the sweeps handed it, the one `--refine off`
+    // gives, so that a caller can say what the refinement bought without a second fit.
+    std::optional<Material> sweeps;
 };
 
 // Fits a material to the samples of `source` listed in `train` (all of them when empty).

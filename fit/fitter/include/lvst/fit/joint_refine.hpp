@@ -11,8 +11,8 @@
 // eye work on: dark texels count as much as bright ones), on linear values on request. The
 // material-wide constants of the reading (phase weight, slope variance, shadow correlation)
 // are refined with the texels unless told otherwise: a fit's search puts them on a coarse grid,
-// and a constant off by a grid step holds every texel away from the optimum. The heights and
-// the extents stay as they are; the bottom layer stays opaque.
+// and a constant off by a grid step holds every texel away from the optimum. So are the layers'
+// heights, unless told otherwise; the extents stay as they are, the bottom layer opaque.
 //
 // Deterministic for a seed, and independent of the thread count: every batch is split into the
 // same fixed chunks, each summed in order into its own buffer, and the buffers are added in
@@ -51,6 +51,11 @@ struct RefineOptions {
     bool refine_phase_weight = true;
     bool refine_slope_variance = true;
     bool refine_shadow_correlation = true;
+    // The layers' heights: each moves with the lookups it places (within 2 texels of the
+    // fit's, the order kept), so that a height range estimated a fraction of a texel off does
+    // not hold every texel away from the optimum. A layer on the reference plane (h = 0, where
+    // the images are rectified) stays there; the extents stay as they are.
+    bool refine_heights = true;
     float theta_cap_deg = 85.f;  // the parallax cap of the fit (docs/model.md, Parallax)
     int threads = 0;             // <= 0: all hardware threads
     std::uint64_t seed = 1;      // order of the images

@@ -36,11 +36,15 @@ inline constexpr int kReadingConstantCount = 3;
 
 // Where each (layer, channel) plane of a material lives in one flat vector (the refinement's
 // parameters, gradients and optimiser state): layer 0 first, the model's channels in the order
-// of lvst::Channel, each plane its layer's extent, row-major; then the reading's three constants.
+// of lvst::Channel, each plane its layer's extent, row-major; then the reading's three
+// constants; then the layers' heights, layer 0 first.
 class ParameterLayout {
 public:
     explicit ParameterLayout(const Material& m);
     std::size_t offset(ReadingConstant c) const { return planes_size_ + static_cast<std::size_t>(c); }
+    std::size_t height_offset(int layer) const {
+        return planes_size_ + kReadingConstantCount + static_cast<std::size_t>(layer);
+    }
     std::size_t planes_size() const { return planes_size_; }
     // The first element of the plane, or npos for a channel the model does not store.
     std::size_t offset(int layer, Channel c) const {
@@ -81,10 +85,15 @@ struct RayTape {
         float slope = 1.f;   // d s_nm / d a_m (at the lookup)
         float prefix = 1.f;  // Li prod_{j<m} s_nj
         float correlation_slope = 0.f;  // d s_nm / d (shadow correlation length)
+        float separation_slope = 0.f;   // d s_nm / d (h_m - h_n) through the correlation
     };
     bool reading = false;  // the reading's derivatives were recorded
+    bool heights = false;  // the heights' derivatives are wanted
+    glm::vec2 view_shift{0.f}, light_shift{0.f};  // t(wo), t(wi) of the ray's geometry
     std::vector<LayerRecord> layers;  // the layers the forward pass evaluated, top first
     std::vector<ShadowRecord> shadows;
+    // The backward pass's sums of the heights' derivatives: scratch kept here for its capacity.
+    mutable std::vector<double> height_scratch;
 };
 
 // The radiance of the ray through window position p, as evaluate_ray(m, g, options, p) computes
@@ -93,9 +102,11 @@ struct RayTape {
 // the first needs what the layers below send). options.ambient must be 0 (BTF samples). With
 // `reading`, the derivatives with respect to the reading's constants are recorded too (the
 // correlation length's only where it is > 0: at 0, the paper's independent lookups, its
-// derivative is 0).
+// derivative is 0). With `heights`, the backward pass also gives the derivatives with respect to
+// the layers' heights: every lookup moves with them (q_n = p + h_n t(wo), the shadow lookups by
+// (h_m - h_n) t(wi)), through the bilinear interpolation's slope within the footprint's texels.
 glm::vec3 record_ray(const Material& m, const RayGeometry& g, const EvalOptions& options,
-                     glm::vec2 p, RayTape& tape, bool reading = false);
+                     glm::vec2 p, RayTape& tape, bool reading = false, bool heights = false);
 
 // Adds d(loss)/d(parameter) = sum_c d_radiance[c] d Lo_c / d(parameter) to `gradient` (laid out
 // by `layout`) for every parameter the recorded ray read. A slab's d(a^s)/da is taken at a >=
