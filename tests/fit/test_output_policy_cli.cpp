@@ -235,6 +235,8 @@ TEST_CASE("fit and eval refuse option values out of range naming the option",
         {fit + "--seed ''", "--seed"},                  // was 0, not the default
         {fit + "--seed -3", "--seed"},
         {fit + "--holdout 1", "--holdout"},
+        {fit + "--refine-passes 0", "--refine-passes"},  // no images: the default budget
+        {fit + "--refine-passes inf", "--refine-passes"},
         {eval + "--holdout nan", "--holdout"},          // evaluated everything
         {eval + "--holdout -1", "--holdout"},
         {eval + "--holdout 1e300", "--holdout"},

@@ -51,6 +51,7 @@ struct FitArgs {
     std::size_t max_samples = 0;  // 0: the fitter's default
     std::string refine;           // joint refinement steps, or "off"; empty: the fitter's default
     bool refine_heights = true;   // the refinement moves the layers' heights
+    double refine_passes = lvst::fit::kRefinePasses;  // the most passes over the images
     bool window_only = false;     // layers hold the window only, even for a capture window
     bool keep_outliers = false;   // fit every sample, also those the outlier screen rejects
     int empty_layers = 0;  // +1 --remove-empty-layers, -1 --keep-empty-layers, 0: remove them
@@ -183,6 +184,7 @@ lvst::fit::FitOptions base_options(const FitArgs& a, const FitChoices& c, int th
     if (a.sweeps > 0) options.sweeps = a.sweeps;
     options.refine_steps = c.refine_steps;
     options.refine_heights = a.refine_heights;
+    options.refine_passes = a.refine_passes;
     options.extend_beyond_window = !a.window_only;
     options.reading.transmittance = c.transmittance;
     options.reading.shadow_correlation = c.shadow_correlation.value;
@@ -394,6 +396,10 @@ LVST_COMMAND(20, [](CLI::App& app) {
                     "the fitted constants of the reading, against whole training images; the "
                     "number of steps (each about 49152 training pixels, at most 1.5 passes over "
                     "the images; default 500), or off for the paper's per-layer fit alone");
+    sub->add_option("--refine-passes", args->refine_passes,
+                    "the most passes over the training images the refinement's steps take "
+                    "together; with --refine, a larger budget than the default (default 1.5)")
+        ->check(lvst::tool::real_in(0.01, 100.0, "passes"));
     sub->add_flag("--refine-heights,!--fixed-heights", args->refine_heights,
                   "let the joint refinement move each layer's height (within 2 texels, the "
                   "order kept), so that a range estimated a fraction of a texel off is corrected; "

@@ -217,6 +217,8 @@ void check_options(const btf::SampleSource& source, const FitOptions& o) {
     if (source.width <= 0 || source.height <= 0) throw InputError(source.name, "no pixels");
     if (!source.decode) throw InputError(source.name, "no decoder");
     if (o.refine_steps < 0) throw InputError("fit options", "refine_steps must be >= 0");
+    if (!(o.refine_passes > 0.0 && std::isfinite(o.refine_passes)))
+        throw InputError("fit options", "refine_passes must be positive");
     if (o.max_samples == 0 || o.tuning.block == 0 || o.sweeps < 0)
         throw InputError("fit options", "max_samples and block must be positive, sweeps >= 0");
     if (!(o.tuning.lambda_initial > 0.0 && o.tuning.lambda_initial <= 1.0))
@@ -276,7 +278,7 @@ RefineOptions refine_options(const FitOptions& o, int width, int height, std::si
     const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
     const auto steps = static_cast<std::size_t>(std::max(o.refine_steps, 0));
     const auto affordable =
-        std::max<std::size_t>(1, static_cast<std::size_t>(kRefinePasses * double(training)));
+        std::max<std::size_t>(1, static_cast<std::size_t>(o.refine_passes * double(training)));
     RefineOptions ro;
     ro.batch = std::max<std::size_t>(
         1, std::min((kRefineBatchRays + pixels / 2) / std::max<std::size_t>(pixels, 1),

@@ -101,6 +101,9 @@ struct FitOptions {
     // kRefinePasses passes over the training images (one image at least); 0 leaves the layers
     // as the sweeps left them. Why 500: docs/fitting.md, Joint refinement.
     int refine_steps = 500;
+    // The most passes over the training images the steps may take together (kRefinePasses
+    // by default): the budget's other half, for a larger one than the default.
+    double refine_passes = kRefinePasses;
     // The refinement moves the layers' heights too (RefineOptions::refine_heights).
     bool refine_heights = true;
     float theta_cap_deg = 85.f;  // parallax cap t(w) (docs/model.md, Parallax; the runtime's
@@ -140,8 +143,9 @@ std::vector<std::size_t> usable_training_samples(const btf::SampleSource& source
 
 // The joint refinement `fit_material` runs after the sweeps for `options`, on `training`
 // usable samples of a width x height window: FitOptions::refine_steps batches of about
-// kRefineBatchRays rays, fewer images a batch where that would take more than kRefinePasses
-// passes over them (one image at least; below that, fewer steps), and the fitted constants.
+// kRefineBatchRays rays, fewer images a batch where that would take more than
+// FitOptions::refine_passes passes over them (one image at least; below that, fewer steps),
+// and the fitted constants.
 RefineOptions refine_options(const FitOptions& options, int width, int height,
                              std::size_t training);
 
