@@ -394,8 +394,9 @@ LVST_COMMAND(20, [](CLI::App& app) {
     sub->add_option("--refine", args->refine,
                     "joint refinement after the layer sweeps: every parameter of every layer and "
                     "the fitted constants of the reading, against whole training images; the "
-                    "number of steps (each about 49152 training pixels, at most 1.5 passes over "
-                    "the images; default 500), or off for the paper's per-layer fit alone");
+                    "number of steps (each about 49152 training pixels, at most --refine-passes "
+                    "passes over the images together; default 500), or off for the paper's "
+                    "per-layer fit alone");
     sub->add_option("--refine-passes", args->refine_passes,
                     "the most passes over the training images the refinement's steps take "
                     "together; with --refine, a larger budget than the default (default 1.5)")
