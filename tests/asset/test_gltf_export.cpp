@@ -153,8 +153,10 @@ TEST_CASE("gltf export: the extension carries the stack and the KTX2 files' deco
     CHECK(e["surface_height"] == Approx(0.5));
     CHECK(e["window"] == nlohmann::json::array({24, 16}));
     REQUIRE(e["layers"].size() == 3);
-    for (std::size_t l = 0; l < 3; ++l)
+    for (std::size_t l = 0; l < 3; ++l) {
         CHECK(e["layers"][l]["height"] == Approx(m.layers[l].height));
+        CHECK(e["layers"][l]["extent"] == nlohmann::json::array({0, 0, 24, 16}));
+    }
     REQUIRE(e["planes"].size() == ktx.kinds.size());
     for (std::size_t i = 0; i < ktx.kinds.size(); ++i) {
         const nlohmann::json& p = e["planes"][std::string(plane_kind_info(ktx.kinds[i].kind).name)];

@@ -1,10 +1,11 @@
 // The glTF reader (load_material_gltf, material_gltf_reader.hpp): an asset export wrote loads
-// back into the material decoded_material() gives (the export's own decoding), every layer
-// held over the arrays' extent, the stack and the reading as they were; every damaged or
-// foreign asset is one InputError line naming the file; a .glb of the same export loads to the
-// same material and a damaged one is refused likewise; `lvst info` reads both forms and names
-// each kind's format (the commands' error line for an InputError is tested for every command
-// in tests/fit/test_bad_input_cli.cpp: main.cpp prints it for all of them).
+// back into the material decoded_material() gives (the export's own decoding), each layer over
+// its own extent (an older asset without them: over the arrays' extent), the stack and the
+// reading as they were; every damaged or foreign asset is one InputError line naming the file;
+// a .glb of the same export loads to the same material and a damaged one is refused likewise;
+// `lvst info` reads both forms and names each kind's format (the commands' error line for an
+// InputError is tested for every command in tests/fit/test_bad_input_cli.cpp: main.cpp prints
+// it for all of them).
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -157,11 +158,38 @@ TEST_CASE("gltf load: the asset loads back into the export's decoded material") 
             CHECK(info.kinds[i].level_bytes == ktx.kinds[i].level_bytes);
             CHECK(info.kinds[i].levels == ktx.levels);
         }
-        // Over each layer's own extent: exactly what the export's decoding gives; beyond it,
-        // up to the arrays' extent, that layer's nearest edge texel (what the arrays hold).
+        // Each layer over its own extent, exactly what the export's decoding gives.
         const Material want = decoded_material(m, ktx);
         for (std::size_t l = 0; l < 3; ++l) {
             CHECK(back.layers[l].height == m.layers[l].height);
+            REQUIRE(back.layers[l].extent == m.layers[l].extent);
+            for (int c = 0; c < m.channels(); ++c) {
+                const auto got = back.layers[l].plane(Channel(c));
+                const auto ref = want.layers[l].plane(Channel(c));
+                REQUIRE(std::equal(got.begin(), got.end(), ref.begin(), ref.end()));
+            }
+        }
+    }
+}
+
+TEST_CASE("gltf load: an asset whose layers carry no extent holds every layer over the arrays") {
+    // What export wrote before the layers carried their extents: each layer then holds the
+    // arrays' extent, its own texels exactly as decoded and, beyond them, its nearest edge
+    // texel (what the arrays replicate there).
+    const Material m = extended_material();
+    const fs::path dir = scratch_dir("gltf_load", "no_layer_extents");
+    for (const Compression mode : {Compression::None, Compression::Bc}) {
+        INFO(compression_name(mode));
+        const MaterialKtx2 ktx = export_material_ktx2(m, mode);
+        const fs::path file = write_asset(m, ktx, dir / std::string(compression_name(mode)));
+        edit_gltf(file, [](nlohmann::json& e) {
+            for (nlohmann::json& layer : e["layers"]) layer.erase("extent");
+        });
+        const Material back = load_material_gltf(file);
+        CHECK(material_problem(back).empty());
+        const TexelRect array = gl::texture_extent(m);
+        const Material want = decoded_material(m, ktx);
+        for (std::size_t l = 0; l < 3; ++l) {
             const Layer& got = back.layers[l];
             const Layer& ref = want.layers[l];
             REQUIRE(got.extent == array);
@@ -257,6 +285,22 @@ TEST_CASE("gltf load: damaged and foreign assets are one line naming the file") 
         const fs::path f = fresh();
         edit_gltf(f, [](nlohmann::json& e) { e["layers"][1]["height"] = 5.0; });
         check(refusal(f), f, "heights must strictly decrease");
+    }
+    {
+        // The layers' extents: four integers, inside the arrays, holding the window.
+        const fs::path f = fresh();
+        edit_gltf(f, [](nlohmann::json& e) { e["layers"][1]["extent"] = {0, 0, 12}; });
+        check(refusal(f), f, "layers[1].extent is not an array of 4");
+    }
+    {
+        const fs::path f = fresh();
+        edit_gltf(f, [](nlohmann::json& e) { e["layers"][0]["extent"] = {0, 0, 13, 9}; });
+        check(refusal(f), f, "layers[0].extent[2] is not an integer in [1, 12]");
+    }
+    {
+        const fs::path f = fresh();
+        edit_gltf(f, [](nlohmann::json& e) { e["layers"][2]["extent"] = {0, 0, 11, 9}; });
+        check(refusal(f), f, "layers[2].extent does not contain the window");
     }
     {
         const fs::path f = fresh();

@@ -157,7 +157,8 @@ TEST_CASE("ktx2 export: forced compressions write their formats") {
 // The property: decoded_material() (what `lvst export` renders and evaluates on the data set)
 // reads each layer's texels from where its extent lies in the arrays. Checked on a capture
 // window whose layers reach beyond it by different amounts: with half floats every value comes
-// back as its half-float rounding, exactly; with BC the material stays valid.
+// back as its half-float rounding, exactly (and every file lists the extents); with BC the
+// material stays valid.
 TEST_CASE("ktx2 export: the decoded material is what the files hold, layer extents included") {
     const float heights[] = {2.f, 1.f, 0.f};
     const TexelRect extents[] = {{-3, -2, 15, 12}, {-1, -1, 11, 10}, {0, 0, 9, 8}};
@@ -180,6 +181,10 @@ TEST_CASE("ktx2 export: the decoded material is what the files hold, layer exten
     const MaterialKtx2 none = export_material_ktx2(m, Compression::None);
     CHECK(none.width == 15);
     CHECK(none.height == 12);
+    // Every file names each layer's own extent, so that any one of them describes the stack.
+    for (const std::vector<std::uint8_t>& file : none.files)
+        CHECK(test_asset::view_ktx2(file).material["layer_extents"] ==
+              nlohmann::json::parse("[[-3,-2,15,12],[-1,-1,11,10],[0,0,9,8]]"));
     const Material back = decoded_material(m, none);
     for (std::size_t l = 0; l < m.layers.size(); ++l)
         for (int c = 0; c < m.channels(); ++c) {

@@ -143,6 +143,10 @@ Value extension(const Material& m, const MaterialKtx2& ktx, const std::vector<in
     for (const Layer& l : m.layers) {
         Value::Object o;
         o["height"] = number(l.height);
+        // The texels the layer holds: beyond them the arrays repeat its edge, which a GL draw
+        // reads alike, but the CPU model counts a lookup there as leaving the layer.
+        const TexelRect& x = l.extent;
+        o["extent"] = array_of({double(x.x), double(x.y), double(x.width), double(x.height)});
         layers.emplace_back(std::move(o));
     }
     e["layers"] = Value(std::move(layers));

@@ -142,7 +142,27 @@ const Value& find_extension(const tinygltf::Model& model, const Fields& f) {
                                  " extension (not an asset lvst export wrote)");
 }
 
-// The stack the extension describes, every plane at its defaults, every layer over `extent`.
+// layers[l].extent, [x, y, width, height] in window texels: inside the arrays' `array` extent
+// and containing the window (the window itself when tileable). An asset without it (written
+// before layers carried it) has every layer over the arrays' extent.
+TexelRect layer_extent(const Fields& f, const Value& layer, std::size_t l, const TexelRect& array,
+                       const Material& shape) {
+    if (!layer.Has("extent")) return array;
+    const std::string where = "layers[" + std::to_string(l) + "].extent";
+    const Value& v = layer.Get("extent");
+    if (!v.IsArray() || v.ArrayLen() != 4) f.fail(where + " is not an array of 4");
+    const TexelRect e{f.integer(v.Get(0), where + "[0]", array.x, 0),
+                      f.integer(v.Get(1), where + "[1]", array.y, 0),
+                      f.integer(v.Get(2), where + "[2]", 1, array.width),
+                      f.integer(v.Get(3), where + "[3]", 1, array.height)};
+    if (!array.contains(e)) f.fail(where + " leaves the arrays' extent");
+    if (!e.contains(shape.window()) || (shape.tileable && e != shape.window()))
+        f.fail(where + " does not contain the window (or differs from it in a tileable material)");
+    return e;
+}
+
+// The stack the extension describes, every plane at its defaults, each layer over its extent
+// (layer_extent()) inside the arrays' `extent`.
 Material material_shape(const Fields& f, const Value& e, TexelRect& extent) {
     const int version = f.integer(f.member(e, "version", "the extension"), "version", 0, 1 << 30);
     if (version != 1) f.fail("version " + std::to_string(version) + " (this lvst reads version 1)");
@@ -172,10 +192,12 @@ Material material_shape(const Fields& f, const Value& e, TexelRect& extent) {
     if (layers.ArrayLen() < 1 || layers.ArrayLen() > 4096)
         f.fail("layers holds " + std::to_string(layers.ArrayLen()) + " entries (1 to 4096)");
     std::vector<float> heights;
-    for (std::size_t l = 0; l < layers.ArrayLen(); ++l)
-        heights.push_back(
-            float(f.number(layers.Get(int(l)), "height", "layers[" + std::to_string(l) + "]")));
-    const std::vector<TexelRect> extents(heights.size(), extent);
+    std::vector<TexelRect> extents;
+    for (std::size_t l = 0; l < layers.ArrayLen(); ++l) {
+        const Value& layer = layers.Get(int(l));
+        heights.push_back(float(f.number(layer, "height", "layers[" + std::to_string(l) + "]")));
+        extents.push_back(layer_extent(f, layer, l, extent, shape));
+    }
     Material m = Material::create(width, height, *brdf, heights, shape.tileable, extents);
     m.transmittance = *transmittance;
     m.surface_height = float(f.number(e, "surface_height", "the extension"));

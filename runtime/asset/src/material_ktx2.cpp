@@ -52,6 +52,13 @@ std::string material_json(const Material& m, const KindExport& k, const gl::Laye
     j += ",\"heights\":[";
     for (std::size_t l = 0; l < m.layers.size(); ++l)
         j.append(l ? "," : "").append(number(m.layers[l].height));
+    j += "],\"layer_extents\":[";
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        const TexelRect& e = m.layers[l].extent;
+        j.append(l ? ",[" : "[").append(std::to_string(e.x)).append(",");
+        j.append(std::to_string(e.y)).append(",").append(std::to_string(e.width)).append(",");
+        j.append(std::to_string(e.height)).append("]");
+    }
     j += "],\"surface_height\":" + number(mesh_surface_height(m));
     j += ",\"shadow_correlation\":" + number(m.shadow_correlation);
     j += ",\"phase_weight\":" + number(m.phase_weight);

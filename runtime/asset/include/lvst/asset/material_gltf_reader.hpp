@@ -28,14 +28,14 @@ struct GltfKindInfo {
     int levels;
 };
 struct GltfMaterialInfo {
-    TexelRect extent;  // the arrays' texels in window coordinates (every layer holds them)
+    TexelRect extent;  // the arrays' texels in window coordinates (the union of the layers')
     std::vector<GltfKindInfo> kinds;
 };
 
-// The material of the .gltf or .glb `file` (told apart by the GLB magic), every layer held over the
-// arrays' extent (the union of the exported layers' extents: the arrays replicate each layer's edge
-// beyond its own, so a GL render is the exported material's, the CPU model's invalid region aside),
-// FitInfo empty, surface_height set from the asset. KTX2 URIs are read relative to the .gltf's
+// The material of the .gltf or .glb `file` (told apart by the GLB magic), each layer over its own
+// extent as exported (an asset whose layers carry none: over the arrays' extent, the union of
+// the layers', where the arrays replicate each layer's edge), FitInfo empty, surface_height set
+// from the asset. KTX2 URIs are read relative to the .gltf's
 // folder; one that is absolute, has a scheme or percent escapes, or leads outside that folder (a
 // `..` component or a symbolic link) is refused. A plane may name a buffer view instead (what a
 // .glb holds); every buffer view must lie inside its buffer. Throws InputError "<file>: <problem>"
