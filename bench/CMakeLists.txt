@@ -17,7 +17,7 @@ endforeach()
 # The glTF asset per compression: bytes, export and load times, draw error (needs the GL part).
 if(TARGET lvst::asset AND TARGET lvst::gl_tools)
   add_executable(lvst_bench_gltf bench_gltf.cpp)
-  target_link_libraries(lvst_bench_gltf PRIVATE lvst::asset lvst::runtime lvst::runtime_gl
+  target_link_libraries(lvst_bench_gltf PRIVATE lvst::asset lvst::io lvst::runtime lvst::runtime_gl
                                                 lvst::gl_renderer lvst::gl_tools)
   lvst_target_defaults(lvst_bench_gltf)
 endif()

@@ -1,13 +1,15 @@
-// The glTF asset per compression: for one procedural material (generated here, so the figures
-// reproduce on any machine), each `--compress` mode is exported (export_material_ktx2 and
-// material_gltf, as `lvst export --format gltf` does), written to a temporary folder and loaded
+// The glTF asset per compression: for one material (`--material`: an `.lvst` folder or packed
+// file, such as a `lvst synth` tile; else a procedural one generated here, so that the figures
+// reproduce on any machine without a fit), each `--compress` mode is exported (export_material_ktx2
+// and material_gltf, as `lvst export --format gltf` does), written to a temporary folder and loaded
 // back (load_material_gltf: the files read, checked and decoded); printed per mode: the bytes
 // the GPU holds of the KTX2 arrays (every level) against the runtime's RGBA16F layer array, the
 // export and load times, and the error of the loaded material's GL draws (OSMesa, RGBA16F
 // layers) against the draws of the material itself.
 //
-//   lvst_bench_gltf [--size 256] [--layers 8] [--modes none,unorm8,bc,astc4x4,astc6x6,astc8x8]
-//                   [--repeat 3] [--dir DIR] [--keep]
+//   lvst_bench_gltf [--material M.lvst | --size 256 --layers 8]
+//                   [--modes none,unorm8,bc,astc4x4,astc6x6,astc8x8] [--repeat 3] [--dir DIR]
+//                   [--keep]
 // (--modes may include auto, which encodes up to five candidates per kind: the slowest.)
 #include <algorithm>
 #include <chrono>
@@ -29,8 +31,11 @@
 #include <lvst/asset/material_ktx2.hpp>
 #include <lvst/gl_tools/gl_loader.hpp>
 #include <lvst/gl_tools/offscreen_context.hpp>
+#include <lvst/io/material_folder.hpp>
+#include <lvst/io/packed_file.hpp>
 #include <lvst/runtime/color.hpp>
 #include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/error.hpp>
 #include <lvst/runtime/gl/camera.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
 #include <lvst/runtime/gl/mesh.hpp>
@@ -49,14 +54,14 @@ double seconds_since(Clock::time_point t0) {
 struct Args {
     int size = 256, layers = 8, repeat = 3;
     std::vector<std::string> modes = {"none", "unorm8", "bc", "astc4x4", "astc6x6", "astc8x8"};
-    fs::path dir;
+    fs::path dir, material;
     bool keep = false;
 };
 
 [[noreturn]] void usage(const std::string& problem) {
     std::fprintf(stderr,
-                 "lvst_bench_gltf: %s\nusage: lvst_bench_gltf [--size N] [--layers L] "
-                 "[--modes a,b,...] [--repeat R] [--dir DIR] [--keep]\n",
+                 "lvst_bench_gltf: %s\nusage: lvst_bench_gltf [--material M.lvst | --size N "
+                 "--layers L] [--modes a,b,...] [--repeat R] [--dir DIR] [--keep]\n",
                  problem.c_str());
     std::exit(2);
 }
@@ -77,6 +82,8 @@ Args parse(int argc, char** argv) {
             a.repeat = std::atoi(next().c_str());
         else if (s == "--dir")
             a.dir = next();
+        else if (s == "--material")
+            a.material = next();
         else if (s == "--keep")
             a.keep = true;
         else if (s == "--modes") {
@@ -182,14 +189,29 @@ int main(int argc, char** argv) {
     fs::create_directories(dir);
 
     auto t0 = Clock::now();
-    const Material m = make_material(a.size, a.layers);
-    std::printf("material: %dx%d, %d layers, diffuse, tileable (procedural, %.1f s)\n", a.size,
-                a.size, a.layers, seconds_since(t0));
+    Material m;
+    if (a.material.empty()) {
+        m = make_material(a.size, a.layers);
+        std::printf("material: %dx%d, %d layers, diffuse, tileable (procedural, %.1f s)\n", a.size,
+                    a.size, a.layers, seconds_since(t0));
+    } else {
+        try {
+            m = fs::is_directory(a.material) ? read_material(a.material)
+                                             : read_packed_material(a.material);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "lvst_bench_gltf: %s\n", e.what());
+            return 1;
+        }
+        std::printf("material: %s, %dx%d, %d layers, %s, %s (read in %.1f s)\n", a.material.c_str(),
+                    m.width, m.height, m.layer_count(),
+                    std::string(brdf_model_name(m.brdf)).c_str(),
+                    m.tileable ? "tileable" : "a capture window", seconds_since(t0));
+    }
     gl::OffscreenContext context;
     context.make_current();
     const gl::GlApi api = context.gl_api();
     // One pixel per texel up to 512: the draws read every texel without minification.
-    const int px = std::min(a.size, 512);
+    const int px = std::min(std::max(m.width, m.height), 512);
     const std::vector<int> reference = draw(api, m, px);
 
     std::printf(

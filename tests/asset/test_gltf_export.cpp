@@ -162,8 +162,8 @@ TEST_CASE("gltf export: the extension carries the stack and the KTX2 files' deco
         const nlohmann::json& p = e["planes"][std::string(plane_kind_info(ktx.kinds[i].kind).name)];
         CHECK(p["uri"] == ktx.names[i]);
         CHECK(p["format"] == std::string(format_info(ktx.kinds[i].format).name));
-        CHECK(p["offset"] == Approx(ktx.kinds[i].offset));
-        CHECK(p["scale"] == Approx(ktx.kinds[i].scale));
+        CHECK(p["offset"] == Approx(ktx.kinds[i].offset[0]));
+        CHECK(p["scale"] == Approx(ktx.kinds[i].scale[0]));
     }
     CHECK(e["planes"]["normal"]["channels"] == nlohmann::json::array({"N.x", "N.y"}));
     // The plane keeps the window's aspect: 1 wide, 16 / 24 tall.

@@ -172,6 +172,38 @@ TEST_CASE("gltf load: the asset loads back into the export's decoded material") 
     }
 }
 
+TEST_CASE("gltf load: a Lafortune asset's per-component ranges load back into its decoding") {
+    // The specular and lobe planes map each component from its own range: the extension lists
+    // one offset and one scale per component, and the loader applies each to its own.
+    const Material m = test_asset::smooth_material(16, 12, BrdfModel::Lafortune, 3);
+    const fs::path dir = scratch_dir("gltf_load", "lafortune");
+    const MaterialKtx2 ktx = export_material_ktx2(m, Compression::Astc6x6);
+    const fs::path file = write_asset(m, ktx, dir / "astc6x6");
+    const nlohmann::json g = nlohmann::json::parse(read_bytes(file));
+    const nlohmann::json& planes =
+        g["materials"][0]["extensions"][std::string(kGltfExtension)]["planes"];
+    // (The specular components all start at 0, so their offsets are one number.)
+    REQUIRE(planes["specular"]["scale"].is_array());
+    CHECK(planes["specular"]["scale"].size() == 4);
+    CHECK((planes["lobe"]["scale"].is_number() || planes["lobe"]["scale"].size() == 3));
+    CHECK(planes["colour"]["scale"].is_number());
+    const Material back = load_material_gltf(file);
+    const Material want = decoded_material(m, ktx);
+    for (std::size_t l = 0; l < m.layers.size(); ++l)
+        for (int c = 0; c < m.channels(); ++c) {
+            INFO("layer " << l << " channel " << channel_name(Channel(c)));
+            const auto got = back.layers[l].plane(Channel(c));
+            const auto ref = want.layers[l].plane(Channel(c));
+            REQUIRE(std::equal(got.begin(), got.end(), ref.begin(), ref.end()));
+        }
+    // The decoding is close to the material's own values in each component's units: the
+    // exponent's steps are a share of its range, not of the albedos'.
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        const auto ks = back.layers[l].plane(Channel::KsG), ks0 = m.layers[l].plane(Channel::KsG);
+        for (std::size_t t = 0; t < ks.size(); ++t) REQUIRE(std::abs(ks[t] - ks0[t]) < 0.05f);
+    }
+}
+
 TEST_CASE("gltf load: an asset whose layers carry no extent holds every layer over the arrays") {
     // What export wrote before the layers carried their extents: each layer then holds the
     // arrays' extent, its own texels exactly as decoded and, beyond them, its nearest edge
@@ -285,6 +317,17 @@ TEST_CASE("gltf load: damaged and foreign assets are one line naming the file") 
         const fs::path f = fresh();
         edit_gltf(f, [](nlohmann::json& e) { e["layers"][1]["height"] = 5.0; });
         check(refusal(f), f, "heights must strictly decrease");
+    }
+    {
+        // Per-component offsets and scales: one per component of the kind.
+        const fs::path f = fresh();
+        edit_gltf(f, [](nlohmann::json& e) { e["planes"]["normal"]["scale"] = {1.0, 1.0, 1.0}; });
+        check(refusal(f), f, "planes.normal.scale is an array of 3, not one per component (2)");
+    }
+    {
+        const fs::path f = fresh();
+        edit_gltf(f, [](nlohmann::json& e) { e["planes"]["normal"]["scale"] = {1.0, -1.0}; });
+        check(refusal(f), f, "the scale must be positive");
     }
     {
         // The layers' extents: four integers, inside the arrays, holding the window.

@@ -43,7 +43,7 @@ bool have_ktx_parse() {
 TEST_CASE("ktx2 export cli: files parse with ktx-parse and the report lists every kind", "[slow]") {
     const fs::path dir = scratch_dir("ktx2_cli", "parse");
     const fs::path m = material_in(dir, BrdfModel::Lafortune);
-    for (const std::string compress : {"auto", "bc", "astc8x8", "none"}) {
+    for (const std::string compress : {"auto", "bc", "astc8x8", "astc6x6hdr", "none"}) {
         INFO("--compress " << compress);
         const fs::path out = dir / ("k_" + compress);
         const Run r = lvst_run(

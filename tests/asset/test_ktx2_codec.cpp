@@ -80,8 +80,11 @@ TEST_CASE("ktx2 export codecs: uncompressed formats round within their quantisat
 // put a block's colours on one line in RGB; here red grows with x and green with y, so a
 // block's colours fill a plane and the distance to the best line, up to the smaller span
 // (0.075 over 4 texels) gives about 0.02 RMS. ASTC quantises weights and endpoints more coarsely
-// as the block grows (8, 3.56, 2 bits per texel) but may split a block into partitions. A
-// decoder that read the wrong component or the wrong block order is off by far more (up to 0.9).
+// as the block grows (8, 3.56, 2 bits per texel) but may split a block into partitions. ASTC
+// HDR spends part of a block on its floating-point endpoints, so the same gradient comes back
+// less closely than with LDR at its size (1.1-1.6x the RMSE measured; the bounds are 1.5x what
+// HDR measured). A decoder that read the wrong component or the wrong block order is off by
+// far more (up to 0.9).
 TEST_CASE("ktx2 export codecs: block formats decode a gradient within their stated bound") {
     struct Case {
         GpuFormat format;
@@ -89,10 +92,12 @@ TEST_CASE("ktx2 export codecs: block formats decode a gradient within their stat
         double rmse, max;
     };
     const Case cases[] = {
-        {GpuFormat::BC4, 1, 0.004, 0.012},     {GpuFormat::BC5, 2, 0.004, 0.012},
-        {GpuFormat::BC1, 3, 0.03, 0.08},       {GpuFormat::BC3, 3, 0.03, 0.08},
-        {GpuFormat::Astc4x4, 1, 0.004, 0.015}, {GpuFormat::Astc4x4, 3, 0.012, 0.035},
-        {GpuFormat::Astc6x6, 2, 0.007, 0.055}, {GpuFormat::Astc8x8, 3, 0.025, 0.09},
+        {GpuFormat::BC4, 1, 0.004, 0.012},        {GpuFormat::BC5, 2, 0.004, 0.012},
+        {GpuFormat::BC1, 3, 0.03, 0.08},          {GpuFormat::BC3, 3, 0.03, 0.08},
+        {GpuFormat::Astc4x4, 1, 0.004, 0.015},    {GpuFormat::Astc4x4, 3, 0.012, 0.035},
+        {GpuFormat::Astc6x6, 2, 0.007, 0.055},    {GpuFormat::Astc8x8, 3, 0.025, 0.09},
+        {GpuFormat::Astc4x4Hdr, 1, 0.002, 0.006}, {GpuFormat::Astc4x4Hdr, 3, 0.016, 0.085},
+        {GpuFormat::Astc6x6Hdr, 2, 0.01, 0.056},  {GpuFormat::Astc8x8Hdr, 3, 0.03, 0.135},
     };
     for (const Case& c : cases) {
         INFO(format_info(c.format).name << " with " << c.comps << " components");

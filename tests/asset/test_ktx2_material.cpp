@@ -34,18 +34,28 @@ std::vector<float> decoded(const test_asset::Ktx2View& k, int level, int layer, 
     const std::size_t bytes = image_bytes(f, w, h);
     const auto image = k.levels[std::size_t(level)].subspan(std::size_t(layer) * bytes, bytes);
     std::vector<float> v = decode_image(f, w, h, comps, image);
-    const float offset = k.material["offset"], scale = k.material["scale"];
-    for (float& x : v) x = offset + scale * x;
+    // One number for every component, or one per component (the Lafortune kinds).
+    const auto component = [&](const char* key, std::size_t c) {
+        const nlohmann::json& j = k.material[key];
+        return j.is_array() ? j.at(c).get<float>() : j.get<float>();
+    };
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        const std::size_t c = i % std::size_t(comps);
+        v[i] = component("offset", c) + component("scale", c) * v[i];
+    }
     return v;
 }
 
 }  // namespace
 
 // The property: every number `lvst export` prints for a kind is measured on the bytes the file
-// holds (a decoder reading the file gets the same RMSE and largest error), and with auto each
-// kind's format meets its tolerance. The bound is the tolerance itself (1% of the kind's range,
-// plane_kind.hpp), and the agreement 1e-6 (float sums in a different order).
-TEST_CASE("ktx2 export: reported errors are the files' and auto meets each kind's tolerance") {
+// holds (a decoder reading the file gets the same RMSE and largest error; agreement 1e-6, float
+// sums in a different order), and auto takes the fewest bits whose renders keep
+// kKindRenderPsnr: the chosen format keeps it (or is the last candidate) and every format with
+// fewer bits it measured did not.
+TEST_CASE(
+    "ktx2 export: reported errors are the files' and auto takes the fewest bits that render "
+    "within its bound") {
     for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
         const Material m = test_asset::smooth_material(30, 22, brdf);
         const MaterialKtx2 out = export_material_ktx2(m, Compression::Auto);
@@ -81,8 +91,15 @@ TEST_CASE("ktx2 export: reported errors are the files' and auto meets each kind'
             const double rmse = std::sqrt(sum / double(count));
             CHECK(std::abs(rmse - kind.chosen.rmse) <= 1e-6);
             CHECK(std::abs(worst - kind.chosen.max_error) <= 1e-6);
-            CHECK(rmse <= kind.tolerance);
-            CHECK(kind.tolerance == Approx(info.tolerance * kind.scale));
+            const std::span<const GpuFormat> candidates =
+                candidate_formats(kind.kind, Compression::Auto);
+            const bool last = kind.format == candidates.back();
+            CHECK((kind.chosen.render_psnr >= kKindRenderPsnr || last));
+            for (const FormatMeasurement& f : kind.measured) {
+                INFO("measured " << format_info(f.format).name << ": " << f.render_psnr << " dB");
+                CHECK(f.within == (f.render_psnr >= kKindRenderPsnr));
+                if (bits_per_texel(f.format) < bits_per_texel(kind.format)) CHECK_FALSE(f.within);
+            }
             gpu += kind.level_bytes;
         }
         // Fewer bytes than the runtime's RGBA16F layer array of the same levels.

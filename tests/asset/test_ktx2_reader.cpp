@@ -16,9 +16,10 @@ using namespace lvst::asset;
 namespace {
 
 constexpr GpuFormat kAllFormats[] = {
-    GpuFormat::R16F,    GpuFormat::RG16F,   GpuFormat::RGBA16F, GpuFormat::R8,  GpuFormat::RG8,
-    GpuFormat::RGBA8,   GpuFormat::BC1,     GpuFormat::BC3,     GpuFormat::BC4, GpuFormat::BC5,
-    GpuFormat::Astc4x4, GpuFormat::Astc6x6, GpuFormat::Astc8x8};
+    GpuFormat::R16F,    GpuFormat::RG16F,      GpuFormat::RGBA16F,    GpuFormat::R8,
+    GpuFormat::RG8,     GpuFormat::RGBA8,      GpuFormat::BC1,        GpuFormat::BC3,
+    GpuFormat::BC4,     GpuFormat::BC5,        GpuFormat::Astc4x4,    GpuFormat::Astc6x6,
+    GpuFormat::Astc8x8, GpuFormat::Astc4x4Hdr, GpuFormat::Astc6x6Hdr, GpuFormat::Astc8x8Hdr};
 
 // A texture of `f` whose bytes are all distinct from level to level (a reader that took bytes
 // from the wrong place would not give them back), with `levels` levels of `layers` layers.

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -117,7 +118,10 @@ TEST_CASE("gltf load: the loaded asset draws like its material in every compress
     //   block (34.2 dB).
     // - astc6x6, astc8x8: 3.56 and 2 bits a texel, endpoints per 36 and 64 texels (36.8 and
     //   33.7 dB).
-    // - auto: each kind's first format within its RMSE tolerance (48.4 dB).
+    // - auto: each kind's fewest bits whose renders alone keep 40 dB on the CPU model's probe
+    //   (kKindRenderPsnr), all kinds together 40.5 dB here.
+    // - astc4x4hdr: ASTC HDR at 8 bits a texel, its endpoints floating point (41.6 dB).
+    // - auto-hdr: auto with the HDR blocks beside the LDR ones of their size (40.9 dB).
     struct Case {
         Compression c;
         double min_psnr;
@@ -128,7 +132,9 @@ TEST_CASE("gltf load: the loaded asset draws like its material in every compress
                           {Compression::Astc4x4, 40.0},
                           {Compression::Astc6x6, 34.0},
                           {Compression::Astc8x8, 30.0},
-                          {Compression::Auto, 45.0}};
+                          {Compression::Auto, 37.5},
+                          {Compression::Astc4x4Hdr, 38.5},
+                          {Compression::AutoHdr, 37.9}};
     for (const Case& k : cases) {
         const std::string name(asset::compression_name(k.c));
         const Material loaded = export_and_load(m, k.c, dir / name);
@@ -150,4 +156,72 @@ TEST_CASE("gltf load: the loaded asset draws like its material in every compress
     const Difference control = difference(reference, draw(off));
     INFO("control: " << control.psnr << " dB");
     CHECK(control.psnr < 30.0);
+}
+
+// The Lafortune kinds hold components of different units and ranges in one file (the specular
+// albedos next to their exponent, the lobe's three axes), each mapped from its own range; the
+// property: compressed so, a Lafortune material still draws like its material, its highlights
+// included (two of the three views are near the mirror direction of a flat layer), and with the
+// half floats identically.
+TEST_CASE("gltf load: a Lafortune material's specular planes compress with their own ranges",
+          "[gl][render]") {
+    const Material diffuse = test::smooth_tileable_material(24, 24);
+    const std::vector<float> heights{2.f, 1.f, 0.f};
+    Material m = Material::create(24, 24, BrdfModel::Lafortune, heights, true);
+    constexpr float k2pi = 2.f * std::numbers::pi_v<float>;
+    for (int n = 0; n < m.layer_count(); ++n) {
+        Layer& l = m.layers[std::size_t(n)];
+        for (int c = 0; c < diffuse.channels(); ++c)
+            std::copy(diffuse.layers[std::size_t(n)].plane(Channel(c)).begin(),
+                      diffuse.layers[std::size_t(n)].plane(Channel(c)).end(),
+                      l.plane(Channel(c)).begin());
+        for (int y = 0; y < 24; ++y)
+            for (int x = 0; x < 24; ++x) {
+                const std::size_t t = std::size_t(y) * 24 + std::size_t(x);
+                const float u = float(x) / 24.f, v = float(y) / 24.f;
+                const float s1 = std::sin(k2pi * (u + 2.f * v) + float(n));
+                const float s2 = std::sin(k2pi * (2.f * u - v) + 0.5f * float(n));
+                l.plane(Channel::KsR)[t] = 0.2f + 0.1f * s1;
+                l.plane(Channel::KsG)[t] = 0.18f + 0.1f * s1;
+                l.plane(Channel::KsB)[t] = 0.15f + 0.08f * s2;
+                l.plane(Channel::K)[t] = 30.f + 25.f * s2;  // exponents 5 to 55
+                l.plane(Channel::Cx)[t] = -1.f + 0.1f * s2;
+                l.plane(Channel::Cy)[t] = -1.f - 0.1f * s1;
+                l.plane(Channel::Cz)[t] = 1.f + 0.05f * s1;
+            }
+    }
+    quantize_to_half(m);
+    REQUIRE(material_problem(m).empty());
+    const std::vector<int> reference = draw(m);
+    const fs::path dir = test_cli::scratch_dir("gltf_render", "lafortune");
+    // The bounds: what this test measured (Debian 12's codecs), less 3 dB.
+    // - auto: each kind's fewest bits whose renders alone keep 40 dB, highlights included
+    //   (34.3 dB together; the highlights' codes differ by up to 42).
+    // - astc4x4: 8 bits a texel for every kind (38.5 dB).
+    // - astc4x4hdr: ASTC HDR's floating point holds each value relative to its size, and the
+    //   lobe's axes near +-1 and the exponents up to 55 lose more than the LDR blocks (18.4 dB):
+    //   which is why auto-hdr measures both and keeps LDR here (34.3 dB).
+    struct Case {
+        Compression c;
+        double min_psnr;
+    };
+    const Case cases[] = {{Compression::None, std::numeric_limits<double>::infinity()},
+                          {Compression::Auto, 31.3},
+                          {Compression::Astc4x4, 35.5},
+                          {Compression::Astc4x4Hdr, 15.4},
+                          {Compression::AutoHdr, 31.3}};
+    for (const Case& k : cases) {
+        const std::string name(asset::compression_name(k.c));
+        const Material loaded = export_and_load(m, k.c, dir / name);
+        const Difference d = difference(reference, draw(loaded));
+        std::printf("gltf render lafortune %-10s psnr %6.2f dB, max %3d codes\n", name.c_str(),
+                    d.psnr, d.max_code);
+        INFO(name << ": " << d.psnr << " dB, max " << d.max_code << " codes");
+        if (std::isinf(k.min_psnr)) {
+            CHECK(d.max_code == 0);
+        } else {
+            CHECK(d.psnr >= k.min_psnr);
+            CHECK(d.max_code > 0);
+        }
+    }
 }

@@ -148,7 +148,11 @@ Picture view_screenshot(const std::string& name, const std::string& args, int fr
 TEST_CASE("lvst view's screenshot is the picture lvst render draws of the same view",
           "[gl][cli][view][xvfb][slow]") {
     if (!have_xvfb_run()) return skip_without_xvfb();
-    const Picture viewed = view_screenshot("same_as_render", "--mode shells --light 40,20", 2);
+    // With a light added and the sky in place of the ambient: the viewer draws them as render
+    // does (the key light stays the one the keys move).
+    const std::string lights = " --add-light dir:-1,0.5,1:0.6,0.4,0.3 --sky";
+    const Picture viewed =
+        view_screenshot("same_as_render", "--mode shells --light 40,20" + lights, 2);
     CHECK(viewed.width == 96);
     CHECK(viewed.height == 72);
     // lvst render with the viewer's defaults spelled out: perspective camera 60,-90 at 3
@@ -158,6 +162,7 @@ TEST_CASE("lvst view's screenshot is the picture lvst render draws of the same v
     args.append(quoted(fitted_material())).append(" -o ").append(quoted(rendered));
     args.append(" --mesh sphere --size 96x72 --camera 60,-90,3 --background 0.05"
                 " --mode shells --light 40,20");
+    args.append(lights);
     const Run r = run_lvst(args);
     INFO(r.output);
     REQUIRE(r.status == 0);
@@ -232,6 +237,10 @@ TEST_CASE("lvst view rejects bad input with one line naming the problem, before 
          "no_view_shots/s.png: its folder "},
         {"view " + quoted(existing) + " --mesh cube", "cube: unknown mesh"},
         {"view " + quoted(existing) + " --camera 60,-90,0.5", "must be a number > 1"},
+        {"view " + quoted(existing) + " --add-light spot:0,0,1:1,1,1", "kind must be dir or point"},
+        {"view " + quoted(existing) + " --add-light dir:0,0,1:1,1,1 --add-light dir:1,0,1:1,1,1" +
+             " --add-light dir:0,1,1:1,1,1 --add-light dir:1,1,1:1,1,1",
+         "at most 3 besides the key light"},
     };
     for (const Case& c : cases) {
         const Run r = run_lvst(c.args, env);

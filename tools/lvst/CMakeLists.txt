@@ -13,6 +13,7 @@ add_executable(lvst
   cmd_synth.cpp
   cmd_view.cpp
   interrupt.cpp
+  light_options.cpp
   main.cpp
   tool_common.cpp)
 target_link_libraries(lvst PRIVATE lvst::runtime lvst::io lvst::btf lvst::groundtruth lvst::fit

@@ -44,6 +44,7 @@ struct ExportArgs {
     std::string format;
     std::string data;
     std::string compress = "auto";
+    std::optional<double> kind_psnr;  // --kind-psnr DB
     std::string mesh = "plane";
     std::string tiles;
     int samples = 256;
@@ -103,8 +104,9 @@ void run_export(const ExportArgs& a) {
     if (!encoding)
         throw InputError("--format '" + a.format +
                          "': expected png8, png16, exr-half, ktx2, gltf or glb");
-    if (!ktx2 && a.compress != "auto")
-        throw InputError("--compress: only --format ktx2, gltf and glb compress planes");
+    if (!ktx2 && (a.compress != "auto" || a.kind_psnr))
+        throw InputError(std::string(a.kind_psnr ? "--kind-psnr" : "--compress") +
+                         ": only --format ktx2, gltf and glb compress planes");
     if (!gltf && !glb && (a.mesh != "plane" || !a.tiles.empty()))
         throw InputError("--mesh, --tiles: only --format gltf and glb have a mesh");
     const fs::path in(a.input), out(a.output);
@@ -123,6 +125,7 @@ void run_export(const ExportArgs& a) {
                             : tool::AssetContainer::None;
     asset.mesh = a.mesh;
     asset.tiles = a.tiles;
+    asset.kind_psnr = a.kind_psnr;
     const Material exported =
         ktx2 ? tool::export_ktx2(m, in, out, a.compress, asset) : read_material(out);
 
@@ -210,8 +213,13 @@ LVST_COMMAND(56, [](CLI::App& app) {
                     "glb (material.glb, all in one file)")
         ->required();
     sub->add_option("--compress", a->compress,
-                    "ktx2, gltf, glb: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8")
+                    "ktx2, gltf, glb: auto | none | unorm8 | bc | astc4x4 | astc6x6 | astc8x8 | "
+                    "auto-hdr | astc4x4hdr | astc6x6hdr | astc8x8hdr")
         ->capture_default_str();
+    sub->add_option("--kind-psnr", a->kind_psnr,
+                    "auto, auto-hdr: the PSNR (dB, 8-bit sRGB) the renders must keep with each "
+                    "kind alone compressed (default 40; higher keeps more bytes)")
+        ->check(lvst::tool::real_in(20.0, 80.0, "dB"));
     sub->add_option("--mesh", a->mesh,
                     "gltf, glb: the asset's mesh, plane | sphere | cylinder | torus | FILE.obj "
                     "(the plane keeps the window's aspect)")

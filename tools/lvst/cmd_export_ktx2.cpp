@@ -1,12 +1,14 @@
 // `lvst export M.lvst --format ktx2|gltf|glb [--compress auto|none|unorm8|bc|astc4x4|astc6x6|
-// astc8x8] [--mesh plane|sphere|cylinder|torus|FILE.obj] [--tiles U,V] -o DIR`: the material as
-// KTX2 texture arrays in GPU formats (docs/format.md, KTX2 containers), alone or in a glTF 2.0
-// asset on a mesh (glTF 2.0 asset), and what each format costs: bytes, and the RMSE and largest
-// error of every format measured against the material's planes. cmd_export.cpp then compares the
-// renders and the data set's PSNR of what the files decode to, as for the other formats.
+// astc8x8|auto-hdr|astc4x4hdr|astc6x6hdr|astc8x8hdr] [--mesh plane|sphere|cylinder|torus|FILE.obj]
+// [--tiles U,V] -o DIR`: the material as KTX2 texture arrays in GPU formats (docs/format.md, KTX2
+// containers), alone or in a glTF 2.0 asset on a mesh (glTF 2.0 asset), and what each format costs:
+// bytes, and the RMSE and largest error of every format measured against the material's planes.
+// cmd_export.cpp then compares the renders and the data set's PSNR of what the files decode to, as
+// for the other formats.
 #include "export_ktx2.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -40,9 +42,19 @@ namespace lvst::tool {
 
 namespace {
 
-constexpr const char* kCompressions = "auto, none, unorm8, bc, astc4x4, astc6x6 or astc8x8";
+constexpr const char* kCompressions =
+    "auto, none, unorm8, bc, astc4x4, astc6x6, astc8x8, auto-hdr, astc4x4hdr, astc6x6hdr or "
+    "astc8x8hdr";
 
 double kib(std::size_t bytes) { return double(bytes) / 1024.0; }
+
+// A kind's render PSNR against the material's (FormatMeasurement::render_psnr).
+std::string render_text(double psnr) {
+    if (std::isinf(psnr)) return "identical";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f dB", psnr);
+    return buf;
+}
 
 // Writes `bytes` to `path` inside the export's temporary folder; a failure names the output
 // folder as the user gave it (`shown`), not the hidden temporary, with the system's reason.
@@ -125,7 +137,11 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
     // The caller checked `out` against the output rule (io::check_output, AssetFolder).
     std::error_code ec;
     validate(m, in.string());
-    const MaterialKtx2 result = export_material_ktx2(m, *compression);
+    if (options.kind_psnr && *compression != Compression::Auto &&
+        *compression != Compression::AutoHdr)
+        throw InputError("--kind-psnr: only --compress auto and auto-hdr choose by the renders");
+    const MaterialKtx2 result =
+        export_material_ktx2(m, *compression, options.kind_psnr.value_or(kKindRenderPsnr));
 
     const fs::path temp = io::sibling_temp(fs::absolute(out), "ktx2");
     try {
@@ -181,19 +197,20 @@ Material export_ktx2(const Material& m, const fs::path& in, const fs::path& out,
         const PlaneKindInfo& info = plane_kind_info(k.kind);
         std::printf(
             "  %-12s %-8s %5.2f bits/texel %9.1f KiB (%.3fx its half floats)  rmse %.3g  "
-            "max %.3g  (tolerance: rmse %.3g)\n",
+            "max %.3g  renders %s\n",
             (std::string(info.name) + ":").c_str(), std::string(format_info(k.format).name).c_str(),
             bits_per_texel(k.format), kib(k.level_bytes),
             double(k.level_bytes) / double(k.half_level_bytes), k.chosen.rmse, k.chosen.max_error,
-            k.tolerance);
+            render_text(k.chosen.render_psnr).c_str());
         if (k.measured.size() > 1) {
             std::string tried;
             for (const FormatMeasurement& f : k.measured) {
                 char buf[160];
-                std::snprintf(
-                    buf, sizeof buf, "%s%s %.2f bits rmse %.3g max %.3g%s",
-                    tried.empty() ? "" : "; ", std::string(format_info(f.format).name).c_str(),
-                    bits_per_texel(f.format), f.rmse, f.max_error, f.within ? "" : " (over)");
+                std::snprintf(buf, sizeof buf, "%s%s %.2f bits rmse %.3g max %.3g renders %s%s",
+                              tried.empty() ? "" : "; ",
+                              std::string(format_info(f.format).name).c_str(),
+                              bits_per_texel(f.format), f.rmse, f.max_error,
+                              render_text(f.render_psnr).c_str(), f.within ? "" : " (under)");
                 tried += buf;
             }
             std::printf("      measured: %s\n", tried.c_str());

@@ -23,12 +23,12 @@
 #include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/runtime/direction.hpp>
-#include <lvst/runtime/environment.hpp>
 #include <lvst/runtime/error.hpp>
 #include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/gl/framebuffer.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
 
+#include "light_options.hpp"
 #include "tool_common.hpp"
 
 namespace fs = std::filesystem;
@@ -58,37 +58,6 @@ struct RenderArgs {
     std::vector<std::string> add_lights;  // --add-light dir|point:X,Y,Z:R,G,B
     bool sky = false;                     // --sky: the built-in SH sky instead of the ambient
 };
-
-// One --add-light: dir:X,Y,Z (world direction toward it) or point:X,Y,Z (world position),
-// then :R,G,B, its radiance (point: intensity), each >= 0.
-lvst::LightSource parse_light(const std::string& text) {
-    const std::string option = "--add-light";
-    const std::size_t a = text.find(':'), b = a == std::string::npos ? a : text.find(':', a + 1);
-    if (b == std::string::npos)
-        throw lvst::InputError(option + " '" + text + "': expected dir|point:X,Y,Z:R,G,B");
-    const std::string kind = text.substr(0, a);
-    lvst::LightSource l;
-    if (kind == "dir") {
-        l.kind = lvst::LightKind::Directional;
-    } else if (kind == "point") {
-        l.kind = lvst::LightKind::Point;
-    } else {
-        throw lvst::InputError(option + " '" + text + "': kind must be dir or point");
-    }
-    l.vector = lvst::tool::parse_triple(text.substr(a + 1, b - a - 1), option);
-    l.radiance = lvst::tool::parse_triple(text.substr(b + 1), option);
-    // The range of --intensity: beyond it every lit pixel saturates, a mistyped exponent.
-    for (int c = 0; c < 3; ++c)
-        if (l.radiance[c] < 0.f || l.radiance[c] > 1000.f)
-            throw lvst::InputError(option + " '" + text + "': the radiance must be in [0, 1000]");
-    for (int c = 0; c < 3; ++c)
-        if (std::fabs(l.vector[c]) > 1e6f)
-            throw lvst::InputError(option + " '" + text +
-                                   "': the position or direction must be within 1e6");
-    if (l.kind == lvst::LightKind::Directional && l.vector == glm::vec3(0.f))
-        throw lvst::InputError(option + " '" + text + "': the direction must not be 0");
-    return l;
-}
 
 // The picture's geometry from the options: image size, light and camera directions, tiling.
 struct RenderView {
@@ -199,18 +168,10 @@ lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
     if (a.add_lights.empty() && !a.sky) {
         renderer.draw(cam, light);  // the one-light draw, as before the other lights existed
     } else {
-        Lighting lighting;
-        lighting.lights = {LightSource{LightKind::Directional, light.direction, light.radiance}};
-        for (const std::string& text : a.add_lights) lighting.lights.push_back(parse_light(text));
-        if (a.sky) {
-            // A blue sky over a dark ground, scaled like the ambient (its zenith is --ambient).
-            const float s = a.ambient * a.intensity;
-            lighting.environment = sh_sky(s * glm::vec3(0.6f, 0.8f, 1.2f), s * glm::vec3(1.f),
-                                          s * glm::vec3(0.25f, 0.22f, 0.2f));
-        } else {
-            lighting.ambient = light.ambient;
-        }
-        renderer.draw(cam, lighting);
+        renderer.draw(cam, lvst::tool::added_lighting(
+                               {LightKind::Directional, light.direction, light.radiance},
+                               lvst::tool::parse_added_lights(a.add_lights), light.ambient,
+                               a.sky));
     }
     const std::vector<float> rgba = fb.read_rgba(true);
     RgbImage img(v.size.x, v.size.y);
@@ -222,11 +183,7 @@ lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
 void run_render(const RenderArgs& a) {
     using namespace lvst;
     const RenderView view = parse_view(a);
-    // Checked before the work, like every other option.
-    if (a.add_lights.size() + 1 > static_cast<std::size_t>(kMaxLights))
-        throw InputError("--add-light: at most " + std::to_string(kMaxLights - 1) +
-                         " besides the key light");
-    for (const std::string& text : a.add_lights) parse_light(text);
+    tool::parse_added_lights(a.add_lights);  // checked before the work, like every other option
     const gl::RendererOptions ro = renderer_options(a);
     const fs::path out = checked_output(a);
     const Material material = tool::open_material(a.material).material;

@@ -20,6 +20,7 @@
 #include <lvst/runtime/error.hpp>
 
 #include "interrupt.hpp"
+#include "light_options.hpp"
 #include "tool_common.hpp"
 
 namespace fs = std::filesystem;
@@ -42,6 +43,8 @@ struct ViewArgs {
     bool no_shadows = false;
     bool no_lod = false;
     int frames = 0;
+    std::vector<std::string> add_lights;  // --add-light dir|point:X,Y,Z:R,G,B
+    bool sky = false;                     // --sky: the built-in SH sky instead of the ambient
 };
 
 // "2,f,+" -> the viewer's actions, each name as viewer_key_bindings() spells it.
@@ -127,6 +130,8 @@ void run_view(const ViewArgs& a) {
     vo.tile_scale = a.tile_scale;
     vo.light_radiance = a.intensity;
     vo.ambient = a.ambient;
+    vo.added_lights = tool::parse_added_lights(a.add_lights);
+    if (a.sky) vo.environment = tool::sky_environment(glm::vec3(a.ambient * a.intensity));
     vo.script = parse_keys(a.keys);
     if (a.frames > 0 && static_cast<std::size_t>(a.frames) <= vo.script.size()) {
         throw InputError("--frames " + std::to_string(a.frames) + ": too few for the " +
@@ -221,6 +226,13 @@ LVST_COMMAND(80, [](CLI::App& app) {
                     "ambient light from above, as a fraction of the key light")
         ->capture_default_str()
         ->check(lvst::tool::real_in(0.0, 10.0, ""));
+    sub->add_option("--add-light", args->add_lights,
+                    "another light besides the key light, up to 3: dir:X,Y,Z (world direction "
+                    "toward it) or point:X,Y,Z (world position), then :R,G,B (radiance; point: "
+                    "intensity); e.g. dir:-1,0,1:0.5,0.4,0.3");
+    sub->add_flag("--sky", args->sky,
+                  "light the environment by a built-in SH sky (zenith --ambient) instead of the "
+                  "constant ambient from above");
     sub->add_option("--frames", args->frames, "close after N frames (0: run until closed)")
         ->check(lvst::tool::integer_in(0, 1000000, ""));
     sub->add_option("--keys", args->keys,

@@ -2,6 +2,7 @@
 // `lvst export M --format ktx2|gltf|glb [--compress MODE] [--mesh NAME] [--tiles U,V] -o DIR`
 // (cmd_export_ktx2.cpp).
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <lvst/runtime/material.hpp>
@@ -21,6 +22,9 @@ struct AssetOptions {
     // "cylinder", "torus" or an .obj file, as `lvst render --mesh` takes them.
     std::string mesh = "plane";
     std::string tiles;  // "U,V" texture repeats over the mesh; empty: the mesh's default
+    // --kind-psnr: the PSNR each kind's renders must keep for auto and auto-hdr (empty: the
+    // library's, asset::kKindRenderPsnr).
+    std::optional<double> kind_psnr;
 };
 
 // Checks `compress` and the folder `output` (empty, absent or an earlier KTX2 export), writes

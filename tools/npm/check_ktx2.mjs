@@ -13,7 +13,13 @@ const FORMATS = {
   131: ['bc1', 4, 4, 8, 128, 1], 137: ['bc3', 4, 4, 16, 130, 2], 139: ['bc4', 4, 4, 8, 131, 1],
   141: ['bc5', 4, 4, 16, 132, 2], 157: ['astc4x4', 4, 4, 16, 162, 1],
   165: ['astc6x6', 6, 6, 16, 162, 1], 171: ['astc8x8', 8, 8, 16, 162, 1],
+  1000066000: ['astc4x4hdr', 4, 4, 16, 162, 1], 1000066004: ['astc6x6hdr', 6, 6, 16, 162, 1],
+  1000066007: ['astc8x8hdr', 8, 8, 16, 162, 1],
 };
+// The SFLOAT formats' sample: qualifiers float (0x80) and signed (0x40), range [-1, 1] as
+// floats (the Khronos Data Format Specification's SFLOAT block formats).
+const SFLOAT = new Set([76, 83, 97, 1000066000, 1000066004, 1000066007]);
+const asFloat = (u) => new Float32Array(new Uint32Array([u]).buffer)[0];
 
 function fail(file, what) {
   console.error(`${file}: ${what}`);
@@ -43,6 +49,13 @@ for (const file of process.argv.slice(2)) {
     fail(file, `texelBlockDimension ${d.texelBlockDimension}`);
   if (d.bytesPlane[0] !== bytes) fail(file, `bytesPlane0 ${d.bytesPlane[0]}`);
   if (d.samples.length !== samples) fail(file, `${d.samples.length} samples, ${samples} expected`);
+  for (const sample of d.samples) {
+    const qualifiers = sample.channelType & 0xF0;
+    const sfloat = SFLOAT.has(c.vkFormat);
+    if (qualifiers !== (sfloat ? 0xC0 : 0)) fail(file, `sample qualifiers 0x${qualifiers.toString(16)}`);
+    if (sfloat && (asFloat(sample.sampleLower) !== -1 || asFloat(sample.sampleUpper) !== 1))
+      fail(file, `SFLOAT sample range ${sample.sampleLower}:${sample.sampleUpper}, not -1.0:1.0`);
+  }
   if (c.keyValue.KTXorientation !== 'rd') fail(file, `KTXorientation '${c.keyValue.KTXorientation}'`);
   if (!String(c.keyValue.KTXwriter).startsWith('lvst ')) fail(file, 'KTXwriter is not lvst');
   let meta;

@@ -122,8 +122,10 @@ astcenc_context* astc_context(GpuFormat f, int components) {
 void make_astc_context(AstcContext& ctx, GpuFormat f, int components) {
     const GpuFormatInfo& info = format_info(f);
     astcenc_config config{};
-    check_astc(astcenc_config_init(ASTCENC_PRF_LDR, unsigned(info.block_width),
-                                   unsigned(info.block_height), 1, ASTCENC_PRE_MEDIUM, 0, &config),
+    // The HDR profile holds floating-point values in every component, alpha included.
+    check_astc(astcenc_config_init(info.is_hdr ? ASTCENC_PRF_HDR : ASTCENC_PRF_LDR,
+                                   unsigned(info.block_width), unsigned(info.block_height), 1,
+                                   ASTCENC_PRE_MEDIUM, 0, &config),
                "configuration");
     // Error weights on the components that carry data only.
     config.cw_g_weight = components >= 2 ? 1.f : 0.f;
@@ -169,8 +171,10 @@ std::vector<std::uint8_t> encode_image(GpuFormat f, int width, int height, int c
         return out;
     }
     astcenc_context* ctx = astc_context(f, components);
+    // LDR holds [0, 1]; HDR non-negative half floats.
+    const float high = info.is_hdr ? 65504.f : 1.f;
     std::vector<float> clamped(rgba.size());
-    for (std::size_t i = 0; i < rgba.size(); ++i) clamped[i] = std::clamp(rgba[i], 0.f, 1.f);
+    for (std::size_t i = 0; i < rgba.size(); ++i) clamped[i] = std::clamp(rgba[i], 0.f, high);
     void* slices[1] = {clamped.data()};
     astcenc_image image{unsigned(width), unsigned(height), 1, ASTCENC_TYPE_F32, slices};
     const astcenc_swizzle swizzle{ASTCENC_SWZ_R, ASTCENC_SWZ_G, ASTCENC_SWZ_B, ASTCENC_SWZ_A};

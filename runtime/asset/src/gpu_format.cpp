@@ -10,8 +10,10 @@ namespace {
 // VkFormat values from the Vulkan specification (vk.xml): R16_SFLOAT 76, R16G16_SFLOAT 83,
 // R16G16B16A16_SFLOAT 97, R8_UNORM 9, R8G8_UNORM 16, R8G8B8A8_UNORM 37, BC1_RGB_UNORM_BLOCK 131,
 // BC3_UNORM_BLOCK 137, BC4_UNORM_BLOCK 139, BC5_UNORM_BLOCK 141, ASTC_4x4_UNORM_BLOCK 157,
-// ASTC_6x6_UNORM_BLOCK 165, ASTC_8x8_UNORM_BLOCK 171.
-constexpr std::array<GpuFormatInfo, 13> kFormats{{
+// ASTC_6x6_UNORM_BLOCK 165, ASTC_8x8_UNORM_BLOCK 171; from VK_EXT_texture_compression_astc_hdr
+// (core in Vulkan 1.3): ASTC_4x4_SFLOAT_BLOCK 1000066000, ASTC_6x6_SFLOAT_BLOCK 1000066004,
+// ASTC_8x8_SFLOAT_BLOCK 1000066007.
+constexpr std::array<GpuFormatInfo, 16> kFormats{{
     {"r16f", 76, 1, 1, 1, 2, 2, true, false},
     {"rg16f", 83, 2, 1, 1, 4, 2, true, false},
     {"rgba16f", 97, 4, 1, 1, 8, 2, true, false},
@@ -25,6 +27,9 @@ constexpr std::array<GpuFormatInfo, 13> kFormats{{
     {"astc4x4", 157, 4, 4, 4, 16, 1, false, true},
     {"astc6x6", 165, 4, 6, 6, 16, 1, false, true},
     {"astc8x8", 171, 4, 8, 8, 16, 1, false, true},
+    {"astc4x4hdr", 1000066000, 4, 4, 4, 16, 1, false, true, true},
+    {"astc6x6hdr", 1000066004, 4, 6, 6, 16, 1, false, true, true},
+    {"astc8x8hdr", 1000066007, 4, 8, 8, 16, 1, false, true, true},
 }};
 
 }  // namespace

@@ -65,14 +65,14 @@ struct Reader {
 };
 
 std::optional<GpuFormat> format_of_vk(std::uint32_t vk) {
-    for (int i = 0; i <= int(GpuFormat::Astc8x8); ++i)
+    for (int i = 0; i <= int(GpuFormat::Astc8x8Hdr); ++i)
         if (format_info(GpuFormat(i)).vk_format == vk) return GpuFormat(i);
     return std::nullopt;
 }
 
 std::string formats_written() {
     std::string names;
-    for (int i = 0; i <= int(GpuFormat::Astc8x8); ++i)
+    for (int i = 0; i <= int(GpuFormat::Astc8x8Hdr); ++i)
         names.append(i ? ", " : "").append(format_info(GpuFormat(i)).name);
     return names;
 }
@@ -176,6 +176,11 @@ std::vector<std::uint32_t> data_format_descriptor(GpuFormat f, bool colour) {
             default:
                 model = kModelAstc;
                 samples = {{0, 128, 0, 0, all}};  // ASTC_DATA
+                // SFLOAT blocks: the sample is float and signed, its range [-1, 1] as floats,
+                // as the Khronos Data Format Specification describes the SFLOAT formats.
+                if (info.is_hdr)
+                    samples = {
+                        {0, 128, kQualifierFloat | kQualifierSigned, kFloatMinusOne, kFloatOne}};
                 break;
         }
     }

@@ -24,6 +24,16 @@ Value array_of(const std::vector<double>& v) {
     return Value(std::move(a));
 }
 
+// A kind's offsets or scales: one number when its components share it, else one per component
+// (the Lafortune kinds), as the KTX2 files' LVSTmaterial entries write them.
+Value component_values(const ComponentValues& v, int components) {
+    if (std::all_of(v.begin(), v.begin() + components, [&](float x) { return x == v[0]; }))
+        return number(v[0]);
+    std::vector<double> d;
+    for (int c = 0; c < components; ++c) d.push_back(double(v[std::size_t(c)]));
+    return array_of(d);
+}
+
 // Pads buffer 0 to a multiple of `alignment` and appends `bytes` to it as a buffer view;
 // gives the view's index.
 int add_view(tinygltf::Model& model, const void* data, std::size_t bytes, int target,
@@ -161,8 +171,8 @@ Value extension(const Material& m, const MaterialKtx2& ktx, const std::vector<in
         else
             p["uri"] = Value(ktx.names[i]);
         p["format"] = Value(std::string(format_info(k.format).name));
-        p["offset"] = number(is_float ? 0.0 : k.offset);
-        p["scale"] = number(is_float ? 1.0 : k.scale);
+        p["offset"] = is_float ? number(0.0) : component_values(k.offset, info.components);
+        p["scale"] = is_float ? number(1.0) : component_values(k.scale, info.components);
         Value::Array channels;
         for (int c = 0; c < info.components; ++c)
             channels.emplace_back(std::string(channel_name(info.channels[std::size_t(c)])));

@@ -223,12 +223,35 @@ GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const tinygltf::
         f.fail(where + ".format " + format_name + " holds fewer than the kind's " +
                std::to_string(info.components) + " components");
     out.stored.format = *format;
-    const double offset = f.number(p, "offset", where), scale = f.number(p, "scale", where);
-    if (std::abs(offset) > 1e30 || !(scale > 0 && scale < 1e30))
-        f.fail(where + " offset " + std::to_string(offset) + ", scale " + std::to_string(scale) +
-               ": the scale must be positive, both of float range");
-    out.stored.offset = float(offset);
-    out.stored.scale = float(scale);
+    // One number for every component, or one per component (the Lafortune kinds).
+    const auto components = [&](const std::string& key) {
+        const Value& v = f.member(p, key, where);
+        ComponentValues out_values{};
+        if (v.IsArray()) {
+            if (v.ArrayLen() != std::size_t(info.components))
+                f.fail(where + "." + key + " is an array of " + std::to_string(v.ArrayLen()) +
+                       ", not one per component (" + std::to_string(info.components) + ")");
+            for (int c = 0; c < info.components; ++c) {
+                const Value& x = v.Get(c);
+                if (!x.IsNumber() || !std::isfinite(x.GetNumberAsDouble()))
+                    f.fail(where + "." + key + "[" + std::to_string(c) +
+                           "] is not a finite number");
+                out_values[std::size_t(c)] = float(x.GetNumberAsDouble());
+            }
+        } else {
+            out_values.fill(float(f.number(p, key, where)));
+        }
+        return out_values;
+    };
+    const ComponentValues offset = components("offset"), scale = components("scale");
+    for (int c = 0; c < info.components; ++c) {
+        const double o = offset[std::size_t(c)], s = scale[std::size_t(c)];
+        if (std::abs(o) > 1e30 || !(s > 0 && s < 1e30))
+            f.fail(where + " offset " + std::to_string(o) + ", scale " + std::to_string(s) +
+                   ": the scale must be positive, both of float range");
+    }
+    out.stored.offset = offset;
+    out.stored.scale = scale;
     const Value& channels = f.array(p, "channels", where, std::size_t(info.components));
     for (int c = 0; c < info.components; ++c) {
         const Value& ch = channels.Get(c);

@@ -29,13 +29,26 @@ const PlaneKind kLafortuneKinds[] = {PlaneKind::Colour,   PlaneKind::Attenuation
 const F kAuto1[] = {F::Astc8x8, F::Astc6x6, F::BC4, F::Astc4x4, F::R8, F::R16F};
 const F kAuto2[] = {F::Astc8x8, F::Astc6x6, F::BC5, F::Astc4x4, F::RG8, F::RG16F};
 const F kAuto3[] = {F::Astc8x8, F::Astc6x6, F::BC1, F::Astc4x4, F::RGBA8, F::RGBA16F};
+const F kAuto4[] = {F::Astc8x8, F::Astc6x6, F::BC3, F::Astc4x4, F::RGBA8, F::RGBA16F};
 const F kHalf[] = {F::R16F, F::RG16F, F::RGBA16F, F::RGBA16F};
 const F kUnorm[] = {F::R8, F::RG8, F::RGBA8, F::RGBA8};
-const F kBc[] = {F::BC4, F::BC5, F::BC1};
+const F kBc[] = {F::BC4, F::BC5, F::BC1, F::BC3};
 const F kAstc[] = {F::Astc4x4, F::Astc6x6, F::Astc8x8};
+const F kAstcHdr[] = {F::Astc4x4Hdr, F::Astc6x6Hdr, F::Astc8x8Hdr};
+// AutoHdr: each HDR block next to the LDR one of its size (at equal bits the smaller error
+// wins); the Lafortune kinds HDR or half floats.
+const F kAutoHdr1[] = {F::Astc8x8, F::Astc8x8Hdr, F::Astc6x6, F::Astc6x6Hdr, F::BC4,
+                       F::Astc4x4, F::Astc4x4Hdr, F::R8,      F::R16F};
+const F kAutoHdr2[] = {F::Astc8x8, F::Astc8x8Hdr, F::Astc6x6, F::Astc6x6Hdr, F::BC5,
+                       F::Astc4x4, F::Astc4x4Hdr, F::RG8,     F::RG16F};
+const F kAutoHdr3[] = {F::Astc8x8, F::Astc8x8Hdr, F::Astc6x6, F::Astc6x6Hdr, F::BC1,
+                       F::Astc4x4, F::Astc4x4Hdr, F::RGBA8,   F::RGBA16F};
+const F kAutoHdr4[] = {F::Astc8x8, F::Astc8x8Hdr, F::Astc6x6, F::Astc6x6Hdr, F::BC3,
+                       F::Astc4x4, F::Astc4x4Hdr, F::RGBA8,   F::RGBA16F};
 
-constexpr std::string_view kCompressionNames[] = {"auto",    "none",    "unorm8", "bc",
-                                                  "astc4x4", "astc6x6", "astc8x8"};
+constexpr std::string_view kCompressionNames[] = {
+    "auto",    "none",       "unorm8",     "bc",         "astc4x4", "astc6x6",
+    "astc8x8", "astc4x4hdr", "astc6x6hdr", "astc8x8hdr", "auto-hdr"};
 
 }  // namespace
 
@@ -63,24 +76,35 @@ std::string_view compression_name(Compression c) {
 std::span<const GpuFormat> candidate_formats(PlaneKind k, Compression c) {
     const PlaneKindInfo& info = plane_kind_info(k);
     const auto n = static_cast<std::size_t>(info.components - 1);
-    if (info.lafortune) return std::span<const GpuFormat>(kHalf + n, 1);
+    const auto one = [](const F* list, std::size_t i) { return std::span<const F>(list + i, 1); };
     switch (c) {
-        case Compression::Auto:
-            return info.components == 1   ? std::span<const F>(kAuto1)
-                   : info.components == 2 ? std::span<const F>(kAuto2)
-                                          : std::span<const F>(kAuto3);
+        case Compression::Auto: {
+            static constexpr std::span<const F> lists[] = {kAuto1, kAuto2, kAuto3, kAuto4};
+            return lists[n];
+        }
+        case Compression::AutoHdr: {
+            static constexpr std::span<const F> lists[] = {kAutoHdr1, kAutoHdr2, kAutoHdr3,
+                                                           kAutoHdr4};
+            return lists[n];
+        }
         case Compression::None:
-            return std::span<const GpuFormat>(kHalf + n, 1);
+            return one(kHalf, n);
         case Compression::Unorm8:
-            return std::span<const GpuFormat>(kUnorm + n, 1);
+            return one(kUnorm, n);
         case Compression::Bc:
-            return std::span<const GpuFormat>(kBc + n, 1);
+            return one(kBc, n);
         case Compression::Astc4x4:
-            return std::span<const GpuFormat>(kAstc + 0, 1);
+            return one(kAstc, 0);
         case Compression::Astc6x6:
-            return std::span<const GpuFormat>(kAstc + 1, 1);
+            return one(kAstc, 1);
         case Compression::Astc8x8:
-            return std::span<const GpuFormat>(kAstc + 2, 1);
+            return one(kAstc, 2);
+        case Compression::Astc4x4Hdr:
+            return one(kAstcHdr, 0);
+        case Compression::Astc6x6Hdr:
+            return one(kAstcHdr, 1);
+        case Compression::Astc8x8Hdr:
+            return one(kAstcHdr, 2);
     }
     throw std::invalid_argument("candidate_formats: unknown compression");
 }

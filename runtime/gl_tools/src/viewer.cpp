@@ -587,7 +587,19 @@ ViewerResult run_viewer(const Material& material, const std::vector<ViewerMesh>&
             light.ambient = glm::vec3(options.ambient * options.light_radiance);
             const Camera cam = orbit_camera(bounds, state.cam_theta, state.cam_phi,
                                             state.cam_distance, float(w) / float(h));
-            renderer.draw(cam, light);
+            if (options.added_lights.empty() && !options.environment) {
+                renderer.draw(cam, light);
+            } else {
+                Lighting lighting;
+                lighting.lights = {{LightKind::Directional, light.direction, light.radiance}};
+                lighting.lights.insert(lighting.lights.end(), options.added_lights.begin(),
+                                       options.added_lights.end());
+                if (options.environment)
+                    lighting.environment = options.environment;
+                else
+                    lighting.ambient = light.ambient;
+                renderer.draw(cam, lighting);
+            }
             present.draw(target, w, h);
             check_gl("lvst view frame");
             glfwSwapBuffers(window);

@@ -1,7 +1,7 @@
 #pragma once
 // The texel formats the KTX2 export writes (docs/format.md, KTX2 containers): uncompressed half
-// floats and 8-bit normalised integers, and the block-compressed BC and ASTC LDR formats, with
-// their Vulkan format numbers and block geometry. No I/O, no compression library.
+// floats and 8-bit normalised integers, and the block-compressed BC, ASTC LDR and ASTC HDR
+// formats, with their Vulkan format numbers and block geometry. No I/O, no compression library.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -23,6 +23,9 @@ enum class GpuFormat {
     Astc4x4,
     Astc6x6,
     Astc8x8,  // ASTC LDR, UNORM
+    Astc4x4Hdr,
+    Astc6x6Hdr,
+    Astc8x8Hdr,  // ASTC HDR (SFLOAT blocks): floating-point, so relative precision; values >= 0
 };
 
 struct GpuFormatInfo {
@@ -34,6 +37,11 @@ struct GpuFormatInfo {
     int type_size;                  // KTX2 typeSize: bytes of the data type (1 for block formats)
     bool is_float;                  // half floats: stores values, not offset + scale * stored
     bool is_compressed;
+    // ASTC's HDR profile: the stored values (offset + scale * stored as for the UNORM formats)
+    // are decoded as floating point, their error in proportion to their size, so small values
+    // keep their precision; GPUs sample it with the ASTC HDR extension
+    // (VK_EXT_texture_compression_astc_hdr, GL_KHR_texture_compression_astc_hdr).
+    bool is_hdr = false;
 };
 
 const GpuFormatInfo& format_info(GpuFormat f);

@@ -3,6 +3,7 @@
 // layer a layer of the material (top first), with the mip levels the runtime builds for level
 // of detail (layer_mips.hpp: coverage kept), in formats chosen by measured error
 // (docs/format.md, KTX2 containers). Bytes in memory; no I/O.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -15,20 +16,43 @@
 
 namespace lvst::asset {
 
+// What the choice of formats measures a kind's renders with (kRenderProbePairs direction
+// pairs, shadows on, at most kRenderProbeSide x kRenderProbeSide evenly spaced pixels of the
+// window: the CPU model, docs/format.md, KTX2 containers), and the PSNR they must keep.
+inline constexpr int kRenderProbePairs = 12;
+inline constexpr int kRenderProbeSide = 48;
+// The default 8-bit sRGB PSNR the probe's renders with one kind decoded from a format (the
+// others as they are) must keep against the material's own: 40 dB is an RMS error of 2.5 sRGB
+// codes, so that four to six kinds compressed together stay near 35 dB, far closer than a fit
+// comes to its data (docs/format.md, KTX2 containers, gives the figures).
+inline constexpr double kKindRenderPsnr = 40.0;
+
 // The error of one format on one kind's base level, in parameter units, over every layer and
-// every texel of the texture extent.
+// every texel of the texture extent, and in the renders of the material with only this kind
+// decoded from it.
 struct FormatMeasurement {
     GpuFormat format = GpuFormat::RGBA16F;
     std::size_t bytes = 0;  // base level, every layer
     double rmse = 0, max_error = 0;
-    bool within = false;  // rmse <= the kind's tolerance
+    double render_psnr = 0;  // the probe's 8-bit sRGB PSNR (infinity: identical)
+    bool within = false;     // render_psnr at least the export's bound (kKindRenderPsnr)
 };
+
+// Per component of a kind (components beyond the kind's unused): how stored texels map to
+// values.
+using ComponentValues = std::array<float, 4>;
 
 struct KindExport {
     PlaneKind kind = PlaneKind::Colour;
-    GpuFormat format = GpuFormat::RGBA16F;    // the one written
-    float offset = 0.f, scale = 1.f;          // value = offset + scale * stored (UNORM, BC, ASTC)
-    double tolerance = 0;                     // RMSE, parameter units
+    GpuFormat format = GpuFormat::RGBA16F;  // the one written
+    // value = offset[c] + scale[c] * stored for component c (UNORM, BC, ASTC). One range for
+    // every component of a kind in one unit (colour, attenuation, normal, radiance); each its
+    // own for the Lafortune kinds, whose components differ in unit and range (albedos and
+    // exponent; the lobe's axes).
+    ComponentValues offset{0.f, 0.f, 0.f, 0.f}, scale{1.f, 1.f, 1.f, 1.f};
+    // 1% of the kind's range in parameter units: for reference beside the RMSE (the choice
+    // goes by the renders, FormatMeasurement::within).
+    double tolerance = 0;
     FormatMeasurement chosen;                 // its measurement
     std::vector<FormatMeasurement> measured;  // every format measured, in the order tried
     std::size_t file_bytes = 0;               // the KTX2 file, every level
@@ -46,10 +70,11 @@ struct MaterialKtx2 {
 };
 
 // Exports `m` (valid: validate()) with the formats `c` chooses. Auto measures the candidates of
-// each kind from the fewest bits per texel up and takes the first that meets the tolerance
-// (at equal bits the smaller error); the half-float format ends every list and is taken when
-// nothing else meets it.
-MaterialKtx2 export_material_ktx2(const Material& m, Compression c);
+// each kind from the fewest bits per texel up and takes the first whose renders (that kind
+// alone decoded from it) keep `kind_psnr` dB (at equal bits the higher PSNR); the half-float
+// format ends every list and is taken when nothing else meets it.
+MaterialKtx2 export_material_ktx2(const Material& m, Compression c,
+                                  double kind_psnr = kKindRenderPsnr);
 
 // `m` as a GPU samples the exported files' base levels (`ktx` from export_material_ktx2(m, ...)):
 // every plane decoded and mapped back with its offset and scale, each layer at its own extent.
@@ -57,12 +82,12 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c);
 // the attenuation is clamped to [0, 1]; everything else is as decoded.
 Material decoded_material(const Material& m, const MaterialKtx2& ktx);
 
-// How one kind's array stores its values: value = offset + scale * stored for the UNORM and
-// compressed formats, the stored value itself for half floats.
+// How one kind's array stores its values: value = offset[c] + scale[c] * stored for the UNORM
+// and compressed formats, the stored value itself for half floats.
 struct StoredKind {
     PlaneKind kind = PlaneKind::Colour;
     GpuFormat format = GpuFormat::RGBA16F;
-    float offset = 0.f, scale = 1.f;
+    ComponentValues offset{0.f, 0.f, 0.f, 0.f}, scale{1.f, 1.f, 1.f, 1.f};
 };
 
 // The one decoding of an exported kind, shared by decoded_material() and the glTF reader

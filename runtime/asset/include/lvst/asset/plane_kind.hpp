@@ -50,13 +50,19 @@ enum class Compression {
     Astc4x4,
     Astc6x6,
     Astc8x8,
+    Astc4x4Hdr,  // ASTC HDR blocks for every kind (the GPU needs the ASTC HDR extension)
+    Astc6x6Hdr,
+    Astc8x8Hdr,
+    AutoHdr,  // Auto with the ASTC HDR formats too, which also compress the Lafortune kinds
 };
 std::optional<Compression> compression_from_name(std::string_view name);
 std::string_view compression_name(Compression c);
 
-// The formats `c` considers for `k`, fewest bits per texel first (Auto: all of them; the others
-// one). The Lafortune kinds are always half floats: their exponents and lobe axes span ranges
-// that 8 bits cannot hold.
+// The formats `c` considers for `k`, fewest bits per texel first (Auto and AutoHdr: all of
+// them; the others one). The Lafortune kinds take them too, each component mapped from its own
+// range (material_ktx2.hpp, KindExport), since their exponents and lobe axes span ranges
+// unlike their albedos'; the specular kind's four components go to BC3 where the others'
+// three go to BC1.
 std::span<const GpuFormat> candidate_formats(PlaneKind k, Compression c);
 
 }  // namespace lvst::asset

@@ -5,12 +5,15 @@
 // The material is drawn into an offscreen RGBA32F target, the same linear radiance that
 // `lvst render` writes, and shown through a pass that encodes sRGB; so the window looks like
 // the pictures, whatever the window's pixel format, and a screenshot is that target read back.
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <lvst/runtime/environment.hpp>
 #include <lvst/runtime/gl/mesh.hpp>
 #include <lvst/runtime/gl/renderer.hpp>
+#include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/material.hpp>
 
 namespace lvst::gl {
@@ -74,6 +77,11 @@ struct ViewerOptions {
     float light_theta = 45.f, light_phi = 30.f;     // degrees, world frame
     float light_radiance = 1.f;                     // Li of the key light
     float ambient = 0.3f;                           // ambient from above, fraction of Li
+    // Lights besides the key light (at most kMaxLights - 1; world frame), and an environment
+    // in place of the ambient: with either, each frame draws the key light, these and the
+    // environment or the ambient together (Renderer::draw(camera, Lighting)).
+    std::vector<LightSource> added_lights;
+    std::optional<ShEnvironment> environment;
     float tile_scale = 1.f;                         // multiplies every mesh's own tiling
     float background = 0.05f;                       // linear grey behind the mesh
     int max_frames = 0;                             // > 0: close after that many frames
