@@ -108,6 +108,11 @@ TEST_CASE("ktx2 export cli: bad input is one error line and writes nothing", "[s
         {quoted(m) + " --format ktx2 -o " + quoted(dir / "plain.txt"), "is not a folder"},
         {quoted(m) + " --format ktx2 -o " + quoted(dir / "other"), "not a KTX2 export folder"},
         {quoted(m) + " --format ktx2 -o " + quoted(m), "not overwriting an input"},
+        {quoted(m) + " --format ktx2 --compress bc --kind-psnr 45 -o " + quoted(out),
+         "--kind-psnr: only --compress auto and auto-hdr"},
+        {quoted(m) + " --format png8 --kind-psnr 45 -o " + quoted(out),
+         "--kind-psnr: only --format ktx2"},
+        {quoted(m) + " --format ktx2 --kind-psnr 90 -o " + quoted(out), "--kind-psnr"},
     };
     for (const Case& c : cases) {
         const Run r = lvst_run("export " + c.args, dir / "log.txt");
@@ -123,4 +128,17 @@ TEST_CASE("ktx2 export cli: bad input is one error line and writes nothing", "[s
     REQUIRE(lvst_quiet("export " + quoted(m) + " --format ktx2 --compress none -o " +
                        quoted(out)) == 0);
     CHECK(fs::exists(out / "colour.ktx2"));
+    // A higher --kind-psnr keeps more of the planes: never fewer bytes, and here more.
+    const auto gpu_kib = [&](const std::string& psnr) {
+        const Run r = lvst_run("export " + quoted(m) + " --format ktx2 --kind-psnr " + psnr +
+                                   " -o " + quoted(out),
+                               dir / "log.txt");
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        std::smatch match;
+        REQUIRE(std::regex_search(r.output, match, std::regex("levels: ([0-9.]+) KiB on GPU")));
+        return std::stod(match[1]);
+    };
+    const double low = gpu_kib("30"), high = gpu_kib("60");
+    CHECK(high > low);
 }
