@@ -261,7 +261,6 @@ MaterialKtx2 export_material_ktx2(const Material& m, Compression c, double kind_
             return b - a > std::numeric_limits<float>::min() ? b - a : 1.f;
         };
         const float range = span_of(lo, hi);
-        k.tolerance = info.tolerance * double(range);
         // One range for a kind in one unit; for the Lafortune kinds (the specular albedos and
         // their exponent in one file, the lobe's axes) each component's own, so that an
         // exponent's range does not set the albedos' steps.

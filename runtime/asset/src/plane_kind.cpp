@@ -9,16 +9,15 @@ namespace {
 using C = Channel;
 using F = GpuFormat;
 
-// Tolerances (RMSE, as a fraction of the encoded range): 1%, 2.55 steps of an 8-bit encoding.
-// For the colour that is 0.01 of linear albedo; for the attenuation 0.01 of transmittance per
-// layer; for the normal 0.02 in N.x and N.y (about 1.1 degrees); for Ld 1% of its largest value.
+// Each kind's channels, where they lie in the packed slices, and the range it is encoded from
+// (widened to the data's).
 const PlaneKindInfo kKinds[] = {
-    {"colour", "colour.ktx2", 3, {C::KdR, C::KdG, C::KdB, C::KdR}, 0, 0, 0.f, 1.f, 0.01, false},
-    {"attenuation", "attenuation.ktx2", 1, {C::A, C::A, C::A, C::A}, 0, 3, 0.f, 1.f, 0.01, false},
-    {"normal", "normal.ktx2", 2, {C::Nx, C::Ny, C::Nx, C::Nx}, 1, 1, -1.f, 1.f, 0.01, false},
-    {"radiance", "radiance.ktx2", 1, {C::Ld, C::Ld, C::Ld, C::Ld}, 1, 0, 0.f, 0.f, 0.01, false},
-    {"specular", "specular.ktx2", 4, {C::KsR, C::KsG, C::KsB, C::K}, 2, 0, 0.f, 1.f, 0.01, true},
-    {"lobe", "lobe.ktx2", 3, {C::Cx, C::Cy, C::Cz, C::Cx}, 3, 0, -1.f, 1.f, 0.01, true},
+    {"colour", "colour.ktx2", 3, {C::KdR, C::KdG, C::KdB, C::KdR}, 0, 0, 0.f, 1.f, false},
+    {"attenuation", "attenuation.ktx2", 1, {C::A, C::A, C::A, C::A}, 0, 3, 0.f, 1.f, false},
+    {"normal", "normal.ktx2", 2, {C::Nx, C::Ny, C::Nx, C::Nx}, 1, 1, -1.f, 1.f, false},
+    {"radiance", "radiance.ktx2", 1, {C::Ld, C::Ld, C::Ld, C::Ld}, 1, 0, 0.f, 0.f, false},
+    {"specular", "specular.ktx2", 4, {C::KsR, C::KsG, C::KsB, C::K}, 2, 0, 0.f, 1.f, true},
+    {"lobe", "lobe.ktx2", 3, {C::Cx, C::Cy, C::Cz, C::Cx}, 3, 0, -1.f, 1.f, true},
 };
 
 const PlaneKind kDiffuseKinds[] = {PlaneKind::Colour, PlaneKind::Attenuation, PlaneKind::Normal,
@@ -35,8 +34,8 @@ const F kUnorm[] = {F::R8, F::RG8, F::RGBA8, F::RGBA8};
 const F kBc[] = {F::BC4, F::BC5, F::BC1, F::BC3};
 const F kAstc[] = {F::Astc4x4, F::Astc6x6, F::Astc8x8};
 const F kAstcHdr[] = {F::Astc4x4Hdr, F::Astc6x6Hdr, F::Astc8x8Hdr};
-// AutoHdr: each HDR block next to the LDR one of its size (at equal bits the smaller error
-// wins); the Lafortune kinds HDR or half floats.
+// AutoHdr: each HDR block next to the LDR one of its size (at equal bits the renders' higher
+// PSNR wins).
 const F kAutoHdr1[] = {F::Astc8x8, F::Astc8x8Hdr, F::Astc6x6, F::Astc6x6Hdr, F::BC4,
                        F::Astc4x4, F::Astc4x4Hdr, F::R8,      F::R16F};
 const F kAutoHdr2[] = {F::Astc8x8, F::Astc8x8Hdr, F::Astc6x6, F::Astc6x6Hdr, F::BC5,

@@ -50,9 +50,6 @@ struct KindExport {
     // own for the Lafortune kinds, whose components differ in unit and range (albedos and
     // exponent; the lobe's axes).
     ComponentValues offset{0.f, 0.f, 0.f, 0.f}, scale{1.f, 1.f, 1.f, 1.f};
-    // 1% of the kind's range in parameter units: for reference beside the RMSE (the choice
-    // goes by the renders, FormatMeasurement::within).
-    double tolerance = 0;
     FormatMeasurement chosen;                 // its measurement
     std::vector<FormatMeasurement> measured;  // every format measured, in the order tried
     std::size_t file_bytes = 0;               // the KTX2 file, every level

@@ -1,8 +1,8 @@
 #pragma once
 // The parameter kinds the KTX2 export puts into one texture array each (docs/format.md, KTX2
 // containers): where their channels lie in the runtime's packed layer slices
-// (texture_layout.hpp), the formats that may hold them, and the tolerance a compressed format
-// must meet to be chosen.
+// (texture_layout.hpp), the formats that may hold them, and the range they are encoded from.
+// Which format `auto` takes is decided by the renders (material_ktx2.hpp).
 #include <array>
 #include <optional>
 #include <span>
@@ -32,8 +32,6 @@ struct PlaneKindInfo {
     // The range the 8-bit and compressed formats always encode, widened to the data's own:
     // offset = min(lo, data min), scale = max(hi, data max) - offset.
     float lo, hi;
-    // The largest RMSE a format may have, as a fraction of that range, to be chosen.
-    double tolerance;
     bool lafortune;  // only in Lafortune materials
 };
 
@@ -43,7 +41,7 @@ std::span<const PlaneKind> plane_kinds(BrdfModel brdf);
 
 // How the formats are chosen (`lvst export --compress`).
 enum class Compression {
-    Auto,    // per kind, the fewest bits per texel whose RMSE meets the tolerance
+    Auto,    // per kind, the fewest bits per texel whose renders keep kKindRenderPsnr
     None,    // half floats (R16F, RG16F, RGBA16F)
     Unorm8,  // R8, RG8, RGBA8
     Bc,      // BC1 colour, BC4 attenuation and radiance, BC5 normal
