@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -95,12 +96,39 @@ Material export_and_load(const Material& m, Compression c, const fs::path& dir) 
     return asset::load_material_gltf(dir / "material.gltf");
 }
 
+// One compression and the least PSNR its draws must keep (infinity: identical draws).
+struct CompressionCase {
+    Compression c;
+    double min_psnr;
+};
+
+// Exports `m` in each case's compression into `dir`, loads it back and checks its draws
+// against `reference` (draw(m)); `label` names the material in the printed figures.
+void check_compressions(const Material& m, const std::vector<int>& reference,
+                        std::span<const CompressionCase> cases, const fs::path& dir,
+                        const std::string& label) {
+    for (const CompressionCase& k : cases) {
+        const std::string name(asset::compression_name(k.c));
+        const Material loaded = export_and_load(m, k.c, dir / name);
+        const Difference d = difference(reference, draw(loaded));
+        std::printf("gltf render %s%-10s psnr %6.2f dB, max %3d codes\n", label.c_str(),
+                    name.c_str(), d.psnr, d.max_code);
+        INFO(label << name << ": " << d.psnr << " dB, max " << d.max_code << " codes");
+        if (std::isinf(k.min_psnr)) {
+            CHECK(d.max_code == 0);
+        } else {
+            CHECK(d.psnr >= k.min_psnr);
+            CHECK(d.max_code > 0);  // the compression is seen: the comparison is not void
+        }
+    }
+}
+
 }  // namespace
 
 TEST_CASE("gltf load: the loaded asset draws like its material in every compression",
           "[gl][render]") {
     // Smooth planes (sums of sinusoids, 3 layers), as fitted and synthesized planes mostly
-    // are over a few texels; 24 x 24 keeps the seven exports cheap (libsquish's iterative BC1
+    // are over a few texels; 24 x 24 keeps the nine exports cheap (libsquish's iterative BC1
     // fit dominates: about 0.35 s here). Rounded to half floats first, as `.lvst` files
     // store them, so that the half-float export holds exactly the material's values.
     Material m = test::smooth_tileable_material(24, 24);
@@ -122,33 +150,16 @@ TEST_CASE("gltf load: the loaded asset draws like its material in every compress
     //   (kKindRenderPsnr), all kinds together 40.5 dB here.
     // - astc4x4hdr: ASTC HDR at 8 bits a texel, its endpoints floating point (41.6 dB).
     // - auto-hdr: auto with the HDR blocks beside the LDR ones of their size (40.9 dB).
-    struct Case {
-        Compression c;
-        double min_psnr;
-    };
-    const Case cases[] = {{Compression::None, std::numeric_limits<double>::infinity()},
-                          {Compression::Unorm8, 52.0},
-                          {Compression::Bc, 31.0},
-                          {Compression::Astc4x4, 40.0},
-                          {Compression::Astc6x6, 34.0},
-                          {Compression::Astc8x8, 30.0},
-                          {Compression::Auto, 37.5},
-                          {Compression::Astc4x4Hdr, 38.5},
-                          {Compression::AutoHdr, 37.9}};
-    for (const Case& k : cases) {
-        const std::string name(asset::compression_name(k.c));
-        const Material loaded = export_and_load(m, k.c, dir / name);
-        const Difference d = difference(reference, draw(loaded));
-        std::printf("gltf render %-8s psnr %6.2f dB, max %3d codes\n", name.c_str(), d.psnr,
-                    d.max_code);
-        INFO(name << ": " << d.psnr << " dB, max " << d.max_code << " codes");
-        if (std::isinf(k.min_psnr)) {
-            CHECK(d.max_code == 0);
-        } else {
-            CHECK(d.psnr >= k.min_psnr);
-            CHECK(d.max_code > 0);  // the compression is seen: the comparison is not void
-        }
-    }
+    const CompressionCase cases[] = {{Compression::None, std::numeric_limits<double>::infinity()},
+                                     {Compression::Unorm8, 52.0},
+                                     {Compression::Bc, 31.0},
+                                     {Compression::Astc4x4, 40.0},
+                                     {Compression::Astc6x6, 34.0},
+                                     {Compression::Astc8x8, 30.0},
+                                     {Compression::Auto, 37.5},
+                                     {Compression::Astc4x4Hdr, 38.5},
+                                     {Compression::AutoHdr, 37.9}};
+    check_compressions(m, reference, cases, dir, "");
     // The control: the same material with the top layer's green raised by 0.2 falls below the
     // weakest bound, so the bounds do tell materials apart.
     Material off = m;
@@ -201,27 +212,10 @@ TEST_CASE("gltf load: a Lafortune material's specular planes compress with their
     // - astc4x4hdr: ASTC HDR's floating point holds each value relative to its size, and the
     //   lobe's axes near +-1 and the exponents up to 55 lose more than the LDR blocks (18.4 dB):
     //   which is why auto-hdr measures both and keeps LDR here (34.3 dB).
-    struct Case {
-        Compression c;
-        double min_psnr;
-    };
-    const Case cases[] = {{Compression::None, std::numeric_limits<double>::infinity()},
-                          {Compression::Auto, 31.3},
-                          {Compression::Astc4x4, 35.5},
-                          {Compression::Astc4x4Hdr, 15.4},
-                          {Compression::AutoHdr, 31.3}};
-    for (const Case& k : cases) {
-        const std::string name(asset::compression_name(k.c));
-        const Material loaded = export_and_load(m, k.c, dir / name);
-        const Difference d = difference(reference, draw(loaded));
-        std::printf("gltf render lafortune %-10s psnr %6.2f dB, max %3d codes\n", name.c_str(),
-                    d.psnr, d.max_code);
-        INFO(name << ": " << d.psnr << " dB, max " << d.max_code << " codes");
-        if (std::isinf(k.min_psnr)) {
-            CHECK(d.max_code == 0);
-        } else {
-            CHECK(d.psnr >= k.min_psnr);
-            CHECK(d.max_code > 0);
-        }
-    }
+    const CompressionCase cases[] = {{Compression::None, std::numeric_limits<double>::infinity()},
+                                     {Compression::Auto, 31.3},
+                                     {Compression::Astc4x4, 35.5},
+                                     {Compression::Astc4x4Hdr, 15.4},
+                                     {Compression::AutoHdr, 31.3}};
+    check_compressions(m, reference, cases, dir, "lafortune ");
 }
