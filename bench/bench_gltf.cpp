@@ -5,7 +5,11 @@
 // back (load_material_gltf: the files read, checked and decoded); printed per mode: the bytes
 // the GPU holds of the KTX2 arrays (every level) against the runtime's RGBA16F layer array, the
 // export and load times, and the error of the loaded material's GL draws (OSMesa, RGBA16F
-// layers) against the draws of the material itself.
+// layers) against the draws of the material itself. Then the same asset drawn from its KTX2
+// arrays as stored (LVST_PLANES, `lvst render --planes`): its error against the material's
+// draws, and its frame time as a ratio to the RGBA16F draw of the decoded material, measured
+// in pairs (median of --repeat rounds of 4 frames each; llvmpipe decodes the blocks in
+// software, a GPU in its samplers).
 //
 //   lvst_bench_gltf [--material M.lvst | --size 256 --layers 8]
 //                   [--modes none,unorm8,bc,astc4x4,astc6x6,astc8x8] [--repeat 3] [--dir DIR]
@@ -19,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -155,15 +160,21 @@ const DirectionPair kViews[] = {
     DirectionPair::from_degrees(55.f, 250.f, 50.f, 90.f),
 };
 
-// The draws of `m` with RGBA16F layers on a flat quad, `px` pixels a side, as 8-bit sRGB.
-std::vector<int> draw(const gl::GlApi& api, const Material& m, int px) {
+// A renderer of `m` with RGBA16F layers, or from `planes` as stored, on a flat quad.
+std::unique_ptr<gl::Renderer> renderer(const gl::GlApi& api, const Material& m,
+                                       std::vector<gl::PlaneArray> planes = {}) {
     gl::RendererOptions ro;
     ro.format = gl::TextureFormat::Half;
     ro.surface_height = 0.f;
-    gl::Renderer r(api, m, ro);
-    r.set_mesh(gl::make_plane());
-    gl::Framebuffer fb(api, px, px);
-    std::vector<int> codes;
+    auto r = planes.empty() ? std::make_unique<gl::Renderer>(api, m, ro)
+                            : std::make_unique<gl::Renderer>(api, m, std::move(planes), ro);
+    r->set_mesh(gl::make_plane());
+    return r;
+}
+
+// The draws of kViews, `px` pixels a side, as 8-bit sRGB (`codes` null: drawn and finished,
+// not read back).
+void draw_views(gl::Renderer& r, gl::Framebuffer& fb, std::vector<int>* codes) {
     for (const DirectionPair& d : kViews) {
         fb.bind();
         glClearColor(0.f, 0.f, 0.f, 1.f);
@@ -172,11 +183,52 @@ std::vector<int> draw(const gl::GlApi& api, const Material& m, int px) {
         gl::Light light;
         light.direction = d.wi;
         r.draw(gl::rectified_camera(d.wo), light);
+        if (!codes) {
+            glFinish();
+            continue;
+        }
         const std::vector<float> rgba = fb.read_rgba(false);
         for (std::size_t i = 0; i < rgba.size(); ++i)
-            if (i % 4 != 3) codes.push_back(linear_to_srgb8(rgba[i]));
+            if (i % 4 != 3) codes->push_back(linear_to_srgb8(rgba[i]));
     }
+}
+
+std::vector<int> draw(const gl::GlApi& api, gl::Renderer& r, int px) {
+    gl::Framebuffer fb(api, px, px);
+    std::vector<int> codes;
+    draw_views(r, fb, &codes);
     return codes;
+}
+
+std::vector<int> draw(const gl::GlApi& api, const Material& m, int px) {
+    return draw(api, *renderer(api, m), px);
+}
+
+// Milliseconds per frame of kViews' draws, 4 frames.
+double frame_ms(const gl::GlApi& api, gl::Renderer& r, int px) {
+    gl::Framebuffer fb(api, px, px);
+    draw_views(r, fb, nullptr);  // programs compiled, textures resident
+    const auto t0 = Clock::now();
+    for (int f = 0; f < 4; ++f) draw_views(r, fb, nullptr);
+    return 1000.0 * seconds_since(t0) / 4.0;
+}
+
+double psnr_of(const std::vector<int>& codes, const std::vector<int>& reference, int& worst) {
+    double sum = 0;
+    worst = 0;
+    for (std::size_t i = 0; i < codes.size(); ++i) {
+        const int e = std::abs(codes[i] - reference[i]);
+        sum += double(e) * double(e);
+        worst = std::max(worst, e);
+    }
+    return sum > 0 ? 10.0 * std::log10(255.0 * 255.0 / (sum / double(codes.size())))
+                   : std::numeric_limits<double>::infinity();
+}
+
+std::string psnr_text(double psnr) {
+    char text[32] = "identical";
+    if (!std::isinf(psnr)) std::snprintf(text, sizeof text, "%.1f dB", psnr);
+    return text;
 }
 
 }  // namespace
@@ -218,6 +270,14 @@ int main(int argc, char** argv) {
         "\n| mode | formats (colour, attenuation, normal, radiance) | on GPU, every level "
         "| of RGBA16F | export | load | PSNR | max |\n|---|---|---|---|---|---|---|---|\n");
     std::size_t runtime_bytes = 0;
+    struct PlanesRow {
+        std::string mode;
+        std::size_t bytes;
+        double psnr;
+        int worst;
+        double ratio;
+    };
+    std::vector<PlanesRow> planes_rows;
     for (const std::string& name : a.modes) {
         const asset::Compression c = *asset::compression_from_name(name);
         t0 = Clock::now();
@@ -239,17 +299,23 @@ int main(int argc, char** argv) {
             loaded = asset::load_material_gltf(folder / "material.gltf");
             load_s = std::min(load_s, seconds_since(t0));
         }
-        const std::vector<int> codes = draw(api, loaded, px);
-        double sum = 0;
+        auto decoded_draw = renderer(api, loaded);
         int worst = 0;
-        for (std::size_t i = 0; i < codes.size(); ++i) {
-            const int e = std::abs(codes[i] - reference[i]);
-            sum += double(e) * double(e);
-            worst = std::max(worst, e);
+        const double psnr = psnr_of(draw(api, *decoded_draw, px), reference, worst);
+        // The same files drawn as stored; frame times in pairs with the decoded draw.
+        std::vector<gl::PlaneArray> planes;
+        asset::load_material_gltf(folder / "material.gltf", nullptr, &planes);
+        auto planes_draw = renderer(api, loaded, std::move(planes));
+        PlanesRow row{name, planes_draw->layer_bytes(), 0, 0, 0};
+        row.psnr = psnr_of(draw(api, *planes_draw, px), reference, row.worst);
+        std::vector<double> ratios;
+        for (int r = 0; r < a.repeat; ++r) {
+            const double base = frame_ms(api, *decoded_draw, px);
+            ratios.push_back(frame_ms(api, *planes_draw, px) / base);
         }
-        const double psnr = sum > 0
-                                ? 10.0 * std::log10(255.0 * 255.0 / (sum / double(codes.size())))
-                                : std::numeric_limits<double>::infinity();
+        std::sort(ratios.begin(), ratios.end());
+        row.ratio = ratios[ratios.size() / 2];
+        planes_rows.push_back(row);
         std::size_t gpu = 0;
         std::string formats;
         for (const asset::KindExport& k : ktx.kinds) {
@@ -257,18 +323,24 @@ int main(int argc, char** argv) {
             formats +=
                 (formats.empty() ? "" : ", ") + std::string(asset::format_info(k.format).name);
         }
-        char psnr_text[32] = "identical";
-        if (!std::isinf(psnr)) std::snprintf(psnr_text, sizeof psnr_text, "%.1f dB", psnr);
         std::printf("| %s | %s | %.2f MiB | %.3fx | %.1f s | %.2f s | %s | %d |\n", name.c_str(),
                     formats.c_str(), double(gpu) / (1024.0 * 1024.0),
-                    double(gpu) / double(ktx.runtime_half_bytes), export_s, load_s, psnr_text,
-                    worst);
+                    double(gpu) / double(ktx.runtime_half_bytes), export_s, load_s,
+                    psnr_text(psnr).c_str(), worst);
         std::fflush(stdout);
     }
     std::printf(
         "\nRGBA16F layer array of the runtime, every level: %.2f MiB; draws: %dx%d, %zu "
         "light and view pairs, 8-bit sRGB against the material's own\n",
         double(runtime_bytes) / (1024.0 * 1024.0), px, px, std::size(kViews));
+    std::printf(
+        "\nThe same assets drawn from their KTX2 arrays as stored (LVST_PLANES):\n\n"
+        "| mode | layers on GPU | of RGBA16F | PSNR | max | frame time / RGBA16F draw |\n"
+        "|---|---|---|---|---|---|\n");
+    for (const PlanesRow& r : planes_rows)
+        std::printf("| %s | %.2f MiB | %.3fx | %s | %d | %.2fx |\n", r.mode.c_str(),
+                    double(r.bytes) / (1024.0 * 1024.0), double(r.bytes) / double(runtime_bytes),
+                    psnr_text(r.psnr).c_str(), r.worst, r.ratio);
     if (!a.keep) fs::remove_all(dir);
     return 0;
 }

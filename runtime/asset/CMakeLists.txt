@@ -24,8 +24,8 @@ set_target_properties(lvst_asset PROPERTIES EXPORT_NAME asset POSITION_INDEPENDE
 target_include_directories(lvst_asset PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lvst_asset
-  PUBLIC lvst::runtime
-  PRIVATE lvst::runtime_gl astcenc::astcenc TinyGLTF::TinyGLTF ${LVST_SQUISH_LIBRARY})
+  PUBLIC lvst::runtime lvst::runtime_gl
+  PRIVATE astcenc::astcenc TinyGLTF::TinyGLTF ${LVST_SQUISH_LIBRARY})
 target_include_directories(lvst_asset SYSTEM PRIVATE ${LVST_SQUISH_INCLUDE_DIR})
 target_compile_definitions(lvst_asset PRIVATE LVST_ASSET_VERSION="${PROJECT_VERSION}")
 lvst_target_defaults(lvst_asset)

@@ -26,6 +26,7 @@ add_library(lvst_runtime_gl
   src/camera.cpp
   src/fin_slices.cpp
   src/mesh.cpp
+  src/plane_arrays.cpp
   src/shader_library.cpp
   src/layer_mips.cpp
   src/texture_layout.cpp

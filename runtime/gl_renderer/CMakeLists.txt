@@ -6,6 +6,7 @@ add_library(lvst_gl_renderer
   src/framebuffer.cpp
   src/gl_api.cpp
   src/material_textures.cpp
+  src/plane_textures.cpp
   src/renderer.cpp)
 add_library(lvst::gl_renderer ALIAS lvst_gl_renderer)
 set_target_properties(lvst_gl_renderer PROPERTIES EXPORT_NAME gl_renderer POSITION_INDEPENDENT_CODE ON)

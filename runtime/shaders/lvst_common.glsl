@@ -14,6 +14,11 @@
 //                        shadow offsets are below lvst_lod_params.y pixels the collapsed layer
 //                        replaces the layers; needs lvst_layers with the collapsed layer and
 //                        mip levels (below); 0 (default): level 0, every layer, always
+//   LVST_PLANES          1: the parameters come from one texture array per kind, the KTX2
+//                        arrays of the glTF asset sampled as stored (BC, ASTC, 8-bit or half
+//                        floats: lvst_plane_*, below) instead of lvst_layers; with LVST_LOD
+//                        their mip levels, but no collapsed layer (the asset has none).
+//                        0 (default): lvst_layers
 //   LVST_AMBIENT         1 (default): the ambient term (lvst_ambient) through the layers above;
 //                        0: compiled out, for a renderer that knows lvst_ambient is 0 (exact:
 //                        the term is 0 then; it saves the ambient shadow lookups, which a
@@ -72,6 +77,10 @@
 //                                      added to the mip level (LVST_LOD only)
 //                 lvst_normal_params   x: the slope variance of visible normals (0: one
 //                                      normal for every view)
+//                 lvst_plane_offset[6], lvst_plane_scale[6]  LVST_PLANES: component c of kind
+//                                      k is offset[k][c] + scale[k][c] * the texel's; k =
+//                                      colour, attenuation, normal, radiance, specular, lobe
+//                                      (the KTX2 files' offset and scale; half floats 0 and 1)
 //                 lvst_layer_height    x: height of layer n above the mesh surface in texels,
 //                                      n = 0 the top layer (docs/format.md, mesh surface)
 //
@@ -93,6 +102,11 @@
 //                            slices; it is opaque, and the fourth channels hold the part of
 //                            its reflection that the light reaches (the stack's shadow on
 //                            itself): j = 1 .a from above, j = 0 .a from 45 degrees and lower
+//   units 3-8 (LVST_PLANES only; LVST_PLANES_UNIT + k) lvst_plane_colour, _attenuation,
+//                            _normal, _radiance, _specular, _lobe: sampler2DArray, array layer n
+//                            material layer n, the components in .r, .rg, .rgb or .rgba in
+//                            the kind's order (docs/format.md, KTX2 containers), filtered and
+//                            wrapped as lvst_layers; Lafortune only for the last two
 //   unit 1  lvst_fin_slices  sampler2DArray, RGBA (premultiplied colour, opacity) slices of the
 //                            volume seen edge-on: K slices across rows, then K across columns
 //   unit 2  lvst_base_color  sampler2D, the plain colour texture of the baseline shader
@@ -100,9 +114,9 @@
 // Vulkan (VULKAN defined, as glslang -V and shaderc do for SPIR-V; #version 450): blocks and
 // samplers share one binding space per descriptor set, so the samplers are combined image
 // samplers at LVST_LAYERS_BINDING (3), LVST_FIN_SLICES_BINDING (4), LVST_BASE_COLOR_BINDING (5)
-// (the units above are GL only), and every block and sampler is in descriptor set
+// (the units above are GL only), the planes at LVST_PLANES_BINDING + k (6-11), and every block and sampler is in descriptor set
 // LVST_<NAME>_SET, by default LVST_DESCRIPTOR_SET (0): LVST_VIEW_SET, LVST_OBJECT_SET,
-// LVST_MATERIAL_SET, LVST_LAYERS_SET, LVST_FIN_SLICES_SET, LVST_BASE_COLOR_SET. Two of them on
+// LVST_MATERIAL_SET, LVST_LAYERS_SET, LVST_FIN_SLICES_SET, LVST_BASE_COLOR_SET, LVST_PLANES_SET. Two of them on
 // the same set and binding are an #error.
 //   LVST_OBJECT_PUSH_CONSTANT  1: LvstObject is the push constant block (144 bytes, the same
 //                              layout) instead of a uniform block; Vulkan only. 0 (default)
@@ -138,6 +152,11 @@
 #ifndef LVST_LOD
 #define LVST_LOD 0
 #endif
+#ifndef LVST_PLANES
+#define LVST_PLANES 0
+#endif
+// The collapsed layer: level of detail from lvst_layers, which holds it.
+#define LVST_COLLAPSE (LVST_LOD && !LVST_PLANES)
 #ifndef LVST_AMBIENT
 #define LVST_AMBIENT 1
 #endif
@@ -190,6 +209,12 @@
 #ifndef LVST_BASE_COLOR_BINDING
 #define LVST_BASE_COLOR_BINDING 5
 #endif
+#ifndef LVST_PLANES_UNIT
+#define LVST_PLANES_UNIT 3
+#endif
+#ifndef LVST_PLANES_BINDING
+#define LVST_PLANES_BINDING 6
+#endif
 #ifndef LVST_DESCRIPTOR_SET
 #define LVST_DESCRIPTOR_SET 0
 #endif
@@ -210,6 +235,9 @@
 #endif
 #ifndef LVST_BASE_COLOR_SET
 #define LVST_BASE_COLOR_SET LVST_DESCRIPTOR_SET
+#endif
+#ifndef LVST_PLANES_SET
+#define LVST_PLANES_SET LVST_DESCRIPTOR_SET
 #endif
 #ifndef LVST_OBJECT_PUSH_CONSTANT
 #define LVST_OBJECT_PUSH_CONSTANT 0
@@ -270,6 +298,18 @@
 #if LVST_SLOT(FIN_SLICES) == LVST_SLOT(BASE_COLOR)
 #define LVST_SLOT_COLLISION
 #endif
+#if LVST_PLANES
+// The six planes take bindings LVST_PLANES_BINDING .. + 5 of their set (lvst_layers is absent).
+// (One line each: GLSL before 4.20 and ES 3.00 have no line continuation.)
+#define LVST_PLANES_HOLD(b) (b >= LVST_PLANES_BINDING && b < LVST_PLANES_BINDING + 6)
+#define LVST_IN_PLANES(x) (LVST_##x##_SET == LVST_PLANES_SET && LVST_PLANES_HOLD(LVST_##x##_BINDING))
+#if LVST_IN_PLANES(VIEW) || LVST_IN_PLANES(OBJECT) || LVST_IN_PLANES(MATERIAL)
+#define LVST_SLOT_COLLISION
+#endif
+#if LVST_IN_PLANES(FIN_SLICES) || LVST_IN_PLANES(BASE_COLOR)
+#define LVST_SLOT_COLLISION
+#endif
+#endif
 #ifdef LVST_SLOT_COLLISION
 #error "two LVST uniform blocks or samplers share a descriptor set and binding"
 #endif
@@ -309,11 +349,30 @@ LVST_BLOCK_LAYOUT(LVST_MATERIAL_SET, LVST_MATERIAL_BINDING) uniform LvstMaterial
     vec4 lvst_material_params;
     vec4 lvst_lod_params;
     vec4 lvst_normal_params;
+    vec4 lvst_plane_offset[6];
+    vec4 lvst_plane_scale[6];
     vec4 lvst_layer_height[LVST_LAYER_COUNT];
 };
 
+#if LVST_PLANES
+LVST_SAMPLER_LAYOUT(LVST_PLANES_SET, LVST_PLANES_BINDING, LVST_PLANES_UNIT)
+uniform highp sampler2DArray lvst_plane_colour;
+LVST_SAMPLER_LAYOUT(LVST_PLANES_SET, LVST_PLANES_BINDING + 1, LVST_PLANES_UNIT + 1)
+uniform highp sampler2DArray lvst_plane_attenuation;
+LVST_SAMPLER_LAYOUT(LVST_PLANES_SET, LVST_PLANES_BINDING + 2, LVST_PLANES_UNIT + 2)
+uniform highp sampler2DArray lvst_plane_normal;
+LVST_SAMPLER_LAYOUT(LVST_PLANES_SET, LVST_PLANES_BINDING + 3, LVST_PLANES_UNIT + 3)
+uniform highp sampler2DArray lvst_plane_radiance;
+#if LVST_BRDF_LAFORTUNE
+LVST_SAMPLER_LAYOUT(LVST_PLANES_SET, LVST_PLANES_BINDING + 4, LVST_PLANES_UNIT + 4)
+uniform highp sampler2DArray lvst_plane_specular;
+LVST_SAMPLER_LAYOUT(LVST_PLANES_SET, LVST_PLANES_BINDING + 5, LVST_PLANES_UNIT + 5)
+uniform highp sampler2DArray lvst_plane_lobe;
+#endif
+#else
 LVST_SAMPLER_LAYOUT(LVST_LAYERS_SET, LVST_LAYERS_BINDING, LVST_LAYERS_UNIT)
 uniform highp sampler2DArray lvst_layers;
+#endif
 LVST_SAMPLER_LAYOUT(LVST_FIN_SLICES_SET, LVST_FIN_SLICES_BINDING, LVST_FIN_SLICES_UNIT)
 uniform highp sampler2DArray lvst_fin_slices;
 LVST_SAMPLER_LAYOUT(LVST_BASE_COLOR_SET, LVST_BASE_COLOR_BINDING, LVST_BASE_COLOR_UNIT)

@@ -45,6 +45,46 @@ float lvst_lod_level = 0.0;
 // chose from the fragment's footprint; either way lookups stay legal in loops and branches.
 // (An explicit level, not textureGrad: the same isotropic level GL would choose, and on
 // llvmpipe textureGrad measured 1.1-1.2x the frame time of textureLod.)
+#if LVST_PLANES
+// Layer n's texel of a plane at p: array layer n, the components as stored.
+vec3 lvst_plane_coord(int n, vec2 p) {
+    return vec3((p - lvst_extent.xy + 0.5) * lvst_extent.zw, float(n));
+}
+// The stored components of kind k mapped to values. A decoded normal outside the unit disc is
+// scaled onto it and the attenuation clamped to [0, 1], as the asset's CPU decoding does
+// (lvst::asset::decode_kind_planes: compression overshoots by a few codes).
+vec4 lvst_plane_value(int k, vec4 stored) {
+    return lvst_plane_offset[k] + lvst_plane_scale[k] * stored;
+}
+
+float lvst_attenuation(int n, vec2 p) {
+    float a = textureLod(lvst_plane_attenuation, lvst_plane_coord(n, p), lvst_lod_level).r;
+    return clamp(lvst_plane_offset[1].x + lvst_plane_scale[1].x * a, 0.0, 1.0);
+}
+
+LvstTexel lvst_sample_layer(int n, vec2 p) {
+    LvstTexel t;
+    vec3 c = lvst_plane_coord(n, p);
+    t.kd = lvst_plane_value(0, textureLod(lvst_plane_colour, c, lvst_lod_level)).rgb;
+    t.a = lvst_attenuation(n, p);
+    vec2 nxy = lvst_plane_value(2, textureLod(lvst_plane_normal, c, lvst_lod_level)).xy;
+    float len = length(nxy);
+    t.nxy = len > 1.0 ? nxy / len : nxy;
+    t.ld = lvst_plane_value(3, textureLod(lvst_plane_radiance, c, lvst_lod_level)).x;
+    t.lit = 1.0;
+#if LVST_BRDF_LAFORTUNE
+    vec4 s = lvst_plane_value(4, textureLod(lvst_plane_specular, c, lvst_lod_level));
+    t.ks = s.rgb;
+    t.k = s.a;
+    t.c = lvst_plane_value(5, textureLod(lvst_plane_lobe, c, lvst_lod_level)).xyz;
+#else
+    t.ks = vec3(0.0);
+    t.k = 1.0;
+    t.c = vec3(-1.0, -1.0, 1.0);
+#endif
+    return t;
+}
+#else
 vec4 lvst_fetch(int n, int j, vec2 p) {
     vec2 st = (p - lvst_extent.xy + 0.5) * lvst_extent.zw;
     vec3 coord = vec3(st, float(n * LVST_SLICES_PER_LAYER + j));
@@ -75,6 +115,7 @@ LvstTexel lvst_sample_layer(int n, vec2 p) {
 #endif
     return t;
 }
+#endif  // LVST_PLANES
 
 // The top layer of those that shadow layer n: 0, or with LVST_SHADOW_LAYERS K the K right
 // above it.
@@ -277,17 +318,21 @@ float lvst_begin_lod(vec2 p, vec2 view_shift, vec2 light_shift) {
     vec2 dx = dFdx(p), dy = dFdy(p);
     float rho = max(sqrt(max(dot(dx, dx), dot(dy, dy))), 1e-6);
     lvst_lod_level = max(0.0, log2(rho) + lvst_lod_params.z);
+#if !LVST_COLLAPSE
+    return 0.0;  // the planes hold no collapsed layer
+#else
     float limit = lvst_lod_params.y;
     if (limit <= 0.0) return 0.0;
     float slope = max(1.0, max(length(view_shift), length(light_shift)));
     float offset_pixels = lvst_lod_params.x * slope / rho;
     return clamp(2.0 * (limit - offset_pixels) / limit, 0.0, 1.0);
+#endif
 #else
     return 0.0;
 #endif
 }
 
-#if LVST_LOD
+#if LVST_COLLAPSE
 #if LVST_MAX_LIGHTS > 1
 // Light k on the collapsed layer t (tx: t without Ld), with constant k (as above).
 vec3 lvst_extra_light_collapsed(int k, LvstTexel t, LvstTexel tx, vec3 wo) {
@@ -464,7 +509,7 @@ vec3 lvst_shade_layers(vec2 p, vec3 wi, vec3 wo, vec3 li, out float coverage) {
         lvst_composite_layer(15, p, r, lo, transmittance);
 #endif
     }
-#if LVST_LOD
+#if LVST_COLLAPSE
     if (collapsed > 0.0) {
         vec3 c = lvst_shade_collapsed(p, wi, wo, li, r.light_shift, r.phase);
         lo = mix(lo, c, collapsed);

@@ -69,7 +69,7 @@ void main() {
     ll += texel.kd * lvst_environment(lvst_normal(texel.nxy)) *
           lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
 #endif
-#if LVST_LOD
+#if LVST_COLLAPSE
     if (collapsed > 0.0) {
         // The bottom shell becomes the collapsed layer (opaque, as the bottom layer is), the
         // shells above it transparent.

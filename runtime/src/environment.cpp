@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 namespace lvst {
 
@@ -62,6 +63,60 @@ ShEnvironment sh_project(const std::function<glm::vec3(glm::vec3)>& radiance, in
     }
     ShEnvironment env;
     for (int k = 0; k < 9; ++k) env.coefficients[k] = glm::vec3(sum[k] * cell);
+    return env;
+}
+
+ShEnvironment sh_project_latlong(const RgbImage& latlong) {
+    // Each pixel's radiance is constant over its cell (a band of cos theta = z times a range of
+    // azimuth), and the basis is integrated over the cell exactly (dOmega = dz dphi), so a
+    // constant map gives exactly L00 and any map its coefficients up to float rounding.
+    constexpr double k0 = 0.282094792, k1 = 0.488602512, k2 = 1.092548431, k20 = 0.315391565,
+                     k22 = 0.546274215;
+    const double pi = std::numbers::pi;
+    const int w = std::max(1, latlong.width);
+    struct Azimuth {
+        double p1, cos, sin, cos_sin, cos2;  // integrals of 1, cos, sin, cos sin, cos 2phi
+    };
+    std::vector<Azimuth> columns(static_cast<std::size_t>(w));
+    for (int x = 0; x < w; ++x) {
+        const double a = 2.0 * pi * x / w, b = 2.0 * pi * (x + 1) / w;
+        columns[static_cast<std::size_t>(x)] = {
+            b - a, std::sin(b) - std::sin(a), std::cos(a) - std::cos(b),
+            0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a)),
+            0.5 * (std::sin(2.0 * b) - std::sin(2.0 * a))};
+    }
+    // Antiderivatives in z of sqrt(1 - z^2) and z sqrt(1 - z^2).
+    const auto root = [](double z) {
+        return 0.5 * (z * std::sqrt(std::max(0.0, 1.0 - z * z)) + std::asin(z));
+    };
+    const auto z_root = [](double z) { return -std::pow(std::max(0.0, 1.0 - z * z), 1.5) / 3.0; };
+    std::array<glm::dvec3, 9> sum{};
+    for (int y = 0; y < latlong.height; ++y) {
+        // Row y spans polar angles pi y / h .. pi (y + 1) / h: z from lo to hi.
+        const double hi = std::cos(pi * y / latlong.height);
+        const double lo = std::cos(pi * (y + 1) / latlong.height);
+        const double i1 = hi - lo, iz = 0.5 * (hi * hi - lo * lo),
+                     iz2 = (hi * hi * hi - lo * lo * lo) / 3.0, ir = root(hi) - root(lo),
+                     irz = z_root(hi) - z_root(lo), ir2 = i1 - iz2;
+        for (int x = 0; x < latlong.width; ++x) {
+            const Azimuth& c = columns[static_cast<std::size_t>(x)];
+            const double basis[9] = {k0 * i1 * c.p1,
+                                     k1 * ir * c.sin,
+                                     k1 * iz * c.p1,
+                                     k1 * ir * c.cos,
+                                     k2 * ir2 * c.cos_sin,
+                                     k2 * irz * c.sin,
+                                     k20 * (3.0 * iz2 - i1) * c.p1,
+                                     k2 * irz * c.cos,
+                                     k22 * ir2 * c.cos2};
+            const float* p = latlong.pixel(x, y);
+            const glm::dvec3 l(p[0], p[1], p[2]);
+            for (int k = 0; k < 9; ++k) sum[static_cast<std::size_t>(k)] += l * basis[k];
+        }
+    }
+    ShEnvironment env;
+    for (int k = 0; k < 9; ++k)
+        env.coefficients[static_cast<std::size_t>(k)] = glm::vec3(sum[static_cast<std::size_t>(k)]);
     return env;
 }
 

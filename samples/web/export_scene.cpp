@@ -1,8 +1,13 @@
 // Writes what samples/web/index.html loads to draw an .lvst material in WebGL2, all of it made
 // by the runtime so that the page re-implements none of it:
 //
-//   lvst_sample_web_export M.lvst -o DIR [--mesh plane|sphere|cylinder|torus] [--tiles U,V]
-//       [--no-shadows] [--no-lod]
+//   lvst_sample_web_export M.lvst|material.gltf -o DIR [--mesh plane|sphere|cylinder|torus]
+//       [--tiles U,V] [--no-shadows] [--no-lod]
+//
+// From the material.gltf of `lvst export --format gltf`, the page draws the asset's KTX2 arrays
+// as stored (LVST_PLANES): the export copies the asset (material.gltf, its KTX2 files and
+// baseline.png) into DIR unchanged instead of writing layers.bin, and the page reads the
+// planes, their formats, offsets and scales from the glTF's LVST_layered_material extension.
 //
 //   DIR/parallax.vert, parallax.frag  the library's parallax entry point assembled for GLSL ES
 //                                     3.00 (GlslDialect::Essl300) with the material's switches
@@ -29,10 +34,12 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <nlohmann/json.hpp>
 
+#include <lvst/asset/material_gltf_reader.hpp>
 #include <lvst/io/material_folder.hpp>
 #include <lvst/io/output_policy.hpp>
 #include <lvst/io/temporary_names.hpp>
 #include <lvst/runtime/direction.hpp>
+#include <lvst/runtime/error.hpp>
 #include <lvst/runtime/gl/layer_mips.hpp>
 #include <lvst/runtime/gl/mesh.hpp>
 #include <lvst/runtime/gl/shader_library.hpp>
@@ -91,21 +98,26 @@ void write_file(const fs::path& file, const void* data, std::size_t bytes) {
     std::ofstream out(file, std::ios::binary);
     out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
     // The file's own name: the folder it is in is the export's hidden temporary.
-    if (!out) throw std::runtime_error("cannot write " + file.filename().string() + ": " +
-                                       std::strerror(errno));
+    if (!out)
+        throw std::runtime_error("cannot write " + file.filename().string() + ": " +
+                                 std::strerror(errno));
 }
 
 void write_text(const fs::path& file, const std::string& text) {
     write_file(file, text.data(), text.size());
 }
 
-// The scene's files, into the new folder `dir`.
-void write_scene(const Args& a, const Material& material, const MeshData& mesh,
-                 const fs::path& dir) {
+bool is_gltf(const fs::path& p) { return p.extension() == ".gltf"; }
+
+// The scene's files, into the new folder `dir`. With `asset` (the material was read from that
+// .gltf) the asset's own files go into it in place of layers.bin.
+void write_scene(const Args& a, const Material& material, const MeshData& mesh, const fs::path& dir,
+                 const asset::GltfMaterialInfo* asset) {
     std::error_code ec;
     fs::create_directory(dir, ec);
-    if (ec) throw std::runtime_error("cannot write into " + dir.parent_path().string() + ": " +
-                                     ec.message());
+    if (ec)
+        throw std::runtime_error("cannot write into " + dir.parent_path().string() + ": " +
+                                 ec.message());
 
     // The Object and Material blocks, filled as lvst::gl::Renderer fills them (renderer.cpp).
     const float texels = std::sqrt(float(material.width) * float(material.height));
@@ -114,21 +126,32 @@ void write_scene(const Args& a, const Material& material, const MeshData& mesh,
     object.normal_matrix = glm::inverseTranspose(object.model);
     object.params = {object_units_per_tile(mesh) / texels, 0.f, 0.25f, 0.55f};
     const TexelRect extent = texture_extent(material);
-    const LvstMaterialBlock mat = material_block(material, extent, 85.f,
-                                                 mesh_surface_height(material), 1.f, 0.f);
+    // The planes hold no collapsed layer (the page fills the planes' offsets and scales from
+    // the extension).
+    const LvstMaterialBlock mat = material_block(
+        material, extent, 85.f, mesh_surface_height(material), asset ? 0.f : 1.f, 0.f);
     const std::size_t material_bytes = LvstMaterialBlock::upload_size(material.layer_count());
     write_file(dir / "object.bin", &object, sizeof object);
     write_file(dir / "material.bin", &mat, material_bytes);
 
-    // The layer texels and mip levels (material_textures.cpp).
+    // The layer texels and mip levels (material_textures.cpp), or the asset as it is.
     std::vector<LayerSliceLevel> levels;
-    if (a.lod) {
+    if (asset) {
+        const fs::path from = fs::absolute(a.material).parent_path();
+        std::vector<std::string> files{a.material.filename().string(), "baseline.png"};
+        for (const asset::GltfKindInfo& k : asset->kinds) files.push_back(k.uri);
+        for (const std::string& f : files) {
+            if (f == "baseline.png" && !fs::exists(from / f)) continue;  // only viewers read it
+            fs::copy_file(from / f, dir / f, ec);
+            if (ec) throw std::runtime_error("cannot copy " + f + ": " + ec.message());
+        }
+    } else if (a.lod) {
         levels = layer_lod_levels(material);
     } else {
         levels.push_back({extent.width, extent.height, pack_layer_slices(material)});
     }
     nlohmann::json jl = nlohmann::json::array();
-    {
+    if (!asset) {
         std::ofstream out(dir / "layers.bin", std::ios::binary);
         std::size_t offset = 0;
         for (const LayerSliceLevel& l : levels) {
@@ -145,14 +168,14 @@ void write_scene(const Args& a, const Material& material, const MeshData& mesh,
         if (!out) throw std::runtime_error("cannot write layers.bin");
     }
 
-    write_file(dir / "vertices.bin", mesh.vertices.data(),
-               mesh.vertices.size() * sizeof(Vertex));
+    write_file(dir / "vertices.bin", mesh.vertices.data(), mesh.vertices.size() * sizeof(Vertex));
     write_file(dir / "indices.bin", mesh.indices.data(),
                mesh.indices.size() * sizeof(std::uint32_t));
 
     ShaderFeatures features = ShaderFeatures::of(material);
     features.shadows = a.shadows;
     features.level_of_detail = a.lod;
+    features.planes = asset != nullptr;
     const ShaderStageFiles files = shader_entry_files(ShaderEntry::Parallax);
     write_text(dir / "parallax.vert",
                assemble_shader(files.vertex, GlslDialect::Essl300, features));
@@ -172,8 +195,7 @@ void write_scene(const Args& a, const Material& material, const MeshData& mesh,
           {"tangent", offsetof(Vertex, tangent)},
           {"uv", offsetof(Vertex, uv)}}},
         {"index_count", mesh.indices.size()},
-        {"layers",
-         {{"levels", jl}, {"repeat", material.tileable}, {"mipmapped", a.lod}}},
+        {"layers", {{"levels", jl}, {"repeat", material.tileable}, {"mipmapped", a.lod}}},
         {"blocks",
          {{"LvstView",
            {{"binding", bind.view_block},
@@ -184,10 +206,32 @@ void write_scene(const Args& a, const Material& material, const MeshData& mesh,
             {"light_radiance", offsetof(LvstViewBlock, light_radiance)},
             {"ambient", offsetof(LvstViewBlock, ambient)}}},
           {"LvstObject", {{"binding", bind.object_block}, {"file", "object.bin"}}},
-          {"LvstMaterial", {{"binding", bind.material_block}, {"file", "material.bin"}}}}},
+          {"LvstMaterial",
+           {{"binding", bind.material_block},
+            {"file", "material.bin"},
+            {"plane_offset", offsetof(LvstMaterialBlock, plane_offset)},
+            {"plane_scale", offsetof(LvstMaterialBlock, plane_scale)}}}}},
         {"samplers", {{"lvst_layers", bind.layers_unit}}},
         {"shaders", {{"vertex", "parallax.vert"}, {"fragment", "parallax.frag"}}},
     };
+    if (asset) {
+        // The asset's planes, named as the extension names its kinds, at units planes_unit + k
+        // in the order of lvst_plane_offset (PlaneArray::Kind).
+        static const char* const kinds[] = {"colour",   "attenuation", "normal",
+                                            "radiance", "specular",    "lobe"};
+        nlohmann::json units = nlohmann::json::object();
+        nlohmann::json samplers = nlohmann::json::object();
+        for (int k = 0; k < (material.brdf == BrdfModel::Lafortune ? 6 : 4); ++k) {
+            units[kinds[k]] = k;
+            samplers[std::string("lvst_plane_") + kinds[k]] = bind.planes_unit + k;
+        }
+        scene.erase("layers");
+        scene["samplers"] = samplers;
+        scene["planes"] = {{"gltf", a.material.filename().string()},
+                           {"kinds", units},
+                           {"repeat", material.tileable},
+                           {"mipmapped", a.lod}};
+    }
     // The mark by which a later export knows the folder as its own (output_policy.hpp).
     scene["written_by"] = "lvst_sample_web_export";
     write_text(dir / "scene.json", scene.dump(2) + "\n");
@@ -198,7 +242,15 @@ int run(const Args& a) {
     // written into a temporary sibling and renamed into place, so a failure leaves an earlier
     // scene as it was.
     io::check_output(a.output, io::OutputKind::WebScene, {{a.material, "material"}});
-    const Material material = read_material(a.material);
+    // A .gltf: the asset's planes as stored (its reader checks every file it names).
+    asset::GltfMaterialInfo info;
+    const bool from_asset = is_gltf(a.material);
+    if (a.material.extension() == ".glb")
+        throw InputError(a.material,
+                         "the page reads the KTX2 files beside a material.gltf: "
+                         "export the asset with --format gltf");
+    const Material material =
+        from_asset ? asset::load_material_gltf(a.material, &info) : read_material(a.material);
     if (material.layer_count() > kMaxShaderLayers)
         throw std::invalid_argument("the GLSL library draws at most 16 layers");
     const auto mesh_or = make_primitive_mesh(a.mesh, a.tiles);
@@ -207,7 +259,7 @@ int run(const Args& a) {
     io::remove_stale_temporaries(a.output);
     const fs::path temp = io::sibling_temp(fs::absolute(a.output), "scene");
     try {
-        write_scene(a, material, mesh, temp);
+        write_scene(a, material, mesh, temp, from_asset ? &info : nullptr);
     } catch (...) {
         std::error_code ec;
         fs::remove_all(temp, ec);

@@ -1,5 +1,8 @@
 // Draws an LVST material in WebGL2 with the library's GLSL ES 3.00 sources, from the folder that
-// lvst_sample_web_export writes (docs/integration.md, "The web"). What `lvst render` does, in the same order: the
+// lvst_sample_web_export writes (docs/integration.md, "The web"): the runtime's float layers
+// (layers.bin), or the glTF asset of `lvst export --format gltf` with its KTX2 arrays uploaded
+// as stored (BC, ASTC, 8-bit or half floats; the shaders' LVST_PLANES), read here from the
+// asset's LVST_layered_material extension and the KTX 2.0 files it names. What `lvst render` does, in the same order: the
 // parallax entry point on the mesh into an RGBA32F target cleared to the background, depth test
 // LESS, back faces culled; then each pixel encoded as 8-bit sRGB (linear_to_srgb8).
 //
@@ -73,6 +76,92 @@ export function orbitCamera(bounds, theta, phi, distance, aspect) {
                          lookAt(eye, centre, defaultUp(dir))), eye: [...eye, 1] };
 }
 
+// --- KTX 2.0 (the Khronos KTX File Format Specification 2.0), as lvst writes it: one 2D array
+// texture, no supercompression, levels in the level index.
+// vkFormat -> how WebGL2 takes it: the extension (null: core), the internal format's name on
+// the extension object or the context, and for uncompressed formats the format, type and the
+// typed array of a level's bytes.
+const KTX2_FORMATS = {
+  76: { name: 'r16f', internal: 'R16F', format: 'RED', type: 'HALF_FLOAT', array: Uint16Array },
+  83: { name: 'rg16f', internal: 'RG16F', format: 'RG', type: 'HALF_FLOAT', array: Uint16Array },
+  97: { name: 'rgba16f', internal: 'RGBA16F', format: 'RGBA', type: 'HALF_FLOAT', array: Uint16Array },
+  9: { name: 'r8', internal: 'R8', format: 'RED', type: 'UNSIGNED_BYTE', array: Uint8Array },
+  16: { name: 'rg8', internal: 'RG8', format: 'RG', type: 'UNSIGNED_BYTE', array: Uint8Array },
+  37: { name: 'rgba8', internal: 'RGBA8', format: 'RGBA', type: 'UNSIGNED_BYTE', array: Uint8Array },
+  131: { name: 'bc1', ext: 'WEBGL_compressed_texture_s3tc', internal: 'COMPRESSED_RGB_S3TC_DXT1_EXT' },
+  137: { name: 'bc3', ext: 'WEBGL_compressed_texture_s3tc', internal: 'COMPRESSED_RGBA_S3TC_DXT5_EXT' },
+  139: { name: 'bc4', ext: 'EXT_texture_compression_rgtc', internal: 'COMPRESSED_RED_RGTC1_EXT' },
+  141: { name: 'bc5', ext: 'EXT_texture_compression_rgtc', internal: 'COMPRESSED_RED_GREEN_RGTC2_EXT' },
+  157: { name: 'astc4x4', ext: 'WEBGL_compressed_texture_astc', internal: 'COMPRESSED_RGBA_ASTC_4x4_KHR' },
+  165: { name: 'astc6x6', ext: 'WEBGL_compressed_texture_astc', internal: 'COMPRESSED_RGBA_ASTC_6x6_KHR' },
+  171: { name: 'astc8x8', ext: 'WEBGL_compressed_texture_astc', internal: 'COMPRESSED_RGBA_ASTC_8x8_KHR' },
+  1000066000: { name: 'astc4x4hdr', ext: 'WEBGL_compressed_texture_astc', hdr: true, internal: 'COMPRESSED_RGBA_ASTC_4x4_KHR' },
+  1000066004: { name: 'astc6x6hdr', ext: 'WEBGL_compressed_texture_astc', hdr: true, internal: 'COMPRESSED_RGBA_ASTC_6x6_KHR' },
+  1000066007: { name: 'astc8x8hdr', ext: 'WEBGL_compressed_texture_astc', hdr: true, internal: 'COMPRESSED_RGBA_ASTC_8x8_KHR' },
+};
+const KTX2_MAGIC = [0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A];
+
+// The header and level index of a KTX2 file (`name` for messages); every level's bytes as a view
+// into `buffer`, level 0 first. Refuses what it cannot upload as stored.
+export function parseKtx2(buffer, name) {
+  const bytes = new Uint8Array(buffer);
+  const fail = (why) => { throw new Error(`${name}: ${why}`); };
+  if (bytes.length < 80 || KTX2_MAGIC.some((b, i) => bytes[i] !== b)) fail('not a KTX 2.0 file');
+  const dv = new DataView(buffer);
+  const u32 = (o) => dv.getUint32(o, true);
+  const u64 = (o) => Number(dv.getBigUint64(o, true));
+  const t = {
+    vkFormat: u32(12), width: u32(20), height: u32(24), depth: u32(28),
+    layers: Math.max(1, u32(32)), faces: u32(36), levelCount: u32(40), supercompression: u32(44),
+  };
+  const format = KTX2_FORMATS[t.vkFormat];
+  if (!format) fail(`vkFormat ${t.vkFormat} is not a format lvst writes`);
+  if (t.depth > 1 || t.faces !== 1 || t.supercompression !== 0 || t.levelCount < 1)
+    fail('not a 2D array texture without supercompression and with its levels');
+  if (80 + 24 * t.levelCount > bytes.length) fail('the level index runs past the end');
+  t.format = format;
+  t.levels = [];
+  for (let l = 0; l < t.levelCount; ++l) {
+    const offset = u64(80 + 24 * l), length = u64(88 + 24 * l);
+    if (offset + length > bytes.length) fail(`level ${l} runs past the end`);
+    t.levels.push(new Uint8Array(buffer, offset, length));
+  }
+  return t;
+}
+
+// The kinds of a material's planes in the order of lvst_plane_offset (PlaneArray::Kind) and
+// their components.
+const PLANE_COMPONENTS = { colour: 3, attenuation: 1, normal: 2, radiance: 1, specular: 4, lobe: 3 };
+
+// The LVST_layered_material extension of a glTF asset's first material that has it.
+function layeredMaterial(gltf, name) {
+  for (const m of gltf.materials || [])
+    if (m.extensions && m.extensions.LVST_layered_material) return m.extensions.LVST_layered_material;
+  throw new Error(`${name}: no material with the LVST_layered_material extension`);
+}
+
+// The planes of the asset at `base + file`: per kind its KTX2 texture, offset and scale (one
+// per component; half floats hold the values: 0 and 1).
+async function loadPlanes(base, file) {
+  const gltf = await (await fetchOk(base + file)).json();
+  const ext = layeredMaterial(gltf, file);
+  const planes = {};
+  await Promise.all(Object.entries(ext.planes).map(async ([kind, p]) => {
+    if (!(kind in PLANE_COMPONENTS)) throw new Error(`${file}: planes.${kind} is not a kind`);
+    if (p.uri === undefined) throw new Error(`${file}: planes.${kind} names no uri (a .glb is not read here)`);
+    const texture = parseKtx2(await (await fetchOk(base + p.uri)).arrayBuffer(), p.uri);
+    if (texture.format.name !== p.format)
+      throw new Error(`${p.uri}: holds ${texture.format.name}, the extension says ${p.format}`);
+    const n = PLANE_COMPONENTS[kind];
+    const per = (v) => (Array.isArray(v) ? v : Array(n).fill(v));
+    const float = texture.format.type === 'HALF_FLOAT';
+    planes[kind] = { texture, uri: p.uri,
+                     offset: float ? Array(n).fill(0) : per(p.offset),
+                     scale: float ? Array(n).fill(1) : per(p.scale) };
+  }));
+  return planes;
+}
+
 // --- Loading.
 async function fetchOk(url) {
   const r = await fetch(url);
@@ -85,9 +174,20 @@ async function loadScene(dir) {
   const bin = async (name) => (await fetchOk(base + name)).arrayBuffer();
   const text = async (name) => (await fetchOk(base + name)).text();
   const [vs, fs, layers, vertices, indices, object, material] = await Promise.all([
-    text(scene.shaders.vertex), text(scene.shaders.fragment), bin('layers.bin'),
+    text(scene.shaders.vertex), text(scene.shaders.fragment),
+    scene.planes ? loadPlanes(base, scene.planes.gltf) : bin('layers.bin'),
     bin('vertices.bin'), bin('indices.bin'), bin(scene.blocks.LvstObject.file),
     bin(scene.blocks.LvstMaterial.file)]);
+  if (scene.planes) {
+    // The planes' offsets and scales into the Material block, as Renderer fills them.
+    const m = scene.blocks.LvstMaterial, f = new Float32Array(material);
+    for (const [kind, p] of Object.entries(layers)) {
+      const k = scene.planes.kinds[kind];
+      f.set(p.offset, (m.plane_offset + 16 * k) / 4);
+      f.set(p.scale, (m.plane_scale + 16 * k) / 4);
+    }
+    return { scene, vs, fs, planes: layers, vertices, indices, object, material };
+  }
   return { scene, vs, fs, layers, vertices, indices, object, material };
 }
 
@@ -190,6 +290,11 @@ export class LvstView {
     gl.bindVertexArray(null);
     this.indexCount = scene.index_count;
 
+    if (data.planes) {
+      this.uploadPlanes(data.planes);
+      this.resize(canvas.width, canvas.height);
+      return;
+    }
     // The layer slices and their mip levels.
     this.layers = gl.createTexture();
     gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.layers);
@@ -207,6 +312,49 @@ export class LvstView {
     gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_S, wrap);
     gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_T, wrap);
     this.resize(canvas.width, canvas.height);
+  }
+
+  // Each kind's KTX2 array as stored, on unit samplers.lvst_plane_<kind> (LVST_PLANES).
+  uploadPlanes(planes) {
+    const gl = this.gl, scene = this.data.scene;
+    this.planeTextures = [];
+    this.layerFormat = Object.entries(planes).map(([k, p]) => `${k} ${p.texture.format.name}`).join(', ');
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);  // an R8 row of odd width is tightly packed
+    for (const [kind, p] of Object.entries(planes)) {
+      const t = p.texture, f = t.format;
+      let target = gl;
+      if (f.ext) {
+        target = gl.getExtension(f.ext);
+        if (!target) throw new Error(`${p.uri}: ${f.name} needs ${f.ext}, which this browser lacks`);
+        if (f.hdr && !(target.getSupportedProfiles && target.getSupportedProfiles().includes('hdr')))
+          throw new Error(`${p.uri}: ${f.name} needs the ASTC HDR profile, which this browser lacks`);
+      }
+      const internal = target[f.internal];
+      const texture = gl.createTexture();
+      gl.bindTexture(gl.TEXTURE_2D_ARRAY, texture);
+      const levels = scene.planes.mipmapped ? t.levels.length : 1;
+      for (let l = 0; l < levels; ++l) {
+        const w = Math.max(1, t.width >> l), h = Math.max(1, t.height >> l), bytes = t.levels[l];
+        if (f.ext) {
+          gl.compressedTexImage3D(gl.TEXTURE_2D_ARRAY, l, internal, w, h, t.layers, 0, bytes);
+        } else {
+          const view = new f.array(bytes.buffer, bytes.byteOffset, bytes.byteLength / f.array.BYTES_PER_ELEMENT);
+          gl.texImage3D(gl.TEXTURE_2D_ARRAY, l, gl[f.internal], w, h, t.layers, 0, gl[f.format],
+                        gl[f.type], view);
+        }
+      }
+      const err = gl.getError();
+      if (err !== gl.NO_ERROR) throw new Error(`${p.uri}: WebGL error 0x${err.toString(16)} uploading ${f.name}`);
+      const wrap = scene.planes.repeat ? gl.REPEAT : gl.CLAMP_TO_EDGE;
+      gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MAX_LEVEL, levels - 1);
+      gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MIN_FILTER,
+                       scene.planes.mipmapped ? gl.LINEAR_MIPMAP_LINEAR : gl.LINEAR);
+      gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+      gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_S, wrap);
+      gl.texParameteri(gl.TEXTURE_2D_ARRAY, gl.TEXTURE_WRAP_T, wrap);
+      this.planeTextures.push({ unit: scene.samplers[`lvst_plane_${kind}`], texture });
+    }
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
   }
 
   resize(w, h) {
@@ -270,8 +418,15 @@ export class LvstView {
     gl.frontFace(gl.CCW);
     gl.disable(gl.BLEND);
     gl.useProgram(this.program);
-    gl.activeTexture(gl.TEXTURE0 + this.layersUnit);
-    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.layers);
+    if (this.planeTextures) {
+      for (const { unit, texture } of this.planeTextures) {
+        gl.activeTexture(gl.TEXTURE0 + unit);
+        gl.bindTexture(gl.TEXTURE_2D_ARRAY, texture);
+      }
+    } else {
+      gl.activeTexture(gl.TEXTURE0 + this.layersUnit);
+      gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.layers);
+    }
     gl.bindVertexArray(this.vao);
     gl.drawElements(gl.TRIANGLES, this.indexCount, gl.UNSIGNED_INT, 0);
     gl.bindVertexArray(null);

@@ -1,6 +1,7 @@
 // `lvst render` and `lvst view` from the command line.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <lvst/io/image_file.hpp>
 #include <lvst/io/material_folder.hpp>
 
 #include "gl/gl_test_support.hpp"
@@ -256,6 +258,75 @@ TEST_CASE("lvst render takes more lights and a sky, and refuses bad ones naming 
         CHECK(r.err.find("--add-light") != std::string::npos);
     }
     CHECK(gl::test::read_text_file(more) == before);
+}
+
+// --environment takes a latitude-longitude radiance map or SH coefficients; the property: a
+// constant map of radiance A, and the coefficients of that constant, light the material as the
+// constant ambient A does (the SH term reduces to it: docs/model.md, Lights and environment), so
+// the pictures agree within one 8-bit code (float rounding of the SH evaluation), while a map
+// with light from one side changes the picture. Bad files are one line naming them.
+TEST_CASE("lvst render lights by an environment map or SH file, a constant one as the ambient",
+          "[gl][cli]") {
+    const fs::path m = material_file();
+    const fs::path dir = test_dir() / "environment";
+    fs::create_directories(dir);
+    RgbImage grey(64, 32);
+    std::fill(grey.rgb.begin(), grey.rgb.end(), 0.5f);  // exact in the EXR's half floats
+    write_image(dir / "grey.exr", grey);
+    RgbImage side = grey;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 8; ++x) side.pixel(x, y)[0] = 8.f;  // a red glow toward +X
+    write_image(dir / "side.exr", side);
+    std::ofstream(dir / "grey.json") << "{\"sh\": [[1.7724539, 1.7724539, 1.7724539], [0,0,0], "
+                                        "[0,0,0], [0,0,0], [0,0,0], [0,0,0], [0,0,0], [0,0,0], "
+                                        "[0,0,0]]}\n";
+    const std::string render = "-q render \"" + m.string() + "\" --size 48x48 --mesh sphere -o ";
+    const auto picture = [&](const std::string& name, const std::string& options) {
+        const fs::path out = dir / (name + ".png");
+        const Run r = run(render + "\"" + out.string() + "\" " + options);
+        INFO(options << " -> " << r.err);
+        REQUIRE(r.status == 0);
+        auto in = OIIO::ImageInput::open(out.string());
+        REQUIRE(in);
+        std::vector<unsigned char> px(48 * 48 * 3);
+        REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+        return px;
+    };
+    const auto largest_difference = [](const std::vector<unsigned char>& a,
+                                       const std::vector<unsigned char>& b) {
+        int d = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(int(a[i]) - int(b[i])));
+        return d;
+    };
+    const auto ambient = picture("ambient", "--ambient 0.5");
+    const auto map = picture("map", "--environment \"" + (dir / "grey.exr").string() + "\"");
+    const auto sh = picture("sh", "--environment \"" + (dir / "grey.json").string() + "\"");
+    const auto lit = picture("side", "--environment \"" + (dir / "side.exr").string() + "\"");
+    CHECK(largest_difference(ambient, map) <= 1);
+    CHECK(largest_difference(ambient, sh) <= 1);
+    CHECK(largest_difference(ambient, lit) > 8);
+    // Refused, one line naming the file or the options, the picture kept.
+    std::ofstream(dir / "short.json") << "{\"sh\": [[1, 1, 1]]}\n";
+    std::ofstream(dir / "broken.json") << "{\"sh\": \n";
+    RgbImage negative = grey;
+    negative.pixel(3, 3)[1] = -1.f;
+    write_image(dir / "negative.exr", negative);
+    std::ofstream(dir / "not_an_image.exr") << "not an image\n";
+    const std::string before = gl::test::read_text_file(dir / "map.png");
+    for (const auto& [option, named] : std::vector<std::pair<std::string, std::string>>{
+             {"--environment \"" + (dir / "missing.exr").string() + "\"", "missing.exr"},
+             {"--environment \"" + (dir / "short.json").string() + "\"", "short.json"},
+             {"--environment \"" + (dir / "broken.json").string() + "\"", "broken.json"},
+             {"--environment \"" + (dir / "negative.exr").string() + "\"", "negative.exr"},
+             {"--environment \"" + (dir / "not_an_image.exr").string() + "\"", "not_an_image.exr"},
+             {"--sky --environment \"" + (dir / "grey.exr").string() + "\"", "--sky"}}) {
+        const Run r = run(render + "\"" + (dir / "map.png").string() + "\" " + option);
+        INFO(option << " -> " << r.err);
+        CHECK(r.status != 0);
+        CHECK(count_lines(r.err) == 1);
+        CHECK(r.err.find(named) != std::string::npos);
+    }
+    CHECK(gl::test::read_text_file(dir / "map.png") == before);
 }
 
 TEST_CASE("lvst render on a full disk fails naming it and keeps the existing image",

@@ -1,7 +1,8 @@
 // The glTF asset of `lvst export --format gltf` loaded back (load_material_gltf) and drawn by
 // the GL renderer under OSMesa, against the draw of the material it was exported from: for each
 // compression export chooses or can be forced to, the renders' PSNR (8-bit sRGB) stays above a
-// bound that follows from what the format stores, and the half floats draw identically.
+// bound that follows from what the format stores, and the half floats draw identically. Then
+// the same files sampled as stored (LVST_PLANES) against the decoded material's draws.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -42,13 +44,20 @@ const DirectionPair kViews[] = {
 };
 
 // The material drawn by the renderer with RGBA16F layers (what the renderer uploads a decoded
-// asset into) on a flat quad, one pixel per texel, for each of kViews: sRGB 8-bit codes.
-std::vector<int> draw(const Material& m) {
+// asset into) on a flat quad, one pixel per texel, for each of kViews: sRGB 8-bit codes. With
+// `planes`, drawn from them as stored (LVST_PLANES) instead.
+std::vector<int> draw(const Material& m, std::vector<PlaneArray> planes = {}) {
     test::context();
     RendererOptions ro;
     ro.format = TextureFormat::Half;
     ro.surface_height = 0.f;
-    Renderer r(test::gl(), m, ro);
+    std::optional<Renderer> drawer;
+    if (planes.empty()) {
+        drawer.emplace(test::gl(), m, ro);
+    } else {
+        drawer.emplace(test::gl(), m, std::move(planes), ro);
+    }
+    Renderer& r = *drawer;
     r.set_mesh(make_plane());
     std::vector<int> codes;
     for (const DirectionPair& d : kViews) {
@@ -80,8 +89,9 @@ Difference difference(const std::vector<int>& a, const std::vector<int>& b) {
 }
 
 // Writes the asset as `lvst export --format gltf` does (its fallback PNG aside: the reader
-// does not read it) into `dir` and loads it back.
-Material export_and_load(const Material& m, Compression c, const fs::path& dir) {
+// does not read it) into `dir` and loads it back (with `planes`, its arrays as stored too).
+Material export_and_load(const Material& m, Compression c, const fs::path& dir,
+                         std::vector<PlaneArray>* planes = nullptr) {
     const asset::MaterialKtx2 ktx = asset::export_material_ktx2(m, c);
     fs::create_directories(dir);
     const auto write = [](const fs::path& f, const char* data, std::size_t n) {
@@ -93,7 +103,7 @@ Material export_and_load(const Material& m, Compression c, const fs::path& dir) 
               ktx.files[i].size());
     const std::string json = asset::material_gltf(m, ktx, "baseline.png");
     write(dir / "material.gltf", json.data(), json.size());
-    return asset::load_material_gltf(dir / "material.gltf");
+    return asset::load_material_gltf(dir / "material.gltf", nullptr, planes);
 }
 
 // One compression and the least PSNR its draws must keep (infinity: identical draws).
@@ -218,4 +228,122 @@ TEST_CASE("gltf load: a Lafortune material's specular planes compress with their
                                      {Compression::Astc4x4Hdr, 15.4},
                                      {Compression::AutoHdr, 31.3}};
     check_compressions(m, reference, cases, dir, "lafortune ");
+}
+
+// LVST_PLANES: the GPU samples the asset's arrays as stored, decoding the blocks itself and
+// filtering the stored texels before their offset and scale apply. The property: those draws
+// are the draws of the material the reader decodes from the same files (what the renderer's
+// RGBA16F lvst_layers hold), up to the GL's own decoding and filtering, for every format a
+// GL 3.3 core context with S3TC and ASTC LDR samples, and on a GPU the layers take the
+// asset's bytes. The Lafortune material adds the specular and lobe planes with their
+// per-component ranges.
+TEST_CASE("gltf planes: the asset's arrays sampled as stored draw like the decoded material",
+          "[gl][render]") {
+    const Material diffuse = test::smooth_tileable_material(24, 24);
+    const std::vector<float> heights{2.f, 1.f, 0.f};
+    Material lafortune = Material::create(24, 24, BrdfModel::Lafortune, heights, true);
+    for (int n = 0; n < lafortune.layer_count(); ++n) {
+        Layer& l = lafortune.layers[std::size_t(n)];
+        for (int c = 0; c < diffuse.channels(); ++c)
+            std::copy(diffuse.layers[std::size_t(n)].plane(Channel(c)).begin(),
+                      diffuse.layers[std::size_t(n)].plane(Channel(c)).end(),
+                      l.plane(Channel(c)).begin());
+        for (std::size_t t = 0; t < l.plane(Channel::K).size(); ++t) {
+            const float s = std::sin(0.37f * float(t) + float(n));
+            l.plane(Channel::KsR)[t] = 0.2f + 0.05f * s;
+            l.plane(Channel::KsG)[t] = 0.18f + 0.05f * s;
+            l.plane(Channel::KsB)[t] = 0.15f;
+            l.plane(Channel::K)[t] = 20.f + 10.f * s;
+            l.plane(Channel::Cx)[t] = -1.f;
+            l.plane(Channel::Cy)[t] = -1.f;
+            l.plane(Channel::Cz)[t] = 1.f;
+        }
+    }
+    REQUIRE(material_problem(lafortune).empty());
+    const fs::path dir = test_cli::scratch_dir("gltf_render", "planes");
+    // The bound: llvmpipe decodes BC and ASTC blocks to 8 bits and filters 8-bit texels in
+    // fixed point, where the reader decodes to floats (astcenc keeps 16 bits of an ASTC LDR
+    // texel) that RGBA16F filtering keeps; a step of 1/255 of a kind's range moves a code by
+    // less than one mostly. Measured here: 51.1-55.3 dB, at most 3 codes apart; the bound is
+    // the least of them less 3 dB. Half floats are the same values either way.
+    const Compression compressions[] = {Compression::None, Compression::Unorm8, Compression::Bc,
+                                        Compression::Astc4x4, Compression::Astc8x8};
+    for (const auto& [label, material] :
+         {std::pair<std::string, const Material*>{"diffuse", &diffuse},
+          {"lafortune", &lafortune}}) {
+        for (const Compression c : compressions) {
+            const std::string name = label + " " + std::string(asset::compression_name(c));
+            std::vector<PlaneArray> planes;
+            const Material loaded = export_and_load(
+                *material, c, dir / (label + "_" + std::string(asset::compression_name(c))),
+                &planes);
+            REQUIRE(planes.size() == (material->brdf == BrdfModel::Lafortune ? 6u : 4u));
+            const std::vector<int> decoded = draw(loaded);
+            const Difference d = difference(decoded, draw(loaded, planes));
+            std::printf("gltf planes %-18s psnr %6.2f dB, max %3d codes\n", name.c_str(), d.psnr,
+                        d.max_code);
+            INFO(name << ": " << d.psnr << " dB, max " << d.max_code << " codes");
+            if (c == Compression::None) {
+                CHECK(d.max_code == 0);
+            } else {
+                CHECK(d.psnr >= 48.0);
+                CHECK(d.max_code <= 5);
+            }
+        }
+    }
+    // The control: planes whose colour offset is moved by 0.1 are told apart.
+    std::vector<PlaneArray> planes;
+    const Material loaded =
+        export_and_load(diffuse, Compression::Astc4x4, dir / "control", &planes);
+    const std::vector<int> decoded = draw(loaded);
+    for (PlaneArray& p : planes)
+        if (p.kind == PlaneArray::Colour) p.offset += glm::vec4(0.1f, 0.1f, 0.1f, 0.f);
+    CHECK(difference(decoded, draw(loaded, planes)).psnr < 30.0);
+}
+
+TEST_CASE(
+    "gltf planes: the renderer refuses planes that do not fit the material and formats "
+    "the GL does not sample",
+    "[gl][render]") {
+    test::context();
+    const Material m = test::smooth_tileable_material(24, 24);
+    const fs::path dir = test_cli::scratch_dir("gltf_render", "planes_refused");
+    std::vector<PlaneArray> planes;
+    const Material loaded = export_and_load(m, Compression::Bc, dir / "bc", &planes);
+    const auto refused = [&](std::vector<PlaneArray> p, const std::string& says) {
+        try {
+            Renderer r(test::gl(), loaded, std::move(p));
+            FAIL("accepted");
+        } catch (const std::invalid_argument& e) {
+            INFO(e.what());
+            CHECK(std::string(e.what()).find(says) != std::string::npos);
+        }
+    };
+    std::vector<PlaneArray> missing(planes.begin(), planes.end() - 1);
+    refused(missing, "no radiance plane");
+    std::vector<PlaneArray> twice = planes;
+    twice.back().kind = PlaneArray::Colour;
+    refused(twice, "two colour planes");
+    std::vector<PlaneArray> small = planes;
+    small[0].width = 12;
+    refused(small, "the colour plane holds 3 layers of 12x24");
+    // ASTC HDR shares the LDR enums and decodes to the error colour where GL lacks the HDR
+    // profile: the renderer checks the extension (llvmpipe has only the LDR profile).
+    std::vector<PlaneArray> hdr;
+    const Material loaded_hdr = export_and_load(m, Compression::Astc4x4Hdr, dir / "hdr", &hdr);
+    REQUIRE(hdr[0].gl_extension == "GL_KHR_texture_compression_astc_hdr");
+    bool has_hdr = false;
+    GLint count = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &count);
+    for (GLint i = 0; i < count; ++i)
+        has_hdr |=
+            std::string(reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, GLuint(i)))) ==
+            hdr[0].gl_extension;
+    if (has_hdr) {
+        CHECK(difference(draw(loaded_hdr), draw(loaded_hdr, hdr)).psnr >= 48.0);
+    } else {
+        CHECK_THROWS_WITH(Renderer(test::gl(), loaded_hdr, hdr),
+                          Catch::Contains("lacks GL_KHR_texture_compression_astc_hdr") &&
+                              Catch::Contains("astc4x4hdr"));
+    }
 }

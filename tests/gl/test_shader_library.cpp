@@ -104,6 +104,14 @@ std::vector<Variant> gl_variants() {
     f.max_lights = kMaxLights;
     f.environment = true;
     variants.push_back({"lafortune3_lod_lights_sh", f});
+    // The asset's planes in place of lvst_layers, with and without level of detail.
+    f = ShaderFeatures{};
+    f.layer_count = 4;
+    f.planes = true;
+    variants.push_back({"diffuse4_planes", f});
+    f.brdf = BrdfModel::Lafortune;
+    f.level_of_detail = true;
+    variants.push_back({"lafortune4_planes_lod", f});
     return variants;
 }
 
@@ -130,6 +138,7 @@ std::vector<Variant> all_switch_combinations(ShaderEntry entry) {
         // XORs of two bits each: every value of these meets both values of those bits.
         f.environment = f.ambient && (((bits >> 1) ^ (bits >> 3)) & 1) != 0;
         f.max_lights = (((bits >> 2) ^ (bits >> 4)) & 1) != 0 ? kMaxLights : 1;
+        f.planes = ((bits ^ (bits >> 3)) & 1) != 0;
         std::ostringstream name;
         name << 'n' << f.layer_count << '_' << bits;
         variants.push_back({name.str(), f});
@@ -321,7 +330,7 @@ TEST_CASE("every entry point compiles as GLSL 3.30 core, GLSL ES 3.00 and GLSL 4
             }
         }
     }
-    CHECK(files.size() == 4 * 9 * 3 * 2);
+    CHECK(files.size() == 4 * 11 * 3 * 2);
     std::string all;
     for (const auto& [tag, stage] : files) all += " \"" + source_path(tag, stage).string() + "\"";
     std::string log;
@@ -508,4 +517,30 @@ TEST_CASE("Vulkan SPIR-V descriptor sets and bindings default apart and follow B
                     std::invalid_argument);
     CHECK_THROWS_AS(assemble_shader("lvst_parallax.frag", GlslDialect::Essl300, gl_push),
                     std::invalid_argument);
+    // The planes (LVST_PLANES) default after the other samplers, 6-11 of set 0, in place of
+    // lvst_layers; they follow Bindings, and a block among them is refused.
+    ShaderFeatures planes;
+    planes.brdf = BrdfModel::Lafortune;
+    planes.planes = true;
+    SpirvInterface p = compile("bindings_planes", planes, rc);
+    REQUIRE(rc == 0);
+    const std::map<std::string, std::pair<int, int>> plane_slots = {
+        {"lvst_plane_colour", {0, 6}},    {"lvst_plane_attenuation", {0, 7}},
+        {"lvst_plane_normal", {0, 8}},    {"lvst_plane_radiance", {0, 9}},
+        {"lvst_plane_specular", {0, 10}}, {"lvst_plane_lobe", {0, 11}}};
+    for (const auto& [name, slot] : plane_slots) {
+        INFO(name);
+        REQUIRE(p.descriptors.count(name) == 1);
+        CHECK(p.descriptors.at(name) == slot);
+    }
+    CHECK(p.descriptors.count("lvst_layers") == 0);
+    planes.bindings.planes_set = 2;
+    planes.bindings.planes_binding = 0;
+    p = compile("bindings_planes_moved", planes, rc);
+    REQUIRE(rc == 0);
+    CHECK(p.descriptors.at("lvst_plane_lobe") == std::make_pair(2, 5));
+    planes.bindings.planes_set = 0;
+    planes.bindings.planes_binding = 1;  // LvstObject's binding lies among them
+    compile("bindings_planes_collide", planes, rc);
+    CHECK(rc != 0);
 }

@@ -2,10 +2,12 @@
 // chromium on SwiftShader, driven by puppeteer-core) against `lvst render` (the same library
 // through OpenGL on llvmpipe): same material, mesh, camera and light; the 8-bit images agree
 // within 4/255 on at least 99% of the pixels drawn, and within 2/255 on 97%. Measured: 98.8%,
-// 99.9% and 97.3% within 2/255, 99.6% or more within 4/255. Looser than the Vulkan sample's
-// 2/255 on 99% (lavapipe is llvmpipe's own rasterizer and sampler): SwiftShader rounds texture
-// filtering and pow/exp in the last bits differently, which shows as scattered 3/255 steps, and
-// places silhouette and tile edges differently, which shows as a few pixels far off.
+// 99.9% and 97.3% within 2/255, 99.6% or more within 4/255. The same holds for the material's
+// glTF asset, its KTX2 arrays uploaded as stored by the page and by `lvst render --planes`
+// (ASTC 4x4 on the sphere: 98.7% and 99.6%; BC on the minified plane: 99.9% and 99.9%). Looser than
+// the Vulkan sample's 2/255 on 99% (lavapipe is llvmpipe's own rasterizer and sampler): SwiftShader
+// rounds texture filtering and pow/exp in the last bits differently, which shows as scattered 3/255
+// steps, and places silhouette and tile edges differently, which shows as a few pixels far off.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -61,33 +63,53 @@ TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[
     quantize_to_half(m);
     write_material(m, material);
 
+    // The same material as a glTF asset (`lvst export --format gltf`) in two compressions:
+    // the page uploads its KTX2 arrays as stored, `lvst render --planes` too.
+    const fs::path err = dir / "stderr.txt";
+    for (const char* c : {"astc4x4", "bc"}) {
+        const std::string cmd = quoted(LVST_EXE) + " -q export " + quoted(material) +
+                                " --format gltf --compress " + c + " -o " +
+                                quoted(dir / (std::string("asset_") + c)) + " 2> " + quoted(err);
+        INFO(cmd);
+        REQUIRE(std::system(cmd.c_str()) == 0);
+    }
     struct Shot {
         const char* name;
         std::string mesh;    // exporter and lvst render
         std::string camera;  // page and lvst render
         std::string light;
         std::string size;
-        std::string draw;  // --no-shadows --no-lod: exporter and lvst render
+        std::string draw;           // --no-shadows --no-lod: exporter and lvst render
+        fs::path source;            // exporter and lvst render
+        std::string gl_extra = {};  // lvst render only
     };
+    const fs::path astc = dir / "asset_astc4x4" / "material.gltf";
+    const fs::path bc = dir / "asset_bc" / "material.gltf";
     // As the Vulkan sample's test: a magnified sphere in perspective, an oblique minified plane
-    // (mip levels and the collapsed layer), a plane without shadows and level of detail.
+    // (mip levels and the collapsed layer), a plane without shadows and level of detail. Then
+    // the asset's planes: ASTC on the sphere, BC on the minified plane (the KTX2 mip levels).
     const Shot shots[] = {
-        {"sphere", "--mesh sphere", "60,-90,3", "50,20", "160x160", ""},
-        {"plane", "--mesh plane --tiles 8,8", "65,-60,1.6", "40,30", "128x128", ""},
-        {"plane_plain", "--mesh plane", "50,-90,1.6", "30,0", "96x96", " --no-shadows --no-lod"},
+        {"sphere", "--mesh sphere", "60,-90,3", "50,20", "160x160", "", material},
+        {"plane", "--mesh plane --tiles 8,8", "65,-60,1.6", "40,30", "128x128", "", material},
+        {"plane_plain", "--mesh plane", "50,-90,1.6", "30,0", "96x96", " --no-shadows --no-lod",
+         material},
+        {"sphere_planes_astc4x4", "--mesh sphere", "60,-90,3", "50,20", "160x160", "", astc,
+         " --planes"},
+        {"plane_planes_bc", "--mesh plane --tiles 8,8", "65,-60,1.6", "40,30", "128x128", "", bc,
+         " --planes"},
     };
-    const fs::path err = dir / "stderr.txt";
     std::string list = "[";
     for (const Shot& s : shots) {
-        const std::string export_cmd = quoted(LVST_WEB_EXPORT_EXE) + " " + quoted(material) +
+        const std::string export_cmd = quoted(LVST_WEB_EXPORT_EXE) + " " + quoted(s.source) +
                                        " -o " + quoted(dir / s.name) + " " + s.mesh + s.draw +
                                        " > /dev/null 2> " + quoted(err);
         INFO(export_cmd);
         REQUIRE(std::system(export_cmd.c_str()) == 0);
-        const std::string gl_cmd = quoted(LVST_EXE) + " -q render " + quoted(material) + " -o " +
+        const std::string gl_cmd = quoted(LVST_EXE) + " -q render " + quoted(s.source) + " -o " +
                                    quoted(dir / (std::string(s.name) + "_gl.png")) + " " + s.mesh +
                                    " --camera " + s.camera + " --light " + s.light + " --size " +
-                                   s.size + s.draw + " --background 0 2> " + quoted(err);
+                                   s.size + s.draw + s.gl_extra + " --background 0 2> " +
+                                   quoted(err);
         INFO(gl_cmd);
         REQUIRE(std::system(gl_cmd.c_str()) == 0);
         if (list.size() > 1) list.push_back(',');
@@ -113,7 +135,11 @@ TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[
     }
     INFO(log);
     REQUIRE(rc == 0);
-    std::printf("%s", gl::test::read_text_file(dir / "stdout.txt").c_str());
+    const std::string page_log = gl::test::read_text_file(dir / "stdout.txt");
+    std::printf("%s", page_log.c_str());
+    // The page drew the assets from their compressed arrays (it names what it uploaded).
+    CHECK(page_log.find("colour astc4x4") != std::string::npos);
+    CHECK(page_log.find("colour bc1") != std::string::npos);
 
     for (const Shot& s : shots) {
         int w = 0, h = 0, w2 = 0, h2 = 0;

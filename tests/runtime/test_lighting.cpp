@@ -185,3 +185,53 @@ TEST_CASE("lighting_problem names what a renderer cannot take", "[lighting]") {
     ambient.ambient.r = -0.1f;
     CHECK(!lighting_problem(ambient).empty());
 }
+
+// A latitude-longitude map is the environment it samples: the projection integrates the basis
+// over each pixel's cell exactly and finds the same coefficients as sh_project() of the function
+// the map was drawn from, with row 0 up (+Z) and the azimuth from +X toward +Y.
+TEST_CASE("a latitude-longitude map projects to the SH of the radiance it samples",
+          "[lighting][sh]") {
+    // Radiance with every band: a constant, a tilt toward +X and +Z, an xy lobe; drawn at each
+    // pixel's centre direction.
+    const auto radiance = [](glm::vec3 w) {
+        return glm::vec3(1.f + 0.5f * w.x + 0.3f * w.z, 0.4f + w.x * w.y, 0.2f + 0.2f * w.z * w.z);
+    };
+    const int h = 64, w = 128;
+    RgbImage map(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double t0 = std::numbers::pi * y / h, t1 = std::numbers::pi * (y + 1) / h;
+            const double z = 0.5 * (std::cos(t0) + std::cos(t1));
+            const double r = std::sqrt(1.0 - z * z);
+            const double phi = 2.0 * std::numbers::pi * (x + 0.5) / w;
+            const glm::vec3 l =
+                radiance(glm::vec3(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z)));
+            for (int c = 0; c < 3; ++c) map.pixel(x, y)[c] = l[c];
+        }
+    const ShEnvironment from_map = sh_project_latlong(map);
+    const ShEnvironment reference = sh_project(radiance, 256);
+    // 64 x 128 cells, each holding the radiance at its centre: 2e-3 of the constant's 3.5.
+    for (int k = 0; k < 9; ++k)
+        for (int c = 0; c < 3; ++c) {
+            INFO("coefficient " << k << " channel " << c);
+            CHECK(from_map.coefficients[k][c] == Approx(reference.coefficients[k][c]).margin(2e-3));
+        }
+    // The orientation: light from +X (the map's column at phi = 0, its middle row) raises L11
+    // (x), light from above (row 0) L10 (z), and neither L1-1 (y).
+    RgbImage east(w, h), up(w, h);
+    for (int y = h / 2 - 2; y < h / 2 + 2; ++y)
+        for (int x : {0, w - 1}) east.pixel(x, y)[0] = 1.f;
+    for (int x = 0; x < w; ++x) up.pixel(x, 0)[0] = 1.f;
+    const ShEnvironment e = sh_project_latlong(east), u = sh_project_latlong(up);
+    CHECK(e.coefficients[3].r > 0.f);
+    CHECK(std::abs(e.coefficients[1].r) < 1e-6f);
+    CHECK(std::abs(e.coefficients[2].r) < 1e-6f);
+    CHECK(u.coefficients[2].r > 0.f);
+    CHECK(std::abs(u.coefficients[3].r) < 1e-6f);
+    // A constant map is sh_constant: L00 alone (float summation of 8192 cells).
+    RgbImage grey(w, h);
+    std::fill(grey.rgb.begin(), grey.rgb.end(), 0.7f);
+    const ShEnvironment constant = sh_project_latlong(grey);
+    CHECK(constant.coefficients[0].g == Approx(sh_constant(glm::vec3(0.7f)).coefficients[0].g));
+    for (int k = 1; k < 9; ++k) CHECK(std::abs(constant.coefficients[k].g) < 1e-5f);
+}

@@ -57,6 +57,8 @@ struct RenderArgs {
     int samples = 0;
     std::vector<std::string> add_lights;  // --add-light dir|point:X,Y,Z:R,G,B
     bool sky = false;                     // --sky: the built-in SH sky instead of the ambient
+    std::string environment;              // --environment FILE: a radiance map or SH (.json)
+    bool planes = false;  // --planes: a glTF asset's KTX2 arrays sampled as stored (LVST_PLANES)
 };
 
 // The picture's geometry from the options: image size, light and camera directions, tiling.
@@ -136,10 +138,21 @@ fs::path checked_output(const RenderArgs& a) {
     return out;
 }
 
-// Draws `material` on `mesh` in an offscreen context; gives the linear RGB picture.
+// What the draw reports: the GPU bytes of the layers' texels and the GL that drew (read while
+// its context is current).
+struct DrawReport {
+    std::size_t layer_bytes = 0;
+    std::string gl;
+};
+
+// Draws `material` (from `planes` as stored, when there are any) on `mesh` in an offscreen
+// context; gives the linear RGB picture.
 lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
                               const lvst::gl::RendererOptions& ro, const lvst::Material& material,
-                              const lvst::gl::MeshData& mesh) {
+                              const lvst::gl::MeshData& mesh,
+                              std::vector<lvst::gl::PlaneArray> planes,
+                              const std::optional<lvst::ShEnvironment>& environment,
+                              DrawReport& report) {
     using namespace lvst;
     using namespace lvst::gl;
     // llvmpipe takes its thread count from the environment, read when the context is made.
@@ -147,7 +160,19 @@ lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
         setenv("LP_NUM_THREADS", std::to_string(tool::global_options().threads).c_str(), 1);
     OffscreenContext context;
     const GlApi gl = context.gl_api();
-    Renderer renderer(gl, material, ro);
+    std::optional<Renderer> drawer;
+    if (planes.empty()) {
+        drawer.emplace(gl, material, ro);
+    } else {
+        try {
+            drawer.emplace(gl, material, std::move(planes), ro);
+        } catch (const std::runtime_error& e) {
+            throw InputError(a.material, std::string("--planes: ") + e.what());
+        }
+    }
+    Renderer& renderer = *drawer;
+    report.layer_bytes = renderer.layer_bytes();
+    report.gl = gl_description();
     renderer.set_mesh(mesh);
     Framebuffer fb = [&] {
         try {
@@ -165,13 +190,13 @@ lvst::RgbImage draw_offscreen(const RenderArgs& a, const RenderView& v,
     light.ambient = glm::vec3(a.ambient * a.intensity);
     const Camera cam = orbit_camera(bounding_sphere(mesh), v.camera.x, v.camera.y, v.camera.z,
                                     float(v.size.x) / float(v.size.y));
-    if (a.add_lights.empty() && !a.sky) {
+    if (a.add_lights.empty() && !a.sky && !environment) {
         renderer.draw(cam, light);  // the one-light draw, as before the other lights existed
     } else {
         renderer.draw(cam, lvst::tool::added_lighting(
                                {LightKind::Directional, light.direction, light.radiance},
-                               lvst::tool::parse_added_lights(a.add_lights), light.ambient,
-                               a.sky));
+                               lvst::tool::parse_added_lights(a.add_lights), light.ambient, a.sky,
+                               environment));
     }
     const std::vector<float> rgba = fb.read_rgba(true);
     RgbImage img(v.size.x, v.size.y);
@@ -184,16 +209,23 @@ void run_render(const RenderArgs& a) {
     using namespace lvst;
     const RenderView view = parse_view(a);
     tool::parse_added_lights(a.add_lights);  // checked before the work, like every other option
+    const std::optional<ShEnvironment> environment =
+        tool::environment_option(a.environment, a.intensity, a.sky);
     const gl::RendererOptions ro = renderer_options(a);
     const fs::path out = checked_output(a);
-    const Material material = tool::open_material(a.material).material;
+    tool::OpenedMaterial opened = tool::open_material(a.material, a.planes);
+    if (a.planes && opened.file != tool::MaterialFile::Gltf)
+        throw InputError(a.material, "--planes: only a .gltf or .glb asset stores planes");
+    const Material& material = opened.material;
     if (material.layer_count() > gl::kMaxShaderLayers)
         throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
                                          " layers; the GLSL library draws at most " +
                                          std::to_string(gl::kMaxShaderLayers));
     const gl::MeshData mesh = gl::make_named_mesh(a.mesh, view.tiles);
     const auto t0 = std::chrono::steady_clock::now();
-    const RgbImage img = draw_offscreen(a, view, ro, material, mesh);
+    DrawReport report;
+    const RgbImage img =
+        draw_offscreen(a, view, ro, material, mesh, std::move(opened.planes), environment, report);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     write_image(out, img);
@@ -201,8 +233,10 @@ void run_render(const RenderArgs& a) {
     progress->note("rendered " + out.string() + ": " + std::to_string(view.size.x) + "x" +
                    std::to_string(view.size.y) + ", " + a.mode +
                    (ro.fins && a.mode != "fins" ? " + fins" : "") + " on " + a.mesh + ", " +
-                   std::to_string(static_cast<int>(std::lround(ms))) + " ms (" +
-                   gl::gl_description() + ")");
+                   std::to_string(static_cast<int>(std::lround(ms))) + " ms (" + report.gl +
+                   "), layers " +
+                   (a.planes ? "from the asset's planes as stored: " : "as float texels: ") +
+                   std::to_string((report.layer_bytes + 512) / 1024) + " KiB on the GPU");
 }
 
 }  // namespace
@@ -227,6 +261,9 @@ LVST_COMMAND(70, [](CLI::App& app) {
     sub->add_option("--mode", args->mode, "parallax | shells | fins | diffuse (plain baseline)")
         ->capture_default_str();
     sub->add_flag("--fins", args->fins, "add fins at silhouettes");
+    sub->add_flag("--planes", args->planes,
+                  "a .gltf/.glb material: sample its KTX2 arrays on the GPU as stored (BC, ASTC, "
+                  "8-bit; LVST_PLANES) instead of uploading the decoded layers as floats");
     sub->add_flag("--no-shadows", args->no_shadows, "no shadows from the layers above");
     sub->add_flag("--no-lod", args->no_lod,
                   "no level of detail: every lookup at full resolution, every layer (aliases "
@@ -258,6 +295,11 @@ LVST_COMMAND(70, [](CLI::App& app) {
     sub->add_flag("--sky", args->sky,
                   "light the environment by a built-in SH sky (zenith --ambient) instead of the "
                   "constant ambient");
+    sub->add_option("--environment", args->environment,
+                    "light the environment by FILE instead of the constant ambient: a "
+                    "latitude-longitude radiance map (.exr, .hdr, .png, ...; row 0 up, +Z), or a "
+                    ".json {\"sh\": [nine [r, g, b]]} of order-2 SH coefficients in the world "
+                    "frame; times --intensity");
     sub->add_option("--background", args->background, "background grey (linear)")
         ->capture_default_str()
         ->check(lvst::tool::real_in(0.0, 1000.0, ""));

@@ -45,6 +45,7 @@ struct ViewArgs {
     int frames = 0;
     std::vector<std::string> add_lights;  // --add-light dir|point:X,Y,Z:R,G,B
     bool sky = false;                     // --sky: the built-in SH sky instead of the ambient
+    std::string environment;              // --environment FILE: a radiance map or SH (.json)
 };
 
 // "2,f,+" -> the viewer's actions, each name as viewer_key_bindings() spells it.
@@ -132,6 +133,8 @@ void run_view(const ViewArgs& a) {
     vo.ambient = a.ambient;
     vo.added_lights = tool::parse_added_lights(a.add_lights);
     if (a.sky) vo.environment = tool::sky_environment(glm::vec3(a.ambient * a.intensity));
+    if (auto env = tool::environment_option(a.environment, a.intensity, a.sky))
+        vo.environment = env;
     vo.script = parse_keys(a.keys);
     if (a.frames > 0 && static_cast<std::size_t>(a.frames) <= vo.script.size()) {
         throw InputError("--frames " + std::to_string(a.frames) + ": too few for the " +
@@ -233,6 +236,11 @@ LVST_COMMAND(80, [](CLI::App& app) {
     sub->add_flag("--sky", args->sky,
                   "light the environment by a built-in SH sky (zenith --ambient) instead of the "
                   "constant ambient from above");
+    sub->add_option("--environment", args->environment,
+                    "light the environment by FILE instead of the constant ambient: a "
+                    "latitude-longitude radiance map (.exr, .hdr, .png, ...; row 0 up, +Z), or a "
+                    ".json {\"sh\": [nine [r, g, b]]} of order-2 SH coefficients in the world "
+                    "frame; times --intensity");
     sub->add_option("--frames", args->frames, "close after N frames (0: run until closed)")
         ->check(lvst::tool::integer_in(0, 1000000, ""));
     sub->add_option("--keys", args->keys,

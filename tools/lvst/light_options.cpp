@@ -1,7 +1,11 @@
 #include "light_options.hpp"
 
 #include <cmath>
+#include <fstream>
 
+#include <nlohmann/json.hpp>
+
+#include <lvst/io/image_file.hpp>
 #include <lvst/runtime/error.hpp>
 
 #include "tool_common.hpp"
@@ -51,12 +55,61 @@ ShEnvironment sky_environment(glm::vec3 zenith) {
                   zenith * glm::vec3(0.25f, 0.22f, 0.2f));
 }
 
+ShEnvironment environment_from_file(const std::filesystem::path& file) {
+    std::string ext = file.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    ShEnvironment env;
+    if (ext == ".json") {
+        std::ifstream in(file, std::ios::binary);
+        if (!in) throw InputError(file, "cannot be opened");
+        const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+        if (j.is_discarded()) throw InputError(file, "not JSON");
+        const auto fail = [&](const std::string& why) { throw InputError(file, why); };
+        if (!j.is_object() || !j.contains("sh") || !j["sh"].is_array() || j["sh"].size() != 9)
+            fail("expected {\"sh\": [nine [r, g, b] coefficients]}");
+        for (std::size_t k = 0; k < 9; ++k) {
+            const nlohmann::json& c = j["sh"][k];
+            if (!c.is_array() || c.size() != 3)
+                fail("sh[" + std::to_string(k) + "] is not [r, g, b]");
+            for (std::size_t i = 0; i < 3; ++i) {
+                if (!c[i].is_number() || !std::isfinite(c[i].get<double>()) ||
+                    std::fabs(c[i].get<double>()) > 1e4)
+                    fail("sh[" + std::to_string(k) + "][" + std::to_string(i) +
+                         "] is not a number within 1e4");
+                env.coefficients[k][int(i)] = c[i].get<float>();
+            }
+        }
+        return env;
+    }
+    const RgbImage map = read_image(file);
+    for (const float v : map.rgb)
+        if (v < 0.f) throw InputError(file, "holds negative radiance");
+    env = sh_project_latlong(map);
+    for (const glm::vec3& c : env.coefficients)
+        for (int i = 0; i < 3; ++i)
+            if (!(std::fabs(c[i]) <= 1e4f))
+                throw InputError(file, "its radiance projects beyond 1e4");
+    return env;
+}
+
+std::optional<ShEnvironment> environment_option(const std::string& path, float intensity,
+                                                bool sky) {
+    if (path.empty()) return std::nullopt;
+    if (sky) throw InputError("--environment, --sky: give one of them");
+    ShEnvironment env = environment_from_file(path);
+    for (glm::vec3& c : env.coefficients) c *= intensity;
+    return env;
+}
+
 Lighting added_lighting(const LightSource& key, const std::vector<LightSource>& added,
-                        glm::vec3 ambient, bool sky) {
+                        glm::vec3 ambient, bool sky,
+                        const std::optional<ShEnvironment>& environment) {
     Lighting lighting;
     lighting.lights = {key};
     lighting.lights.insert(lighting.lights.end(), added.begin(), added.end());
-    if (sky) {
+    if (environment) {
+        lighting.environment = environment;
+    } else if (sky) {
         lighting.environment = sky_environment(ambient);
     } else {
         lighting.ambient = ambient;

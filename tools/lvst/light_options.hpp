@@ -1,7 +1,10 @@
 #pragma once
 // The lights `lvst render` and `lvst view` add to their key light: `--add-light
-// dir|point:X,Y,Z:R,G,B` (up to kMaxLights - 1 of them) and `--sky`, the built-in SH sky in
-// place of the constant ambient (docs/model.md, Lights and environment).
+// dir|point:X,Y,Z:R,G,B` (up to kMaxLights - 1 of them), and in place of the constant ambient
+// `--sky`, the built-in SH sky, or `--environment FILE`, a radiance map or SH coefficients
+// (docs/model.md, Lights and environment).
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,9 +25,21 @@ std::vector<LightSource> parse_added_lights(const std::vector<std::string>& text
 // it stands in for).
 ShEnvironment sky_environment(glm::vec3 zenith);
 
-// The key light, the added lights and, with `sky`, sky_environment(ambient), else the constant
-// `ambient` from above.
+// --environment FILE in the world frame (+Z up): a .json of the nine order-2 coefficients,
+// {"sh": [[r, g, b], ...]} in ShEnvironment's order, or else a latitude-longitude map of
+// radiance (any picture read_image() reads: EXR or .hdr for light beyond 1) projected with
+// sh_project_latlong(). Radiance is linear, each coefficient within 1e4 and the map's values
+// non-negative. Throws InputError naming the file and the problem.
+ShEnvironment environment_from_file(const std::filesystem::path& file);
+
+// --environment as the commands take it: none for an empty `path`, else the file's environment
+// times `intensity` (which scales every light of the draw). Refused together with --sky.
+std::optional<ShEnvironment> environment_option(const std::string& path, float intensity, bool sky);
+
+// The key light, the added lights and, in place of the constant `ambient` from above,
+// `environment` if given, else with `sky` sky_environment(ambient).
 Lighting added_lighting(const LightSource& key, const std::vector<LightSource>& added,
-                        glm::vec3 ambient, bool sky);
+                        glm::vec3 ambient, bool sky,
+                        const std::optional<ShEnvironment>& environment = std::nullopt);
 
 }  // namespace lvst::tool

@@ -178,7 +178,7 @@ io::OutputInput dataset_input(const std::string& path, const std::string& what) 
     return {p, what};
 }
 
-OpenedMaterial open_material(const std::filesystem::path& path) {
+OpenedMaterial open_material(const std::filesystem::path& path, bool planes) {
     OpenedMaterial out;
     // By extension: a .gltf is JSON and has no magic of its own to test (a .glb has, and the
     // reader tells the two apart by it); an .lvst folder may end in anything.
@@ -187,7 +187,7 @@ OpenedMaterial open_material(const std::filesystem::path& path) {
     if (ext == ".gltf" || ext == ".glb") {
 #if LVST_HAVE_ASSET
         asset::GltfMaterialInfo info;
-        out.material = asset::load_material_gltf(path, &info);
+        out.material = asset::load_material_gltf(path, &info, planes ? &out.planes : nullptr);
         out.file = MaterialFile::Gltf;
         for (const asset::GltfKindInfo& k : info.kinds)
             out.arrays.push_back({std::string(asset::plane_kind_info(k.stored.kind).name),

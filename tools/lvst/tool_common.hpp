@@ -14,6 +14,9 @@
 #include <lvst/io/output_policy.hpp>
 #include <lvst/io/progress.hpp>
 #include <lvst/runtime/material.hpp>
+#if LVST_HAVE_ASSET
+#include <lvst/runtime/gl/plane_arrays.hpp>
+#endif
 
 namespace lvst::tool {
 
@@ -70,11 +73,15 @@ struct OpenedMaterial {
     MaterialFile file = MaterialFile::Folder;
     PlaneEncoding encoding = PlaneEncoding::ExrHalf;  // a folder's planes
     std::vector<StoredArray> arrays;                  // a glTF asset's, one per kind
+#if LVST_HAVE_ASSET
+    std::vector<gl::PlaneArray> planes;  // with `planes`: a glTF asset's KTX2 arrays as stored
+#endif
 };
 
 // The one place the commands open a material argument (render, view, info): an .lvst folder, a
 // packed file or a .gltf or .glb asset (decoded as a GPU samples its KTX2 arrays; lvst::asset,
-// material_gltf_reader.hpp). Throws InputError "<file>: <problem>".
-OpenedMaterial open_material(const std::filesystem::path& path);
+// material_gltf_reader.hpp). With `planes`, a glTF asset's arrays are kept as stored too (for
+// LVST_PLANES). Throws InputError "<file>: <problem>".
+OpenedMaterial open_material(const std::filesystem::path& path, bool planes = false);
 
 }  // namespace lvst::tool

@@ -40,6 +40,52 @@ const GpuFormatInfo& format_info(GpuFormat f) {
     return kFormats[i];
 }
 
+GlUploadFormat gl_upload_format(GpuFormat f) {
+    // Khronos GL enum values (gl.xml): the sized formats, GL_RED 0x1903, GL_RG 0x8227,
+    // GL_RGBA 0x1908, GL_UNSIGNED_BYTE 0x1401, GL_HALF_FLOAT 0x140B; the S3TC, RGTC and ASTC
+    // block formats of their extensions (ASTC's HDR profile decodes the same formats).
+    constexpr unsigned red = 0x1903, rg = 0x8227, rgba = 0x1908, u8 = 0x1401, half = 0x140B;
+    constexpr std::string_view s3tc = "GL_EXT_texture_compression_s3tc",
+                               astc = "GL_KHR_texture_compression_astc_ldr",
+                               astc_hdr = "GL_KHR_texture_compression_astc_hdr";
+    switch (f) {
+        case GpuFormat::R16F:
+            return {0x822D, false, red, half, {}};
+        case GpuFormat::RG16F:
+            return {0x822F, false, rg, half, {}};
+        case GpuFormat::RGBA16F:
+            return {0x881A, false, rgba, half, {}};
+        case GpuFormat::R8:
+            return {0x8229, false, red, u8, {}};
+        case GpuFormat::RG8:
+            return {0x822B, false, rg, u8, {}};
+        case GpuFormat::RGBA8:
+            return {0x8058, false, rgba, u8, {}};
+        case GpuFormat::BC1:
+            return {0x83F0, true, 0, 0, s3tc};  // COMPRESSED_RGB_S3TC_DXT1_EXT
+        case GpuFormat::BC3:
+            return {0x83F3, true, 0, 0, s3tc};  // COMPRESSED_RGBA_S3TC_DXT5_EXT
+        case GpuFormat::BC4:
+            return {0x8DBB, true, 0, 0, {}};  // COMPRESSED_RED_RGTC1
+        case GpuFormat::BC5:
+            return {0x8DBD, true, 0, 0, {}};  // COMPRESSED_RG_RGTC2
+        // COMPRESSED_RGBA_ASTC_4x4_KHR, _6x6_KHR, _8x8_KHR
+        case GpuFormat::Astc4x4:
+            return {0x93B0, true, 0, 0, astc};
+        case GpuFormat::Astc6x6:
+            return {0x93B4, true, 0, 0, astc};
+        case GpuFormat::Astc8x8:
+            return {0x93B7, true, 0, 0, astc};
+        case GpuFormat::Astc4x4Hdr:
+            return {0x93B0, true, 0, 0, astc_hdr};
+        case GpuFormat::Astc6x6Hdr:
+            return {0x93B4, true, 0, 0, astc_hdr};
+        case GpuFormat::Astc8x8Hdr:
+            return {0x93B7, true, 0, 0, astc_hdr};
+    }
+    throw std::invalid_argument("gl_upload_format: unknown format");
+}
+
 std::optional<GpuFormat> format_from_name(std::string_view name) {
     for (std::size_t i = 0; i < kFormats.size(); ++i)
         if (kFormats[i].name == name) return static_cast<GpuFormat>(i);

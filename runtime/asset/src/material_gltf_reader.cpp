@@ -210,7 +210,8 @@ Material material_shape(const Fields& f, const Value& e, TexelRect& extent) {
 // Reads kind `k`'s plane entry and array, checks them against the stack and decodes the array
 // into `m`.
 GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const tinygltf::Model& model,
-                       const Value& planes, PlaneKind k, Material& m, const TexelRect& extent) {
+                       const Value& planes, PlaneKind k, Material& m, const TexelRect& extent,
+                       std::vector<gl::PlaneArray>* arrays) {
     const PlaneKindInfo& info = plane_kind_info(k);
     const std::string kind(info.name), where = "planes." + kind;
     const Value& p = f.member(planes, kind, "planes");
@@ -311,6 +312,28 @@ GltfKindInfo load_kind(const Fields& f, const fs::path& folder, const tinygltf::
     out.levels = int(t.levels.size());
     for (const auto& level : t.levels) out.level_bytes += level.size();
     decode_kind_planes(m, out.stored, extent, t.levels.front());
+    if (arrays) {
+        gl::PlaneArray a;
+        a.kind = static_cast<gl::PlaneArray::Kind>(static_cast<int>(k));
+        const GlUploadFormat gl_format = gl_upload_format(t.format);
+        a.internal_format = gl_format.internal_format;
+        a.compressed = gl_format.compressed;
+        a.format = gl_format.format;
+        a.type = gl_format.type;
+        a.format_name = format_name;
+        a.gl_extension = gl_format.extension;
+        a.width = t.width;
+        a.height = t.height;
+        a.layers = t.layers;
+        a.levels = std::move(t.levels);
+        if (!format_info(t.format).is_float) {
+            for (int c = 0; c < info.components; ++c) {
+                a.offset[c] = out.stored.offset[std::size_t(c)];
+                a.scale[c] = out.stored.scale[std::size_t(c)];
+            }
+        }
+        arrays->push_back(std::move(a));
+    }
     return out;
 }
 
@@ -336,7 +359,8 @@ void check_buffer_views(const tinygltf::Model& model, const fs::path& file) {
 
 }  // namespace
 
-Material load_material_gltf(const fs::path& file, GltfMaterialInfo* info) {
+Material load_material_gltf(const fs::path& file, GltfMaterialInfo* info,
+                            std::vector<gl::PlaneArray>* planes_out) {
     const bool binary = is_glb_file(file);
     const std::vector<std::uint8_t> bytes = read_bytes(file, binary ? kMaxGlbBytes : kMaxGltfBytes);
     const fs::path folder = fs::absolute(file).parent_path();
@@ -373,10 +397,13 @@ Material load_material_gltf(const fs::path& file, GltfMaterialInfo* info) {
                    " material");
     GltfMaterialInfo loaded;
     loaded.extent = extent;
+    std::vector<gl::PlaneArray> arrays;
     for (const PlaneKind k : kinds)
-        loaded.kinds.push_back(load_kind(f, folder, model, planes, k, m, extent));
+        loaded.kinds.push_back(
+            load_kind(f, folder, model, planes, k, m, extent, planes_out ? &arrays : nullptr));
     validate(m, file.string());
     if (info) *info = std::move(loaded);
+    if (planes_out) *planes_out = std::move(arrays);
     return m;
 }
 

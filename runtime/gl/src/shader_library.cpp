@@ -126,6 +126,7 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_SHADOWS " << (f.shadows ? 1 : 0) << '\n'
         << "#define LVST_FINS " << (f.fins ? 1 : 0) << '\n'
         << "#define LVST_LOD " << (f.level_of_detail ? 1 : 0) << '\n'
+        << "#define LVST_PLANES " << (f.planes ? 1 : 0) << '\n'
         << "#define LVST_SHELL_COVERAGE " << (f.shell_coverage ? 1 : 0) << '\n'
         << "#define LVST_AMBIENT " << (f.environment ? 2 : f.ambient ? 1 : 0) << '\n'
         << "#define LVST_MAX_LIGHTS " << f.max_lights << '\n'
@@ -138,16 +139,19 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_LAYERS_UNIT " << f.bindings.layers_unit << '\n'
         << "#define LVST_FIN_SLICES_UNIT " << f.bindings.fin_slices_unit << '\n'
         << "#define LVST_BASE_COLOR_UNIT " << f.bindings.base_color_unit << '\n'
+        << "#define LVST_PLANES_UNIT " << f.bindings.planes_unit << '\n'
         << "#define LVST_OBJECT_PUSH_CONSTANT " << (f.object_push_constant ? 1 : 0) << '\n'
         << "#define LVST_LAYERS_BINDING " << f.bindings.layers_binding << '\n'
         << "#define LVST_FIN_SLICES_BINDING " << f.bindings.fin_slices_binding << '\n'
         << "#define LVST_BASE_COLOR_BINDING " << f.bindings.base_color_binding << '\n'
+        << "#define LVST_PLANES_BINDING " << f.bindings.planes_binding << '\n'
         << "#define LVST_VIEW_SET " << f.bindings.view_set << '\n'
         << "#define LVST_OBJECT_SET " << f.bindings.object_set << '\n'
         << "#define LVST_MATERIAL_SET " << f.bindings.material_set << '\n'
         << "#define LVST_LAYERS_SET " << f.bindings.layers_set << '\n'
         << "#define LVST_FIN_SLICES_SET " << f.bindings.fin_slices_set << '\n'
-        << "#define LVST_BASE_COLOR_SET " << f.bindings.base_color_set << '\n';
+        << "#define LVST_BASE_COLOR_SET " << f.bindings.base_color_set << '\n'
+        << "#define LVST_PLANES_SET " << f.bindings.planes_set << '\n';
     return out.str();
 }
 

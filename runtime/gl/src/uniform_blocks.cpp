@@ -57,4 +57,12 @@ LvstMaterialBlock material_block(const Material& m, const TexelRect& slices, flo
     return b;
 }
 
+void set_plane_values(LvstMaterialBlock& b, std::span<const PlaneArray> planes) {
+    for (const PlaneArray& p : planes) {
+        const auto k = static_cast<std::size_t>(p.kind);
+        b.plane_offset[k] = p.offset;
+        b.plane_scale[k] = p.scale;
+    }
+}
+
 }  // namespace lvst::gl

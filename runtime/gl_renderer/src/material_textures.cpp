@@ -12,7 +12,7 @@
 namespace lvst::gl {
 
 MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFormat format,
-                                   const FinSlices* fins, bool level_of_detail)
+                                   const FinSlices* fins, bool level_of_detail, bool layers)
     : api_(gl) {
     if (!gl.ok()) throw std::invalid_argument("MaterialTextures: the GlApi is not loaded");
     gl_ = &api_.table();
@@ -33,7 +33,9 @@ MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFo
     // coverage: plain averages (glGenerateMipmap) would let hidden colours bleed through and
     // lose the correlation of the layers' transmittances (layer_mips.hpp).
     std::vector<LayerSliceLevel> levels;
-    if (level_of_detail) {
+    if (!layers) {
+        levels.push_back({1, 1, std::vector<float>(4, 0.f)});
+    } else if (level_of_detail) {
         levels = layer_lod_levels(m);
     } else {
         levels.push_back({extent_.width, extent_.height, pack_layer_slices(m)});
@@ -52,7 +54,9 @@ MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFo
     // Without level of detail, one level: the model is not linear in its parameters, so
     // plainly averaged mip levels would be a different material.
     gl_->TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, layer_levels_ - 1);
-    params(GL_TEXTURE_2D_ARRAY, wrap, wrap, level_of_detail ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+    params(GL_TEXTURE_2D_ARRAY, wrap, wrap,
+           level_of_detail && layers ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+    if (!layers) layer_bytes_ = 0;
 
     gl_->GenTextures(1, &fin_slices_);
     gl_->BindTexture(GL_TEXTURE_2D_ARRAY, fin_slices_);

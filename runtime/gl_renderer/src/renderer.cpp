@@ -88,9 +88,16 @@ unsigned build_program(const GlApi& gl, const std::string& vertex_source,
             gl_->UniformBlockBinding(p, block, static_cast<GLuint>(binding));
     }
     gl_->UseProgram(p);
+    const int planes = bindings.planes_unit;
     const std::pair<const char*, int> samplers[] = {{"lvst_layers", bindings.layers_unit},
                                                     {"lvst_fin_slices", bindings.fin_slices_unit},
-                                                    {"lvst_base_color", bindings.base_color_unit}};
+                                                    {"lvst_base_color", bindings.base_color_unit},
+                                                    {"lvst_plane_colour", planes},
+                                                    {"lvst_plane_attenuation", planes + 1},
+                                                    {"lvst_plane_normal", planes + 2},
+                                                    {"lvst_plane_radiance", planes + 3},
+                                                    {"lvst_plane_specular", planes + 4},
+                                                    {"lvst_plane_lobe", planes + 5}};
     for (const auto& [name, unit] : samplers) {
         const GLint loc = gl_->GetUniformLocation(p, name);
         if (loc >= 0) gl_->Uniform1i(loc, unit);
@@ -159,8 +166,11 @@ struct Renderer::GpuGeometry {
 };
 
 Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOptions& options)
-    : api_(gl), material_(&material), options_(options) {
-    if (!gl.ok()) throw std::invalid_argument("Renderer: the GlApi is not loaded");
+    : Renderer(gl, material, options, std::vector<PlaneArray>{}) {}
+
+void Renderer::init() {
+    const Material& material = *material_;
+    if (!api_.ok()) throw std::invalid_argument("Renderer: the GlApi is not loaded");
     gl_ = &api_.table();
     if (material.layer_count() < 1 || material.layer_count() > kMaxShaderLayers) {
         throw std::invalid_argument(
@@ -170,7 +180,7 @@ Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOpti
     // Fins are resampled once, when the material is loaded.
     const FinSlices fins = compute_fin_slices(material, options_.fin_slices);
     fin_slices_per_axis_ = fins.slices_per_axis;
-    textures_ = MaterialTextures(api_, material, options_.format, &fins, options_.level_of_detail);
+    upload_textures(fins);
     // The three blocks get their storage once; draws only rewrite their contents.
     GLuint ubos[3];
     gl_->GenBuffers(3, ubos);
@@ -187,6 +197,39 @@ Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOpti
     }
     gl_->BindBuffer(GL_UNIFORM_BUFFER, 0);
     check_gl(*gl_, "Renderer");
+}
+
+Renderer::Renderer(const GlApi& gl, const Material& material, std::vector<PlaneArray> planes,
+                   const RendererOptions& options)
+    : Renderer(
+          gl, material,
+          [&]() -> const RendererOptions& {
+              // Checked before anything is uploaded; the delegated constructor then
+              // uploads the planes in place of the layers.
+              if (planes.empty()) throw std::invalid_argument("Renderer: no planes");
+              const std::string problem =
+                  plane_arrays_problem(planes, material, texture_extent(material));
+              if (!problem.empty()) throw std::invalid_argument("Renderer: " + problem);
+              return options;
+          }(),
+          std::move(planes)) {}
+
+Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOptions& options,
+                   std::vector<PlaneArray>&& planes)
+    : api_(gl), material_(&material), options_(options), planes_(std::move(planes)) {
+    init();
+}
+
+void Renderer::upload_textures(const FinSlices& fins) {
+    textures_ = MaterialTextures(api_, *material_, options_.format, &fins, options_.level_of_detail,
+                                 planes_.empty());
+    if (!planes_.empty())
+        plane_textures_ =
+            PlaneTextures(api_, planes_, material_->tileable, options_.level_of_detail);
+}
+
+std::size_t Renderer::layer_bytes() const {
+    return planes_.empty() ? textures_.layer_bytes() : plane_textures_.bytes();
 }
 
 Renderer::~Renderer() {
@@ -222,8 +265,7 @@ void Renderer::set_options(const RendererOptions& options) {
         const FinSlices fins = compute_fin_slices(*material_, options_.fin_slices);
         const bool new_slices = fins.slices_per_axis != fin_slices_per_axis_;
         fin_slices_per_axis_ = fins.slices_per_axis;
-        textures_ =
-            MaterialTextures(api_, *material_, options_.format, &fins, options_.level_of_detail);
+        upload_textures(fins);
         // The fin geometry names slices by index: rebuild it for the new count.
         if (new_slices && mesh_) set_mesh(mesh_data_);
     }
@@ -232,9 +274,9 @@ void Renderer::set_options(const RendererOptions& options) {
 unsigned Renderer::program(ShaderEntry entry) {
     const bool coverage = entry == ShaderEntry::Shells && options_.shell_coverage;
     const auto key = std::make_tuple(static_cast<int>(entry), options_.shadows, coverage,
-                                     entry == ShaderEntry::Fins, options_.level_of_detail,
-                                     ambient_, options_.shadow_layers,
-                                     options_.transmittance_cutoff, max_lights_);
+                                     entry == ShaderEntry::Fins, options_.level_of_detail, ambient_,
+                                     options_.shadow_layers, options_.transmittance_cutoff,
+                                     max_lights_, !planes_.empty());
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     ShaderFeatures f = ShaderFeatures::of(*material_);
@@ -242,6 +284,7 @@ unsigned Renderer::program(ShaderEntry entry) {
     f.shell_coverage = coverage;
     f.fins = entry == ShaderEntry::Fins;
     f.level_of_detail = options_.level_of_detail;
+    f.planes = !planes_.empty();
     f.ambient = ambient_ > 0;
     f.environment = ambient_ == 2;
     f.max_lights = max_lights_;
@@ -258,9 +301,11 @@ unsigned Renderer::program(ShaderEntry entry) {
 
 void Renderer::update_material_block() {
     const Material& m = *material_;
-    material_block_ = lvst::gl::material_block(m, textures_.extent(), options_.theta_cap_deg,
-                                     options_.surface_height.value_or(mesh_surface_height(m)),
-                                     options_.collapse_pixels, options_.lod_bias);
+    material_block_ = lvst::gl::material_block(
+        m, textures_.extent(), options_.theta_cap_deg,
+        options_.surface_height.value_or(mesh_surface_height(m)),
+        planes_.empty() ? options_.collapse_pixels : 0.f, options_.lod_bias);
+    set_plane_values(material_block_, planes_);
     const LvstMaterialBlock& b = material_block_;
     gl_->BindBuffer(GL_UNIFORM_BUFFER, material_ubo_);
     gl_->BufferSubData(GL_UNIFORM_BUFFER, 0,
@@ -314,6 +359,7 @@ void Renderer::draw_with_view(const glm::mat4& model) {
     gl_->BindBufferBase(GL_UNIFORM_BUFFER, static_cast<GLuint>(bind.object_block), object_ubo_);
     gl_->BindBufferBase(GL_UNIFORM_BUFFER, static_cast<GLuint>(bind.material_block), material_ubo_);
     textures_.bind(bind);
+    if (!planes_.empty()) plane_textures_.bind(bind);
     gl_->Enable(GL_DEPTH_TEST);
     gl_->DepthFunc(GL_LESS);
     gl_->DepthMask(GL_TRUE);

@@ -57,6 +57,34 @@ std::string decode_problem(std::vector<unsigned char>& encoded, const fs::path& 
 
 }  // namespace
 
+RgbImage read_image(const fs::path& file) {
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file");
+    auto in = OIIO::ImageInput::open(file.string());
+    if (!in) throw InputError(file, "not an image OpenImageIO reads: " + trimmed(OIIO::geterror()));
+    const OIIO::ImageSpec spec = in->spec();
+    if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1)
+        throw InputError(file, "holds no pixels");
+    if (std::size_t(spec.width) * std::size_t(spec.height) > (std::size_t(1) << 28))
+        throw InputError(file, "is larger than 2^28 pixels");
+    std::vector<float> px(std::size_t(spec.width) * spec.height * spec.nchannels);
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
+        throw InputError(file, "cannot be read: " + trimmed(in->geterror()));
+    in->close();
+    const bool linear = spec.format.is_floating_point();
+    RgbImage out(spec.width, spec.height);
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i < out.pixel_count(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            const float v = px[i * std::size_t(spec.nchannels) +
+                               std::size_t(std::min(c, spec.nchannels >= 3 ? c : 0))];
+            bad += !std::isfinite(v);
+            out.rgb[i * 3 + std::size_t(c)] = linear ? v : srgb_to_linear(v);
+        }
+    if (bad > 0) throw InputError(file, std::to_string(bad) + " of its values are not finite");
+    return out;
+}
+
 bool is_picture_extension(const fs::path& file) {
     const std::string ext = lower_extension(file);
     return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".exr";

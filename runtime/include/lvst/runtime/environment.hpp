@@ -9,6 +9,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <lvst/runtime/image.hpp>
+
 namespace lvst {
 
 // Coefficients L_lm of the real SH basis, in the order every engine stores them:
@@ -30,6 +32,15 @@ ShEnvironment sh_constant(glm::vec3 radiance);
 // Projects a radiance function of the unit direction onto the basis by the midpoint rule on
 // `rings` x 2 `rings` cells equal in solid angle (uniform in cos theta and phi); deterministic.
 ShEnvironment sh_project(const std::function<glm::vec3(glm::vec3)>& radiance, int rings = 64);
+
+// Projects a latitude-longitude (equirectangular) map of radiance onto the basis, each pixel's
+// radiance taken as constant over its cell and the basis integrated over the cell exactly (a
+// constant map gives L00 alone). Row 0 looks up (+Z) and the last row down, row y spanning polar
+// angles pi y / height to pi (y + 1) / height; column x is centred on the azimuth
+// phi = 2 pi (x + 0.5) / width, measured from +X toward +Y as direction_from_degrees() does.
+// `latlong` is linear RGB of any size (2:1 is usual); directions in the frame the map is given
+// in (the world for the GLSL library). Deterministic.
+ShEnvironment sh_project_latlong(const RgbImage& latlong);
 
 // A sky: radiance `zenith` straight up, blending linearly in z to `horizon` at z = 0, and
 // `ground` below (z < 0), projected with sh_project. Up is +Z.

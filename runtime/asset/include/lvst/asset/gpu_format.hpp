@@ -45,6 +45,18 @@ struct GpuFormatInfo {
 };
 
 const GpuFormatInfo& format_info(GpuFormat f);
+
+// How OpenGL (and WebGL2, with the same enum values) takes a format: the internal format, and
+// for the uncompressed ones the pixel format and type of glTexImage3D. BC1/BC3 need
+// GL_EXT_texture_compression_s3tc, BC4/BC5 RGTC (core since 3.0), the ASTC formats
+// GL_KHR_texture_compression_astc_ldr (its _hdr profile for the HDR ones, the same enums).
+struct GlUploadFormat {
+    unsigned internal_format;
+    bool compressed;
+    unsigned format, type;       // 0 for compressed formats
+    std::string_view extension;  // the GL extension it needs, empty for core GL 3.3
+};
+GlUploadFormat gl_upload_format(GpuFormat f);
 std::optional<GpuFormat> format_from_name(std::string_view name);
 
 // Bytes of one width x height image in `f` (whole blocks).

@@ -12,6 +12,7 @@
 #include <lvst/asset/gpu_format.hpp>
 #include <lvst/asset/material_ktx2.hpp>
 #include <lvst/asset/plane_kind.hpp>
+#include <lvst/runtime/gl/plane_arrays.hpp>
 #include <lvst/runtime/material.hpp>
 #include <lvst/runtime/texel_rect.hpp>
 
@@ -41,6 +42,10 @@ struct GltfMaterialInfo {
 // .glb holds); every buffer view must lie inside its buffer. Throws InputError "<file>: <problem>"
 // on anything it refuses, naming the KTX2 file when the problem lies in one; the result passes
 // validate(). With `info`, also what the asset stores per kind.
-Material load_material_gltf(const std::filesystem::path& file, GltfMaterialInfo* info = nullptr);
+// With `planes`, also the KTX2 arrays as stored, every level, with their GL formats and the
+// offsets and scales (0 and 1 for half floats), for the shaders' LVST_PLANES: what a GPU
+// holds of the asset (plane_arrays.hpp).
+Material load_material_gltf(const std::filesystem::path& file, GltfMaterialInfo* info = nullptr,
+                            std::vector<gl::PlaneArray>* planes = nullptr);
 
 }  // namespace lvst::asset

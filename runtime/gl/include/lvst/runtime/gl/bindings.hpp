@@ -20,16 +20,21 @@ struct Bindings {
     int layers_unit = 0;      // sampler2DArray lvst_layers
     int fin_slices_unit = 1;  // sampler2DArray lvst_fin_slices
     int base_color_unit = 2;  // sampler2D lvst_base_color
+    // LVST_PLANES: the kinds' sampler2DArray lvst_plane_* at units planes_unit + k (k the
+    // PlaneArray::Kind), in place of lvst_layers.
+    int planes_unit = 3;
     // Vulkan only: sampler bindings (LVST_*_BINDING) and descriptor sets (LVST_*_SET).
     int layers_binding = 3;
     int fin_slices_binding = 4;
     int base_color_binding = 5;
+    int planes_binding = 6;  // LVST_PLANES: planes_binding + k, k = 0..5
     int view_set = 0;
     int object_set = 0;
     int material_set = 0;
     int layers_set = 0;
     int fin_slices_set = 0;
     int base_color_set = 0;
+    int planes_set = 0;
 
     bool operator==(const Bindings&) const = default;
 };

@@ -52,6 +52,7 @@ struct ShaderFeatures {
     bool fins = false;                    // LVST_FINS
     bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
     bool level_of_detail = false;         // LVST_LOD (mip levels and the collapsed layer)
+    bool planes = false;                  // LVST_PLANES (the asset's arrays, no collapsed layer)
     bool object_push_constant = false;    // LVST_OBJECT_PUSH_CONSTANT (Vulkan only)
     bool ambient = true;                  // LVST_AMBIENT (0: the ambient term compiled out)
     bool environment = false;             // LVST_AMBIENT 2: the SH environment too

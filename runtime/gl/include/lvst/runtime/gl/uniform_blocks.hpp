@@ -12,6 +12,7 @@
 #include <glm/vec4.hpp>
 #include <glm/ext/vector_int4.hpp>
 
+#include <lvst/runtime/gl/plane_arrays.hpp>
 #include <lvst/runtime/gl/shader_library.hpp>
 #include <lvst/runtime/lighting.hpp>
 #include <lvst/runtime/material.hpp>
@@ -79,6 +80,11 @@ struct LvstMaterialBlock {
     // x: the slope variance of visible normals (Material::slope_variance; 0: one normal for
     // every view).
     glm::vec4 normals{0.f};
+    // LVST_PLANES: component c of plane k (PlaneArray::Kind: colour, attenuation, normal,
+    // radiance, specular, lobe) is plane_offset[k][c] + plane_scale[k][c] * the stored texel;
+    // set_plane_values() fills them from the planes. Unused by lvst_layers.
+    glm::vec4 plane_offset[kPlaneKinds]{};
+    glm::vec4 plane_scale[kPlaneKinds]{};
     // x: the height of layer n above the mesh surface, in texels (see mesh_surface_height()),
     // n = 0 the top layer. std140 gives every array element a 16-byte stride.
     glm::vec4 layer_height[kMaxShaderLayers]{};
@@ -92,7 +98,9 @@ static_assert(offsetof(LvstMaterialBlock, extent) == 16);
 static_assert(offsetof(LvstMaterialBlock, params) == 32);
 static_assert(offsetof(LvstMaterialBlock, lod) == 48);
 static_assert(offsetof(LvstMaterialBlock, normals) == 64);
-static_assert(offsetof(LvstMaterialBlock, layer_height) == 80);
+static_assert(offsetof(LvstMaterialBlock, plane_offset) == 80);
+static_assert(offsetof(LvstMaterialBlock, plane_scale) == 176);
+static_assert(offsetof(LvstMaterialBlock, layer_height) == 272);
 static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
 
 // The Material block of `m`, as every drawer of the library fills it (the GL renderer, the
@@ -101,5 +109,8 @@ static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
 // the application moves it), `collapse_pixels` and `lod_bias` the level of detail's settings.
 LvstMaterialBlock material_block(const Material& m, const TexelRect& slices, float theta_cap_deg,
                                  float surface, float collapse_pixels, float lod_bias);
+
+// The planes' offsets and scales into `b` (LVST_PLANES), each kind at its PlaneArray::Kind.
+void set_plane_values(LvstMaterialBlock& b, std::span<const PlaneArray> planes);
 
 }  // namespace lvst::gl

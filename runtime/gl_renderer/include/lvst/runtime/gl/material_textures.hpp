@@ -22,8 +22,10 @@ public:
     // With `level_of_detail` the layer array also holds the collapsed layer after the last
     // one and the coverage-preserving mip levels of layer_mips.hpp (what LVST_LOD reads), and
     // the fin slices are mipmapped; without, one level, as the shaders without LVST_LOD read.
+    // Without `layers` the layer array is a 1x1 placeholder: the layers come from the
+    // material's planes (plane_textures.hpp, LVST_PLANES).
     MaterialTextures(const GlApi& gl, const Material& m, TextureFormat format,
-                     const FinSlices* fins, bool level_of_detail = false);
+                     const FinSlices* fins, bool level_of_detail = false, bool layers = true);
     ~MaterialTextures();
     MaterialTextures(MaterialTextures&& other) noexcept;
     MaterialTextures& operator=(MaterialTextures&& other) noexcept;

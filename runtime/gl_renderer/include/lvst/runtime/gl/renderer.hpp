@@ -23,6 +23,8 @@
 #include <lvst/runtime/gl/gl_api.hpp>
 #include <lvst/runtime/gl/material_textures.hpp>
 #include <lvst/runtime/gl/mesh.hpp>
+#include <lvst/runtime/gl/plane_arrays.hpp>
+#include <lvst/runtime/gl/plane_textures.hpp>
 #include <lvst/runtime/gl/shader_library.hpp>
 #include <lvst/runtime/gl/uniform_blocks.hpp>
 #include <lvst/runtime/lighting.hpp>
@@ -77,6 +79,15 @@ public:
     // std::invalid_argument for an unloaded GlApi or a material the shaders cannot take (more
     // than kMaxShaderLayers layers), std::runtime_error for a GL compile/link failure.
     Renderer(const GlApi& gl, const Material& material, const RendererOptions& options = {});
+    // Draws `material`'s layers from its planes as the asset stores them (LVST_PLANES: the
+    // GPU samples the compressed arrays; no lvst_layers is uploaded). `material` gives the
+    // stack, the baseline and the fins: the one the planes were loaded with
+    // (lvst::asset::load_material_gltf(file, nullptr, &planes)). The planes' mip levels serve
+    // level of detail; there is no collapsed layer, so collapse_pixels is not used. Throws
+    // std::invalid_argument when plane_arrays_problem() names one, std::runtime_error when GL
+    // does not sample a plane's format.
+    Renderer(const GlApi& gl, const Material& material, std::vector<PlaneArray> planes,
+             const RendererOptions& options = {});
     ~Renderer();
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
@@ -99,6 +110,10 @@ public:
 
     // Object units per texel height of the current mesh (before height_scale).
     float object_units_per_texel() const { return units_per_texel_; }
+    // Whether the layers come from the planes, and the bytes the layers' texels take on the
+    // GPU (every level: the planes as stored, or lvst_layers).
+    bool draws_planes() const { return !planes_.empty(); }
+    std::size_t layer_bytes() const;
     // The blocks as the last draw uploaded them.
     const LvstViewBlock& view_block() const { return view_; }
     const LvstObjectBlock& object_block() const { return object_; }
@@ -106,6 +121,10 @@ public:
 
 private:
     struct GpuGeometry;
+    Renderer(const GlApi& gl, const Material& material, const RendererOptions& options,
+             std::vector<PlaneArray>&& planes);
+    void init();
+    void upload_textures(const FinSlices& fins);
     unsigned program(ShaderEntry entry);
     void update_material_block();
     void draw_with_view(const glm::mat4& model);
@@ -115,6 +134,8 @@ private:
     const Material* material_;
     RendererOptions options_;
     MaterialTextures textures_;
+    std::vector<PlaneArray> planes_;  // empty: lvst_layers
+    PlaneTextures plane_textures_;
     std::unique_ptr<GpuGeometry> mesh_;
     MeshData mesh_data_;  // kept to rebuild the fins when their slice count changes
     std::unique_ptr<GpuGeometry> fins_;
@@ -128,7 +149,8 @@ private:
     // LVST_AMBIENT of the current draw: 0 no ambient, 1 an ambient term, 2 an environment.
     int ambient_ = 0;
     int max_lights_ = 1;  // LVST_MAX_LIGHTS of the current draw
-    std::map<std::tuple<int, bool, bool, bool, bool, int, int, float, int>, unsigned> programs_;
+    std::map<std::tuple<int, bool, bool, bool, bool, int, int, float, int, bool>, unsigned>
+        programs_;
 };
 
 // Compiles and links a program from assembled vertex and fragment sources and points its
