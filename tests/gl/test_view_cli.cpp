@@ -126,13 +126,14 @@ double differing_fraction(const Picture& a, const Picture& b, int codes) {
     return double(n) / double(a.rgb.size() / 3);
 }
 
-// `lvst view M ARGS --frames N --screenshot FILE` under a fresh Xvfb server; the picture.
+// `lvst view M ARGS --frames N --screenshot FILE` under a fresh Xvfb server (M: the fitted
+// material unless given); the picture.
 Picture view_screenshot(const std::string& name, const std::string& args, int frames,
-                        std::string* log = nullptr) {
+                        std::string* log = nullptr, const fs::path& material = {}) {
     const fs::path shot = view_dir() / (name + ".png");
     fs::remove(shot);
     std::string a = "view ";
-    a.append(quoted(fitted_material())).append(" --size 96x72 --frames ");
+    a.append(quoted(material.empty() ? fitted_material() : material)).append(" --size 96x72 --frames ");
     a.append(std::to_string(frames)).append(" --screenshot ").append(quoted(shot));
     a.append(" ").append(args);
     const Run r = run_lvst(a, "xvfb-run -a -s '-screen 0 320x240x24'");
@@ -171,6 +172,36 @@ TEST_CASE("lvst view's screenshot is the picture lvst render draws of the same v
     // target: the pictures are the same but for rounding (1 code).
     CHECK(differing_fraction(viewed, expected, 1) == 0.0);
     CHECK(lit_fraction(viewed) > 0.2);
+}
+
+
+TEST_CASE("lvst view --planes draws a glTF asset's compressed arrays as lvst render --planes does",
+          "[gl][cli][view][xvfb][slow]") {
+    if (!have_xvfb_run()) return skip_without_xvfb();
+    const fs::path asset = view_dir() / "asset_astc";
+    fs::remove_all(asset);
+    Run r = run_lvst("-q export " + quoted(fitted_material()) +
+                     " --format gltf --compress astc4x4 -o " + quoted(asset));
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const fs::path gltf = asset / "material.gltf";
+    const Picture viewed = view_screenshot("planes", "--planes --light 40,20", 2, nullptr, gltf);
+    const fs::path rendered = view_dir() / "planes_rendered.png";
+    std::string args = "-q render ";
+    args.append(quoted(gltf)).append(" -o ").append(quoted(rendered));
+    args.append(" --planes --mesh sphere --size 96x72 --camera 60,-90,3 --background 0.05"
+                " --light 40,20");
+    r = run_lvst(args);
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    // The same shaders and planes on llvmpipe both ways: the same picture but for rounding.
+    CHECK(differing_fraction(viewed, read_picture(rendered), 1) == 0.0);
+    CHECK(lit_fraction(viewed) > 0.2);
+    // Only an asset has planes.
+    r = run_lvst("view " + quoted(fitted_material()) + " --planes --frames 1",
+                 "xvfb-run -a -s '-screen 0 320x240x24'");
+    CHECK(r.status != 0);
+    CHECK(r.output.find("--planes") != std::string::npos);
 }
 
 TEST_CASE("lvst view's keys switch the mode, fins and tiling, and each changes the frame",

@@ -46,6 +46,7 @@ struct ViewArgs {
     std::vector<std::string> add_lights;  // --add-light dir|point:X,Y,Z:R,G,B
     bool sky = false;                     // --sky: the built-in SH sky instead of the ambient
     std::string environment;              // --environment FILE: a radiance map or SH (.json)
+    bool planes = false;  // --planes: a glTF asset's KTX2 arrays sampled as stored (LVST_PLANES)
 };
 
 // "2,f,+" -> the viewer's actions, each name as viewer_key_bindings() spells it.
@@ -160,7 +161,11 @@ void run_view(const ViewArgs& a) {
     if (const std::string problem = window_system_problem(); !problem.empty()) {
         throw InputError(problem);
     }
-    const Material material = tool::open_material(material_path).material;
+    tool::OpenedMaterial opened = tool::open_material(material_path, a.planes);
+    if (a.planes && opened.file != tool::MaterialFile::Gltf)
+        throw InputError(material_path, "--planes: only a .gltf or .glb asset stores planes");
+    const Material& material = opened.material;
+    vo.planes = std::move(opened.planes);
     if (material.layer_count() > kMaxShaderLayers) {
         throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
                                          " layers; the GLSL library draws at most " +
@@ -233,6 +238,9 @@ LVST_COMMAND(80, [](CLI::App& app) {
                     "another light besides the key light, up to 3: dir:X,Y,Z (world direction "
                     "toward it) or point:X,Y,Z (world position), then :R,G,B (radiance; point: "
                     "intensity); e.g. dir:-1,0,1:0.5,0.4,0.3");
+    sub->add_flag("--planes", args->planes,
+                  "a .gltf/.glb material: sample its KTX2 arrays on the GPU as stored (BC, ASTC, "
+                  "8-bit; LVST_PLANES) instead of uploading the decoded layers as floats");
     sub->add_flag("--sky", args->sky,
                   "light the environment by a built-in SH sky (zenith --ambient) instead of the "
                   "constant ambient from above");

@@ -1,6 +1,7 @@
 #include <lvst/gl_tools/viewer.hpp>
 
 #include <algorithm>
+#include <optional>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -532,7 +533,13 @@ ViewerResult run_viewer(const Material& material, const std::vector<ViewerMesh>&
         const GlApi api = GlApi::load(
             [](const char* name) { return reinterpret_cast<GlProc>(glfwGetProcAddress(name)); });
         if (!api.ok()) throw std::runtime_error("the GL context lacks " + api.missing());
-        Renderer renderer(api, material, options.renderer);
+        std::optional<Renderer> drawer;
+        if (options.planes.empty()) {
+            drawer.emplace(api, material, options.renderer);
+        } else {
+            drawer.emplace(api, material, options.planes, options.renderer);
+        }
+        Renderer& renderer = *drawer;
         FrameTarget target;
         const PresentPass present;
         ViewState state;

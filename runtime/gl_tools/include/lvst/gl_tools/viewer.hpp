@@ -72,6 +72,9 @@ struct ViewerOptions {
     std::string title = "lvst view";  // the window title starts with it; the state follows
     int width = 1024, height = 768;
     RendererOptions renderer;
+    // Non-empty: the layers are drawn from these planes as stored (LVST_PLANES; the material
+    // is the one they were loaded with: Renderer's planes constructor).
+    std::vector<PlaneArray> planes;
     float camera_theta = 60.f, camera_phi = -90.f;  // degrees, orbit around the mesh
     float camera_distance = 3.f;                    // bounding radii (perspective), > 1
     float light_theta = 45.f, light_phi = 30.f;     // degrees, world frame
