@@ -62,7 +62,8 @@ float lvst_attenuation(int n, vec2 p) {
     return clamp(lvst_plane_offset[1].x + lvst_plane_scale[1].x * a, 0.0, 1.0);
 }
 
-LvstTexel lvst_sample_layer(int n, vec2 p) {
+// Layer n's stored parameters at p (the lobe only for Lafortune): lvst_sample_layer() below.
+LvstTexel lvst_read_layer(int n, vec2 p) {
     LvstTexel t;
     vec3 c = lvst_plane_coord(n, p);
     t.kd = lvst_plane_value(0, textureLod(lvst_plane_colour, c, lvst_lod_level)).rgb;
@@ -77,10 +78,6 @@ LvstTexel lvst_sample_layer(int n, vec2 p) {
     t.ks = s.rgb;
     t.k = s.a;
     t.c = lvst_plane_value(5, textureLod(lvst_plane_lobe, c, lvst_lod_level)).xyz;
-#else
-    t.ks = vec3(0.0);
-    t.k = 1.0;
-    t.c = vec3(-1.0, -1.0, 1.0);
 #endif
     return t;
 }
@@ -93,7 +90,7 @@ vec4 lvst_fetch(int n, int j, vec2 p) {
 
 float lvst_attenuation(int n, vec2 p) { return lvst_fetch(n, 0, p).a; }
 
-LvstTexel lvst_sample_layer(int n, vec2 p) {
+LvstTexel lvst_read_layer(int n, vec2 p) {
     LvstTexel t;
     vec4 s0 = lvst_fetch(n, 0, p);
     vec4 s1 = lvst_fetch(n, 1, p);
@@ -108,14 +105,21 @@ LvstTexel lvst_sample_layer(int n, vec2 p) {
     t.ks = s2.rgb;
     t.k = s2.a;
     t.c = s3.rgb;
-#else
+#endif
+    return t;
+}
+#endif  // LVST_PLANES
+
+// Layer n at p from either source; the diffuse BRDF has no lobe.
+LvstTexel lvst_sample_layer(int n, vec2 p) {
+    LvstTexel t = lvst_read_layer(n, p);
+#if !LVST_BRDF_LAFORTUNE
     t.ks = vec3(0.0);
     t.k = 1.0;
     t.c = vec3(-1.0, -1.0, 1.0);
 #endif
     return t;
 }
-#endif  // LVST_PLANES
 
 // The top layer of those that shadow layer n: 0, or with LVST_SHADOW_LAYERS K the K right
 // above it.

@@ -133,6 +133,37 @@ void check_compressions(const Material& m, const std::vector<int>& reference,
     }
 }
 
+// The smooth 24 x 24 diffuse planes of test::smooth_tileable_material() under a Lafortune
+// lobe whose albedos, exponents (5 to 55) and axes vary smoothly too, one range each.
+Material smooth_lafortune_material() {
+    const Material diffuse = test::smooth_tileable_material(24, 24);
+    const std::vector<float> heights{2.f, 1.f, 0.f};
+    Material m = Material::create(24, 24, BrdfModel::Lafortune, heights, true);
+    constexpr float k2pi = 2.f * std::numbers::pi_v<float>;
+    for (int n = 0; n < m.layer_count(); ++n) {
+        Layer& l = m.layers[std::size_t(n)];
+        for (int c = 0; c < diffuse.channels(); ++c)
+            std::copy(diffuse.layers[std::size_t(n)].plane(Channel(c)).begin(),
+                      diffuse.layers[std::size_t(n)].plane(Channel(c)).end(),
+                      l.plane(Channel(c)).begin());
+        for (int y = 0; y < 24; ++y)
+            for (int x = 0; x < 24; ++x) {
+                const std::size_t t = std::size_t(y) * 24 + std::size_t(x);
+                const float u = float(x) / 24.f, v = float(y) / 24.f;
+                const float s1 = std::sin(k2pi * (u + 2.f * v) + float(n));
+                const float s2 = std::sin(k2pi * (2.f * u - v) + 0.5f * float(n));
+                l.plane(Channel::KsR)[t] = 0.2f + 0.1f * s1;
+                l.plane(Channel::KsG)[t] = 0.18f + 0.1f * s1;
+                l.plane(Channel::KsB)[t] = 0.15f + 0.08f * s2;
+                l.plane(Channel::K)[t] = 30.f + 25.f * s2;  // exponents 5 to 55
+                l.plane(Channel::Cx)[t] = -1.f + 0.1f * s2;
+                l.plane(Channel::Cy)[t] = -1.f - 0.1f * s1;
+                l.plane(Channel::Cz)[t] = 1.f + 0.05f * s1;
+            }
+    }
+    return m;
+}
+
 }  // namespace
 
 TEST_CASE("gltf load: the loaded asset draws like its material in every compression",
@@ -186,31 +217,7 @@ TEST_CASE("gltf load: the loaded asset draws like its material in every compress
 // half floats identically.
 TEST_CASE("gltf load: a Lafortune material's specular planes compress with their own ranges",
           "[gl][render]") {
-    const Material diffuse = test::smooth_tileable_material(24, 24);
-    const std::vector<float> heights{2.f, 1.f, 0.f};
-    Material m = Material::create(24, 24, BrdfModel::Lafortune, heights, true);
-    constexpr float k2pi = 2.f * std::numbers::pi_v<float>;
-    for (int n = 0; n < m.layer_count(); ++n) {
-        Layer& l = m.layers[std::size_t(n)];
-        for (int c = 0; c < diffuse.channels(); ++c)
-            std::copy(diffuse.layers[std::size_t(n)].plane(Channel(c)).begin(),
-                      diffuse.layers[std::size_t(n)].plane(Channel(c)).end(),
-                      l.plane(Channel(c)).begin());
-        for (int y = 0; y < 24; ++y)
-            for (int x = 0; x < 24; ++x) {
-                const std::size_t t = std::size_t(y) * 24 + std::size_t(x);
-                const float u = float(x) / 24.f, v = float(y) / 24.f;
-                const float s1 = std::sin(k2pi * (u + 2.f * v) + float(n));
-                const float s2 = std::sin(k2pi * (2.f * u - v) + 0.5f * float(n));
-                l.plane(Channel::KsR)[t] = 0.2f + 0.1f * s1;
-                l.plane(Channel::KsG)[t] = 0.18f + 0.1f * s1;
-                l.plane(Channel::KsB)[t] = 0.15f + 0.08f * s2;
-                l.plane(Channel::K)[t] = 30.f + 25.f * s2;  // exponents 5 to 55
-                l.plane(Channel::Cx)[t] = -1.f + 0.1f * s2;
-                l.plane(Channel::Cy)[t] = -1.f - 0.1f * s1;
-                l.plane(Channel::Cz)[t] = 1.f + 0.05f * s1;
-            }
-    }
+    Material m = smooth_lafortune_material();
     quantize_to_half(m);
     REQUIRE(material_problem(m).empty());
     const std::vector<int> reference = draw(m);
@@ -240,32 +247,17 @@ TEST_CASE("gltf load: a Lafortune material's specular planes compress with their
 TEST_CASE("gltf planes: the asset's arrays sampled as stored draw like the decoded material",
           "[gl][render]") {
     const Material diffuse = test::smooth_tileable_material(24, 24);
-    const std::vector<float> heights{2.f, 1.f, 0.f};
-    Material lafortune = Material::create(24, 24, BrdfModel::Lafortune, heights, true);
-    for (int n = 0; n < lafortune.layer_count(); ++n) {
-        Layer& l = lafortune.layers[std::size_t(n)];
-        for (int c = 0; c < diffuse.channels(); ++c)
-            std::copy(diffuse.layers[std::size_t(n)].plane(Channel(c)).begin(),
-                      diffuse.layers[std::size_t(n)].plane(Channel(c)).end(),
-                      l.plane(Channel(c)).begin());
-        for (std::size_t t = 0; t < l.plane(Channel::K).size(); ++t) {
-            const float s = std::sin(0.37f * float(t) + float(n));
-            l.plane(Channel::KsR)[t] = 0.2f + 0.05f * s;
-            l.plane(Channel::KsG)[t] = 0.18f + 0.05f * s;
-            l.plane(Channel::KsB)[t] = 0.15f;
-            l.plane(Channel::K)[t] = 20.f + 10.f * s;
-            l.plane(Channel::Cx)[t] = -1.f;
-            l.plane(Channel::Cy)[t] = -1.f;
-            l.plane(Channel::Cz)[t] = 1.f;
-        }
-    }
+    const Material lafortune = smooth_lafortune_material();
     REQUIRE(material_problem(lafortune).empty());
     const fs::path dir = test_cli::scratch_dir("gltf_render", "planes");
-    // The bound: llvmpipe decodes BC and ASTC blocks to 8 bits and filters 8-bit texels in
+    // The bounds: llvmpipe decodes BC and ASTC blocks to 8 bits and filters 8-bit texels in
     // fixed point, where the reader decodes to floats (astcenc keeps 16 bits of an ASTC LDR
-    // texel) that RGBA16F filtering keeps; a step of 1/255 of a kind's range moves a code by
-    // less than one mostly. Measured here: 51.1-55.3 dB, at most 3 codes apart; the bound is
-    // the least of them less 3 dB. Half floats are the same values either way.
+    // texel) that RGBA16F filtering keeps. On the diffuse planes a step of 1/255 of a kind's
+    // range moves a code by less than one mostly: measured 53.7-55.3 dB, at most 2 codes.
+    // The Lafortune lobe's highlights (exponents up to 55) magnify those steps in the exponent
+    // and the axes: measured 40.8-47.5 dB, at most 33 codes (unorm8, with no block decoding at
+    // all, 47.5 dB: it is the filtering). Each bound is the least of its BRDF less 3 dB, the
+    // largest error 1.2x the most measured. Half floats are the same values either way.
     const Compression compressions[] = {Compression::None, Compression::Unorm8, Compression::Bc,
                                         Compression::Astc4x4, Compression::Astc8x8};
     for (const auto& [label, material] :
@@ -286,8 +278,9 @@ TEST_CASE("gltf planes: the asset's arrays sampled as stored draw like the decod
             if (c == Compression::None) {
                 CHECK(d.max_code == 0);
             } else {
-                CHECK(d.psnr >= 48.0);
-                CHECK(d.max_code <= 5);
+                const bool lobe = material->brdf == BrdfModel::Lafortune;
+                CHECK(d.psnr >= (lobe ? 37.8 : 50.7));
+                CHECK(d.max_code <= (lobe ? 40 : 3));
             }
         }
     }

@@ -214,8 +214,6 @@ void run_render(const RenderArgs& a) {
     const gl::RendererOptions ro = renderer_options(a);
     const fs::path out = checked_output(a);
     tool::OpenedMaterial opened = tool::open_material(a.material, a.planes);
-    if (a.planes && opened.file != tool::MaterialFile::Gltf)
-        throw InputError(a.material, "--planes: only a .gltf or .glb asset stores planes");
     const Material& material = opened.material;
     if (material.layer_count() > gl::kMaxShaderLayers)
         throw InputError(a.material, "has " + std::to_string(material.layer_count()) +
@@ -261,9 +259,7 @@ LVST_COMMAND(70, [](CLI::App& app) {
     sub->add_option("--mode", args->mode, "parallax | shells | fins | diffuse (plain baseline)")
         ->capture_default_str();
     sub->add_flag("--fins", args->fins, "add fins at silhouettes");
-    sub->add_flag("--planes", args->planes,
-                  "a .gltf/.glb material: sample its KTX2 arrays on the GPU as stored (BC, ASTC, "
-                  "8-bit; LVST_PLANES) instead of uploading the decoded layers as floats");
+    sub->add_flag("--planes", args->planes, lvst::tool::kPlanesHelp);
     sub->add_flag("--no-shadows", args->no_shadows, "no shadows from the layers above");
     sub->add_flag("--no-lod", args->no_lod,
                   "no level of detail: every lookup at full resolution, every layer (aliases "
@@ -295,11 +291,7 @@ LVST_COMMAND(70, [](CLI::App& app) {
     sub->add_flag("--sky", args->sky,
                   "light the environment by a built-in SH sky (zenith --ambient) instead of the "
                   "constant ambient");
-    sub->add_option("--environment", args->environment,
-                    "light the environment by FILE instead of the constant ambient: a "
-                    "latitude-longitude radiance map (.exr, .hdr, .png, ...; row 0 up, +Z), or a "
-                    ".json {\"sh\": [nine [r, g, b]]} of order-2 SH coefficients in the world "
-                    "frame; times --intensity");
+    sub->add_option("--environment", args->environment, lvst::tool::kEnvironmentHelp);
     sub->add_option("--background", args->background, "background grey (linear)")
         ->capture_default_str()
         ->check(lvst::tool::real_in(0.0, 1000.0, ""));

@@ -162,8 +162,6 @@ void run_view(const ViewArgs& a) {
         throw InputError(problem);
     }
     tool::OpenedMaterial opened = tool::open_material(material_path, a.planes);
-    if (a.planes && opened.file != tool::MaterialFile::Gltf)
-        throw InputError(material_path, "--planes: only a .gltf or .glb asset stores planes");
     const Material& material = opened.material;
     vo.planes = std::move(opened.planes);
     if (material.layer_count() > kMaxShaderLayers) {
@@ -238,17 +236,11 @@ LVST_COMMAND(80, [](CLI::App& app) {
                     "another light besides the key light, up to 3: dir:X,Y,Z (world direction "
                     "toward it) or point:X,Y,Z (world position), then :R,G,B (radiance; point: "
                     "intensity); e.g. dir:-1,0,1:0.5,0.4,0.3");
-    sub->add_flag("--planes", args->planes,
-                  "a .gltf/.glb material: sample its KTX2 arrays on the GPU as stored (BC, ASTC, "
-                  "8-bit; LVST_PLANES) instead of uploading the decoded layers as floats");
+    sub->add_flag("--planes", args->planes, lvst::tool::kPlanesHelp);
     sub->add_flag("--sky", args->sky,
                   "light the environment by a built-in SH sky (zenith --ambient) instead of the "
                   "constant ambient from above");
-    sub->add_option("--environment", args->environment,
-                    "light the environment by FILE instead of the constant ambient: a "
-                    "latitude-longitude radiance map (.exr, .hdr, .png, ...; row 0 up, +Z), or a "
-                    ".json {\"sh\": [nine [r, g, b]]} of order-2 SH coefficients in the world "
-                    "frame; times --intensity");
+    sub->add_option("--environment", args->environment, lvst::tool::kEnvironmentHelp);
     sub->add_option("--frames", args->frames, "close after N frames (0: run until closed)")
         ->check(lvst::tool::integer_in(0, 1000000, ""));
     sub->add_option("--keys", args->keys,

@@ -32,6 +32,15 @@ ShEnvironment sky_environment(glm::vec3 zenith);
 // non-negative. Throws InputError naming the file and the problem.
 ShEnvironment environment_from_file(const std::filesystem::path& file);
 
+// The help of --environment, and of --planes (render and view take both).
+inline constexpr const char* kEnvironmentHelp =
+    "light the environment by FILE instead of the constant ambient: a latitude-longitude "
+    "radiance map (.exr, .hdr, .png, ...; row 0 up, +Z), or a .json {\"sh\": [nine [r, g, b]]} "
+    "of order-2 SH coefficients in the world frame; times --intensity";
+inline constexpr const char* kPlanesHelp =
+    "a .gltf/.glb material: sample its KTX2 arrays on the GPU as stored (BC, ASTC, 8-bit; "
+    "LVST_PLANES) instead of uploading the decoded layers as floats";
+
 // --environment as the commands take it: none for an empty `path`, else the file's environment
 // times `intensity` (which scales every light of the draw). Refused together with --sky.
 std::optional<ShEnvironment> environment_option(const std::string& path, float intensity, bool sky);

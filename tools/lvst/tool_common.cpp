@@ -204,6 +204,7 @@ OpenedMaterial open_material(const std::filesystem::path& path, bool planes) {
                          "without (LVST_BUILD_GL=OFF)");
 #endif
     }
+    if (planes) throw InputError(path, "--planes: only a .gltf or .glb asset stores planes");
     if (is_packed_material_file(path)) {
         out.material = read_packed_material(path);
         out.file = MaterialFile::Packed;

@@ -81,7 +81,7 @@ struct OpenedMaterial {
 // The one place the commands open a material argument (render, view, info): an .lvst folder, a
 // packed file or a .gltf or .glb asset (decoded as a GPU samples its KTX2 arrays; lvst::asset,
 // material_gltf_reader.hpp). With `planes`, a glTF asset's arrays are kept as stored too (for
-// LVST_PLANES). Throws InputError "<file>: <problem>".
+// LVST_PLANES; --planes of another material is refused). Throws InputError "<file>: <problem>".
 OpenedMaterial open_material(const std::filesystem::path& path, bool planes = false);
 
 }  // namespace lvst::tool

@@ -48,6 +48,14 @@ GLuint compile(const GlFunctionTable* gl_, GLenum stage, const std::string& sour
     return s;
 }
 
+// `planes` when they stand for `material`'s layers (checked before anything is uploaded).
+std::vector<PlaneArray> checked_planes(std::vector<PlaneArray> planes, const Material& material) {
+    if (planes.empty()) throw std::invalid_argument("Renderer: no planes");
+    const std::string problem = plane_arrays_problem(planes, material, texture_extent(material));
+    if (!problem.empty()) throw std::invalid_argument("Renderer: " + problem);
+    return planes;
+}
+
 }  // namespace
 
 unsigned build_program(const GlApi& gl, const std::string& vertex_source,
@@ -201,18 +209,7 @@ void Renderer::init() {
 
 Renderer::Renderer(const GlApi& gl, const Material& material, std::vector<PlaneArray> planes,
                    const RendererOptions& options)
-    : Renderer(
-          gl, material,
-          [&]() -> const RendererOptions& {
-              // Checked before anything is uploaded; the delegated constructor then
-              // uploads the planes in place of the layers.
-              if (planes.empty()) throw std::invalid_argument("Renderer: no planes");
-              const std::string problem =
-                  plane_arrays_problem(planes, material, texture_extent(material));
-              if (!problem.empty()) throw std::invalid_argument("Renderer: " + problem);
-              return options;
-          }(),
-          std::move(planes)) {}
+    : Renderer(gl, material, options, checked_planes(std::move(planes), material)) {}
 
 Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOptions& options,
                    std::vector<PlaneArray>&& planes)
