@@ -14,7 +14,10 @@
 // the mesh keeps its size on screen and the material repeats D times as often: see
 // bench_distances), frame times and each render's error against the full evaluation
 // supersampled 4 x 4 (the image an ideal filter gives), and against the full evaluation at one
-// sample per pixel. --collapse P: RendererOptions::collapse_pixels.
+// sample per pixel. --collapse P: RendererOptions::collapse_pixels (0, the default: the mip
+// levels alone; > 0 adds the collapsed layer, here and in the frame-time table).
+// "shells" draws one layer per draw, each with its layer's program (the Renderer's default);
+// "shells, instanced" the one instanced draw of the library's default LVST_SHELL_LAYER -1.
 // "cpu ratio": the same ratio of the process's CPU time (every llvmpipe thread), steadier than
 // wall time where other jobs share the cores. "max/p99 err": the largest and the 99th
 // percentile |difference| in 8-bit sRGB codes against the full evaluation, for the cases that
@@ -228,7 +231,9 @@ int bench_distances(const GlApi& gl, const MeshData& mesh, const Material& m, in
     lod.collapse_pixels = collapse_pixels;
     RendererOptions mips_only = lod;
     mips_only.collapse_pixels = 0.f;
-    Renderer r(gl, m, lod);
+    // One renderer per setting: switching one renderer's level of detail re-uploads its
+    // textures, and a measurement right after a re-upload moved by up to 1.4x on llvmpipe.
+    Renderer r_full(gl, m, full), r_lod(gl, m, lod), r_mips(gl, m, mips_only);
     const Camera near = camera_at(mesh, 1.f, width, height);
     std::printf("level of detail: collapsed layer below %.2g pixels of offset; %s\n",
                 collapse_pixels,
@@ -240,25 +245,19 @@ int bench_distances(const GlApi& gl, const MeshData& mesh, const Material& m, in
         MeshData scaled = mesh;
         if (same_size)
             for (Vertex& v : scaled.vertices) v.uv *= d;
-        r.set_mesh(scaled);
+        for (Renderer* r : {&r_full, &r_lod, &r_mips}) r->set_mesh(scaled);
         const Camera cam = same_size ? near : camera_at(mesh, d, width, height);
-        r.set_options(full);
         const std::vector<float> reference =
-            box_down(render_once(r, cam, light, big), width, height, kSuper);
-        const std::vector<float> plain = render_once(r, cam, light, fb);
-        r.set_options(lod);
-        const std::vector<float> with_lod = render_once(r, cam, light, fb);
-        r.set_options(mips_only);
-        const std::vector<float> with_mips = render_once(r, cam, light, fb);
+            box_down(render_once(r_full, cam, light, big), width, height, kSuper);
+        const std::vector<float> plain = render_once(r_full, cam, light, fb);
+        const std::vector<float> with_lod = render_once(r_lod, cam, light, fb);
+        const std::vector<float> with_mips = render_once(r_mips, cam, light, fb);
         std::vector<double> t_full, t_lod, t_mips, ratio;
         for (int round = 0; round < rounds; ++round) {
             fb.bind();
-            r.set_options(full);
-            t_full.push_back(ms_per_frame(r, cam, light, fb, frames));
-            r.set_options(lod);
-            t_lod.push_back(ms_per_frame(r, cam, light, fb, frames));
-            r.set_options(mips_only);
-            t_mips.push_back(ms_per_frame(r, cam, light, fb, frames));
+            t_full.push_back(ms_per_frame(r_full, cam, light, fb, frames));
+            t_lod.push_back(ms_per_frame(r_lod, cam, light, fb, frames));
+            t_mips.push_back(ms_per_frame(r_mips, cam, light, fb, frames));
             ratio.push_back(t_lod.back() / t_full.back());
         }
         const auto median = [](std::vector<double> v) {
@@ -372,6 +371,7 @@ int main(int argc, char** argv) {
         const Material m = bench_material(texels, layers, brdf, beyond);
         RendererOptions ro;
         ro.format = TextureFormat::Half;
+        ro.collapse_pixels = collapse_pixels;
         Renderer r(gl, m, ro);
         r.set_mesh(mesh);
         // The same planes in the reading `lvst fit` chooses by default for fibre and thread
@@ -382,6 +382,13 @@ int main(int argc, char** argv) {
         fitted_reading.phase_weight = 0.3f;
         Renderer r_reading(gl, fitted_reading, ro);
         r_reading.set_mesh(mesh);
+        // The draws without level of detail read other textures (one level): their own
+        // renderer, so that no measurement follows a re-upload of the textures (which moved the
+        // baseline's frame time by up to 1.4x on llvmpipe).
+        RendererOptions ro_no_lod = ro;
+        ro_no_lod.level_of_detail = false;
+        Renderer r_no_lod(gl, m, ro_no_lod);
+        r_no_lod.set_mesh(mesh);
         struct Case {
             const char* name;
             DrawMode mode;
@@ -394,12 +401,15 @@ int main(int argc, char** argv) {
             bool ambient = false;  // lit with ambient light too (the ambient term's cost)
             int lights = 1;        // > 1: the key light and lights - 1 more (point and directional)
             bool sky = false;      // the SH environment instead of the constant ambient
+            bool instanced = false;  // shells in one instanced draw (RendererOptions)
         };
         const Case cases[] = {
             {"plain diffuse", DrawMode::Diffuse, false, true},
             {"parallax", DrawMode::Parallax, false, true},
             {"parallax, no shadow", DrawMode::Parallax, false, false},
             {"shells", DrawMode::Shells, false, true},
+            {"shells, instanced", DrawMode::Shells, false, true, true, false, 0, 0.f, false, 1,
+             false, true},
             {"parallax + fins", DrawMode::Parallax, true, true},
             {"parallax, no LOD", DrawMode::Parallax, false, true, false},
             {"parallax, fit reading", DrawMode::Parallax, false, true, true, true},
@@ -412,7 +422,8 @@ int main(int argc, char** argv) {
             {"no LOD, 1 shadow", DrawMode::Parallax, false, true, false, false, 1},
             {"parallax, 2 lights", DrawMode::Parallax, false, true, true, false, 0, 0.f, false, 2},
             {"parallax, 4 lights", DrawMode::Parallax, false, true, true, false, 0, 0.f, false, 4},
-            {"parallax, SH sky", DrawMode::Parallax, false, true, true, false, 0, 0.f, false, 1, true},
+            {"parallax, SH sky", DrawMode::Parallax, false, true, true, false, 0, 0.f, false, 1,
+             true},
             {"shells, 4 lights", DrawMode::Shells, false, true, true, false, 0, 0.f, false, 4}};
         constexpr int kCases = sizeof(cases) / sizeof(cases[0]);
         // On a shared machine the load drifts: every measurement of a draw is paired with a
@@ -425,7 +436,8 @@ int main(int argc, char** argv) {
             ro.level_of_detail = c.lod;
             ro.shadow_layers = c.shadow_layers;
             ro.transmittance_cutoff = c.transmittance_cutoff;
-            Renderer& drawn = c.reading ? r_reading : r;
+            ro.shell_instancing = c.instanced;
+            Renderer& drawn = c.reading ? r_reading : c.lod ? r : r_no_lod;
             drawn.set_options(ro);
             return drawn;
         };

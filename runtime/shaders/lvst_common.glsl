@@ -9,11 +9,14 @@
 //   LVST_BRDF_LAFORTUNE  0: diffuse BRDF (Kd only); 1: one-lobe diagonal Lafortune
 //   LVST_SHADOWS         1: layers above attenuate the light along wi (docs/model.md); 0: no shadows
 //   LVST_FINS            1: the fin slice array lvst_fin_slices is present (lvst_fins.* only)
-//   LVST_LOD             1: level of detail (docs/integration.md): lookups read the mip level
-//                        of the fragment's footprint, and where the whole stack's parallax and
-//                        shadow offsets are below lvst_lod_params.y pixels the collapsed layer
-//                        replaces the layers; needs lvst_layers with the collapsed layer and
-//                        mip levels (below); 0 (default): level 0, every layer, always
+//   LVST_LOD             1: level of detail (docs/integration.md): lookups read the
+//                        coverage-preserving mip level of the fragment's footprint; needs
+//                        lvst_layers with mip levels (below); 0 (default): level 0, always
+//   LVST_COLLAPSE        1 (with LVST_LOD, not LVST_PLANES): where the whole stack's parallax
+//                        and shadow offsets are below lvst_lod_params.y pixels the collapsed
+//                        layer replaces the layers; needs lvst_layers with the collapsed layer
+//                        after the material's. 0 (default): the mip levels alone, which
+//                        measured closer to the supersampled image (docs/integration.md)
 //   LVST_PLANES          1: the parameters come from one texture array per kind, the KTX2
 //                        arrays of the glTF asset sampled as stored (BC, ASTC, 8-bit or half
 //                        floats: lvst_plane_*, below) instead of lvst_layers; with LVST_LOD
@@ -25,9 +28,20 @@
 //                        uniform test does not skip on every driver, llvmpipe among them);
 //                        2: the environment: lvst_ambient plus the irradiance of the order-2
 //                        SH coefficients lvst_sh at each layer's normal (docs/model.md)
+//   LVST_VISIBLE_NORMALS, LVST_PARTICLE_PHASE, LVST_CORRELATED_SHADOWS
+//                        1 (default): the material's reading as its uniforms say (visible
+//                        normals, the particle phase, correlated shadows: docs/format.md);
+//                        0: that part compiled out, for a material whose slope variance,
+//                        phase weight or correlation length is 0 (exact: the uniform test
+//                        then skips it; ShaderFeatures::of() sets them so). Like LVST_SLAB
+//                        they are switches, not uniform tests only: llvmpipe runs the body of
+//                        an untaken uniform branch under lane masks.
 //   LVST_MAX_LIGHTS      K (1..4, default 1): the lights evaluated, the key light and up to
 //                        K - 1 of lvst_lights (lvst_light_count.x of them); 1: the key light
 //                        only, the code of the other lights compiled out
+//   LVST_SHELL_LAYER     n >= 0: the shells program draws layer n alone (one draw per layer,
+//                        bottom first); -1 (default): every layer, one instance each
+//                        (lvst_shells.vert)
 //   Shortcuts, off by default (docs/integration.md, Frame time, states their measured error):
 //   LVST_SHADOW_LAYERS   K > 0: a layer's shadow from the K layers right above it only (the
 //                        lookups of the layers higher up skipped: they pass all the light);
@@ -98,7 +112,7 @@
 //                              j = 1: Ld   N.x  N.y  -
 //                              j = 2: Ks.R Ks.G Ks.B k    (Lafortune only)
 //                              j = 3: C.x  C.y  C.z  -    (Lafortune only)
-//                            With LVST_LOD the collapsed layer follows as layer N, the same
+//                            With LVST_COLLAPSE the collapsed layer follows as layer N, the same
 //                            slices; it is opaque, and the fourth channels hold the part of
 //                            its reflection that the light reaches (the stack's shadow on
 //                            itself): j = 1 .a from above, j = 0 .a from 45 degrees and lower
@@ -155,10 +169,29 @@
 #ifndef LVST_PLANES
 #define LVST_PLANES 0
 #endif
-// The collapsed layer: level of detail from lvst_layers, which holds it.
-#define LVST_COLLAPSE (LVST_LOD && !LVST_PLANES)
+#ifndef LVST_COLLAPSE
+#define LVST_COLLAPSE 0
+#endif
+#if LVST_COLLAPSE && (!LVST_LOD || LVST_PLANES)
+#error "LVST_COLLAPSE needs LVST_LOD and lvst_layers (not LVST_PLANES)"
+#endif
 #ifndef LVST_AMBIENT
 #define LVST_AMBIENT 1
+#endif
+#ifndef LVST_SHELL_LAYER
+#define LVST_SHELL_LAYER -1
+#endif
+#if LVST_SHELL_LAYER >= LVST_LAYER_COUNT
+#error "LVST_SHELL_LAYER must be below LVST_LAYER_COUNT"
+#endif
+#ifndef LVST_VISIBLE_NORMALS
+#define LVST_VISIBLE_NORMALS 1
+#endif
+#ifndef LVST_PARTICLE_PHASE
+#define LVST_PARTICLE_PHASE 1
+#endif
+#ifndef LVST_CORRELATED_SHADOWS
+#define LVST_CORRELATED_SHADOWS 1
 #endif
 #if LVST_AMBIENT < 0 || LVST_AMBIENT > 2
 #error "LVST_AMBIENT must be 0, 1 or 2"

@@ -171,8 +171,10 @@ float lvst_shadow(int n, vec2 q, vec2 light_shift, float s_i, float shift_gap) {
     float hn = lvst_layer_height_of(n);
     // The correlation rho = 1 - dh * shift_gap / length, where positive, lets through the
     // part 1 - (1 - rho)(1 - a) = mix(a, 1, rho); no correlation length, no correlation.
+#if LVST_CORRELATED_SHADOWS
     float gap_per_length =
         lvst_material_params.z > 0.0 ? shift_gap / lvst_material_params.z : 1e30;
+#endif
     // Where n is a constant (the parallax layers: lvst_composite_layer()) the loop unrolls to
     // its n lookups. Where it is not (the shells' layer index) the loop ends where n does:
     // shells, 8 layers, llvmpipe, 0.8x the frame time of a constant bound with m < n tested
@@ -180,7 +182,11 @@ float lvst_shadow(int n, vec2 q, vec2 light_shift, float s_i, float shift_gap) {
     for (int m = lvst_first_shadow_layer(n); m < n; ++m) {
         float dh = lvst_layer_height_of(m) - hn;
         float a = lvst_ray_attenuation(lvst_attenuation(m, q + dh * light_shift), s_i);
+#if LVST_CORRELATED_SHADOWS
         s *= mix(a, 1.0, clamp(1.0 - dh * gap_per_length, 0.0, 1.0));
+#else
+        s *= a;  // no correlation length: the factor as it is
+#endif
     }
 #endif
     return s;
@@ -201,18 +207,22 @@ vec2 lvst_visible_slope_lean(vec2 view_shift) {
 }
 // The texel as the view sees it: its normal N moved to N + N.z lean, renormalised.
 LvstTexel lvst_seen_from(LvstTexel t, vec2 lean) {
+#if LVST_VISIBLE_NORMALS
     if (lvst_normal_params.x <= 0.0) return t;
     vec3 n = lvst_normal(t.nxy);
     t.nxy = normalize(vec3(n.xy + n.z * lean, n.z)).xy;
+#endif
     return t;
 }
 
 // Ll_n with the particle phase: (1 - w) f (light + Ld) max(0, N.wi) + w Kd (light + Ld) P.
 vec3 lvst_layer_reflected(LvstTexel t, vec3 wi, vec3 wo, vec3 light, float phase) {
     vec3 surface = lvst_layer_radiance(t, wi, wo, light);
+#if LVST_PARTICLE_PHASE
     float w = lvst_material_params.w;
-    if (w <= 0.0) return surface;
-    return (1.0 - w) * surface + (w * phase) * (light + vec3(t.ld)) * t.kd;
+    if (w > 0.0) return (1.0 - w) * surface + (w * phase) * (light + vec3(t.ld)) * t.kd;
+#endif
+    return surface;
 }
 
 // The fragment's tangent frame as columns (T, B, N), tangent -> world: the environment is
@@ -297,7 +307,7 @@ vec3 lvst_extra_lights_reflected(int n, vec2 q, LvstTexel t, vec3 wo) {
 #if LVST_MAX_LIGHTS > 1
     t.ld = 0.0;
     vec3 nn = lvst_normal(t.nxy);
-    bool phased = lvst_material_params.w > 0.0;
+    bool phased = LVST_PARTICLE_PHASE != 0 && lvst_material_params.w > 0.0;
     lo += lvst_extra_light_reflected(0, n, q, t, wo, nn, phased);
 #if LVST_EXTRA_LIGHTS > 1
     if (lvst_extra_count > 1) lo += lvst_extra_light_reflected(1, n, q, t, wo, nn, phased);
@@ -434,7 +444,7 @@ void lvst_composite_layer(int n, vec2 p, LvstRays r, inout vec3 lo, inout float 
 #endif
     vec3 nn = lvst_normal(t.nxy);
     float cos_i = dot(nn, wi);
-    bool phased = lvst_material_params.w > 0.0;
+    bool phased = LVST_PARTICLE_PHASE != 0 && lvst_material_params.w > 0.0;
     if ((cos_i > 0.0 || phased) && transmittance > 0.0 && r.horizon > 0.0) {
         vec3 light = r.li * lvst_shadow(n, q, r.light_shift, r.s_i, r.shift_gap);
         lo += (transmittance * r.horizon) * lvst_layer_reflected(t, wi, r.wo, light, r.phase);

@@ -30,6 +30,14 @@ LVST_VARYING_LAYOUT(3) in vec2 lvst_v_uv;
 LVST_VARYING_LAYOUT(4) flat in int lvst_v_layer;
 LVST_VARYING_LAYOUT(5) in vec3 lvst_v_surface;
 
+// The shell's layer: a constant where the program draws one layer (LVST_SHELL_LAYER, see
+// lvst_shells.vert), so that its shadow loop unrolls to its lookups.
+#if LVST_SHELL_LAYER >= 0
+#define LVST_SHELL_INDEX LVST_SHELL_LAYER
+#else
+#define LVST_SHELL_INDEX lvst_v_layer
+#endif
+
 layout(location = 0) out vec4 lvst_out_color;
 
 void main() {
@@ -44,11 +52,11 @@ void main() {
     // Level of detail: where the collapsed layer takes over entirely, the bottom shell draws
     // it and the others draw nothing (in between, they fade to transparent).
     float collapsed = lvst_begin_lod(p, view_shift, light_shift);
-    bool bottom = lvst_v_layer == LVST_LAYER_COUNT - 1;
+    bool bottom = LVST_SHELL_INDEX == LVST_LAYER_COUNT - 1;
     if (collapsed >= 1.0 && !bottom) discard;
     LvstTexel texel =
-        lvst_seen_from(lvst_sample_layer(lvst_v_layer, p), lvst_visible_slope_lean(view_shift));
-    float shadow = lvst_shadow(lvst_v_layer, p, light_shift, lvst_slab_exponent(light_shift),
+        lvst_seen_from(lvst_sample_layer(LVST_SHELL_INDEX, p), lvst_visible_slope_lean(view_shift));
+    float shadow = lvst_shadow(LVST_SHELL_INDEX, p, light_shift, lvst_slab_exponent(light_shift),
                                length(view_shift - light_shift));
     // Light past the theta cap fades to 0 at the base surface (wi.z <= 0), as in
     // lvst_shade_layers().
@@ -58,16 +66,16 @@ void main() {
                                                    lvst_sphere_phase(wi, wo))
                   : vec3(0.0);
 #if LVST_MAX_LIGHTS > 1
-    ll += lvst_extra_lights_reflected(lvst_v_layer, p, texel, wo);
+    ll += lvst_extra_lights_reflected(LVST_SHELL_INDEX, p, texel, wo);
 #endif
     // The slab reading: the layer's transmittance along the view ray.
     texel.a = lvst_ray_attenuation(texel.a, lvst_slab_exponent(view_shift));
 #if LVST_AMBIENT == 1
     if (any(greaterThan(lvst_ambient.rgb, vec3(0.0))))
-        ll += texel.kd * lvst_ambient.rgb * lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
+        ll += texel.kd * lvst_ambient.rgb * lvst_light_transmittance(LVST_SHELL_INDEX, p, vec2(0.0));
 #elif LVST_AMBIENT == 2
     ll += texel.kd * lvst_environment(lvst_normal(texel.nxy)) *
-          lvst_light_transmittance(lvst_v_layer, p, vec2(0.0));
+          lvst_light_transmittance(LVST_SHELL_INDEX, p, vec2(0.0));
 #endif
 #if LVST_COLLAPSE
     if (collapsed > 0.0) {

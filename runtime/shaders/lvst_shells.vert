@@ -1,7 +1,11 @@
 // lvst_shells.vert -- entry point 2, shells: the layers drawn as N offset copies of the mesh
-// along the normal, in ONE instanced draw of LVST_LAYER_COUNT instances. Instance i draws layer
-// N-1-i, i.e. the bottom layer first, so that GL's in-order instance rasterisation composites
-// the shells from back to front without sorting. Same attributes as lvst_surface.vert.
+// along the normal. Either in ONE instanced draw of LVST_LAYER_COUNT instances (LVST_SHELL_LAYER
+// -1, the default): instance i draws layer N-1-i, i.e. the bottom layer first, so that GL's
+// in-order instance rasterisation composites the shells from back to front without sorting;
+// or one draw per layer, bottom first, each with a program built for its layer
+// (LVST_SHELL_LAYER n: the layer's index is a constant, which unrolls its shadow lookups;
+// llvmpipe, 4 layers: 0.7x the frame time of the instanced draw). Same attributes as
+// lvst_surface.vert.
 #include "lvst_common.glsl"
 
 layout(location = 0) in vec3 lvst_in_position;
@@ -19,7 +23,11 @@ LVST_VARYING_LAYOUT(4) flat out int lvst_v_layer;
 LVST_VARYING_LAYOUT(5) out vec3 lvst_v_surface;
 
 void main() {
+#if LVST_SHELL_LAYER >= 0
+    int layer = LVST_SHELL_LAYER;
+#else
     int layer = LVST_LAYER_COUNT - 1 - LVST_INSTANCE_ID;
+#endif
     // Heights are in texel units; lvst_object_params.x converts them to object units.
     vec3 offset = normalize(lvst_in_normal) * (lvst_layer_height[layer].x * lvst_object_params.x);
     vec4 world = lvst_model * vec4(lvst_in_position + offset, 1.0);

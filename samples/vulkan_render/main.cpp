@@ -376,13 +376,15 @@ int run(const Args& a) {
     object.params = {object_units_per_tile(mesh) / texels, 0.f, 0.25f, 0.55f};
 
     const TexelRect extent = texture_extent(material);
-    const LvstMaterialBlock mat = material_block(material, extent, 85.f,
-                                                 mesh_surface_height(material), 1.f, 0.f);
+    // Level of detail with the mip levels alone, as the GL renderer by default (no
+    // collapsed layer).
+    const LvstMaterialBlock mat =
+        material_block(material, extent, 85.f, mesh_surface_height(material), 0.f, 0.f);
 
     // --- The layer texels and mip levels the GL renderer uploads (material_textures.cpp).
     std::vector<LayerSliceLevel> levels;
     if (a.lod) {
-        levels = layer_lod_levels(material);
+        levels = layer_lod_levels(material, false);
     } else {
         levels.push_back({extent.width, extent.height, pack_layer_slices(material)});
     }

@@ -126,10 +126,10 @@ void write_scene(const Args& a, const Material& material, const MeshData& mesh, 
     object.normal_matrix = glm::inverseTranspose(object.model);
     object.params = {object_units_per_tile(mesh) / texels, 0.f, 0.25f, 0.55f};
     const TexelRect extent = texture_extent(material);
-    // The planes hold no collapsed layer (the page fills the planes' offsets and scales from
-    // the extension).
-    const LvstMaterialBlock mat = material_block(
-        material, extent, 85.f, mesh_surface_height(material), asset ? 0.f : 1.f, 0.f);
+    // Level of detail with the mip levels alone, as the GL renderer by default: no collapsed
+    // layer (the page fills the planes' offsets and scales from the extension).
+    const LvstMaterialBlock mat =
+        material_block(material, extent, 85.f, mesh_surface_height(material), 0.f, 0.f);
     const std::size_t material_bytes = LvstMaterialBlock::upload_size(material.layer_count());
     write_file(dir / "object.bin", &object, sizeof object);
     write_file(dir / "material.bin", &mat, material_bytes);
@@ -146,7 +146,7 @@ void write_scene(const Args& a, const Material& material, const MeshData& mesh, 
             if (ec) throw std::runtime_error("cannot copy " + f + ": " + ec.message());
         }
     } else if (a.lod) {
-        levels = layer_lod_levels(material);
+        levels = layer_lod_levels(material, false);
     } else {
         levels.push_back({extent.width, extent.height, pack_layer_slices(material)});
     }

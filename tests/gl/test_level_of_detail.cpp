@@ -70,7 +70,7 @@ TEST_CASE(
     "[gl][lod]") {
     // Per-texel random parameters: the hardest case for filtering, every texel different.
     const Material m = test::random_material(32, 32, BrdfModel::Diffuse, {2.f, 1.f, 0.f}, true, 7);
-    const std::vector<LayerSliceLevel> levels = layer_lod_levels(m);
+    const std::vector<LayerSliceLevel> levels = layer_lod_levels(m, true);
     REQUIRE(levels.size() == 6);  // 32, 16, 8, 4, 2, 1
     const int spl = slices_per_layer(m.brdf);
     const std::vector<float> top0 = top_view_albedo(levels[0], 0, 3, spl);
@@ -116,7 +116,7 @@ TEST_CASE("the collapsed layer carries the light its stack lets through to what 
             m.layers[1].plane(c)[t] = 0.4f;
         }
     }
-    const std::vector<LayerSliceLevel> levels = layer_lod_levels(m);
+    const std::vector<LayerSliceLevel> levels = layer_lod_levels(m, true);
     const float* collapsed0 = levels[0].slice(2 * 2);
     const float* collapsed1 = levels[0].slice(2 * 2 + 1);
     for (std::size_t t = 0; t < levels[0].texel_count(); ++t) {
@@ -131,7 +131,7 @@ TEST_CASE("the collapsed layer carries the light its stack lets through to what 
         m.layers[0].plane(Channel::A)[t] = 0.f;
         m.layers[0].plane(Channel::KdR)[t] = 0.3f;
     }
-    const std::vector<LayerSliceLevel> opaque = layer_lod_levels(m);
+    const std::vector<LayerSliceLevel> opaque = layer_lod_levels(m, true);
     for (std::size_t t = 0; t < opaque[0].texel_count(); ++t) {
         CHECK(opaque[0].slice(4)[t * 4] == Approx(0.3f).margin(1e-6));
         CHECK(opaque[0].slice(4)[t * 4 + 1] == Approx(0.f).margin(1e-6));
@@ -154,10 +154,10 @@ TEST_CASE(
         RendererOptions full;
         full.mode = mode;
         full.level_of_detail = false;
-        RendererOptions lod = full;
-        lod.level_of_detail = true;
-        RendererOptions mips_only = lod;
-        mips_only.collapse_pixels = 0.f;
+        RendererOptions mips_only = full;
+        mips_only.level_of_detail = true;  // the default: the mip levels alone
+        RendererOptions lod = mips_only;
+        lod.collapse_pixels = 1.f;  // and the collapsed layer
 
         // 16 x 16 tiles of 32 texels on a plane seen at 50 degrees, framed in 64 x 64 pixels:
         // 8 or more texels per pixel.
@@ -183,35 +183,59 @@ TEST_CASE(
         // it: half the error at most, the collapsed layer included.
         CHECK(e_lod < 0.5 * e_plain);
         CHECK(e_mips < 0.5 * e_plain);
+        // The collapsed layer does take over here (measured 2.5 and 6.2 codes RMS from the mips
+        // alone, parallax and shells),
+        // so the bound above covers it and not the mips twice.
+        CHECK(interior_rms(with_lod, with_mips).first > 0.5);
 
         // Magnified (a quarter texel per pixel): level 0 and every layer, as without LOD.
         r.set_mesh(make_plane());
         const Camera near = orbit_camera(bounding_sphere(make_plane()), 50.f, 30.f, 0.f, 1.f);
         r.set_options(full);
         const std::vector<float> near_full = test::render(r, near, light, 128, 128);
-        r.set_options(lod);
-        const std::vector<float> near_lod = test::render(r, near, light, 128, 128);
-        // One code: the same lookups, evaluated by a program compiled with other switches.
-        CHECK(interior_rms(near_lod, near_full).first < 0.5);
-        int worst = 0;
-        for (std::size_t i = 0; i < near_lod.size(); ++i)
-            worst = std::max(worst, std::abs(int(linear_to_srgb8(near_lod[i])) -
-                                             int(linear_to_srgb8(near_full[i]))));
-        CHECK(worst <= 1);
+        for (const RendererOptions& o : {mips_only, lod}) {
+            INFO("collapse_pixels " << o.collapse_pixels);
+            r.set_options(o);
+            const std::vector<float> near_lod = test::render(r, near, light, 128, 128);
+            // One code: the same lookups, evaluated by a program compiled with other switches.
+            CHECK(interior_rms(near_lod, near_full).first < 0.5);
+            int worst = 0;
+            for (std::size_t i = 0; i < near_lod.size(); ++i)
+                worst = std::max(worst, std::abs(int(linear_to_srgb8(near_lod[i])) -
+                                                 int(linear_to_srgb8(near_full[i]))));
+            CHECK(worst <= 1);
+        }
     }
 }
 
-TEST_CASE("level of detail stores the collapsed layer and a third more for the levels",
-          "[gl][lod]") {
+TEST_CASE(
+    "level of detail stores a third more for the levels, and the collapsed layer only "
+    "where it is asked for",
+    "[gl][lod]") {
     test::context();
     const Material m =
         test::random_material(64, 64, BrdfModel::Diffuse, {3.f, 2.f, 1.f, 0.f}, true, 3);
-    const MaterialTextures plain(test::gl(), m, TextureFormat::Half, nullptr, false);
-    const MaterialTextures lod(test::gl(), m, TextureFormat::Half, nullptr, true);
+    const MaterialTextures plain(test::gl(), m, TextureFormat::Half, nullptr, LayerLevels::Base);
+    const MaterialTextures mips(test::gl(), m, TextureFormat::Half, nullptr, LayerLevels::Mips);
+    const MaterialTextures collapsed(test::gl(), m, TextureFormat::Half, nullptr,
+                                     LayerLevels::MipsAndCollapsed);
     // 4 layers x 2 slices x 64 x 64 texels x 8 bytes (RGBA16F).
     CHECK(plain.layer_levels() == 1);
     CHECK(plain.layer_bytes() == 4u * 2u * 4096u * 8u);
-    // One more layer, and the levels 64, 32, ..., 1: 5461 texels per slice instead of 4096.
-    CHECK(lod.layer_levels() == 7);
-    CHECK(lod.layer_bytes() == 5u * 2u * 5461u * 8u);
+    // The levels 64, 32, ..., 1: 5461 texels per slice instead of 4096.
+    CHECK(mips.layer_levels() == 7);
+    CHECK(mips.layer_bytes() == 4u * 2u * 5461u * 8u);
+    // And one more layer.
+    CHECK(collapsed.layer_levels() == 7);
+    CHECK(collapsed.layer_bytes() == 5u * 2u * 5461u * 8u);
+    // The renderer holds the collapsed layer only with collapse_pixels > 0.
+    RendererOptions o;
+    o.format = TextureFormat::Half;
+    REQUIRE(o.level_of_detail);
+    REQUIRE(o.collapse_pixels == 0.f);
+    Renderer r(test::gl(), m, o);
+    CHECK(r.layer_bytes() == mips.layer_bytes());
+    o.collapse_pixels = 1.f;
+    r.set_options(o);
+    CHECK(r.layer_bytes() == collapsed.layer_bytes());
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <lvst/runtime/color.hpp>
 #include <lvst/runtime/direction.hpp>
 
 #include "gl/gl_test_support.hpp"
@@ -163,6 +164,43 @@ TEST_CASE("shells by alpha-to-coverage approximate the ordered blend", "[gl][ren
     INFO("mean |difference| / mean radiance = " << diff / mean);
     CHECK(mean > 0.0);
     CHECK(diff / mean < 0.25);
+}
+
+TEST_CASE("shells drawn one layer per draw are the instanced draw's image", "[gl][render]") {
+    // The same shading with the layer index a constant instead of a flat varying, drawn in the
+    // same order (bottom first) and blended alike: the same image up to how the compiler
+    // orders the operations. Bound: 1 code of 8-bit sRGB on every pixel.
+    test::context();
+    for (const BrdfModel brdf : {BrdfModel::Diffuse, BrdfModel::Lafortune}) {
+        INFO("brdf " << brdf_model_name(brdf));
+        Material m = test::random_material(16, 16, brdf, {3.f, 2.f, 1.f, 0.f}, true, 19u);
+        m.phase_weight = 0.3f;  // every part of the reading
+        m.slope_variance = 0.16f;
+        m.shadow_correlation = 8.f;
+        RendererOptions ro;
+        ro.mode = DrawMode::Shells;
+        Renderer r(test::gl(), m, ro);
+        r.set_mesh(make_sphere({2.f, 1.f}, 64, 32));
+        Light light;
+        light.direction = direction_from_degrees(50.f, 30.f);
+        light.ambient = glm::vec3(0.1f);
+        const Camera cam = orbit_camera(bounding_sphere(make_sphere()), 60.f, -90.f, 2.6f, 1.f);
+        const std::vector<float> per_layer = test::render(r, cam, light, 96, 96);
+        ro.shell_instancing = true;
+        r.set_options(ro);
+        const std::vector<float> instanced = test::render(r, cam, light, 96, 96);
+        int worst = 0, lit = 0;
+        for (std::size_t i = 0; i < per_layer.size(); i += 4) {
+            for (int c = 0; c < 3; ++c) {
+                const int a = linear_to_srgb8(per_layer[i + c]);
+                worst = std::max(worst, std::abs(a - int(linear_to_srgb8(instanced[i + c]))));
+                lit += a > 8;
+            }
+        }
+        INFO("largest difference " << worst << " codes");
+        CHECK(lit > 96 * 96 / 2);  // the sphere is drawn and lit
+        CHECK(worst <= 1);
+    }
 }
 
 namespace {

@@ -90,6 +90,14 @@ std::vector<Variant> gl_variants() {
     f.layer_count = 4;
     f.level_of_detail = true;
     variants.push_back({"diffuse4_lod", f});
+    f.collapse = true;
+    variants.push_back({"diffuse4_lod_collapse", f});
+    f.collapse = false;
+    f.shell_layer = 2;  // one layer per shells program
+    f.visible_normals = f.particle_phase = f.correlated_shadows = false;
+    variants.push_back({"diffuse4_lod_layer2_plain_reading", f});
+    f.shell_layer = -1;
+    f.visible_normals = f.particle_phase = f.correlated_shadows = true;
     f.slab = true;
     variants.push_back({"diffuse4_lod_slab", f});
     f.slab = false;
@@ -139,6 +147,13 @@ std::vector<Variant> all_switch_combinations(ShaderEntry entry) {
         f.environment = f.ambient && (((bits >> 1) ^ (bits >> 3)) & 1) != 0;
         f.max_lights = (((bits >> 2) ^ (bits >> 4)) & 1) != 0 ? kMaxLights : 1;
         f.planes = ((bits ^ (bits >> 3)) & 1) != 0;
+        f.collapse = f.level_of_detail && !f.planes && (bits & 4) != 0;
+        f.visible_normals = ((bits ^ (bits >> 2)) & 1) != 0;
+        f.particle_phase = (((bits >> 1) ^ (bits >> 4)) & 1) != 0;
+        f.correlated_shadows = (((bits >> 3) ^ (bits >> 4)) & 1) != 0;
+        // Shells: the instanced program and the one of a single layer (the last, the first).
+        if (entry == ShaderEntry::Shells && ((bits >> 2) & 1) != 0)
+            f.shell_layer = ((bits >> 4) & 1) != 0 ? f.layer_count - 1 : 0;
         std::ostringstream name;
         name << 'n' << f.layer_count << '_' << bits;
         variants.push_back({name.str(), f});
@@ -330,7 +345,7 @@ TEST_CASE("every entry point compiles as GLSL 3.30 core, GLSL ES 3.00 and GLSL 4
             }
         }
     }
-    CHECK(files.size() == 4 * 11 * 3 * 2);
+    CHECK(files.size() == 4 * 13 * 3 * 2);
     std::string all;
     for (const auto& [tag, stage] : files) all += " \"" + source_path(tag, stage).string() + "\"";
     std::string log;
@@ -381,6 +396,25 @@ TEST_CASE("assembled shaders start with the dialect's version and carry the feat
     CHECK(of_slab.layer_count == 2);
     CHECK(assemble_shader("lvst_parallax.frag", GlslDialect::Glsl330Core, of_slab)
               .find("#define LVST_SLAB 1\n") != std::string::npos);
+    // A reading the material leaves out is compiled out, one it has is kept.
+    CHECK(!of_slab.visible_normals);
+    CHECK(!of_slab.particle_phase);
+    CHECK(!of_slab.correlated_shadows);
+    slab.slope_variance = 0.1f;
+    slab.phase_weight = 0.2f;
+    slab.shadow_correlation = 3.f;
+    const ShaderFeatures of_reading = ShaderFeatures::of(slab);
+    CHECK(of_reading.visible_normals);
+    CHECK(of_reading.particle_phase);
+    CHECK(of_reading.correlated_shadows);
+    // A shells program draws one of the material's layers, or all of them.
+    ShaderFeatures shell = of_slab;
+    shell.shell_layer = 2;
+    CHECK_THROWS_AS(assemble_shader("lvst_shells.frag", GlslDialect::Glsl330Core, shell),
+                    std::invalid_argument);
+    shell.shell_layer = -2;
+    CHECK_THROWS_AS(assemble_shader("lvst_shells.frag", GlslDialect::Glsl330Core, shell),
+                    std::invalid_argument);
     f.layer_count = kMaxShaderLayers + 1;
     CHECK_THROWS_AS(assemble_shader("lvst_parallax.frag", GlslDialect::Glsl330Core, f),
                     std::invalid_argument);

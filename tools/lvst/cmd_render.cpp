@@ -266,7 +266,7 @@ LVST_COMMAND(70, [](CLI::App& app) {
                   "where the material is minified)");
     sub->add_option("--collapse-pixels", args->collapse_pixels,
                     "level of detail: the stack is drawn as one collapsed layer where its layers' "
-                    "offsets are below this many pixels (0: never)")
+                    "offsets are below this many pixels (0: never, the mip levels alone)")
         ->capture_default_str()
         ->check(lvst::tool::real_in(0.0, 64.0, "pixels"));
     sub->add_option("--tiles", args->tiles,

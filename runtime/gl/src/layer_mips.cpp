@@ -149,13 +149,14 @@ std::vector<float> collapse_layers(const std::vector<LayerSliceLevel>& stack_lev
     return std::move(out.rgba);
 }
 
-std::vector<LayerSliceLevel> layer_lod_levels(const Material& m) {
+std::vector<LayerSliceLevel> layer_lod_levels(const Material& m, bool collapsed_layer) {
     const int spl = slices_per_layer(m.brdf);
     const TexelRect extent = texture_extent(m);
     const int layers = m.layer_count();
     const int stack[] = {layers};
     std::vector<LayerSliceLevel> levels =
         build_layer_mips({extent.width, extent.height, pack_layer_slices(m)}, spl, stack);
+    if (!collapsed_layer) return levels;
     const float height = std::abs(m.layers.front().height - m.layers.back().height);
     const int single[] = {1};
     const std::vector<LayerSliceLevel> collapsed = build_layer_mips(

@@ -102,6 +102,10 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
     if (f.shadow_layers < 0 || !(f.transmittance_cutoff >= 0.f && f.transmittance_cutoff < 1.f)) {
         throw std::invalid_argument("shadow_layers below 0 or transmittance cutoff outside [0, 1)");
     }
+    if (f.shell_layer < -1 || f.shell_layer >= f.layer_count) {
+        throw std::invalid_argument("shell_layer " + std::to_string(f.shell_layer) +
+                                    " outside -1.." + std::to_string(f.layer_count - 1));
+    }
     if (f.max_lights < 1 || f.max_lights > kMaxLights) {
         throw std::invalid_argument("max_lights " + std::to_string(f.max_lights) + " outside 1.." +
                                     std::to_string(kMaxLights));
@@ -127,8 +131,14 @@ std::string shader_prologue(GlslDialect dialect, const ShaderFeatures& f) {
         << "#define LVST_FINS " << (f.fins ? 1 : 0) << '\n'
         << "#define LVST_LOD " << (f.level_of_detail ? 1 : 0) << '\n'
         << "#define LVST_PLANES " << (f.planes ? 1 : 0) << '\n'
+        << "#define LVST_COLLAPSE " << (f.collapse && f.level_of_detail && !f.planes ? 1 : 0)
+        << '\n'
         << "#define LVST_SHELL_COVERAGE " << (f.shell_coverage ? 1 : 0) << '\n'
+        << "#define LVST_SHELL_LAYER " << f.shell_layer << '\n'
         << "#define LVST_AMBIENT " << (f.environment ? 2 : f.ambient ? 1 : 0) << '\n'
+        << "#define LVST_VISIBLE_NORMALS " << (f.visible_normals ? 1 : 0) << '\n'
+        << "#define LVST_PARTICLE_PHASE " << (f.particle_phase ? 1 : 0) << '\n'
+        << "#define LVST_CORRELATED_SHADOWS " << (f.correlated_shadows ? 1 : 0) << '\n'
         << "#define LVST_MAX_LIGHTS " << f.max_lights << '\n'
         << "#define LVST_SHADOW_LAYERS " << f.shadow_layers << '\n'
         << "#define LVST_TRANSMITTANCE_CUTOFF " << std::scientific << f.transmittance_cutoff

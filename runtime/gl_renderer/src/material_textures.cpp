@@ -12,7 +12,7 @@
 namespace lvst::gl {
 
 MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFormat format,
-                                   const FinSlices* fins, bool level_of_detail, bool layers)
+                                   const FinSlices* fins, LayerLevels layer_levels, bool layers)
     : api_(gl) {
     if (!gl.ok()) throw std::invalid_argument("MaterialTextures: the GlApi is not loaded");
     gl_ = &api_.table();
@@ -29,14 +29,15 @@ MaterialTextures::MaterialTextures(const GlApi& gl, const Material& m, TextureFo
     // The layers cover the union of their extents; for a tileable material that is the window,
     // so GL_REPEAT wraps at the tile exactly as the CPU does.
     extent_ = texture_extent(m);
-    // With level of detail, the collapsed layer after the material's and mips that keep
-    // coverage: plain averages (glGenerateMipmap) would let hidden colours bleed through and
+    // With level of detail, mips that keep coverage (and the collapsed layer after the
+    // material's): plain averages (glGenerateMipmap) would let hidden colours bleed through and
     // lose the correlation of the layers' transmittances (layer_mips.hpp).
+    const bool level_of_detail = layer_levels != LayerLevels::Base;
     std::vector<LayerSliceLevel> levels;
     if (!layers) {
         levels.push_back({1, 1, std::vector<float>(4, 0.f)});
     } else if (level_of_detail) {
-        levels = layer_lod_levels(m);
+        levels = layer_lod_levels(m, layer_levels == LayerLevels::MipsAndCollapsed);
     } else {
         levels.push_back({extent_.width, extent_.height, pack_layer_slices(m)});
     }

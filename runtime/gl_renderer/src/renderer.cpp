@@ -56,6 +56,12 @@ std::vector<PlaneArray> checked_planes(std::vector<PlaneArray> planes, const Mat
     return planes;
 }
 
+// What the layer array holds for `o`: the collapsed layer only where it can take over.
+LayerLevels layer_levels(const RendererOptions& o) {
+    if (!o.level_of_detail) return LayerLevels::Base;
+    return o.collapse_pixels > 0.f ? LayerLevels::MipsAndCollapsed : LayerLevels::Mips;
+}
+
 }  // namespace
 
 unsigned build_program(const GlApi& gl, const std::string& vertex_source,
@@ -218,7 +224,7 @@ Renderer::Renderer(const GlApi& gl, const Material& material, const RendererOpti
 }
 
 void Renderer::upload_textures(const FinSlices& fins) {
-    textures_ = MaterialTextures(api_, *material_, options_.format, &fins, options_.level_of_detail,
+    textures_ = MaterialTextures(api_, *material_, options_.format, &fins, layer_levels(options_),
                                  planes_.empty());
     if (!planes_.empty())
         plane_textures_ =
@@ -250,7 +256,7 @@ void Renderer::set_options(const RendererOptions& options) {
     const bool reload = options.format != options_.format ||
                         options.fin_slices.slices_per_axis != options_.fin_slices.slices_per_axis ||
                         options.fin_slices.depth != options_.fin_slices.depth ||
-                        options.level_of_detail != options_.level_of_detail;
+                        layer_levels(options) != layer_levels(options_);
     const bool new_bindings = options.bindings != options_.bindings;
     options_ = options;
     material_block_stale_ = true;
@@ -268,26 +274,26 @@ void Renderer::set_options(const RendererOptions& options) {
     }
 }
 
-unsigned Renderer::program(ShaderEntry entry) {
-    const bool coverage = entry == ShaderEntry::Shells && options_.shell_coverage;
-    const auto key = std::make_tuple(static_cast<int>(entry), options_.shadows, coverage,
-                                     entry == ShaderEntry::Fins, options_.level_of_detail, ambient_,
-                                     options_.shadow_layers, options_.transmittance_cutoff,
-                                     max_lights_, !planes_.empty());
-    auto it = programs_.find(key);
-    if (it != programs_.end()) return it->second;
+unsigned Renderer::program(ShaderEntry entry, int shell_layer) {
+    // The material's switches are read here, not at construction: set_options() after a
+    // change of the material's reading draws it with the programs of the new one.
     ShaderFeatures f = ShaderFeatures::of(*material_);
     f.shadows = options_.shadows;
-    f.shell_coverage = coverage;
+    f.shell_coverage = entry == ShaderEntry::Shells && options_.shell_coverage;
+    f.shell_layer = shell_layer;
     f.fins = entry == ShaderEntry::Fins;
     f.level_of_detail = options_.level_of_detail;
     f.planes = !planes_.empty();
+    f.collapse = layer_levels(options_) == LayerLevels::MipsAndCollapsed;
     f.ambient = ambient_ > 0;
     f.environment = ambient_ == 2;
     f.max_lights = max_lights_;
     f.shadow_layers = options_.shadow_layers;
     f.transmittance_cutoff = options_.transmittance_cutoff;
     f.bindings = options_.bindings;
+    const auto key = std::make_pair(static_cast<int>(entry), f);
+    auto it = programs_.find(key);
+    if (it != programs_.end()) return it->second;
     const ShaderStageFiles files = shader_entry_files(entry);
     const GLuint p =
         build_program(api_, assemble_shader(files.vertex, GlslDialect::Glsl330Core, f),
@@ -376,7 +382,6 @@ void Renderer::draw_with_view(const glm::mat4& model) {
             mesh_->draw();
             break;
         case DrawMode::Shells:
-            gl_->UseProgram(program(ShaderEntry::Shells));
             if (options_.shell_coverage) {
                 gl_->Enable(GL_SAMPLE_ALPHA_TO_COVERAGE);
             } else {
@@ -384,7 +389,16 @@ void Renderer::draw_with_view(const glm::mat4& model) {
                 gl_->Enable(GL_BLEND);
                 gl_->BlendFuncSeparate(GL_ONE, GL_SRC_ALPHA, GL_ZERO, GL_SRC_ALPHA);
             }
-            mesh_->draw(material_->layer_count());
+            if (options_.shell_instancing) {
+                gl_->UseProgram(program(ShaderEntry::Shells));
+                mesh_->draw(material_->layer_count());
+            } else {
+                // Bottom first, as the instances are drawn.
+                for (int n = material_->layer_count() - 1; n >= 0; --n) {
+                    gl_->UseProgram(program(ShaderEntry::Shells, n));
+                    mesh_->draw();
+                }
+            }
             gl_->Disable(GL_SAMPLE_ALPHA_TO_COVERAGE);
             break;
     }

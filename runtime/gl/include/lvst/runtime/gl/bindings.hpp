@@ -1,5 +1,7 @@
 #pragma once
 // Where the GLSL library expects its uniform blocks and textures. No GL.
+#include <compare>
+
 namespace lvst::gl {
 
 // Uniform buffer binding points and texture units the GLSL library uses. The defaults match
@@ -36,7 +38,7 @@ struct Bindings {
     int base_color_set = 0;
     int planes_set = 0;
 
-    bool operator==(const Bindings&) const = default;
+    auto operator<=>(const Bindings&) const = default;
 };
 
 }  // namespace lvst::gl

@@ -53,8 +53,9 @@ std::vector<float> collapse_layers(const std::vector<LayerSliceLevel>& stack_lev
                                    int slices_per_layer, float stack_height);
 
 // Everything lvst_layers holds with LVST_LOD, level by level: the material's layers
-// (pack_layer_slices()), then its collapsed layer, with their mip chains.
-std::vector<LayerSliceLevel> layer_lod_levels(const Material& m);
+// (pack_layer_slices()), then with `collapsed_layer` (LVST_COLLAPSE) its collapsed layer,
+// with their mip chains.
+std::vector<LayerSliceLevel> layer_lod_levels(const Material& m, bool collapsed_layer);
 
 // The mip chain of `level0` as GL builds it: every next level floor(w / 2) x floor(h / 2) (at
 // least 1), down to 1 x 1; each texel filters the box of the texels above it (2 x 2, 3 wide

@@ -51,21 +51,33 @@ struct ShaderFeatures {
     bool shadows = true;                  // LVST_SHADOWS
     bool fins = false;                    // LVST_FINS
     bool shell_coverage = false;          // LVST_SHELL_COVERAGE (alpha-to-coverage shells)
+    int shell_layer = -1;                 // LVST_SHELL_LAYER (-1: every layer, instanced)
     bool level_of_detail = false;         // LVST_LOD (mip levels and the collapsed layer)
     bool planes = false;                  // LVST_PLANES (the asset's arrays, no collapsed layer)
+    bool collapse = false;                // LVST_COLLAPSE (with LVST_LOD, not LVST_PLANES)
     bool object_push_constant = false;    // LVST_OBJECT_PUSH_CONSTANT (Vulkan only)
     bool ambient = true;                  // LVST_AMBIENT (0: the ambient term compiled out)
+    bool visible_normals = true;          // LVST_VISIBLE_NORMALS (Material::slope_variance > 0)
+    bool particle_phase = true;           // LVST_PARTICLE_PHASE (Material::phase_weight > 0)
+    bool correlated_shadows = true;       // LVST_CORRELATED_SHADOWS (shadow_correlation > 0)
     bool environment = false;             // LVST_AMBIENT 2: the SH environment too
     int max_lights = 1;                   // LVST_MAX_LIGHTS, 1..kMaxLights
     int shadow_layers = 0;                // LVST_SHADOW_LAYERS (0: every layer above)
     float transmittance_cutoff = 0.f;     // LVST_TRANSMITTANCE_CUTOFF
     Bindings bindings;                    // LVST_*_BINDING, LVST_*_UNIT, LVST_*_SET
 
+    // Ordered, so that programs can be cached by their switches.
+    auto operator<=>(const ShaderFeatures&) const = default;
+
     static ShaderFeatures of(const Material& m) {
         ShaderFeatures f;
         f.layer_count = m.layer_count();
         f.brdf = m.brdf;
         f.slab = m.transmittance == Transmittance::Slab;
+        // What the material's reading leaves out is compiled out (exact).
+        f.visible_normals = m.slope_variance > 0.f;
+        f.particle_phase = m.phase_weight > 0.f;
+        f.correlated_shadows = m.shadow_correlation > 0.f;
         return f;
     }
 };

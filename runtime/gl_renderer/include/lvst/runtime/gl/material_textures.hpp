@@ -13,19 +13,25 @@
 
 namespace lvst::gl {
 
+// What the layer array holds: the shaders' LVST_LOD and LVST_COLLAPSE read it.
+enum class LayerLevels {
+    Base,              // level 0 only (without LVST_LOD)
+    Mips,              // the coverage-preserving mip levels of layer_mips.hpp (LVST_LOD)
+    MipsAndCollapsed,  // those and the collapsed layer after the last one (LVST_COLLAPSE)
+};
+
 // Owns the GL textures of one material. Move-only; deletes its textures on destruction (the
 // context must still be current then).
 class MaterialTextures {
 public:
     MaterialTextures() = default;
     // Uploads the layers, the baseline colour and (when `fins` is non-null) the fin slices.
-    // With `level_of_detail` the layer array also holds the collapsed layer after the last
-    // one and the coverage-preserving mip levels of layer_mips.hpp (what LVST_LOD reads), and
-    // the fin slices are mipmapped; without, one level, as the shaders without LVST_LOD read.
+    // The layer array holds `levels`; with mip levels the fin slices are mipmapped too.
     // Without `layers` the layer array is a 1x1 placeholder: the layers come from the
     // material's planes (plane_textures.hpp, LVST_PLANES).
     MaterialTextures(const GlApi& gl, const Material& m, TextureFormat format,
-                     const FinSlices* fins, bool level_of_detail = false, bool layers = true);
+                     const FinSlices* fins, LayerLevels levels = LayerLevels::Base,
+                     bool layers = true);
     ~MaterialTextures();
     MaterialTextures(MaterialTextures&& other) noexcept;
     MaterialTextures& operator=(MaterialTextures&& other) noexcept;

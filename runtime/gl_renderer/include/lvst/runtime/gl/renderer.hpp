@@ -13,7 +13,7 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <tuple>
+#include <utility>
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
@@ -43,6 +43,9 @@ struct RendererOptions {
     bool fins = false;            // entry point 3 drawn after the surface
     bool shadows = true;          // LVST_SHADOWS
     bool shell_coverage = false;  // shells by alpha-to-coverage (needs an MSAA target)
+    // Shells in one instanced draw (LVST_SHELL_LAYER -1) instead of one draw per layer, each
+    // with its layer's program: the same image; on llvmpipe 1.4x the frame time at 4 layers.
+    bool shell_instancing = false;
     float theta_cap_deg = 85.f;   // docs/model.md, Parallax: cap on |t(w)|
     float height_scale = 1.f;     // multiplies the object-space offset of shells and fins
     float fin_fade_full = 0.25f;  // fins fully visible for |N.V| below this ...
@@ -52,11 +55,13 @@ struct RendererOptions {
     // `surface_height`, else its bottom layer), so the volume stands on the mesh.
     std::optional<float> surface_height;
     // Level of detail (LVST_LOD, docs/integration.md): lookups read coverage-preserving mip
-    // levels of the layers at the fragment's footprint, and where the offsets between the
-    // stack's layers are below `collapse_pixels` pixels the collapsed layer replaces the stack
-    // (0: never). Off: every lookup at level 0, every layer (aliases when minified).
+    // levels of the layers at the fragment's footprint. Off: every lookup at level 0 (aliases
+    // when minified). With `collapse_pixels` > 0 (LVST_COLLAPSE, opt-in), where the offsets
+    // between the stack's layers are below that many pixels the collapsed layer replaces the
+    // stack: an extra layer's storage, and measured farther from the supersampled image than
+    // the mip levels alone; what it may save is the layers' lookups on a GPU at a distance.
     bool level_of_detail = true;
-    float collapse_pixels = 1.f;
+    float collapse_pixels = 0.f;
     float lod_bias = 0.f;  // added to the mip level (negative: sharper, more aliasing)
     // Shortcuts, off by default (docs/integration.md, Frame time: their image error):
     int shadow_layers = 0;             // LVST_SHADOW_LAYERS: shadows from the K layers above
@@ -125,7 +130,9 @@ private:
              std::vector<PlaneArray>&& planes);
     void init();
     void upload_textures(const FinSlices& fins);
-    unsigned program(ShaderEntry entry);
+    // The program of `entry` for the current options; `shell_layer` >= 0: the shells program
+    // of that layer alone (LVST_SHELL_LAYER).
+    unsigned program(ShaderEntry entry, int shell_layer = -1);
     void update_material_block();
     void draw_with_view(const glm::mat4& model);
 
@@ -149,8 +156,7 @@ private:
     // LVST_AMBIENT of the current draw: 0 no ambient, 1 an ambient term, 2 an environment.
     int ambient_ = 0;
     int max_lights_ = 1;  // LVST_MAX_LIGHTS of the current draw
-    std::map<std::tuple<int, bool, bool, bool, bool, int, int, float, int, bool>, unsigned>
-        programs_;
+    std::map<std::pair<int, ShaderFeatures>, unsigned> programs_;  // by entry and switches
 };
 
 // Compiles and links a program from assembled vertex and fragment sources and points its
