@@ -1,13 +1,15 @@
 // Writes what samples/web/index.html loads to draw an .lvst material in WebGL2, all of it made
 // by the runtime so that the page re-implements none of it:
 //
-//   lvst_sample_web_export M.lvst|material.gltf -o DIR [--mesh plane|sphere|cylinder|torus]
-//       [--tiles U,V] [--no-shadows] [--no-lod]
+//   lvst_sample_web_export M.lvst|material.gltf|material.glb -o DIR
+//       [--mesh plane|sphere|cylinder|torus] [--tiles U,V] [--no-shadows] [--no-lod]
 //
-// From the material.gltf of `lvst export --format gltf`, the page draws the asset's KTX2 arrays
-// as stored (LVST_PLANES): the export copies the asset (material.gltf, its KTX2 files and
-// baseline.png) into DIR unchanged instead of writing layers.bin, and the page reads the
-// planes, their formats, offsets and scales from the glTF's LVST_layered_material extension.
+// From the material.gltf or material.glb of `lvst export --format gltf|glb`, the page draws the
+// asset's KTX2 arrays as stored (LVST_PLANES): the export copies the asset (material.gltf, its
+// KTX2 files and baseline.png; or the one .glb) into DIR unchanged instead of writing
+// layers.bin, and the page reads the planes, their formats, offsets and scales from the glTF's
+// LVST_layered_material extension (a .glb's from its JSON chunk, the files from its buffer
+// views).
 //
 //   DIR/parallax.vert, parallax.frag  the library's parallax entry point assembled for GLSL ES
 //                                     3.00 (GlslDialect::Essl300) with the material's switches
@@ -107,10 +109,12 @@ void write_text(const fs::path& file, const std::string& text) {
     write_file(file, text.data(), text.size());
 }
 
-bool is_gltf(const fs::path& p) { return p.extension() == ".gltf"; }
+// The glTF asset of `lvst export --format gltf|glb`, by its name as the export writes it (the
+// reader then tells the two apart by the GLB magic).
+bool is_gltf(const fs::path& p) { return p.extension() == ".gltf" || p.extension() == ".glb"; }
 
 // The scene's files, into the new folder `dir`. With `asset` (the material was read from that
-// .gltf) the asset's own files go into it in place of layers.bin.
+// .gltf or .glb) the asset's own files go into it in place of layers.bin.
 void write_scene(const Args& a, const Material& material, const MeshData& mesh, const fs::path& dir,
                  const asset::GltfMaterialInfo* asset) {
     std::error_code ec;
@@ -139,7 +143,9 @@ void write_scene(const Args& a, const Material& material, const MeshData& mesh, 
     if (asset) {
         const fs::path from = fs::absolute(a.material).parent_path();
         std::vector<std::string> files{a.material.filename().string(), "baseline.png"};
-        for (const asset::GltfKindInfo& k : asset->kinds) files.push_back(k.uri);
+        // A .glb holds its KTX2 files and baseline in its buffer views: it is the one file.
+        for (const asset::GltfKindInfo& k : asset->kinds)
+            if (!k.uri.empty()) files.push_back(k.uri);
         for (const std::string& f : files) {
             if (f == "baseline.png" && !fs::exists(from / f)) continue;  // only viewers read it
             fs::copy_file(from / f, dir / f, ec);
@@ -242,13 +248,9 @@ int run(const Args& a) {
     // written into a temporary sibling and renamed into place, so a failure leaves an earlier
     // scene as it was.
     io::check_output(a.output, io::OutputKind::WebScene, {{a.material, "material"}});
-    // A .gltf: the asset's planes as stored (its reader checks every file it names).
+    // A .gltf or .glb: the asset's planes as stored (its reader checks every file it names).
     asset::GltfMaterialInfo info;
     const bool from_asset = is_gltf(a.material);
-    if (a.material.extension() == ".glb")
-        throw InputError(a.material,
-                         "the page reads the KTX2 files beside a material.gltf: "
-                         "export the asset with --format gltf");
     const Material material =
         from_asset ? asset::load_material_gltf(a.material, &info) : read_material(a.material);
     if (material.layer_count() > kMaxShaderLayers)

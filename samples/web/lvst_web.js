@@ -140,22 +140,68 @@ function layeredMaterial(gltf, name) {
   throw new Error(`${name}: no material with the LVST_layered_material extension`);
 }
 
-// The planes of the asset at `base + file`: per kind its KTX2 texture, offset and scale (one
-// per component; half floats hold the values: 0 and 1).
+const GLB_MAGIC = 0x46546c67, GLB_JSON = 0x4e4f534a, GLB_BIN = 0x004e4942;
+
+// A binary glTF's JSON and its BIN chunk (null without one); `name` for messages.
+export function parseGlb(buffer, name) {
+  const fail = (why) => { throw new Error(`${name}: ${why}`); };
+  const dv = new DataView(buffer);
+  if (buffer.byteLength < 20 || dv.getUint32(0, true) !== GLB_MAGIC) fail('not a binary glTF');
+  if (dv.getUint32(4, true) !== 2) fail(`glTF version ${dv.getUint32(4, true)}, not 2`);
+  if (dv.getUint32(8, true) > buffer.byteLength) fail('shorter than its header says');
+  let json = null, bin = null;
+  for (let o = 12; o + 8 <= buffer.byteLength;) {
+    const length = dv.getUint32(o, true), type = dv.getUint32(o + 4, true);
+    if (o + 8 + length > buffer.byteLength) fail('a chunk runs past the end');
+    if (type === GLB_JSON && json === null)
+      json = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, o + 8, length)));
+    else if (type === GLB_BIN && bin === null) bin = new Uint8Array(buffer, o + 8, length);
+    o += 8 + length;
+  }
+  if (json === null) fail('no JSON chunk');
+  return { json, bin };
+}
+
+// The bytes of a .glb's buffer view `index` (the BIN chunk is buffer 0), as their own buffer.
+function glbView(glb, index, name) {
+  const v = (glb.json.bufferViews || [])[index];
+  if (!v || (v.buffer || 0) !== 0 || !glb.bin)
+    throw new Error(`${name}: buffer view ${index} is not in the BIN chunk`);
+  const offset = v.byteOffset || 0;
+  if (offset + v.byteLength > glb.bin.length)
+    throw new Error(`${name}: buffer view ${index} runs past the BIN chunk`);
+  return glb.bin.slice(offset, offset + v.byteLength).buffer;
+}
+
+// The planes of the asset at `base + file` (a .gltf with its KTX2 files beside it, or a .glb
+// holding them in buffer views, told apart by the GLB magic): per kind its KTX2 texture,
+// offset and scale (one per component; half floats hold the values: 0 and 1).
 async function loadPlanes(base, file) {
-  const gltf = await (await fetchOk(base + file)).json();
+  const bytes = await (await fetchOk(base + file)).arrayBuffer();
+  const isGlb = bytes.byteLength >= 4 && new DataView(bytes).getUint32(0, true) === GLB_MAGIC;
+  const glb = isGlb ? parseGlb(bytes, file) : null;
+  const gltf = isGlb ? glb.json : JSON.parse(new TextDecoder().decode(bytes));
   const ext = layeredMaterial(gltf, file);
   const planes = {};
   await Promise.all(Object.entries(ext.planes).map(async ([kind, p]) => {
     if (!(kind in PLANE_COMPONENTS)) throw new Error(`${file}: planes.${kind} is not a kind`);
-    if (p.uri === undefined) throw new Error(`${file}: planes.${kind} names no uri (a .glb is not read here)`);
-    const texture = parseKtx2(await (await fetchOk(base + p.uri)).arrayBuffer(), p.uri);
+    let name, ktx2;
+    if (p.uri !== undefined) {
+      name = p.uri;
+      ktx2 = await (await fetchOk(base + p.uri)).arrayBuffer();
+    } else if (isGlb && Number.isInteger(p.bufferView)) {
+      name = `${file} (planes.${kind}, buffer view ${p.bufferView})`;
+      ktx2 = glbView(glb, p.bufferView, file);
+    } else {
+      throw new Error(`${file}: planes.${kind} names neither a uri nor a buffer view`);
+    }
+    const texture = parseKtx2(ktx2, name);
     if (texture.format.name !== p.format)
-      throw new Error(`${p.uri}: holds ${texture.format.name}, the extension says ${p.format}`);
+      throw new Error(`${name}: holds ${texture.format.name}, the extension says ${p.format}`);
     const n = PLANE_COMPONENTS[kind];
     const per = (v) => (Array.isArray(v) ? v : Array(n).fill(v));
     const float = texture.format.type === 'HALF_FLOAT';
-    planes[kind] = { texture, uri: p.uri,
+    planes[kind] = { texture, uri: name,
                      offset: float ? Array(n).fill(0) : per(p.offset),
                      scale: float ? Array(n).fill(1) : per(p.scale) };
   }));

@@ -4,7 +4,8 @@
 // within 4/255 on at least 99% of the pixels drawn, and within 2/255 on 97%. Measured: 98.8%,
 // 99.9% and 97.3% within 2/255, 99.6% or more within 4/255. The same holds for the material's
 // glTF asset, its KTX2 arrays uploaded as stored by the page and by `lvst render --planes`
-// (ASTC 4x4 on the sphere: 98.7% and 99.6%; BC on the minified plane: 99.9% and 99.9%). Looser than
+// (ASTC 4x4 from the .gltf on the sphere: 98.7% and 99.6%; BC from the .glb on the minified
+// plane: 99.9% and 99.9%). Looser than
 // the Vulkan sample's 2/255 on 99% (lavapipe is llvmpipe's own rasterizer and sampler): SwiftShader
 // rounds texture filtering and pow/exp in the last bits differently, which shows as scattered 3/255
 // steps, and places silhouette and tile edges differently, which shows as a few pixels far off.
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sys/wait.h>
@@ -63,12 +65,13 @@ TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[
     quantize_to_half(m);
     write_material(m, material);
 
-    // The same material as a glTF asset (`lvst export --format gltf`) in two compressions:
-    // the page uploads its KTX2 arrays as stored, `lvst render --planes` too.
+    // The same material as a glTF asset in two compressions, a .gltf beside its KTX2 files
+    // (`lvst export --format gltf`) and one .glb holding them in buffer views (`--format
+    // glb`): the page uploads its KTX2 arrays as stored, `lvst render --planes` too.
     const fs::path err = dir / "stderr.txt";
-    for (const char* c : {"astc4x4", "bc"}) {
-        const std::string cmd = quoted(LVST_EXE) + " -q export " + quoted(material) +
-                                " --format gltf --compress " + c + " -o " +
+    for (const auto& [c, format] : {std::pair{"astc4x4", "gltf"}, std::pair{"bc", "glb"}}) {
+        const std::string cmd = quoted(LVST_EXE) + " -q export " + quoted(material) + " --format " +
+                                format + " --compress " + c + " -o " +
                                 quoted(dir / (std::string("asset_") + c)) + " 2> " + quoted(err);
         INFO(cmd);
         REQUIRE(std::system(cmd.c_str()) == 0);
@@ -84,10 +87,11 @@ TEST_CASE("the web page matches the GL render within 4/255 on 99% of pixels", "[
         std::string gl_extra = {};  // lvst render only
     };
     const fs::path astc = dir / "asset_astc4x4" / "material.gltf";
-    const fs::path bc = dir / "asset_bc" / "material.gltf";
+    const fs::path bc = dir / "asset_bc" / "material.glb";
     // As the Vulkan sample's test: a magnified sphere in perspective, an oblique minified plane
     // (mip levels and the collapsed layer), a plane without shadows and level of detail. Then
-    // the asset's planes: ASTC on the sphere, BC on the minified plane (the KTX2 mip levels).
+    // the asset's planes: ASTC from the .gltf on the sphere, BC from the .glb on the minified
+    // plane (the KTX2 mip levels).
     const Shot shots[] = {
         {"sphere", "--mesh sphere", "60,-90,3", "50,20", "160x160", "", material},
         {"plane", "--mesh plane --tiles 8,8", "65,-60,1.6", "40,30", "128x128", "", material},
